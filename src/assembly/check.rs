@@ -1,0 +1,463 @@
+//! The rules that need geometry, checked by walking the steps in program order while
+//! tracking the plane every node rests on (LANGUAGE.md rules 5, 6 and 7, and the world file
+//! against the program).
+
+use super::*;
+use crate::diag::{Code, Diagnostic, did_you_mean};
+use crate::geom::{angle_between, resting_rotation, up};
+use crate::grasp::task::{self, TaskWeights};
+
+/// How far from straight up a base feature may point for an insert from above.
+pub const UPWARD_TOLERANCE_DEG: f64 = 10.0;
+
+pub fn check(asm: &Assembly) -> Vec<Diagnostic> {
+    let mut c = Checker {
+        asm,
+        rest: vec![None; asm.tree.node_count()],
+        diagnostics: Vec::new(),
+    };
+    c.world();
+    for step in &asm.steps {
+        match &step.op {
+            StepOp::Reconfigure { node, plane, keep } => c.reconfigure(*node, plane, keep),
+            StepOp::Insert {
+                inserted,
+                inserted_feature,
+                base,
+                base_feature,
+                result,
+                keep,
+            } => c.insert(
+                *inserted,
+                inserted_feature,
+                *base,
+                base_feature,
+                *result,
+                keep,
+            ),
+            StepOp::Unresolved { picked: Some(node) } => c.rest[node.0.index()] = None,
+            StepOp::PickUnknown { .. }
+            | StepOp::PickTracked { .. }
+            | StepOp::Unresolved { picked: None } => {}
+        }
+    }
+    c.diagnostics
+}
+
+/// One task-constraint plane of a step: its normal in the picked node's frame, its name and
+/// why it is there (for the notes of rule 7).
+struct TaskPlane {
+    normal: crate::geom::Dir3,
+    name: String,
+    why: String,
+}
+
+const KEEP: &str = "to keep free";
+
+/// Adds a plane the skill derives itself, unless one facing the same way is there already.
+fn push_derived(planes: &mut Vec<TaskPlane>, normal: crate::geom::Dir3, name: String, why: &str) {
+    if !planes.iter().any(|p| p.normal.dot(&normal) > 1.0 - 1e-9) {
+        planes.push(TaskPlane {
+            normal,
+            name,
+            why: why.into(),
+        });
+    }
+}
+
+struct Checker<'a> {
+    asm: &'a Assembly,
+    /// The plane (of the node's frame-owning part) each node rests on; `None` when unknown
+    /// because an earlier mistake was reported.
+    rest: Vec<Option<PlaneId>>,
+    diagnostics: Vec<Diagnostic>,
+}
+
+impl<'a> Checker<'a> {
+    fn owner_type(&self, node: NodeId) -> Option<&'a PartType> {
+        self.asm.part_type(self.asm.owner(node))
+    }
+
+    /// Rules 4 and 5 for the world file: every part and object has an entry, resting on a
+    /// stable plane of its type, on the table.
+    fn world(&mut self) {
+        let asm = self.asm;
+        let Some(world) = &asm.world else { return };
+        let world_name = asm.world_name.as_deref().unwrap_or("the world file");
+        for part in &asm.parts {
+            let Some(placement) = world.part(&part.name) else {
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        Code::ProgramStructure,
+                        part.decl_span,
+                        format!(
+                            "part `{}` has no entry under `parts:` in {world_name}",
+                            part.name
+                        ),
+                    )
+                    .help(format!(
+                        "add `{}: {{ rest: PLANE, at: [x, y] }}` under `parts:`",
+                        part.name
+                    )),
+                );
+                continue;
+            };
+            if !world.table.covers(placement.pose.xy_m) {
+                let [x, y] = placement.pose.xy_m;
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        Code::InvalidValue,
+                        placement.at_span,
+                        format!("part `{}` at [{x}, {y}] is not on the table", part.name),
+                    )
+                    .help(format!(
+                        "the table top spans x {:.3}..{:.3} and y {:.3}..{:.3}",
+                        world.table.center_xy_m[0] - 0.5 * world.table.size_m.x,
+                        world.table.center_xy_m[0] + 0.5 * world.table.size_m.x,
+                        world.table.center_xy_m[1] - 0.5 * world.table.size_m.y,
+                        world.table.center_xy_m[1] + 0.5 * world.table.size_m.y
+                    )),
+                );
+            }
+            let Some(ty) = part.type_id.map(|t| &asm.types[t.0 as usize]) else {
+                continue;
+            };
+            match ty.plane_id(&placement.rest) {
+                None => {
+                    let help =
+                        did_you_mean(&placement.rest, ty.planes.iter().map(|p| p.name.as_str()))
+                            .unwrap_or_else(|| stable_list(ty, &part.name));
+                    self.diagnostics.push(
+                        Diagnostic::new(
+                            Code::UnknownName,
+                            placement.rest_span,
+                            format!(
+                                "`{}` rests on `{}`, which is not a plane of `{}`",
+                                part.name, placement.rest, part.type_name
+                            ),
+                        )
+                        .help(help),
+                    );
+                }
+                Some(plane) if !ty.is_stable(plane) => {
+                    self.diagnostics.push(
+                        Diagnostic::new(
+                            Code::NotStable,
+                            placement.rest_span,
+                            format!(
+                                "`{}` cannot rest on `{}`: it is not a stable plane of `{}`",
+                                part.name, placement.rest, part.type_name
+                            ),
+                        )
+                        .help(stable_list(ty, &part.name)),
+                    );
+                }
+                Some(plane) => self.rest[part.leaf.0.index()] = Some(plane),
+            }
+        }
+        for object in &asm.objects {
+            if world.object(&object.name).is_none() {
+                self.diagnostics.push(
+                    Diagnostic::new(Code::ProgramStructure, object.decl_span, format!("object `{}` has no entry under `objects:` in {world_name}", object.name))
+                        .help(format!("the simulator needs its true shape: add `{}: {{ shape: {{ mesh: FILE }}, at: [x, y] }}` under `objects:`", object.name)),
+                );
+            }
+        }
+        let declared = |name: &str| asm.parts.iter().any(|p| p.name == name);
+        for placement in &world.parts {
+            if !declared(&placement.name) {
+                let help = did_you_mean(&placement.name, asm.parts.iter().map(|p| p.name.as_str()))
+                    .unwrap_or_else(|| {
+                        "remove the entry or declare the part in the program".into()
+                    });
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        Code::UnusedWorldEntry,
+                        placement.name_span,
+                        format!(
+                            "the world places `{}`, which the program does not declare",
+                            placement.name
+                        ),
+                    )
+                    .help(help),
+                );
+            }
+        }
+        for truth in &world.objects {
+            if !asm.objects.iter().any(|o| o.name == truth.name) {
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        Code::UnusedWorldEntry,
+                        truth.name_span,
+                        format!(
+                            "the world places object `{}`, which the program does not declare",
+                            truth.name
+                        ),
+                    )
+                    .help("remove the entry or declare it with `object NAME : unknown`"),
+                );
+            }
+        }
+    }
+
+    /// Rule 5 (stable planes), the W0001 warning and rule 7 for a `P.R`.
+    fn reconfigure(&mut self, node: NodeRef, plane: &PlaneRef, keep: &[PlaneRef]) {
+        let Some(ty) = self.owner_type(node.node) else {
+            return;
+        };
+        let name = self.asm.node_name(node.node).to_string();
+        let current = self.rest[node.node.0.index()];
+        if !ty.is_stable(plane.plane) {
+            self.diagnostics.push(
+                Diagnostic::new(
+                    Code::NotStable,
+                    plane.span,
+                    format!(
+                        "`{name}` cannot rest on `{}`: it is not a stable plane",
+                        ty.plane(plane.plane).name
+                    ),
+                )
+                .help(stable_list(ty, &name)),
+            );
+            self.rest[node.node.0.index()] = None;
+            return;
+        }
+        if current == Some(plane.plane) {
+            self.diagnostics.push(
+                Diagnostic::new(Code::AlreadyResting, plane.span, format!("`{name}` already rests on `{}`; this step picks it up and puts it back the same way", ty.plane(plane.plane).name))
+                    .help("remove the step, or rest it on another stable plane"),
+            );
+        }
+        let mut planes = Vec::new();
+        if let Some(current) = current {
+            push_derived(
+                &mut planes,
+                ty.plane(current).normal,
+                format!("{name}.{}", ty.plane(current).name),
+                "the plane it rests on now",
+            );
+        }
+        push_derived(
+            &mut planes,
+            ty.plane(plane.plane).normal,
+            format!("{name}.{}", ty.plane(plane.plane).name),
+            "the plane it will rest on",
+        );
+        self.add_keep(node.node, keep, &mut planes);
+        if current.is_some() {
+            self.grasp_rule(node, &planes);
+        }
+        self.rest[node.node.0.index()] = Some(plane.plane);
+    }
+
+    /// Rule 6 (the base feature faces up) and rule 7 for a `P.I`.
+    fn insert(
+        &mut self,
+        inserted: NodeRef,
+        inserted_feature: &FeatureRef,
+        base: NodeRef,
+        base_feature: &FeatureRef,
+        result: NodeId,
+        keep: &[PlaneRef],
+    ) {
+        let base_rest = self.rest[base.node.0.index()];
+        if let (Some(rest), Some(ty), Some((normal, _))) = (
+            base_rest,
+            self.owner_type(base.node),
+            self.asm.feature_in(base.node, base_feature),
+        ) {
+            let world_normal = resting_rotation(&ty.plane(rest).normal) * normal;
+            let tilt = angle_between(&world_normal, &up()).to_degrees();
+            if tilt > UPWARD_TOLERANCE_DEG {
+                let base_name = self.asm.node_name(base.node).to_string();
+                let facing = if tilt < 60.0 {
+                    format!("tilts {tilt:.0} degrees from vertical")
+                } else if tilt <= 120.0 {
+                    "faces sideways".to_string()
+                } else {
+                    "faces down".to_string()
+                };
+                let best = ty
+                    .stable
+                    .iter()
+                    .map(|&s| {
+                        (
+                            s,
+                            angle_between(&(resting_rotation(&ty.plane(s).normal) * normal), &up())
+                                .to_degrees(),
+                        )
+                    })
+                    .filter(|(_, a)| *a <= UPWARD_TOLERANCE_DEG)
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                let help = match best {
+                    Some((s, _)) => format!(
+                        "insert `P.R {base_name} rest {}` before this step",
+                        ty.plane(s).name
+                    ),
+                    None => format!(
+                        "no stable plane of `{base_name}` turns `{}` upward; mate another feature or add a stable plane",
+                        base_feature.written
+                    ),
+                };
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        Code::NotFacingUp,
+                        base_feature.span,
+                        format!("`{}` {facing} while `{base_name}` rests on `{}`; inserts come from above", base_feature.written, ty.plane(rest).name),
+                    )
+                    .help(help),
+                );
+            }
+        }
+
+        let inserted_rest = self.rest[inserted.node.0.index()];
+        if let (Some(rest), Some(ty), Some((normal, _))) = (
+            inserted_rest,
+            self.owner_type(inserted.node),
+            self.asm.feature_in(inserted.node, inserted_feature),
+        ) {
+            let name = self.asm.node_name(inserted.node).to_string();
+            let mut planes = Vec::new();
+            push_derived(
+                &mut planes,
+                ty.plane(rest).normal,
+                format!("{name}.{}", ty.plane(rest).name),
+                "the plane it rests on now",
+            );
+            push_derived(
+                &mut planes,
+                normal,
+                inserted_feature.written.clone(),
+                "its mating face",
+            );
+            self.add_keep(inserted.node, keep, &mut planes);
+            self.grasp_rule(inserted, &planes);
+        }
+        self.rest[result.0.index()] = base_rest;
+    }
+
+    /// Adds the `keep` planes to a step's task planes. T is a set of normals (eq. 3.6), so a
+    /// keep plane facing the same way as one already there adds nothing: W0002.
+    fn add_keep(&mut self, node: NodeId, keep: &[PlaneRef], planes: &mut Vec<TaskPlane>) {
+        for k in keep {
+            let Some((normal, _)) = self.asm.plane_in(node, k) else {
+                continue;
+            };
+            if let Some(existing) = planes.iter().find(|p| p.normal.dot(&normal) > 1.0 - 1e-9) {
+                let message = if existing.name != k.written {
+                    format!(
+                        "`keep {}` faces the same way as `{}`, which is already a task plane",
+                        k.written, existing.name
+                    )
+                } else if existing.why == KEEP {
+                    format!("`keep {}` is listed twice", k.written)
+                } else {
+                    format!(
+                        "`keep {}` is already a task plane of this step: {}",
+                        k.written, existing.why
+                    )
+                };
+                self.diagnostics.push(
+                    Diagnostic::new(Code::RedundantKeep, k.span, message)
+                        .help("remove it from the `keep` list; it changes nothing"),
+                );
+                continue;
+            }
+            planes.push(TaskPlane {
+                normal,
+                name: k.written.clone(),
+                why: KEEP.into(),
+            });
+        }
+    }
+
+    /// Rule 7: some grasp of the picked node must satisfy the task planes (eq. 3.7) above the
+    /// threshold. A subproduct is grasped by its frame-owning part.
+    fn grasp_rule(&mut self, picked: NodeRef, planes: &[TaskPlane]) {
+        let Some(ty) = self.owner_type(picked.node) else {
+            return;
+        };
+        let name = self.asm.node_name(picked.node).to_string();
+        let owner_type = self.asm.part(self.asm.owner(picked.node)).type_name.clone();
+        if ty.grasps.is_empty() {
+            self.diagnostics.push(
+                Diagnostic::new(Code::NoTaskGrasp, picked.span, format!("`{name}` has no grasps to pick it with"))
+                    .help(format!("add `grasps:` to part type `{owner_type}`, listed or as `{{ generate: {{ step: 15deg }} }}`")),
+            );
+            return;
+        }
+        let normals: Vec<_> = planes.iter().map(|p| p.normal).collect();
+        let (best_index, best) = ty
+            .grasps
+            .iter()
+            .map(|g| task::score(&g.closing, &g.approach, &normals, TaskWeights::default()))
+            .enumerate()
+            .max_by(|a, b| a.1.p.total_cmp(&b.1.p))
+            .expect("grasps are not empty");
+        let threshold = task::threshold(normals.len(), TaskWeights::default());
+        if best.p > threshold {
+            return;
+        }
+        let mut d = Diagnostic::new(
+            Code::NoTaskGrasp,
+            picked.span,
+            format!(
+                "no grasp of `{name}` keeps its task planes free: the best, grasp {} of {}, has P(C=1|u,t) = {:.2}, not above {threshold:.2}",
+                best_index + 1,
+                ty.grasps.len(),
+                best.p
+            ),
+        );
+        let (closing, approach, ideal) = task::best_possible(&normals, TaskWeights::default());
+        d = if ideal.p > threshold {
+            d.help(format!(
+                "add a grasp to `{owner_type}` that approaches along {} and closes along {} in its frame: it would score {:.2}",
+                show(&approach),
+                show(&closing),
+                ideal.p
+            ))
+        } else {
+            d.help(format!(
+                "no grasp at all keeps these {} planes free (the best possible scores {:.2}); drop a `keep` plane",
+                planes.len(),
+                ideal.p
+            ))
+        };
+        for p in planes {
+            d = d.note(format!("task plane `{}`: {}", p.name, p.why));
+        }
+        d = d.note(format!(
+            "with {} task planes the threshold is {threshold:.2}: a grasp that blocks any one of them scores at most that",
+            planes.len()
+        ));
+        self.diagnostics.push(d);
+    }
+}
+
+/// A direction for a message, rounded to two decimals.
+fn show(d: &crate::geom::Dir3) -> String {
+    let c = |v: f64| {
+        let r = (v * 100.0).round() / 100.0;
+        if r == 0.0 {
+            "0".to_string()
+        } else {
+            format!("{r}")
+        }
+    };
+    format!("[{}, {}, {}]", c(d.x), c(d.y), c(d.z))
+}
+
+fn stable_list(ty: &PartType, name: &str) -> String {
+    if ty.stable.is_empty() {
+        return format!(
+            "`{name}` has no stable planes; list some under `stable:` in part type `{}`",
+            ty.name
+        );
+    }
+    let names: Vec<String> = ty
+        .stable
+        .iter()
+        .map(|s| format!("`{}`", ty.plane(*s).name))
+        .collect();
+    format!("`{name}` can rest on {}", names.join(", "))
+}

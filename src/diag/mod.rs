@@ -1,0 +1,163 @@
+//! The one diagnostic type and its renderers.
+//!
+//! Every problem skillasm finds in what a user wrote (programs, part files, world files) is a
+//! [`Diagnostic`]: a stable [`Code`], a message stating one fact, the [`Span`] it is about, and
+//! help lines proposing the fix. Passes collect all their diagnostics instead of stopping at
+//! the first; [`render_text`] prints them compiler style and [`render_json`] for editors.
+
+mod render;
+mod source;
+mod suggest;
+
+pub use render::{render_json, render_text};
+pub use source::{FileId, LineCol, SourceFile, SourceMap, Span, display_name};
+pub use suggest::{closest, did_you_mean};
+
+/// Error or warning. Warnings are legal but suspicious and do not change the exit code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+impl Severity {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        }
+    }
+}
+
+macro_rules! codes {
+    ($($variant:ident = $code:literal, $severity:ident, $title:literal;)*) => {
+        /// Stable diagnostic codes. `docs/diagnostics.md` explains each one; codes are never
+        /// renumbered or reused.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Code {
+            $(#[doc = $title] $variant,)*
+        }
+
+        impl Code {
+            pub const ALL: &'static [Code] = &[$(Code::$variant,)*];
+
+            pub fn as_str(self) -> &'static str {
+                match self { $(Code::$variant => $code,)* }
+            }
+
+            pub fn severity(self) -> Severity {
+                match self { $(Code::$variant => Severity::$severity,)* }
+            }
+
+            /// One line saying what the code is about.
+            pub fn title(self) -> &'static str {
+                match self { $(Code::$variant => $title,)* }
+            }
+        }
+    };
+}
+
+codes! {
+    Syntax = "E0001", Error, "syntax error in a program";
+    UnknownName = "E0002", Error, "unknown part type, plane, feature, node or object";
+    NameConflict = "E0003", Error, "duplicate name, node used after it was consumed, feature mated twice";
+    ProgramStructure = "E0004", Error, "labels out of order, missing or repeated statement, unreadable file, missing world entry";
+    NotStable = "E0005", Error, "resting on a plane that is not a stable resting plane";
+    NotFacingUp = "E0006", Error, "insert into a feature that does not face upward";
+    NoTaskGrasp = "E0007", Error, "no grasp satisfies the step's task constraints";
+    Roots = "E0008", Error, "more than one root or leftover parts at the end";
+    WrongKind = "E0009", Error, "a name of the wrong kind for this statement, or a bad statement argument";
+    YamlSyntax = "E0101", Error, "YAML that does not parse";
+    DuplicateKey = "E0102", Error, "duplicate key in a YAML mapping";
+    Schema = "E0103", Error, "missing, unknown or wrongly typed key in a part or world file";
+    NotFinite = "E0104", Error, "NaN or infinity in a number";
+    BadUnit = "E0105", Error, "a unit that does not exist or does not fit";
+    Degenerate = "E0106", Error, "zero-length or degenerate direction";
+    NameMismatch = "E0107", Error, "part type name disagrees with its file name";
+    Mesh = "E0108", Error, "a mesh file that does not load";
+    InvalidValue = "E0109", Error, "a value out of its allowed range";
+    AlreadyResting = "W0001", Warning, "P.R to the plane the node already rests on";
+    RedundantKeep = "W0002", Warning, "keep plane that is already a task-constraint plane of the step";
+    UnusedObject = "W0003", Warning, "object declared but never picked";
+    UnusedWorldEntry = "W0004", Warning, "world entry for a name the program does not declare";
+    Normalized = "W0005", Warning, "direction that is not unit length, normalized";
+    Orthogonalized = "W0006", Warning, "grasp closing direction not perpendicular to its approach, corrected";
+}
+
+/// One problem in a user's input.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostic {
+    pub code: Code,
+    pub message: String,
+    /// Where the problem is; `None` only for problems with no place in any file.
+    pub span: Option<Span>,
+    /// Fixes to propose, one per line.
+    pub help: Vec<String>,
+    /// Related facts, for example where something was first defined.
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    /// A diagnostic at a place. Severity follows from the code.
+    pub fn new(code: Code, span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            code,
+            message: message.into(),
+            span: Some(span),
+            help: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// A diagnostic with no place in any file.
+    pub fn unplaced(code: Code, message: impl Into<String>) -> Self {
+        Diagnostic {
+            code,
+            message: message.into(),
+            span: None,
+            help: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    pub fn help(mut self, help: impl Into<String>) -> Self {
+        self.help.push(help.into());
+        self
+    }
+
+    pub fn note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    pub fn severity(&self) -> Severity {
+        self.code.severity()
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity() == Severity::Error
+    }
+}
+
+/// Why a file could not be opened, in words for a message.
+pub fn io_reason(error: &std::io::Error) -> String {
+    match error.kind() {
+        std::io::ErrorKind::NotFound => "it does not exist".into(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".into(),
+        std::io::ErrorKind::IsADirectory => "it is a folder".into(),
+        std::io::ErrorKind::InvalidData => "it is not valid text".into(),
+        _ => error.to_string(),
+    }
+}
+
+/// Orders diagnostics by file and position, errors before warnings at the same place, so that
+/// output is stable whatever order the passes ran in.
+pub fn sort(diagnostics: &mut [Diagnostic]) {
+    diagnostics.sort_by_key(|d| (d.span.map(|s| (s.file, s.start, s.end)), d.severity()));
+}
+
+/// Counts of errors and warnings.
+pub fn count(diagnostics: &[Diagnostic]) -> (usize, usize) {
+    let errors = diagnostics.iter().filter(|d| d.is_error()).count();
+    (errors, diagnostics.len() - errors)
+}

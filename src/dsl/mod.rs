@@ -1,0 +1,11 @@
+//! The `.asm` language front end: text to syntax tree and back.
+//!
+//! **Invariant:** `dsl` knows nothing about robots, parts or geometry; it only knows the
+//! language. pest types never leave `parse.rs`.
+
+pub mod ast;
+mod parse;
+mod print;
+
+pub use parse::{KEYWORDS, grammar_accepts, parse};
+pub use print::print;

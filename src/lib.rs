@@ -1,0 +1,13 @@
+//! skillasm: assembly skill programs for mobile manipulators.
+//!
+//! The pipeline: `.asm` text is parsed ([`dsl`]) into a syntax tree, built into an assembly
+//! tree and checked ([`assembly`]) against the part library and world ([`parts`]). See
+//! ARCHITECTURE.md for the map of modules and which way their dependencies run.
+
+pub mod assembly;
+pub mod diag;
+pub mod dsl;
+pub mod geom;
+pub mod grasp;
+pub mod parts;
+pub mod pipeline;

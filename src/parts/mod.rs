@@ -1,0 +1,392 @@
+//! Part libraries and world files: the YAML inputs a program names, read into typed values.
+//!
+//! This is an input edge like `dsl`: it reads files and reports problems with their places.
+//! What it produces ([`PartType`], [`Shape`], [`World`]) is plain data the libraries use;
+//! only the world's entries remember where they were written, so that the program check can
+//! point at them.
+
+pub mod mesh;
+pub mod part;
+pub mod shape;
+pub mod world;
+pub mod yaml;
+
+pub use part::{Feature, FeatureId, GraspSource, PartType, Plane, PlaneId};
+pub use shape::{Mesh, Shape};
+pub use world::{ObjectTruth, Obstacle, PartPlacement, PlanarPose, Table, World};
+
+use crate::diag::{Code, Diagnostic, SourceMap, Span, did_you_mean, display_name};
+use crate::dsl::ast::{self, Item, RobotSpec};
+use crate::geom::units::Dimension;
+use crate::geom::{Iso3, Rot3, Vec3};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use yaml::{Node, Reader};
+
+/// Index of a loaded part type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PartTypeId(pub u32);
+
+/// Everything a program's statements name, as far as it could be loaded.
+#[derive(Debug, Default)]
+pub struct Inputs {
+    /// Loaded part types; a type whose file is missing or broken maps to `None` (its problems
+    /// are already reported, so later passes stay quiet about it).
+    pub type_ids: HashMap<String, Option<PartTypeId>>,
+    pub types: Vec<PartType>,
+    pub world: Option<World>,
+    /// The world file's name as users see it.
+    pub world_name: Option<String>,
+    /// Whether the library folder could be opened at all.
+    pub library_found: bool,
+}
+
+impl Inputs {
+    pub fn type_id(&self, name: &str) -> Option<PartTypeId> {
+        self.type_ids.get(name).copied().flatten()
+    }
+}
+
+/// Whether a plane, feature or part name can be written in a program.
+pub fn is_program_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !crate::dsl::KEYWORDS.contains(&name)
+}
+
+/// Loads the library's part types used by the program's `part` statements and the world
+/// file. Paths in the program are relative to the program's folder. The first `library`
+/// and `world` statements count; repeated or missing ones are the program check's business.
+pub fn load(
+    program: &ast::Program,
+    program_path: &Path,
+    sources: &mut SourceMap,
+) -> (Inputs, Vec<Diagnostic>) {
+    let base = program_path.parent().unwrap_or(Path::new(""));
+    let mut inputs = Inputs::default();
+    let mut diagnostics = Vec::new();
+
+    let library = program.items.iter().find_map(|i| match i {
+        Item::Library { path, .. } => Some(path),
+        _ => None,
+    });
+    let library_dir = library.and_then(|lit| {
+        let dir = base.join(&lit.value);
+        if dir.is_dir() {
+            Some(dir)
+        } else {
+            let why = match std::fs::metadata(&dir) {
+                Ok(_) => "it is not a folder".to_string(),
+                Err(e) => crate::diag::io_reason(&e),
+            };
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::ProgramStructure,
+                    lit.span,
+                    format!(
+                        "cannot open the part library `{}`: {why}",
+                        display_name(&dir)
+                    ),
+                )
+                .help("the library path is relative to this program's folder"),
+            );
+            None
+        }
+    });
+    inputs.library_found = library_dir.is_some();
+
+    if let Some(dir) = &library_dir {
+        let mut listing: Option<Vec<String>> = None;
+        for item in &program.items {
+            let Item::Part { type_name, .. } = item else {
+                continue;
+            };
+            if inputs.type_ids.contains_key(&type_name.text) {
+                continue;
+            }
+            let id = load_part_type(
+                dir,
+                type_name,
+                &mut listing,
+                &mut inputs.types,
+                sources,
+                &mut diagnostics,
+            );
+            inputs.type_ids.insert(type_name.text.clone(), id);
+        }
+    }
+
+    let world = program.items.iter().find_map(|i| match i {
+        Item::World { path, .. } => Some(path),
+        _ => None,
+    });
+    if let Some(lit) = world {
+        let path = base.join(&lit.value);
+        inputs.world_name = Some(display_name(&path));
+        if let Some(root) = read_yaml(&path, lit.span, "world file", sources, &mut diagnostics) {
+            let mut r = Reader {
+                diagnostics: &mut diagnostics,
+            };
+            inputs.world = world::read_world(&mut r, &root, path.parent().unwrap_or(Path::new("")));
+        }
+    }
+
+    for item in &program.items {
+        if let Item::Robot {
+            robot: RobotSpec::File(lit),
+            ..
+        } = item
+        {
+            let path = base.join(&lit.value);
+            if let Err(e) = std::fs::File::open(&path) {
+                diagnostics.push(
+                    Diagnostic::new(Code::ProgramStructure, lit.span, format!("cannot read the robot description `{}`: {}", display_name(&path), crate::diag::io_reason(&e)))
+                        .help("the robot path is relative to this program's folder; `robot default` uses the built-in robot"),
+                );
+            }
+        }
+    }
+    (inputs, diagnostics)
+}
+
+fn load_part_type(
+    dir: &Path,
+    type_name: &ast::Ident,
+    listing: &mut Option<Vec<String>>,
+    types: &mut Vec<PartType>,
+    sources: &mut SourceMap,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<PartTypeId> {
+    let path = dir.join(format!("{}.yaml", type_name.text));
+    if !path.is_file() {
+        let names = listing.get_or_insert_with(|| library_types(dir));
+        let mut d = Diagnostic::new(
+            Code::UnknownName,
+            type_name.span,
+            format!(
+                "unknown part type `{}`: there is no `{}.yaml` in the library",
+                type_name.text, type_name.text
+            ),
+        );
+        d = match did_you_mean(&type_name.text, names.iter().map(String::as_str)) {
+            Some(hint) => d.help(hint),
+            None if names.is_empty() => {
+                d.help("the library has no part files; add one YAML file per part type")
+            }
+            None => d.help(format!(
+                "the library has {}",
+                names
+                    .iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+        };
+        diagnostics.push(d);
+        return None;
+    }
+    let root = read_yaml(&path, type_name.span, "part file", sources, diagnostics)?;
+    let errors_before = diagnostics.iter().filter(|d| d.is_error()).count();
+    let mut r = Reader { diagnostics };
+    let part = part::read_part(&mut r, &root, &type_name.text, dir)?;
+    if diagnostics.iter().filter(|d| d.is_error()).count() > errors_before {
+        return None;
+    }
+    types.push(part);
+    Some(PartTypeId(types.len() as u32 - 1))
+}
+
+/// The part types a library folder offers: its `*.yaml` file stems, sorted.
+fn library_types(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let p = e.path();
+            (p.extension().and_then(|x| x.to_str()) == Some("yaml"))
+                .then(|| p.file_stem()?.to_str().map(String::from))
+                .flatten()
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+/// Reads and parses a YAML file named at `named_at`, adding it to the sources. Problems
+/// opening it are reported at `named_at`; problems inside it, in the file.
+fn read_yaml(
+    path: &PathBuf,
+    named_at: Span,
+    what: &str,
+    sources: &mut SourceMap,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<Node> {
+    let shown = display_name(path);
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::ProgramStructure,
+                    named_at,
+                    format!(
+                        "cannot read the {what} `{shown}`: {}",
+                        crate::diag::io_reason(&e)
+                    ),
+                )
+                .help("paths are relative to the folder of the file that names them"),
+            );
+            return None;
+        }
+    };
+    let (text, bad_utf8) = match String::from_utf8(bytes) {
+        Ok(t) => (t, None),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            (String::from_utf8_lossy(e.as_bytes()).into_owned(), Some(at))
+        }
+    };
+    let file = sources.add(path, text);
+    if let Some(at) = bad_utf8 {
+        diagnostics.push(
+            Diagnostic::new(
+                Code::YamlSyntax,
+                Span::new(file, at, at + 1),
+                format!("the {what} is not valid UTF-8"),
+            )
+            .help("save the file as UTF-8 text"),
+        );
+        return None;
+    }
+    let (root, parse_diagnostics) = yaml::parse(file, sources.get(file));
+    diagnostics.extend(parse_diagnostics);
+    root
+}
+
+const SHAPE_KINDS: &[&str] = &["box", "cylinder", "mesh", "compound"];
+
+/// A shape (LANGUAGE.md): `{ box: [x, y, z] }`, `{ cylinder: { radius, height } }`,
+/// `{ mesh: FILE }` (relative to `dir`) or `{ compound: [ { shape, at, rpy } ] }`.
+pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &str, dir: &Path) -> Option<Shape> {
+    let m = r.mapping(node, path, SHAPE_KINDS, &[])?;
+    let kinds: Vec<(&str, Span, &Node)> = m
+        .entries()
+        .filter(|(k, _, _)| SHAPE_KINDS.contains(k))
+        .collect();
+    let [(kind, _, value)] = kinds[..] else {
+        if kinds.is_empty() && !m.is_empty() {
+            return None; // only unknown keys: reported by `mapping`, with the list of kinds
+        }
+        let found = if kinds.is_empty() {
+            "none".to_string()
+        } else {
+            kinds
+                .iter()
+                .map(|k| format!("`{}`", k.0))
+                .collect::<Vec<_>>()
+                .join(" and ")
+        };
+        r.push(
+            Diagnostic::new(Code::Schema, node.span, format!("`{path}` must have exactly one of `box`, `cylinder`, `mesh` or `compound`, found {found}"))
+                .help("write for example `{ box: [0.06, 0.06, 0.03] }`"),
+        );
+        return None;
+    };
+    let inner = format!("{path}.{kind}");
+    match kind {
+        "box" => {
+            let [x, y, z] = r.numbers::<3>(value, &inner, Dimension::Length)?;
+            if x > 0.0 && y > 0.0 && z > 0.0 {
+                Some(Shape::Box {
+                    half_extents_m: Vec3::new(x, y, z) * 0.5,
+                })
+            } else {
+                r.push(
+                    Diagnostic::new(
+                        Code::InvalidValue,
+                        value.span,
+                        format!("`{inner}` must have three positive sizes"),
+                    )
+                    .help("sizes are the box's full extents along x, y and z"),
+                );
+                None
+            }
+        }
+        "cylinder" => {
+            let c = r.mapping(value, &inner, &["radius", "height"], &["radius", "height"])?;
+            let radius = c
+                .get("radius")
+                .and_then(|n| r.positive(n, &format!("{inner}.radius"), Dimension::Length));
+            let height = c
+                .get("height")
+                .and_then(|n| r.positive(n, &format!("{inner}.height"), Dimension::Length));
+            Some(Shape::Cylinder {
+                radius_m: radius?,
+                half_height_m: height? * 0.5,
+            })
+        }
+        "mesh" => {
+            let file = r.string(value, &inner)?;
+            let mesh_path = dir.join(&file);
+            match mesh::read_mesh(&mesh_path) {
+                Ok(mesh) => Some(Shape::Mesh(mesh)),
+                Err(why) => {
+                    r.push(
+                        Diagnostic::new(Code::Mesh, value.span, format!("the mesh `{}` does not load: {why}", display_name(&mesh_path)))
+                            .help("mesh paths are relative to the file that names them; STL and OBJ files in metres load"),
+                    );
+                    None
+                }
+            }
+        }
+        _ => {
+            let items = r.list(value, &inner, "placed shapes")?;
+            if items.is_empty() {
+                r.push(
+                    Diagnostic::new(
+                        Code::InvalidValue,
+                        value.span,
+                        format!("`{inner}` is empty"),
+                    )
+                    .help("a compound lists at least one `{ shape, at, rpy }`"),
+                );
+                return None;
+            }
+            let mut children = Vec::new();
+            let mut ok = true;
+            for (i, item) in items.iter().enumerate() {
+                let p = format!("{inner}[{i}]");
+                let Some(e) = r.mapping(item, &p, &["shape", "at", "rpy"], &["shape"]) else {
+                    ok = false;
+                    continue;
+                };
+                let shape = e
+                    .get("shape")
+                    .and_then(|n| read_shape(r, n, &format!("{p}.shape"), dir));
+                let at = match e.get("at") {
+                    Some(n) => r.numbers::<3>(n, &format!("{p}.at"), Dimension::Length),
+                    None => Some([0.0; 3]),
+                };
+                let rpy = match e.get("rpy") {
+                    Some(n) => r.numbers::<3>(n, &format!("{p}.rpy"), Dimension::Angle),
+                    None => Some([0.0; 3]),
+                };
+                match (shape, at, rpy) {
+                    (Some(shape), Some([x, y, z]), Some([roll, pitch, yaw])) => children.push((
+                        Iso3::from_parts(
+                            Vec3::new(x, y, z).into(),
+                            Rot3::from_euler_angles(roll, pitch, yaw),
+                        ),
+                        shape,
+                    )),
+                    _ => ok = false,
+                }
+            }
+            ok.then_some(Shape::Compound(children))
+        }
+    }
+}

@@ -1,0 +1,355 @@
+//! Part types: one YAML file per type in a part library (LANGUAGE.md "Part files").
+
+use super::shape::Shape;
+use super::yaml::{Node, Reader};
+use super::{is_program_name, read_shape};
+use crate::diag::{Code, Diagnostic, did_you_mean};
+use crate::geom::units::Dimension;
+use crate::geom::{Dir3, Pt3};
+use crate::grasp::Grasp;
+use crate::grasp::generate::rotated_parallel;
+use std::path::Path;
+
+/// Index of a plane in its part type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PlaneId(pub u32);
+
+/// Index of a feature in its part type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FeatureId(pub u32);
+
+/// A task-relevant face in the part frame: its outward normal and a point on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plane {
+    pub name: String,
+    pub normal: Dir3,
+    pub point: Pt3,
+}
+
+/// A mating frame in the part frame: a point and the outward normal of the mating face.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Feature {
+    pub name: String,
+    pub point: Pt3,
+    pub normal: Dir3,
+}
+
+/// Where a part type's grasps came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GraspSource {
+    /// Listed one by one in the part file.
+    Explicit,
+    /// Rotated about the major axes in steps (fig. 3.17).
+    Generated { step_rad: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartType {
+    pub name: String,
+    pub shape: Shape,
+    pub mass_kg: Option<f64>,
+    pub planes: Vec<Plane>,
+    /// Planes the part may rest on.
+    pub stable: Vec<PlaneId>,
+    pub features: Vec<Feature>,
+    pub grasps: Vec<Grasp>,
+    pub grasp_source: GraspSource,
+}
+
+impl PartType {
+    pub fn plane_id(&self, name: &str) -> Option<PlaneId> {
+        self.planes
+            .iter()
+            .position(|p| p.name == name)
+            .map(|i| PlaneId(i as u32))
+    }
+
+    pub fn feature_id(&self, name: &str) -> Option<FeatureId> {
+        self.features
+            .iter()
+            .position(|f| f.name == name)
+            .map(|i| FeatureId(i as u32))
+    }
+
+    pub fn plane(&self, id: PlaneId) -> &Plane {
+        &self.planes[id.0 as usize]
+    }
+
+    pub fn feature(&self, id: FeatureId) -> &Feature {
+        &self.features[id.0 as usize]
+    }
+
+    pub fn is_stable(&self, id: PlaneId) -> bool {
+        self.stable.contains(&id)
+    }
+}
+
+const PART_KEYS: &[&str] = &[
+    "name", "shape", "mass", "planes", "stable", "features", "grasps",
+];
+
+/// Reads a part type from its parsed file. `file_stem` is the type name the library file
+/// was found under; `dir` resolves mesh paths.
+pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Option<PartType> {
+    let top = r.mapping(root, "part file", PART_KEYS, &["name", "shape"])?;
+    let name = top.get("name").and_then(|n| {
+        let name = r.string(n, "name")?;
+        if name != file_stem {
+            r.push(
+                Diagnostic::new(
+                    Code::NameMismatch,
+                    n.span,
+                    format!("the part type is named `{name}` but its file is `{file_stem}.yaml`"),
+                )
+                .help(format!(
+                    "rename the file to `{name}.yaml` or write `name: {file_stem}`"
+                )),
+            );
+            return None;
+        }
+        Some(name)
+    });
+    let shape = top
+        .get("shape")
+        .and_then(|n| read_shape(r, n, "shape", dir));
+    let mass_kg = top
+        .get("mass")
+        .and_then(|n| r.positive(n, "mass", Dimension::Mass));
+    // Names of planes written in the file, also those whose values were wrong (reported), so
+    // that `stable` does not report them a second time.
+    let mut declared_planes = Vec::new();
+    let planes = top
+        .get("planes")
+        .map_or_else(Vec::new, |n| {
+            read_frames(r, n, "planes", &mut declared_planes, |r, node, path| {
+                let m = r.mapping(node, path, &["normal", "point"], &["normal", "point"])?;
+                let normal = m
+                    .get("normal")
+                    .and_then(|n| r.direction(n, &format!("{path}.normal")));
+                let point = m
+                    .get("point")
+                    .and_then(|n| r.point(n, &format!("{path}.point")));
+                Some((normal?, point?))
+            })
+        })
+        .into_iter()
+        .map(|(name, (normal, point))| Plane {
+            name,
+            normal,
+            point,
+        })
+        .collect::<Vec<_>>();
+    let features = top
+        .get("features")
+        .map_or_else(Vec::new, |n| {
+            read_frames(r, n, "features", &mut Vec::new(), |r, node, path| {
+                let m = r.mapping(node, path, &["point", "normal"], &["point", "normal"])?;
+                let point = m
+                    .get("point")
+                    .and_then(|n| r.point(n, &format!("{path}.point")));
+                let normal = m
+                    .get("normal")
+                    .and_then(|n| r.direction(n, &format!("{path}.normal")));
+                Some((point?, normal?))
+            })
+        })
+        .into_iter()
+        .map(|(name, (point, normal))| Feature {
+            name,
+            point,
+            normal,
+        })
+        .collect::<Vec<_>>();
+    let stable = top
+        .get("stable")
+        .map_or_else(Vec::new, |n| read_stable(r, n, &planes, &declared_planes));
+    let (grasps, grasp_source) = match (top.get("grasps"), &shape) {
+        (Some(n), Some(shape)) => read_grasps(r, n, shape)?,
+        (Some(_), None) => return None,
+        (None, _) => (Vec::new(), GraspSource::Explicit),
+    };
+    Some(PartType {
+        name: name?,
+        shape: shape?,
+        mass_kg,
+        planes,
+        stable,
+        features,
+        grasps,
+        grasp_source,
+    })
+}
+
+/// A mapping of named frames (planes or features), each read by `read`. Names must be
+/// writable in a program.
+fn read_frames<T>(
+    r: &mut Reader,
+    node: &Node,
+    path: &str,
+    declared: &mut Vec<String>,
+    mut read: impl FnMut(&mut Reader, &Node, &str) -> Option<T>,
+) -> Vec<(String, T)> {
+    let Some(m) = r.mapping(node, path, &[], &[]) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for (name, key_span, value) in m.entries() {
+        declared.push(name.to_string());
+        if !is_program_name(name) {
+            r.push(
+                Diagnostic::new(Code::InvalidValue, key_span, format!("`{name}` cannot be written in a program"))
+                    .help("names are letters, digits and `_`, start with a letter or `_`, and are not keywords"),
+            );
+            continue;
+        }
+        if let Some(value) = read(r, value, &format!("{path}.{name}")) {
+            out.push((name.to_string(), value));
+        }
+    }
+    out
+}
+
+fn read_stable(r: &mut Reader, node: &Node, planes: &[Plane], declared: &[String]) -> Vec<PlaneId> {
+    let Some(items) = r.list(node, "stable", "plane names") else {
+        return Vec::new();
+    };
+    let mut stable = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let Some(name) = r.string(item, &format!("stable[{i}]")) else {
+            continue;
+        };
+        match planes.iter().position(|p| p.name == name) {
+            Some(index) if stable.contains(&PlaneId(index as u32)) => r.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    item.span,
+                    format!("`stable` lists `{name}` twice"),
+                )
+                .help("list every resting plane once"),
+            ),
+            Some(index) => stable.push(PlaneId(index as u32)),
+            None if declared.contains(&name) => {}
+            None => {
+                let help = did_you_mean(&name, planes.iter().map(|p| p.name.as_str()))
+                    .unwrap_or_else(|| "every stable plane must be defined under `planes:`".into());
+                r.push(
+                    Diagnostic::new(
+                        Code::UnknownName,
+                        item.span,
+                        format!("`stable` names `{name}`, which is not a plane of this part"),
+                    )
+                    .help(help),
+                );
+            }
+        }
+    }
+    stable
+}
+
+/// Grasps, explicit or generated (LANGUAGE.md: `grasps: { generate: { step: 15deg } }`).
+fn read_grasps(r: &mut Reader, node: &Node, shape: &Shape) -> Option<(Vec<Grasp>, GraspSource)> {
+    if let super::yaml::Value::Map(_) = node.value {
+        let m = r.mapping(node, "grasps", &["generate"], &["generate"])?;
+        let g = r.mapping(m.get("generate")?, "grasps.generate", &["step"], &["step"])?;
+        let step_node = g.get("step")?;
+        let step_rad = r.positive(step_node, "grasps.generate.step", Dimension::Angle)?;
+        if step_rad > std::f64::consts::PI + 1e-9 {
+            r.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    step_node.span,
+                    "`grasps.generate.step` is more than half a turn",
+                )
+                .help("use a step between 1deg and 180deg, like `15deg`"),
+            );
+            return None;
+        }
+        if step_rad < 1f64.to_radians() - 1e-12 {
+            r.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    step_node.span,
+                    "`grasps.generate.step` is below one degree",
+                )
+                .help("a step of 1deg already makes 1080 grasps; use something like `15deg`"),
+            );
+            return None;
+        }
+        let grasps = rotated_parallel(shape.aabb_center(), |d| shape.width_along(d), step_rad)
+            .into_iter()
+            .map(|(_, _, g)| g)
+            .collect();
+        return Some((grasps, GraspSource::Generated { step_rad }));
+    }
+    let items = r.list(node, "grasps", "grasps")?;
+    let mut grasps = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let path = format!("grasps[{i}]");
+        let keys = ["position", "approach", "closing", "width"];
+        let Some(m) = r.mapping(item, &path, &keys, &keys) else {
+            continue;
+        };
+        let position = m
+            .get("position")
+            .and_then(|n| r.point(n, &format!("{path}.position")));
+        let approach = m
+            .get("approach")
+            .and_then(|n| r.direction(n, &format!("{path}.approach")));
+        let closing = m
+            .get("closing")
+            .and_then(|n| r.direction(n, &format!("{path}.closing")));
+        let width = m
+            .get("width")
+            .and_then(|n| r.positive(n, &format!("{path}.width"), Dimension::Length));
+        let (Some(position), Some(approach), Some(closing), Some(width_m)) =
+            (position, approach, closing, width)
+        else {
+            continue;
+        };
+        let Some(closing) = perpendicular_closing(r, item, &path, approach, closing) else {
+            continue;
+        };
+        grasps.push(Grasp {
+            position,
+            approach,
+            closing,
+            width_m,
+        });
+    }
+    Some((grasps, GraspSource::Explicit))
+}
+
+/// An antipodal grasp closes across its approach. A closing direction a little off
+/// perpendicular is corrected with a warning; one along the approach is an error.
+fn perpendicular_closing(
+    r: &mut Reader,
+    item: &Node,
+    path: &str,
+    approach: Dir3,
+    closing: Dir3,
+) -> Option<Dir3> {
+    let cos = approach.dot(&closing);
+    if cos.abs() > (5f64).to_radians().cos() {
+        r.push(
+            Diagnostic::new(
+                Code::Degenerate,
+                item.span,
+                format!("`{path}` closes along its approach direction"),
+            )
+            .help(
+                "the fingers close across the approach: make `closing` perpendicular to `approach`",
+            ),
+        );
+        return None;
+    }
+    if cos.abs() > 1e-6 {
+        let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
+        r.push(
+            Diagnostic::new(Code::Orthogonalized, item.span, format!("`{path}`: closing is {angle:.1} degrees from its approach, not 90; it was corrected"))
+                .help("make `closing` perpendicular to `approach` to silence this warning"),
+        );
+    }
+    Some(Dir3::new_normalize(
+        closing.into_inner() - approach.into_inner() * cos,
+    ))
+}

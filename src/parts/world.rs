@@ -1,0 +1,229 @@
+//! World files: the initial scene for dry runs and the simulator (LANGUAGE.md "World files").
+
+use super::read_shape;
+use super::shape::Shape;
+use super::yaml::{Node, Reader};
+use crate::diag::Span;
+use crate::geom::units::Dimension;
+use crate::geom::{Iso3, Rot3, Vec3};
+use std::path::Path;
+
+/// The table: a box standing on the floor, its top surface at z = height.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    pub size_m: Vec3,
+    pub center_xy_m: [f64; 2],
+}
+
+impl Table {
+    pub fn top_z_m(&self) -> f64 {
+        self.size_m.z
+    }
+
+    /// Whether a point of the floor plan lies over the table top.
+    pub fn covers(&self, xy: [f64; 2]) -> bool {
+        (xy[0] - self.center_xy_m[0]).abs() <= 0.5 * self.size_m.x
+            && (xy[1] - self.center_xy_m[1]).abs() <= 0.5 * self.size_m.y
+    }
+}
+
+/// A planar pose on the floor or the table: position and rotation about the vertical.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanarPose {
+    pub xy_m: [f64; 2],
+    pub yaw_rad: f64,
+}
+
+/// Where a declared part lies at the start, and where that is written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartPlacement {
+    pub name: String,
+    pub name_span: Span,
+    /// The plane it rests on, by name; checked against its part type by the program check.
+    pub rest: String,
+    pub rest_span: Span,
+    pub pose: PlanarPose,
+    pub at_span: Span,
+}
+
+/// The true shape and place of an `object`, known to the simulator only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectTruth {
+    pub name: String,
+    pub name_span: Span,
+    pub shape: Shape,
+    pub pose: PlanarPose,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    pub shape: Shape,
+    pub world_from_obstacle: Iso3,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct World {
+    pub table: Table,
+    /// Initial base pose: the virtual joints x, y, theta.
+    pub robot_start: PlanarPose,
+    pub parts: Vec<PartPlacement>,
+    pub objects: Vec<ObjectTruth>,
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl World {
+    pub fn part(&self, name: &str) -> Option<&PartPlacement> {
+        self.parts.iter().find(|p| p.name == name)
+    }
+
+    pub fn object(&self, name: &str) -> Option<&ObjectTruth> {
+        self.objects.iter().find(|o| o.name == name)
+    }
+}
+
+const WORLD_KEYS: &[&str] = &["table", "robot", "parts", "objects", "obstacles"];
+
+/// Reads a world from its parsed file; `dir` resolves mesh paths.
+pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
+    let top = r.mapping(root, "world file", WORLD_KEYS, &["table"])?;
+    let table = top.get("table").and_then(|n| {
+        let m = r.mapping(n, "table", &["size", "at"], &["size", "at"])?;
+        let size = m.get("size").and_then(|n| positive3(r, n, "table.size"));
+        let at = m
+            .get("at")
+            .and_then(|n| r.numbers::<2>(n, "table.at", Dimension::Length));
+        Some(Table {
+            size_m: size?,
+            center_xy_m: at?,
+        })
+    });
+    let robot_start = match top.get("robot") {
+        None => Some(PlanarPose {
+            xy_m: [0.0, 0.0],
+            yaw_rad: 0.0,
+        }),
+        Some(n) => r
+            .mapping(n, "robot", &["at", "yaw"], &["at"])
+            .and_then(|m| planar(r, &m, "robot")),
+    };
+    let mut parts = Vec::new();
+    if let Some(m) = top
+        .get("parts")
+        .and_then(|n| r.mapping(n, "parts", &[], &[]))
+    {
+        for (name, name_span, value) in m.entries() {
+            let path = format!("parts.{name}");
+            let Some(e) = r.mapping(value, &path, &["rest", "at", "yaw"], &["rest", "at"]) else {
+                continue;
+            };
+            let rest = e
+                .get("rest")
+                .and_then(|n| Some((r.string(n, &format!("{path}.rest"))?, n.span)));
+            let pose = planar(r, &e, &path);
+            let (Some((rest, rest_span)), Some(pose), Some(at)) = (rest, pose, e.get("at")) else {
+                continue;
+            };
+            parts.push(PartPlacement {
+                name: name.to_string(),
+                name_span,
+                rest,
+                rest_span,
+                pose,
+                at_span: at.span,
+            });
+        }
+    }
+    let mut objects = Vec::new();
+    if let Some(m) = top
+        .get("objects")
+        .and_then(|n| r.mapping(n, "objects", &[], &[]))
+    {
+        for (name, name_span, value) in m.entries() {
+            let path = format!("objects.{name}");
+            let Some(e) = r.mapping(value, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
+                continue;
+            };
+            let shape = e
+                .get("shape")
+                .and_then(|n| read_shape(r, n, &format!("{path}.shape"), dir));
+            let pose = planar(r, &e, &path);
+            if let (Some(shape), Some(pose)) = (shape, pose) {
+                objects.push(ObjectTruth {
+                    name: name.to_string(),
+                    name_span,
+                    shape,
+                    pose,
+                });
+            }
+        }
+    }
+    let mut obstacles = Vec::new();
+    if let Some(items) = top
+        .get("obstacles")
+        .and_then(|n| r.list(n, "obstacles", "obstacles"))
+    {
+        for (i, item) in items.iter().enumerate() {
+            let path = format!("obstacles[{i}]");
+            let Some(e) = r.mapping(item, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
+                continue;
+            };
+            let shape = e
+                .get("shape")
+                .and_then(|n| read_shape(r, n, &format!("{path}.shape"), dir));
+            let at = e
+                .get("at")
+                .and_then(|n| r.numbers::<3>(n, &format!("{path}.at"), Dimension::Length));
+            let yaw = yaw(r, &e, &path);
+            if let (Some(shape), Some([x, y, z]), Some(yaw)) = (shape, at, yaw) {
+                let world_from_obstacle = Iso3::from_parts(
+                    Vec3::new(x, y, z).into(),
+                    Rot3::from_axis_angle(&Vec3::z_axis(), yaw),
+                );
+                obstacles.push(Obstacle {
+                    shape,
+                    world_from_obstacle,
+                });
+            }
+        }
+    }
+    Some(World {
+        table: table?,
+        robot_start: robot_start?,
+        parts,
+        objects,
+        obstacles,
+    })
+}
+
+fn positive3(r: &mut Reader, node: &Node, path: &str) -> Option<Vec3> {
+    let [x, y, z] = r.numbers::<3>(node, path, Dimension::Length)?;
+    let items = match &node.value {
+        super::yaml::Value::Seq(items) => items,
+        _ => return None,
+    };
+    let mut ok = true;
+    for (i, item) in items.iter().enumerate() {
+        ok &= r
+            .positive(item, &format!("{path}[{i}]"), Dimension::Length)
+            .is_some();
+    }
+    ok.then(|| Vec3::new(x, y, z))
+}
+
+fn yaw(r: &mut Reader, m: &super::yaml::Mapping, path: &str) -> Option<f64> {
+    match m.get("yaw") {
+        None => Some(0.0),
+        Some(n) => r.number(n, &format!("{path}.yaw"), Dimension::Angle),
+    }
+}
+
+fn planar(r: &mut Reader, m: &super::yaml::Mapping, path: &str) -> Option<PlanarPose> {
+    let at = m
+        .get("at")
+        .and_then(|n| r.numbers::<2>(n, &format!("{path}.at"), Dimension::Length));
+    let yaw = yaw(r, m, path);
+    Some(PlanarPose {
+        xy_m: at?,
+        yaw_rad: yaw?,
+    })
+}

@@ -1,0 +1,724 @@
+//! YAML with places: a small tree built from the yaml-rust2 event parser in which every node
+//! keeps its span, and a [`Reader`] that turns nodes into typed values while collecting every
+//! problem as a [`Diagnostic`] naming the key and its line. Part and world files are read
+//! through it, so that a bad value deep inside a file is reported right where it stands.
+
+use crate::diag::{Code, Diagnostic, FileId, SourceFile, Span, did_you_mean};
+use crate::geom::units::{Dimension, QuantityError, parse_quantity};
+use crate::geom::{Dir3, Pt3, Vec3};
+use std::collections::HashMap;
+use yaml_rust2::parser::{Event, Parser};
+use yaml_rust2::scanner::{Marker, TScalarStyle};
+
+/// Upper bound on nodes made by alias expansion, against "billion laughs" files.
+const MAX_ALIAS_NODES: usize = 1_000_000;
+
+#[derive(Clone, Debug)]
+pub struct Node {
+    pub value: Value,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub enum Value {
+    /// A scalar as written; `quoted` scalars are always strings.
+    Scalar {
+        text: String,
+        quoted: bool,
+    },
+    Seq(Vec<Node>),
+    /// Entries in file order. Duplicate keys are reported while parsing and only the first
+    /// entry of a key is kept.
+    Map(Vec<(Node, Node)>),
+}
+
+impl Node {
+    fn kind_name(&self) -> &'static str {
+        match &self.value {
+            Value::Scalar {
+                text,
+                quoted: false,
+            } if is_null(text) => "nothing",
+            Value::Scalar { .. } => "a scalar",
+            Value::Seq(_) => "a list",
+            Value::Map(_) => "a mapping",
+        }
+    }
+
+    pub fn is_null(&self) -> bool {
+        matches!(&self.value, Value::Scalar { text, quoted: false } if is_null(text))
+    }
+}
+
+fn is_null(text: &str) -> bool {
+    matches!(text, "" | "~" | "null" | "Null" | "NULL")
+}
+
+/// Parses one YAML document. Syntax errors end parsing; duplicate keys are reported and
+/// parsing goes on.
+pub fn parse(file: FileId, source: &SourceFile) -> (Option<Node>, Vec<Diagnostic>) {
+    let mut builder = Builder {
+        file,
+        source,
+        stack: Vec::new(),
+        anchors: HashMap::new(),
+        alias_nodes: 0,
+        diagnostics: Vec::new(),
+        root: None,
+        documents: 0,
+    };
+    let mut parser = Parser::new_from_str(&source.text);
+    loop {
+        match parser.next_token() {
+            Ok((Event::StreamEnd, _)) => break,
+            Ok((event, mark)) => {
+                if let Err(d) = builder.event(event, mark) {
+                    builder.diagnostics.push(d);
+                    return (None, builder.diagnostics);
+                }
+            }
+            Err(error) => {
+                let at = builder.offset(error.marker());
+                let span = Span::new(file, at, at + 1);
+                builder.diagnostics.push(
+                    Diagnostic::new(
+                        Code::YamlSyntax,
+                        span,
+                        format!("this is not valid YAML: {}", error.info()),
+                    )
+                    .help("check the indentation and the brackets around this place"),
+                );
+                return (None, builder.diagnostics);
+            }
+        }
+    }
+    if builder.root.is_none() {
+        let span = Span::new(file, 0, 0);
+        builder.diagnostics.push(
+            Diagnostic::new(Code::YamlSyntax, span, "the file holds no YAML document")
+                .help("the file is empty; write its keys"),
+        );
+    }
+    (builder.root, builder.diagnostics)
+}
+
+enum Open {
+    Seq {
+        items: Vec<Node>,
+        start: usize,
+        anchor: usize,
+    },
+    Map {
+        entries: Vec<(Node, Node)>,
+        pending_key: Option<Node>,
+        start: Option<usize>,
+        anchor: usize,
+    },
+}
+
+struct Builder<'s> {
+    file: FileId,
+    source: &'s SourceFile,
+    stack: Vec<Open>,
+    anchors: HashMap<usize, Node>,
+    alias_nodes: usize,
+    diagnostics: Vec<Diagnostic>,
+    root: Option<Node>,
+    documents: usize,
+}
+
+impl Builder<'_> {
+    fn offset(&self, mark: &Marker) -> usize {
+        self.source.offset_of(mark.line(), mark.col() + 1)
+    }
+
+    fn event(&mut self, event: Event, mark: Marker) -> Result<(), Diagnostic> {
+        let at = self.offset(&mark);
+        match event {
+            Event::DocumentStart => {
+                self.documents += 1;
+                if self.documents > 1 {
+                    let span = Span::new(self.file, at, at + 3);
+                    return Err(Diagnostic::new(Code::YamlSyntax, span, "a second YAML document in one file")
+                        .help("a part or world file holds one document; remove this `---` and what follows or merge it"));
+                }
+            }
+            Event::Scalar(text, style, anchor, _) => {
+                let quoted = !matches!(style, TScalarStyle::Plain);
+                let end = self.scalar_end(at, &text, quoted);
+                let node = Node {
+                    value: Value::Scalar { text, quoted },
+                    span: Span::new(self.file, at, end),
+                };
+                self.remember(anchor, &node);
+                self.push(node);
+            }
+            Event::SequenceStart(anchor, _) => self.stack.push(Open::Seq {
+                items: Vec::new(),
+                start: at,
+                anchor,
+            }),
+            Event::MappingStart(anchor, _) => {
+                let flow = self.source.text[at..].starts_with('{');
+                let start = flow.then_some(at);
+                self.stack.push(Open::Map {
+                    entries: Vec::new(),
+                    pending_key: None,
+                    start,
+                    anchor,
+                });
+            }
+            Event::SequenceEnd | Event::MappingEnd => {
+                let end = self.source.text[..at.min(self.source.text.len())]
+                    .trim_end()
+                    .len();
+                let node = match self.stack.pop() {
+                    Some(Open::Seq {
+                        items,
+                        start,
+                        anchor,
+                    }) => {
+                        let end = if self.source.text[start..].starts_with('[') {
+                            at + 1
+                        } else {
+                            end
+                        };
+                        let node = Node {
+                            value: Value::Seq(items),
+                            span: Span::new(self.file, start, end.max(start)),
+                        };
+                        self.remember(anchor, &node);
+                        node
+                    }
+                    Some(Open::Map {
+                        entries,
+                        start,
+                        anchor,
+                        ..
+                    }) => {
+                        let start = start
+                            .or_else(|| entries.first().map(|(k, _)| k.span.start as usize))
+                            .unwrap_or(at);
+                        let end = if self.source.text[start..].starts_with('{') {
+                            at + 1
+                        } else {
+                            end
+                        };
+                        let node = Node {
+                            value: Value::Map(entries),
+                            span: Span::new(self.file, start, end.max(start)),
+                        };
+                        self.remember(anchor, &node);
+                        node
+                    }
+                    None => return Ok(()),
+                };
+                self.push(node);
+            }
+            Event::Alias(id) => {
+                let Some(node) = self.anchors.get(&id).cloned() else {
+                    let span = Span::new(self.file, at, at + 1);
+                    return Err(Diagnostic::new(
+                        Code::YamlSyntax,
+                        span,
+                        "alias of an unknown anchor",
+                    )
+                    .help("define the anchor with `&name` before using `*name`"));
+                };
+                self.alias_nodes += count_nodes(&node);
+                if self.alias_nodes > MAX_ALIAS_NODES {
+                    let span = Span::new(self.file, at, at + 1);
+                    return Err(Diagnostic::new(
+                        Code::YamlSyntax,
+                        span,
+                        "aliases expand to more than a million nodes",
+                    )
+                    .help("write the repeated values out instead of nesting aliases"));
+                }
+                let node = Node {
+                    span: Span::new(self.file, at, at + 1),
+                    ..node
+                };
+                self.push(node);
+            }
+            Event::StreamStart | Event::StreamEnd | Event::DocumentEnd | Event::Nothing => {}
+        }
+        Ok(())
+    }
+
+    fn remember(&mut self, anchor: usize, node: &Node) {
+        if anchor != 0 {
+            self.anchors.insert(anchor, node.clone());
+        }
+    }
+
+    fn push(&mut self, node: Node) {
+        match self.stack.last_mut() {
+            None => self.root = Some(node),
+            Some(Open::Seq { items, .. }) => items.push(node),
+            Some(Open::Map {
+                entries,
+                pending_key,
+                ..
+            }) => {
+                match pending_key.take() {
+                    None => *pending_key = Some(node),
+                    Some(key) => {
+                        if let Value::Scalar { text, .. } = &key.value {
+                            let first = entries.iter().find(|(k, _)| matches!(&k.value, Value::Scalar { text: t, .. } if t == text));
+                            if let Some((first, _)) = first {
+                                let line = self.source.line_col(first.span.start as usize).line;
+                                self.diagnostics.push(
+                                    Diagnostic::new(
+                                        Code::DuplicateKey,
+                                        key.span,
+                                        format!("duplicate key `{text}`"),
+                                    )
+                                    .help(format!(
+                                        "`{text}` is already set on line {line}; keep one of them"
+                                    ))
+                                    .note("only the first value is used"),
+                                );
+                                return;
+                            }
+                        }
+                        entries.push((key, node));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Where a scalar ends in the source, for the caret.
+    fn scalar_end(&self, start: usize, text: &str, quoted: bool) -> usize {
+        let rest = &self.source.text[start.min(self.source.text.len())..];
+        let line = rest.split('\n').next().unwrap_or("");
+        if quoted {
+            let quote = line.chars().next().unwrap_or('"');
+            return start
+                + line[1.min(line.len())..]
+                    .find(quote)
+                    .map_or(line.len(), |i| i + 2);
+        }
+        if !text.is_empty() && rest.starts_with(text) {
+            return start + text.len();
+        }
+        start
+            + line
+                .find([',', ']', '}', '#'])
+                .unwrap_or(line.len())
+                .max(usize::from(!line.is_empty()))
+    }
+}
+
+fn count_nodes(node: &Node) -> usize {
+    1 + match &node.value {
+        Value::Scalar { .. } => 0,
+        Value::Seq(items) => items.iter().map(count_nodes).sum(),
+        Value::Map(entries) => entries
+            .iter()
+            .map(|(k, v)| count_nodes(k) + count_nodes(v))
+            .sum(),
+    }
+}
+
+/// A mapping with its allowed keys checked.
+pub struct Mapping<'n> {
+    entries: &'n [(Node, Node)],
+    pub span: Span,
+}
+
+impl<'n> Mapping<'n> {
+    pub fn get(&self, key: &str) -> Option<&'n Node> {
+        self.entries
+            .iter()
+            .find(|(k, _)| key_text(k) == Some(key))
+            .map(|(_, v)| v)
+    }
+
+    pub fn key_span(&self, key: &str) -> Option<Span> {
+        self.entries
+            .iter()
+            .find(|(k, _)| key_text(k) == Some(key))
+            .map(|(k, _)| k.span)
+    }
+
+    /// Entries with string keys, in file order.
+    pub fn entries(&self) -> impl Iterator<Item = (&'n str, Span, &'n Node)> + '_ {
+        self.entries
+            .iter()
+            .filter_map(|(k, v)| key_text(k).map(|t| (t, k.span, v)))
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+fn key_text(node: &Node) -> Option<&str> {
+    match &node.value {
+        Value::Scalar { text, .. } => Some(text),
+        _ => None,
+    }
+}
+
+/// Reads typed values out of nodes, collecting diagnostics. `path` arguments name the key in
+/// messages, like `planes.Top.normal`.
+pub struct Reader<'d> {
+    pub diagnostics: &'d mut Vec<Diagnostic>,
+}
+
+impl Reader<'_> {
+    pub fn push(&mut self, diagnostic: Diagnostic) {
+        self.diagnostics.push(diagnostic);
+    }
+
+    fn schema(&mut self, span: Span, message: String, help: String) {
+        self.push(Diagnostic::new(Code::Schema, span, message).help(help));
+    }
+
+    /// A mapping whose keys are all among `allowed` (unknown keys are reported with a
+    /// suggestion) and which has every key of `required` (missing keys are reported at `at`).
+    pub fn mapping<'n>(
+        &mut self,
+        node: &'n Node,
+        path: &str,
+        allowed: &[&str],
+        required: &[&str],
+    ) -> Option<Mapping<'n>> {
+        // Key paths are quoted as code; whole files ("part file") are named in words.
+        let subject = if path.contains(' ') {
+            format!("the {path}")
+        } else {
+            format!("`{path}`")
+        };
+        let Value::Map(entries) = &node.value else {
+            let keys: Vec<String> = required.iter().map(|k| format!("`{k}`")).collect();
+            self.schema(
+                node.span,
+                format!("{subject} must be a mapping, found {}", node.kind_name()),
+                if keys.is_empty() {
+                    "write it as `{ key: value, ... }`".into()
+                } else {
+                    format!("give it the keys {}", keys.join(", "))
+                },
+            );
+            return None;
+        };
+        let mapping = Mapping {
+            entries,
+            span: node.span,
+        };
+        for (key, key_span, _) in mapping.entries() {
+            if !allowed.is_empty() && !allowed.contains(&key) {
+                let help = did_you_mean(key, allowed.iter().copied()).unwrap_or_else(|| {
+                    format!(
+                        "the keys of {subject} are {}",
+                        allowed
+                            .iter()
+                            .map(|k| format!("`{k}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                });
+                self.schema(key_span, format!("unknown key `{key}` in {subject}"), help);
+            }
+        }
+        for (key, _) in entries {
+            if key_text(key).is_none() {
+                self.schema(
+                    key.span,
+                    format!("keys of {subject} must be names"),
+                    "write a plain name before the `:`".into(),
+                );
+            }
+        }
+        for key in required {
+            if mapping.get(key).is_none() {
+                let span = Span::new(
+                    node.span.file,
+                    node.span.start as usize,
+                    node.span.start as usize,
+                );
+                self.schema(
+                    span,
+                    format!("{subject} is missing the key `{key}`"),
+                    format!("add `{key}:` to {subject}"),
+                );
+            }
+        }
+        Some(mapping)
+    }
+
+    /// A list.
+    pub fn list<'n>(&mut self, node: &'n Node, path: &str, what: &str) -> Option<&'n [Node]> {
+        match &node.value {
+            Value::Seq(items) => Some(items),
+            _ => {
+                self.schema(
+                    node.span,
+                    format!(
+                        "`{path}` must be a list of {what}, found {}",
+                        node.kind_name()
+                    ),
+                    "write it as `[...]` or as lines starting with `- `".to_string(),
+                );
+                None
+            }
+        }
+    }
+
+    pub fn string(&mut self, node: &Node, path: &str) -> Option<String> {
+        match &node.value {
+            Value::Scalar { text, .. } if !node.is_null() => Some(text.clone()),
+            _ => {
+                self.schema(
+                    node.span,
+                    format!(
+                        "`{path}` must be a name or a string, found {}",
+                        node.kind_name()
+                    ),
+                    "write a plain name or a string in quotes".into(),
+                );
+                None
+            }
+        }
+    }
+
+    /// A number in the base unit of `dim`.
+    pub fn number(&mut self, node: &Node, path: &str, dim: Dimension) -> Option<f64> {
+        let Value::Scalar { text, .. } = &node.value else {
+            self.schema(
+                node.span,
+                format!("`{path}` must be a number, found {}", node.kind_name()),
+                QuantityError::NotANumber.help(dim),
+            );
+            return None;
+        };
+        match parse_quantity(text, dim) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                let code = match e {
+                    QuantityError::NotANumber => Code::Schema,
+                    QuantityError::NotFinite => Code::NotFinite,
+                    QuantityError::UnknownUnit { .. } | QuantityError::WrongDimension { .. } => {
+                        Code::BadUnit
+                    }
+                };
+                let message = match &e {
+                    QuantityError::NotANumber if node.is_null() => format!("`{path}` has no value"),
+                    QuantityError::NotANumber => {
+                        format!("`{path}` must be a number, found `{text}`")
+                    }
+                    QuantityError::NotFinite => {
+                        format!("`{path}` is not a finite number: `{text}`")
+                    }
+                    other => format!("`{path}`: {other}"),
+                };
+                self.push(Diagnostic::new(code, node.span, message).help(e.help(dim)));
+                None
+            }
+        }
+    }
+
+    /// A positive number in the base unit of `dim`.
+    pub fn positive(&mut self, node: &Node, path: &str, dim: Dimension) -> Option<f64> {
+        let v = self.number(node, path, dim)?;
+        if v > 0.0 {
+            Some(v)
+        } else {
+            self.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    node.span,
+                    format!("`{path}` must be positive, found {v}"),
+                )
+                .help("sizes, widths and masses are greater than zero"),
+            );
+            None
+        }
+    }
+
+    /// A list of exactly `N` numbers.
+    pub fn numbers<const N: usize>(
+        &mut self,
+        node: &Node,
+        path: &str,
+        dim: Dimension,
+    ) -> Option<[f64; N]> {
+        let example = match N {
+            2 => "[x, y]",
+            _ => "[x, y, z]",
+        };
+        let Value::Seq(items) = &node.value else {
+            self.schema(
+                node.span,
+                format!(
+                    "`{path}` must be a list of {N} numbers, found {}",
+                    node.kind_name()
+                ),
+                format!("write it as `{example}`"),
+            );
+            return None;
+        };
+        if items.len() != N {
+            self.schema(
+                node.span,
+                format!("`{path}` must have {N} numbers, found {}", items.len()),
+                format!("write it as `{example}`"),
+            );
+            return None;
+        }
+        let mut out = [0.0; N];
+        let mut ok = true;
+        for (i, item) in items.iter().enumerate() {
+            match self.number(item, &format!("{path}[{i}]"), dim) {
+                Some(v) => out[i] = v,
+                None => ok = false,
+            }
+        }
+        ok.then_some(out)
+    }
+
+    pub fn point(&mut self, node: &Node, path: &str) -> Option<Pt3> {
+        self.numbers::<3>(node, path, Dimension::Length)
+            .map(|[x, y, z]| Pt3::new(x, y, z))
+    }
+
+    /// A direction: zero length is an error, a length other than one is normalized with a
+    /// warning.
+    pub fn direction(&mut self, node: &Node, path: &str) -> Option<Dir3> {
+        let [x, y, z] = self.numbers::<3>(node, path, Dimension::Unitless)?;
+        let v = Vec3::new(x, y, z);
+        let norm = v.norm();
+        if norm < 1e-9 {
+            self.push(
+                Diagnostic::new(
+                    Code::Degenerate,
+                    node.span,
+                    format!("`{path}` has zero length"),
+                )
+                .help("a direction needs at least one non-zero component, like `[0, 0, 1]`"),
+            );
+            return None;
+        }
+        if (norm - 1.0).abs() > 1e-6 {
+            self.push(
+                Diagnostic::new(
+                    Code::Normalized,
+                    node.span,
+                    format!("`{path}` has length {norm:.4}, not 1; it was normalized"),
+                )
+                .help("write unit-length directions to silence this warning"),
+            );
+        }
+        Some(Dir3::new_normalize(v))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diag::SourceMap;
+    use std::path::Path;
+
+    fn parse_text(text: &str) -> (SourceMap, Option<Node>, Vec<Diagnostic>) {
+        let mut sources = SourceMap::new();
+        let file = sources.add(Path::new("t.yaml"), text.to_string());
+        let (node, diags) = parse(file, sources.get(file));
+        (sources, node, diags)
+    }
+
+    #[test]
+    fn spans_point_at_values() {
+        let text = "name: knob\nplanes:\n  Top: { normal: [0, 0, 1], point: [0, 0, 0.01] }\n";
+        let (sources, node, diags) = parse_text(text);
+        assert!(diags.is_empty());
+        let node = node.unwrap();
+        let mut diagnostics = Vec::new();
+        let mut r = Reader {
+            diagnostics: &mut diagnostics,
+        };
+        let top = r.mapping(&node, "part", &[], &[]).unwrap();
+        let planes = r
+            .mapping(top.get("planes").unwrap(), "planes", &[], &[])
+            .unwrap();
+        let plane = r
+            .mapping(
+                planes.get("Top").unwrap(),
+                "planes.Top",
+                &["normal", "point"],
+                &[],
+            )
+            .unwrap();
+        let normal = plane.get("normal").unwrap();
+        assert_eq!(&text[normal.span.range()], "[0, 0, 1]");
+        let file = sources.get(normal.span.file);
+        assert_eq!(file.line_col(normal.span.start as usize).line, 3);
+        let z = match &normal.value {
+            Value::Seq(items) => items[2].span,
+            _ => unreachable!(),
+        };
+        assert_eq!(&text[z.range()], "1");
+    }
+
+    #[test]
+    fn duplicate_keys_are_reported_with_both_lines() {
+        let (_, node, diags) = parse_text("a: 1\nb: 2\na: 3\n");
+        assert!(node.is_some());
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].code, Code::DuplicateKey);
+        assert!(diags[0].help[0].contains("line 1"));
+    }
+
+    #[test]
+    fn syntax_errors_and_empty_files() {
+        let (_, node, diags) = parse_text("a: [1, 2\nb: 3\n");
+        assert!(node.is_none());
+        assert_eq!(diags[0].code, Code::YamlSyntax);
+        let (_, node, diags) = parse_text("");
+        assert!(node.is_none());
+        assert_eq!(diags[0].code, Code::YamlSyntax);
+    }
+
+    #[test]
+    fn aliases_expand_and_are_bounded() {
+        let (_, node, diags) = parse_text("a: &v [1, 2, 3]\nb: *v\n");
+        assert!(diags.is_empty());
+        assert!(
+            matches!(node.unwrap().value, Value::Map(ref e) if matches!(e[1].1.value, Value::Seq(ref s) if s.len() == 3))
+        );
+        let mut bomb = String::from("a: &a [x, x, x, x, x, x, x, x, x, x]\n");
+        for i in 0..8 {
+            let prev = if i == 0 {
+                "a".to_string()
+            } else {
+                format!("l{}", i - 1)
+            };
+            bomb.push_str(&format!("l{i}: &l{i} [*{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}]\n"));
+        }
+        let (_, node, diags) = parse_text(&bomb);
+        assert!(node.is_none());
+        assert!(diags[0].message.contains("million"));
+    }
+
+    #[test]
+    fn directions_are_checked_and_normalized() {
+        let (_, node, _) = parse_text("z: [0, 0, 0]\nn: [0, 0, 2]\nq: [0, .nan, 1]\n");
+        let node = node.unwrap();
+        let mut diagnostics = Vec::new();
+        let mut r = Reader {
+            diagnostics: &mut diagnostics,
+        };
+        let m = r.mapping(&node, "t", &[], &[]).unwrap();
+        assert!(r.direction(m.get("z").unwrap(), "z").is_none());
+        let n = r.direction(m.get("n").unwrap(), "n").unwrap();
+        assert!((n.z - 1.0).abs() < 1e-12);
+        assert!(r.direction(m.get("q").unwrap(), "q").is_none());
+        let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
+        assert_eq!(
+            codes,
+            vec![Code::Degenerate, Code::Normalized, Code::NotFinite]
+        );
+    }
+}

@@ -1,0 +1,17 @@
+// unknown part type, with a suggestion
+assembly radio {
+    library "../../../../parts/radio"
+    world   "../../../../programs/radio.world.yaml"
+    part case    : radio_case
+    part speaker : speakr
+    part front   : panel_front
+    part knob_l  : knob
+    part knob_r  : knob
+
+    P.R case rest Back
+    P.I speaker.base  into case.speaker_slot   -> body
+    P.R body rest Bottom
+    P.I knob_l.shaft  into front.hole_l        -> front_l
+    P.I knob_r.shaft  into front_l.hole_r      -> panel
+    P.I panel.back    into body.top_slot       -> radio keep panel.Front
+}

@@ -1,0 +1,17 @@
+// labels that do not count 1, 2, 3
+assembly radio {
+    library "../../../../parts/radio"
+    world   "../../../../programs/radio.world.yaml"
+    part case    : radio_case
+    part speaker : speaker
+    part front   : front_panel
+    part knob_l  : knob
+    part knob_r  : knob
+
+    1. P.R case rest Back
+    2. P.I speaker.base  into case.speaker_slot   -> body
+    4. P.R body rest Bottom
+    P.I knob_l.shaft  into front.hole_l        -> front_l
+    5. P.I knob_r.shaft  into front_l.hole_r      -> panel
+    99999999999999999999999. P.I panel.back    into body.top_slot       -> radio keep panel.Front
+}

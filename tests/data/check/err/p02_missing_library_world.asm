@@ -1,0 +1,4 @@
+// no library and no world statement
+assembly radio {
+
+}

@@ -1,0 +1,3 @@
+// syntax: statements outside an assembly block
+library "../../../../parts/radio"
+part case : radio_case

@@ -1,0 +1,4 @@
+# One part called `x` on the table.
+table: { size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }
+parts:
+  x: { rest: Bottom, at: [1.0, 0.0] }
