@@ -205,3 +205,223 @@ fn print_parse_round_trip() {
     }
     assert!(count >= 10);
 }
+
+/// A program mutated at random: tokens deleted, duplicated, swapped or replaced, the text
+/// truncated, random bytes inserted (invalid UTF-8 included). Every mutant must check without
+/// a panic and end either clean (exit 0) or with at least one error diagnostic (exit 1), and
+/// its diagnostics must render as text and JSON.
+#[test]
+fn random_mutations_never_panic() {
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    use skillasm::pipeline::check_source;
+
+    let mut seeds: Vec<PathBuf> = vec![
+        "programs/radio.asm".into(),
+        "programs/radio_seq2.asm".into(),
+    ];
+    seeds.extend(programs("ok"));
+    seeds.extend(
+        [
+            "err/r6_sideways.asm",
+            "err/k01_pick_kinds.asm",
+            "err/r7_reconfigure.asm",
+            "err/y10_world.asm",
+        ]
+        .map(|p| Path::new(DATA).join(p)),
+    );
+    let pool: Vec<&[u8]> = vec![
+        b"P.R",
+        b"P.I",
+        b"P.U",
+        b"P.T",
+        b"part",
+        b"object",
+        b"rest",
+        b"into",
+        b"keep",
+        b"lift",
+        b"->",
+        b"{",
+        b"}",
+        b":",
+        b",",
+        b".",
+        b"\"",
+        b"//",
+        b"case",
+        b"body",
+        b"Bottom",
+        b"Back",
+        b"top_slot",
+        b"10cm",
+        b"1e999m",
+        b"-0",
+        b"7.",
+        b"unknown",
+        b"cylinder",
+        b"library",
+        b"world",
+        b"robot",
+        b"default",
+        b"\xff",
+        b"\xc3",
+        b"\t",
+        b"\n",
+    ];
+    let mut rng = StdRng::seed_from_u64(20261213);
+    let mut clean = 0;
+    let mut failing = 0;
+    for iteration in 0..10_000 {
+        let seed = &seeds[iteration % seeds.len()];
+        let mut bytes = std::fs::read(seed).expect("seed program");
+        for _ in 0..rng.random_range(1..=3) {
+            let tokens = token_ranges(&bytes);
+            match rng.random_range(0..7) {
+                0 if !tokens.is_empty() => {
+                    let t = tokens[rng.random_range(0..tokens.len())].clone();
+                    bytes.drain(t);
+                }
+                1 if !tokens.is_empty() => {
+                    let t = tokens[rng.random_range(0..tokens.len())].clone();
+                    let copy = bytes[t.clone()].to_vec();
+                    bytes.splice(t.end..t.end, [b" ".to_vec(), copy].concat());
+                }
+                2 if tokens.len() > 1 => {
+                    let mut a = tokens[rng.random_range(0..tokens.len())].clone();
+                    let mut b = tokens[rng.random_range(0..tokens.len())].clone();
+                    if a.start > b.start {
+                        std::mem::swap(&mut a, &mut b);
+                    }
+                    if a.end <= b.start {
+                        let (ta, tb) = (bytes[a.clone()].to_vec(), bytes[b.clone()].to_vec());
+                        bytes.splice(b, ta);
+                        bytes.splice(a, tb);
+                    }
+                }
+                3 => {
+                    let at = rng.random_range(0..=bytes.len());
+                    bytes.truncate(at);
+                }
+                4 => {
+                    let at = rng.random_range(0..=bytes.len());
+                    let noise: Vec<u8> =
+                        (0..rng.random_range(1..6)).map(|_| rng.random()).collect();
+                    bytes.splice(at..at, noise);
+                }
+                5 if !tokens.is_empty() => {
+                    let t = tokens[rng.random_range(0..tokens.len())].clone();
+                    bytes.splice(t, pool[rng.random_range(0..pool.len())].to_vec());
+                }
+                _ => {
+                    let at = rng.random_range(0..=bytes.len());
+                    bytes.splice(at..at, pool[rng.random_range(0..pool.len())].to_vec());
+                }
+            }
+        }
+        let mutant = bytes.clone();
+        let outcome = std::panic::catch_unwind(|| {
+            let result = check_source(seed, mutant);
+            let _ = render_text(&result.diagnostics, &result.sources);
+            let json = render_json(&result.diagnostics, &result.sources);
+            serde_json::from_str::<serde_json::Value>(&json).expect("JSON parses");
+            (
+                result.has_errors(),
+                result
+                    .diagnostics
+                    .iter()
+                    .filter(|d| d.severity() == Severity::Error)
+                    .count(),
+            )
+        });
+        match outcome {
+            Ok((false, _)) => clean += 1,
+            Ok((true, errors)) => {
+                assert!(errors >= 1);
+                failing += 1;
+            }
+            Err(_) => panic!(
+                "iteration {iteration} from {} panicked on:\n{}",
+                seed.display(),
+                String::from_utf8_lossy(&bytes)
+            ),
+        }
+    }
+    assert!(
+        failing > 3000,
+        "the mutations should mostly break programs ({failing} failing, {clean} clean)"
+    );
+    assert!(clean > 10, "some mutations keep programs valid ({clean})");
+}
+
+/// Byte ranges of whitespace-separated tokens.
+fn token_ranges(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, b) in bytes.iter().enumerate() {
+        match (b.is_ascii_whitespace(), start) {
+            (true, Some(s)) => {
+                out.push(s..i);
+                start = None;
+            }
+            (false, None) => start = Some(i),
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push(s..bytes.len());
+    }
+    out
+}
+
+/// Subproducts inherit their base node's frame, and an inner part's planes and features
+/// resolve through the mates on the way (LANGUAGE.md "Names and the tree").
+#[test]
+fn inner_parts_resolve_through_the_mates() {
+    use skillasm::assembly::{FeatureRef, PlaneRef};
+    let result = check_file(Path::new("programs/radio.asm"));
+    let asm = result.checked().expect("radio checks");
+    assert_eq!(asm.roots.len(), 1);
+    assert_eq!(asm.depth(), 3);
+    let root = asm.roots[0];
+    assert_eq!(asm.node_name(root), "radio");
+    let part = |name: &str| {
+        skillasm::assembly::PartId(asm.parts.iter().position(|p| p.name == name).unwrap() as u32)
+    };
+    let ty = |name: &str| asm.part_type(part(name)).unwrap();
+    let close = |a: &[f64; 3], b: skillasm::geom::Vec3| {
+        ((a[0] - b.x).powi(2) + (a[1] - b.y).powi(2) + (a[2] - b.z).powi(2)).sqrt() < 1e-9
+    };
+
+    // The left knob sits in the panel's left hole, the panel on the case's top: its Top face
+    // is 4 cm (case) + 1 cm (panel) + 2 cm (knob) above the case's centre, facing up.
+    let knob_top = PlaneRef {
+        part: part("knob_l"),
+        plane: ty("knob_l").plane_id("Top").unwrap(),
+        written: "radio.knob_l.Top".into(),
+        span: asm.parts[0].decl_span,
+    };
+    let (normal, point) = asm.plane_in(root, &knob_top).unwrap();
+    assert!(close(&[0.0, 0.0, 1.0], normal.into_inner()), "{normal:?}");
+    assert!(close(&[-0.02, 0.0, 0.07], point.coords), "{point:?}");
+
+    // The speaker went into the front opening base first: its base lies on the opening's
+    // floor facing into the case, its membrane flush with the case front.
+    let base = FeatureRef {
+        part: part("speaker"),
+        feature: ty("speaker").feature_id("base").unwrap(),
+        written: "radio.speaker.base".into(),
+        span: asm.parts[0].decl_span,
+    };
+    let (normal, point) = asm.feature_in(root, &base).unwrap();
+    assert!(close(&[0.0, 1.0, 0.0], normal.into_inner()), "{normal:?}");
+    assert!(close(&[0.0, -0.005, 0.0], point.coords), "{point:?}");
+    let membrane = PlaneRef {
+        part: part("speaker"),
+        plane: ty("speaker").plane_id("Top").unwrap(),
+        written: "radio.speaker.Top".into(),
+        span: asm.parts[0].decl_span,
+    };
+    let (normal, point) = asm.plane_in(root, &membrane).unwrap();
+    assert!(close(&[0.0, -1.0, 0.0], normal.into_inner()), "{normal:?}");
+    assert!(close(&[0.0, -0.035, 0.0], point.coords), "{point:?}");
+}
