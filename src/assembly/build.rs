@@ -5,6 +5,9 @@
 //! leftovers, plus the kinds of names each statement takes. A step whose names do not resolve
 //! makes a "poisoned" node: later references to it stay silent, so one mistake is reported
 //! once.
+//!
+//! Every statement costs a constant number of hash lookups: names are keyed by the syntax
+//! tree's own strings, and part poses live in a union-find ([`Frames`]).
 
 use super::frames::Frames;
 use super::*;
@@ -12,22 +15,28 @@ use crate::diag::{Code, Diagnostic, SourceMap, did_you_mean};
 use crate::dsl::ast::{self, Ident, Item, ObjectKind, Ref};
 use crate::geom::rotation_between;
 use crate::geom::units::{Dimension, QuantityError, parse_quantity};
-use crate::parts::Inputs;
+use crate::parts::{FeatureId, Inputs};
 use std::collections::HashMap;
 
 /// What a name stands for at a point of the program.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 enum Binding {
     /// A node that exists on its own: a part not yet inserted, or a subproduct.
     Node(NodeId),
-    /// A node joined into another by a step.
-    Consumed {
-        step: StepId,
-        into: String,
-    },
+    /// A node joined into another by a step (whose result name says into what).
+    Consumed(StepId),
     /// A node whose step had errors; references to it are not reported again.
     Poisoned,
     Object(ObjectId),
+}
+
+/// A name of the program: where it was introduced, what it stands for now, and the part
+/// instance it names, if it is one (a part stays a part after its node is consumed).
+#[derive(Clone, Copy, Debug)]
+struct Name {
+    declared_at: Span,
+    binding: Binding,
+    part: Option<PartId>,
 }
 
 /// A failed lookup: reported now, or already reported before.
@@ -43,21 +52,26 @@ pub fn build(
     inputs: Inputs,
     sources: &SourceMap,
 ) -> (Assembly, Vec<Diagnostic>) {
+    let parts = program
+        .items
+        .iter()
+        .filter(|i| matches!(i, Item::Part { .. }))
+        .count();
+    let steps = program.steps().count();
     let mut b = Builder {
         sources,
         inputs: &inputs,
-        bindings: HashMap::new(),
-        declared_at: HashMap::new(),
-        part_by_name: HashMap::new(),
-        parts: Vec::new(),
+        names: HashMap::with_capacity(parts + steps + 8),
+        results: Vec::with_capacity(steps),
+        parts: Vec::with_capacity(parts),
         objects: Vec::new(),
         objects_used: Vec::new(),
-        tree: DiGraph::new(),
-        node_owner: Vec::new(),
-        node_span: Vec::new(),
-        frames: Frames::default(),
-        mated: HashMap::new(),
-        steps: Vec::new(),
+        tree: DiGraph::with_capacity(parts + steps, 2 * steps),
+        node_owner: Vec::with_capacity(parts + steps),
+        node_span: Vec::with_capacity(parts + steps),
+        frames: Frames::with_capacity(parts),
+        mated: HashMap::with_capacity(2 * steps),
+        steps: Vec::with_capacity(steps),
         diagnostics: Vec::new(),
         poisoned: false,
     };
@@ -65,22 +79,7 @@ pub fn build(
     for (index, step) in program.steps().enumerate() {
         b.step(StepId(index as u32), step);
     }
-    for (i, used) in b.objects_used.iter().enumerate() {
-        if !used {
-            let o = &b.objects[i];
-            b.diagnostics.push(
-                Diagnostic::new(
-                    Code::UnusedObject,
-                    o.decl_span,
-                    format!("object `{}` is declared but never picked", o.name),
-                )
-                .help(format!(
-                    "pick it with `P.U {}` or `P.T {}`, or remove the declaration",
-                    o.name, o.name
-                )),
-            );
-        }
-    }
+    b.unused_objects();
     let roots = b.roots();
     let (product_of, root_from_part) = b.frames.flatten();
     let Builder {
@@ -109,13 +108,13 @@ pub fn build(
     (assembly, diagnostics)
 }
 
-struct Builder<'a> {
+struct Builder<'a, 'p> {
     sources: &'a SourceMap,
     inputs: &'a Inputs,
-    bindings: HashMap<String, Binding>,
-    /// Where every name was first introduced.
-    declared_at: HashMap<String, Span>,
-    part_by_name: HashMap<String, PartId>,
+    /// Every name, keyed by the syntax tree's text.
+    names: HashMap<&'p str, Name>,
+    /// The `->` name of each step (empty for steps that make no node).
+    results: Vec<&'p str>,
     parts: Vec<PartInstance>,
     objects: Vec<ObjectInstance>,
     objects_used: Vec<bool>,
@@ -124,13 +123,13 @@ struct Builder<'a> {
     /// Where each node was made: its `part` line or its `P.I` step.
     node_span: Vec<Span>,
     frames: Frames,
-    mated: HashMap<(PartId, crate::parts::FeatureId), StepId>,
+    mated: HashMap<(PartId, FeatureId), StepId>,
     steps: Vec<Step>,
     diagnostics: Vec<Diagnostic>,
     poisoned: bool,
 }
 
-impl Builder<'_> {
+impl<'p> Builder<'_, 'p> {
     fn line_of(&self, span: Span) -> usize {
         self.sources
             .get(span.file)
@@ -138,10 +137,26 @@ impl Builder<'_> {
             .line
     }
 
+    fn binding(&self, name: &str) -> Option<Binding> {
+        self.names.get(name).map(|n| n.binding)
+    }
+
+    fn bind(&mut self, name: &'p str, binding: Binding) {
+        if let Some(n) = self.names.get_mut(name) {
+            n.binding = binding;
+        }
+    }
+
     /// Introduces a name, or reports that it is taken.
-    fn declare(&mut self, name: &Ident, what: &str) -> bool {
-        if let Some(first) = self.declared_at.get(&name.text) {
-            let line = self.line_of(*first);
+    fn declare(
+        &mut self,
+        name: &'p Ident,
+        what: &str,
+        binding: Binding,
+        part: Option<PartId>,
+    ) -> bool {
+        if let Some(first) = self.names.get(name.text.as_str()) {
+            let line = self.line_of(first.declared_at);
             self.diagnostics.push(
                 Diagnostic::new(
                     Code::NameConflict,
@@ -156,11 +171,18 @@ impl Builder<'_> {
             );
             return false;
         }
-        self.declared_at.insert(name.text.clone(), name.span);
+        self.names.insert(
+            &name.text,
+            Name {
+                declared_at: name.span,
+                binding,
+                part,
+            },
+        );
         true
     }
 
-    fn declarations(&mut self, program: &ast::Program) {
+    fn declarations(&mut self, program: &'p ast::Program) {
         let mut first_of: HashMap<&'static str, Span> = HashMap::new();
         for item in &program.items {
             let keyword = match item {
@@ -191,11 +213,13 @@ impl Builder<'_> {
                     type_name,
                     span,
                 } => {
-                    if !self.declare(name, "part") {
+                    let id = PartId(self.parts.len() as u32);
+                    let leaf = NodeId(petgraph::graph::NodeIndex::new(self.tree.node_count()));
+                    if !self.declare(name, "part", Binding::Node(leaf), Some(id)) {
                         continue;
                     }
-                    let id = self.frames.add_part();
-                    let leaf = NodeId(self.tree.add_node(TreeNode::Part(id)));
+                    self.frames.add_part();
+                    self.tree.add_node(TreeNode::Part(id));
                     self.node_owner.push(id);
                     self.node_span.push(*span);
                     self.parts.push(PartInstance {
@@ -205,23 +229,20 @@ impl Builder<'_> {
                         leaf,
                         decl_span: *span,
                     });
-                    self.part_by_name.insert(name.text.clone(), id);
-                    self.bindings.insert(name.text.clone(), Binding::Node(leaf));
                 }
                 Item::Object {
                     name, kind, span, ..
                 } => {
-                    if !self.declare(name, "object") {
+                    let id = ObjectId(self.objects.len() as u32);
+                    if !self.declare(name, "object", Binding::Object(id), None) {
                         continue;
                     }
-                    let id = ObjectId(self.objects.len() as u32);
                     self.objects.push(ObjectInstance {
                         name: name.text.clone(),
                         kind: *kind,
                         decl_span: *span,
                     });
                     self.objects_used.push(false);
-                    self.bindings.insert(name.text.clone(), Binding::Object(id));
                 }
                 _ => {}
             }
@@ -243,7 +264,7 @@ impl Builder<'_> {
         }
     }
 
-    fn step(&mut self, id: StepId, step: &ast::Step) {
+    fn step(&mut self, id: StepId, step: &'p ast::Step) {
         if let Some(label) = &step.label
             && label.digits.parse::<usize>().ok() != Some(id.number())
         {
@@ -263,6 +284,12 @@ impl Builder<'_> {
                 )),
             );
         }
+        let result = match &step.op {
+            ast::StepOp::Insert { result, .. } => result.text.as_str(),
+            _ => "",
+        };
+        self.results.push(result);
+        let unresolved = StepOp::Unresolved { picked: None };
         let op = match &step.op {
             ast::StepOp::Reconfigure { node, plane, keep } => self.reconfigure(node, plane, keep),
             ast::StepOp::Insert {
@@ -272,13 +299,13 @@ impl Builder<'_> {
                 keep,
             } => self
                 .insert(id, step, inserted, base, result, keep)
-                .unwrap_or(StepOp::Unresolved { picked: None }),
+                .unwrap_or(unresolved),
             ast::StepOp::PickUnknown { object, lift } => self
                 .pick(object, lift.as_ref(), false)
-                .unwrap_or(StepOp::Unresolved { picked: None }),
-            ast::StepOp::PickTracked { object, lift } => self
-                .pick(object, lift.as_ref(), true)
-                .unwrap_or(StepOp::Unresolved { picked: None }),
+                .unwrap_or(unresolved),
+            ast::StepOp::PickTracked { object, lift } => {
+                self.pick(object, lift.as_ref(), true).unwrap_or(unresolved)
+            }
         };
         self.steps.push(Step {
             id,
@@ -308,10 +335,7 @@ impl Builder<'_> {
         };
         let owner = self.node_owner[node_ref.node.0.index()];
         let r = self.resolve_name_in_part(owner, node, None, plane, Kind::Plane);
-        let Some(plane_id) = self.report(r.map(|found| match found {
-            Found::Plane(p) => p,
-            Found::Feature(_) => unreachable!("plane lookups find planes"),
-        })) else {
+        let Some(Found::Plane(plane_id)) = self.report(r) else {
             return StepOp::Unresolved {
                 picked: Some(node_ref.node),
             };
@@ -330,17 +354,22 @@ impl Builder<'_> {
         }
     }
 
+    /// Names of the nodes that exist on their own, sorted (for suggestions).
+    fn live_names(&self) -> Vec<&'p str> {
+        let mut live: Vec<&'p str> = self
+            .names
+            .iter()
+            .filter(|(_, n)| matches!(n.binding, Binding::Node(_)))
+            .map(|(k, _)| *k)
+            .collect();
+        live.sort_unstable();
+        live
+    }
+
     /// The live node a misspelt name most likely means.
     fn likely_node(&self, name: &str) -> Option<NodeId> {
-        let live = self
-            .bindings
-            .iter()
-            .filter(|(_, b)| matches!(b, Binding::Node(_)))
-            .map(|(n, _)| n.as_str());
-        let mut live: Vec<&str> = live.collect();
-        live.sort_unstable();
-        match self.bindings.get(crate::diag::closest(name, live)?) {
-            Some(Binding::Node(n)) => Some(*n),
+        match self.binding(crate::diag::closest(name, self.live_names())?) {
+            Some(Binding::Node(n)) => Some(n),
             _ => None,
         }
     }
@@ -351,18 +380,25 @@ impl Builder<'_> {
         step: &ast::Step,
         inserted: &Ref,
         base: &Ref,
-        result: &Ident,
+        result: &'p Ident,
         keep: &[Ref],
     ) -> Option<StepOp> {
         let r = self.resolve_feature(inserted);
         let a = self.report(r);
         let r = self.resolve_feature(base);
         let b = self.report(r);
-        let fresh = self.declare(result, "new node");
-        let (Some((a_node, a_feature)), Some((b_node, b_feature))) = (a.clone(), b.clone()) else {
-            self.poison_step(id, [a.map(|x| x.0), b.map(|x| x.0)], result, fresh);
-            return None;
+        let node = NodeId(petgraph::graph::NodeIndex::new(self.tree.node_count()));
+        let fresh = self.declare(result, "new node", Binding::Poisoned, None);
+        let ((a_node, a_feature), (b_node, b_feature)) = match (a, b) {
+            (Some(a), Some(b)) => (a, b),
+            (a, b) => {
+                self.poisoned = true;
+                let inputs = [a.map(|x| x.0.node), b.map(|x| x.0.node)];
+                self.consume(id, inputs.into_iter().flatten());
+                return None;
+            }
         };
+
         if a_node.node == b_node.node {
             self.diagnostics.push(
                 Diagnostic::new(
@@ -372,7 +408,8 @@ impl Builder<'_> {
                 )
                 .help("insert one node into another node"),
             );
-            self.poison_step(id, [Some(a_node), None], result, fresh);
+            self.poisoned = true;
+            self.consume(id, [a_node.node]);
             return None;
         }
         for feature in [&a_feature, &b_feature] {
@@ -413,28 +450,18 @@ impl Builder<'_> {
             base: b_feature.clone(),
             base_from_inserted,
         };
-        let node = NodeId(self.tree.add_node(TreeNode::Subproduct {
+        self.tree.add_node(TreeNode::Subproduct {
             name: result.text.clone(),
             step: id,
             mate: Box::new(mate),
-        }));
+        });
         self.tree.add_edge(node.0, a_node.node.0, Role::Inserted);
         self.tree.add_edge(node.0, b_node.node.0, Role::Base);
         self.node_owner.push(b_owner);
         self.node_span.push(step.span);
-        for input in [a_node.node, b_node.node] {
-            let name = self.node_name(input).to_string();
-            self.bindings.insert(
-                name,
-                Binding::Consumed {
-                    step: id,
-                    into: result.text.clone(),
-                },
-            );
-        }
+        self.consume(id, [a_node.node, b_node.node]);
         if fresh {
-            self.bindings
-                .insert(result.text.clone(), Binding::Node(node));
+            self.bind(&result.text, Binding::Node(node));
         }
         Some(StepOp::Insert {
             inserted: a_node,
@@ -446,29 +473,26 @@ impl Builder<'_> {
         })
     }
 
-    /// A step that could not be built still consumes the nodes it named and introduces its
-    /// result, so that later steps are checked against what the user meant.
-    fn poison_step(
-        &mut self,
-        id: StepId,
-        inputs: [Option<NodeRef>; 2],
-        result: &Ident,
-        fresh: bool,
-    ) {
-        self.poisoned = true;
-        for input in inputs.into_iter().flatten() {
-            let name = self.node_name(input.node).to_string();
-            self.bindings.insert(
-                name,
-                Binding::Consumed {
-                    step: id,
-                    into: result.text.clone(),
-                },
-            );
+    /// Marks the input nodes of a step as consumed by it. A step that could not be built
+    /// consumes them too (its result is then poisoned), so that later steps are checked
+    /// against what the user meant.
+    fn consume(&mut self, step: StepId, inputs: impl IntoIterator<Item = NodeId>) {
+        for input in inputs {
+            let name: &'p str = match &self.tree[input.0] {
+                TreeNode::Part(p) => self.name_of_part(*p),
+                TreeNode::Subproduct { step, .. } => self.results[step.0 as usize],
+            };
+            self.bind(name, Binding::Consumed(step));
         }
-        if fresh {
-            self.bindings.insert(result.text.clone(), Binding::Poisoned);
-        }
+    }
+
+    /// A part's name as a key of the name table (the table's own borrowed string).
+    fn name_of_part(&self, part: PartId) -> &'p str {
+        let name = self.parts[part.0 as usize].name.as_str();
+        self.names
+            .get_key_value(name)
+            .map(|(k, _)| *k)
+            .expect("parts are declared")
     }
 
     fn feature_pose(
@@ -501,14 +525,38 @@ impl Builder<'_> {
             if node.node != picked {
                 let picked_name = self.node_name(picked).to_string();
                 self.diagnostics.push(
-                    Diagnostic::new(Code::WrongKind, r.node.span, format!("`keep` names a plane of `{}`, which this step does not pick", r.node.text))
-                        .help(format!("keep planes belong to the picked node `{picked_name}`; reach inner parts as `{picked_name}.PART.PLANE`")),
+                    Diagnostic::new(
+                        Code::WrongKind,
+                        r.node.span,
+                        format!("`keep` names a plane of `{}`, which this step does not pick", r.node.text),
+                    )
+                    .help(format!(
+                        "keep planes belong to the picked node `{picked_name}`; reach inner parts as `{picked_name}.PART.PLANE`"
+                    )),
                 );
                 continue;
             }
             out.push(plane);
         }
         out
+    }
+
+    fn unused_objects(&mut self) {
+        for (o, used) in self.objects.iter().zip(&self.objects_used) {
+            if !used {
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        Code::UnusedObject,
+                        o.decl_span,
+                        format!("object `{}` is declared but never picked", o.name),
+                    )
+                    .help(format!(
+                        "pick it with `P.U {}` or `P.T {}`, or remove the declaration",
+                        o.name, o.name
+                    )),
+                );
+            }
+        }
     }
 
     fn pick(
@@ -518,20 +566,23 @@ impl Builder<'_> {
         tracked: bool,
     ) -> Option<StepOp> {
         let keyword = if tracked { "P.T" } else { "P.U" };
-        let id = match self.bindings.get(&object.text).cloned() {
+        let id = match self.binding(&object.text) {
             Some(Binding::Object(id)) => id,
-            Some(Binding::Node(_) | Binding::Consumed { .. }) | Some(Binding::Poisoned) => {
+            Some(Binding::Node(_) | Binding::Consumed(_) | Binding::Poisoned) => {
                 self.diagnostics.push(
                     Diagnostic::new(Code::WrongKind, object.span, format!("`{}` is a part or node; {keyword} picks an `object`", object.text))
-                        .help(format!("declare `object {} : unknown` for an object with no model, or use `P.R` to pick and place a part", object.text)),
+                        .help(format!(
+                            "declare `object {} : unknown` for an object with no model, or use `P.R` to pick and place a part",
+                            object.text
+                        )),
                 );
                 return None;
             }
             None => {
-                let names: Vec<&str> = self.objects.iter().map(|o| o.name.as_str()).collect();
-                let help = did_you_mean(&object.text, names.iter().copied()).unwrap_or_else(|| {
-                    format!("declare it first: `object {} : unknown`", object.text)
-                });
+                let help = did_you_mean(&object.text, self.objects.iter().map(|o| o.name.as_str()))
+                    .unwrap_or_else(|| {
+                        format!("declare it first: `object {} : unknown`", object.text)
+                    });
                 self.diagnostics.push(
                     Diagnostic::new(
                         Code::UnknownName,
@@ -605,14 +656,14 @@ impl Builder<'_> {
     }
 
     fn resolve_node(&self, name: &Ident) -> Resolved<NodeRef> {
-        match self.bindings.get(&name.text) {
+        match self.binding(&name.text) {
             Some(Binding::Node(node)) => Ok(NodeRef {
-                node: *node,
+                node,
                 span: name.span,
             }),
             Some(Binding::Poisoned) => Err(Miss::Silent),
-            Some(Binding::Consumed { step, into }) => {
-                let now = self.current_name(into);
+            Some(Binding::Consumed(step)) => {
+                let into = self.results[step.0 as usize];
                 let d = Diagnostic::new(
                     Code::NameConflict,
                     name.span,
@@ -622,7 +673,7 @@ impl Builder<'_> {
                         step.number()
                     ),
                 );
-                let d = match now {
+                let d = match self.current_name(into) {
                     Some(now) => d.help(format!("refer to the node it is in now, `{now}`")),
                     None => d.help("refer to the node it became part of"),
                 };
@@ -643,14 +694,7 @@ impl Builder<'_> {
                 )),
             )),
             None => {
-                let live = self
-                    .bindings
-                    .iter()
-                    .filter(|(_, b)| matches!(b, Binding::Node(_)))
-                    .map(|(n, _)| n.as_str());
-                let mut live: Vec<&str> = live.collect();
-                live.sort_unstable();
-                let help = did_you_mean(&name.text, live.iter().copied()).unwrap_or_else(|| {
+                let help = did_you_mean(&name.text, self.live_names()).unwrap_or_else(|| {
                     format!(
                         "declare it with `part {} : TYPE`, or name a node made by an earlier `P.I`",
                         name.text
@@ -669,11 +713,11 @@ impl Builder<'_> {
     }
 
     /// The live node a consumed name ended up in, following later steps.
-    fn current_name<'s>(&'s self, mut name: &'s str) -> Option<String> {
-        for _ in 0..self.bindings.len() + 1 {
-            match self.bindings.get(name)? {
-                Binding::Node(_) => return Some(name.to_string()),
-                Binding::Consumed { into, .. } => name = into,
+    fn current_name(&self, mut name: &'p str) -> Option<&'p str> {
+        for _ in 0..=self.steps.len() + 1 {
+            match self.binding(name)? {
+                Binding::Node(_) => return Some(name),
+                Binding::Consumed(step) => name = self.results[step.0 as usize],
                 _ => return None,
             }
         }
@@ -688,33 +732,35 @@ impl Builder<'_> {
         let Some(part) = &r.part else {
             return Ok((node, owner));
         };
-        let Some(&id) = self.part_by_name.get(&part.text) else {
+        let named = self.names.get(part.text.as_str()).copied();
+        let Some(id) = named.and_then(|n| n.part) else {
             let d = Diagnostic::new(
                 Code::UnknownName,
                 part.span,
                 format!("`{}` is not a part", part.text),
             );
-            let d = match self.bindings.get(&part.text) {
-                Some(Binding::Node(_) | Binding::Consumed { .. } | Binding::Poisoned) => {
-                    d.help(format!("`{}` is a node; inner planes and features are reached through a part's instance name", part.text))
-                }
-                _ => d.help(did_you_mean(&part.text, self.part_by_name.keys().map(String::as_str)).unwrap_or_else(|| "name a part instance declared with `part`".into())),
+            let d = match named.map(|n| n.binding) {
+                Some(Binding::Node(_) | Binding::Consumed(_) | Binding::Poisoned) => d.help(format!(
+                    "`{}` is a node; inner planes and features are reached through a part's instance name",
+                    part.text
+                )),
+                _ => d.help(
+                    did_you_mean(&part.text, self.parts.iter().map(|p| p.name.as_str()))
+                        .unwrap_or_else(|| "name a part instance declared with `part`".into()),
+                ),
             };
             return Err(Miss::Reported(d));
         };
         if !self.frames.same_node(owner, id) {
+            let name = self.name_of_part(id);
+            let now = self.current_name(name).unwrap_or("another node");
             return Err(Miss::Reported(
                 Diagnostic::new(
                     Code::UnknownName,
                     part.span,
                     format!("`{}` is not part of `{}`", part.text, r.node.text),
                 )
-                .help(format!(
-                    "`{}` is in `{}`",
-                    part.text,
-                    self.current_name(&part.text)
-                        .unwrap_or_else(|| "another node".into())
-                )),
+                .help(format!("`{}` is in `{now}`", part.text)),
             ));
         }
         Ok((node, id))
@@ -777,19 +823,21 @@ impl Builder<'_> {
             Some(p) => format!("{}.{}", node.text, p.text),
             None => node.text.clone(),
         };
-        let (what, names, other, other_names): (&str, Vec<&str>, &str, Vec<&str>) = match kind {
-            Kind::Plane => (
-                "plane",
-                ty.planes.iter().map(|p| p.name.as_str()).collect(),
-                "feature",
-                ty.features.iter().map(|f| f.name.as_str()).collect(),
-            ),
-            Kind::Feature => (
-                "feature",
-                ty.features.iter().map(|f| f.name.as_str()).collect(),
-                "plane",
-                ty.planes.iter().map(|p| p.name.as_str()).collect(),
-            ),
+        let planes = || {
+            ty.planes
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect::<Vec<_>>()
+        };
+        let features = || {
+            ty.features
+                .iter()
+                .map(|f| f.name.as_str())
+                .collect::<Vec<_>>()
+        };
+        let (what, names, other, other_names) = match kind {
+            Kind::Plane => ("plane", planes(), "feature", features()),
+            Kind::Feature => ("feature", features(), "plane", planes()),
         };
         let mut d = Diagnostic::new(
             Code::UnknownName,
@@ -812,9 +860,10 @@ impl Builder<'_> {
             let list: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
             d.help(format!("the {what}s of `{holder}` are {}", list.join(", ")))
         };
-        let subproduct = self.bindings.get(&node.text).is_some_and(|b| {
-            matches!(b, Binding::Node(n) if matches!(self.tree[n.0], TreeNode::Subproduct { .. }))
-        });
+        let subproduct = matches!(
+            self.binding(&node.text),
+            Some(Binding::Node(n)) if matches!(self.tree[n.0], TreeNode::Subproduct { .. })
+        );
         if via.is_none() && subproduct {
             d = d.note(format!(
                 "a subproduct has the planes and features of its base node; reach other parts as `{}.PART.{}`",
@@ -827,11 +876,11 @@ impl Builder<'_> {
     /// Nodes that exist on their own at the end. More than one is rule 8.
     fn roots(&mut self) -> Vec<NodeId> {
         let mut roots: Vec<NodeId> = self
-            .bindings
+            .names
             .values()
-            .filter_map(|b| {
-                if let Binding::Node(n) = b {
-                    Some(*n)
+            .filter_map(|n| {
+                if let Binding::Node(id) = n.binding {
+                    Some(id)
                 } else {
                     None
                 }
@@ -839,10 +888,9 @@ impl Builder<'_> {
             .collect();
         roots.sort();
         if roots.len() > 1 && !self.poisoned {
-            let size = |b: &Self, n: NodeId| b.part_count_in_tree(n);
             let main = *roots
                 .iter()
-                .max_by_key(|n| (size(self, **n), n.0.index()))
+                .max_by_key(|n| (self.part_count_in_tree(**n), n.0.index()))
                 .expect("several roots");
             let main_name = self.node_name(main).to_string();
             for &r in &roots {
@@ -856,9 +904,13 @@ impl Builder<'_> {
                     "subproduct"
                 };
                 self.diagnostics.push(
-                    Diagnostic::new(Code::Roots, self.node_span[r.0.index()], format!("{what} `{name}` is left over: it never becomes part of `{main_name}`"))
-                        .help(format!("insert it with `P.I {name}.FEATURE into {main_name}.FEATURE -> NEW`, or remove it"))
-                        .note(format!("an assembly ends with exactly one node; this program ends with {}", roots.len())),
+                    Diagnostic::new(
+                        Code::Roots,
+                        self.node_span[r.0.index()],
+                        format!("{what} `{name}` is left over: it never becomes part of `{main_name}`"),
+                    )
+                    .help(format!("insert it with `P.I {name}.FEATURE into {main_name}.FEATURE -> NEW`, or remove it"))
+                    .note(format!("an assembly ends with exactly one node; this program ends with {}", roots.len())),
                 );
             }
         }
@@ -869,11 +921,11 @@ impl Builder<'_> {
         let mut stack = vec![node.0];
         let mut count = 0;
         while let Some(n) = stack.pop() {
-            let children: Vec<_> = self.tree.neighbors(n).collect();
-            if children.is_empty() {
+            let before = stack.len();
+            stack.extend(self.tree.neighbors(n));
+            if stack.len() == before {
                 count += 1;
             }
-            stack.extend(children);
         }
         count
     }
@@ -887,7 +939,7 @@ enum Kind {
 
 enum Found {
     Plane(crate::parts::PlaneId),
-    Feature(crate::parts::FeatureId),
+    Feature(FeatureId),
 }
 
 fn written(r: &Ref) -> String {

@@ -6,6 +6,8 @@ use super::*;
 use crate::diag::{Code, Diagnostic, did_you_mean};
 use crate::geom::{angle_between, resting_rotation, up};
 use crate::grasp::task::{self, TaskWeights};
+use crate::parts::PartPlacement;
+use std::collections::{HashMap, HashSet};
 
 /// How far from straight up a base feature may point for an insert from above.
 pub const UPWARD_TOLERANCE_DEG: f64 = 10.0;
@@ -84,8 +86,10 @@ impl<'a> Checker<'a> {
         let asm = self.asm;
         let Some(world) = &asm.world else { return };
         let world_name = asm.world_name.as_deref().unwrap_or("the world file");
+        let placements: HashMap<&str, &PartPlacement> =
+            world.parts.iter().map(|p| (p.name.as_str(), p)).collect();
         for part in &asm.parts {
-            let Some(placement) = world.part(&part.name) else {
+            let Some(placement) = placements.get(part.name.as_str()) else {
                 self.diagnostics.push(
                     Diagnostic::new(
                         Code::ProgramStructure,
@@ -155,17 +159,18 @@ impl<'a> Checker<'a> {
                 Some(plane) => self.rest[part.leaf.0.index()] = Some(plane),
             }
         }
+        let truths: HashSet<&str> = world.objects.iter().map(|o| o.name.as_str()).collect();
         for object in &asm.objects {
-            if world.object(&object.name).is_none() {
+            if !truths.contains(object.name.as_str()) {
                 self.diagnostics.push(
                     Diagnostic::new(Code::ProgramStructure, object.decl_span, format!("object `{}` has no entry under `objects:` in {world_name}", object.name))
                         .help(format!("the simulator needs its true shape: add `{}: {{ shape: {{ mesh: FILE }}, at: [x, y] }}` under `objects:`", object.name)),
                 );
             }
         }
-        let declared = |name: &str| asm.parts.iter().any(|p| p.name == name);
+        let declared: HashSet<&str> = asm.parts.iter().map(|p| p.name.as_str()).collect();
         for placement in &world.parts {
-            if !declared(&placement.name) {
+            if !declared.contains(placement.name.as_str()) {
                 let help = did_you_mean(&placement.name, asm.parts.iter().map(|p| p.name.as_str()))
                     .unwrap_or_else(|| {
                         "remove the entry or declare the part in the program".into()
@@ -183,8 +188,9 @@ impl<'a> Checker<'a> {
                 );
             }
         }
+        let objects: HashSet<&str> = asm.objects.iter().map(|o| o.name.as_str()).collect();
         for truth in &world.objects {
-            if !asm.objects.iter().any(|o| o.name == truth.name) {
+            if !objects.contains(truth.name.as_str()) {
                 self.diagnostics.push(
                     Diagnostic::new(
                         Code::UnusedWorldEntry,

@@ -19,6 +19,14 @@ pub struct Frames {
 }
 
 impl Frames {
+    pub fn with_capacity(parts: usize) -> Self {
+        Frames {
+            parent: Vec::with_capacity(parts),
+            parent_from_part: Vec::with_capacity(parts),
+            size: Vec::with_capacity(parts),
+        }
+    }
+
     /// Adds a part that is alone in its own node.
     pub fn add_part(&mut self) -> PartId {
         let id = self.parent.len() as u32;

@@ -21,7 +21,7 @@ use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use yaml::{Node, Reader};
+use yaml::{KeyPath, Node, Reader};
 
 /// Index of a loaded part type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -271,7 +271,7 @@ const SHAPE_KINDS: &[&str] = &["box", "cylinder", "mesh", "compound"];
 
 /// A shape (LANGUAGE.md): `{ box: [x, y, z] }`, `{ cylinder: { radius, height } }`,
 /// `{ mesh: FILE }` (relative to `dir`) or `{ compound: [ { shape, at, rpy } ] }`.
-pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &str, dir: &Path) -> Option<Shape> {
+pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path) -> Option<Shape> {
     let m = r.mapping(node, path, SHAPE_KINDS, &[])?;
     let kinds: Vec<(&str, Span, &Node)> = m
         .entries()
@@ -296,7 +296,7 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &str, dir: &Path) ->
         );
         return None;
     };
-    let inner = format!("{path}.{kind}");
+    let inner = path.key(kind);
     match kind {
         "box" => {
             let [x, y, z] = r.numbers::<3>(value, &inner, Dimension::Length)?;
@@ -320,10 +320,10 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &str, dir: &Path) ->
             let c = r.mapping(value, &inner, &["radius", "height"], &["radius", "height"])?;
             let radius = c
                 .get("radius")
-                .and_then(|n| r.positive(n, &format!("{inner}.radius"), Dimension::Length));
+                .and_then(|n| r.positive(n, &inner.key("radius"), Dimension::Length));
             let height = c
                 .get("height")
-                .and_then(|n| r.positive(n, &format!("{inner}.height"), Dimension::Length));
+                .and_then(|n| r.positive(n, &inner.key("height"), Dimension::Length));
             Some(Shape::Cylinder {
                 radius_m: radius?,
                 half_height_m: height? * 0.5,
@@ -359,20 +359,20 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &str, dir: &Path) ->
             let mut children = Vec::new();
             let mut ok = true;
             for (i, item) in items.iter().enumerate() {
-                let p = format!("{inner}[{i}]");
+                let p = inner.index(i);
                 let Some(e) = r.mapping(item, &p, &["shape", "at", "rpy"], &["shape"]) else {
                     ok = false;
                     continue;
                 };
                 let shape = e
                     .get("shape")
-                    .and_then(|n| read_shape(r, n, &format!("{p}.shape"), dir));
+                    .and_then(|n| read_shape(r, n, &p.key("shape"), dir));
                 let at = match e.get("at") {
-                    Some(n) => r.numbers::<3>(n, &format!("{p}.at"), Dimension::Length),
+                    Some(n) => r.numbers::<3>(n, &p.key("at"), Dimension::Length),
                     None => Some([0.0; 3]),
                 };
                 let rpy = match e.get("rpy") {
-                    Some(n) => r.numbers::<3>(n, &format!("{p}.rpy"), Dimension::Angle),
+                    Some(n) => r.numbers::<3>(n, &p.key("rpy"), Dimension::Angle),
                     None => Some([0.0; 3]),
                 };
                 match (shape, at, rpy) {

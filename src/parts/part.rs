@@ -1,7 +1,7 @@
 //! Part types: one YAML file per type in a part library (LANGUAGE.md "Part files").
 
 use super::shape::Shape;
-use super::yaml::{Node, Reader};
+use super::yaml::{KeyPath, Node, Reader};
 use super::{is_program_name, read_shape};
 use crate::diag::{Code, Diagnostic, did_you_mean};
 use crate::geom::units::Dimension;
@@ -91,9 +91,10 @@ const PART_KEYS: &[&str] = &[
 /// Reads a part type from its parsed file. `file_stem` is the type name the library file
 /// was found under; `dir` resolves mesh paths.
 pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Option<PartType> {
-    let top = r.mapping(root, "part file", PART_KEYS, &["name", "shape"])?;
+    let file = KeyPath::File("part file");
+    let top = r.mapping(root, &file, PART_KEYS, &["name", "shape"])?;
     let name = top.get("name").and_then(|n| {
-        let name = r.string(n, "name")?;
+        let name = r.string(n, &file.key("name"))?;
         if name != file_stem {
             r.push(
                 Diagnostic::new(
@@ -111,26 +112,30 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
     });
     let shape = top
         .get("shape")
-        .and_then(|n| read_shape(r, n, "shape", dir));
+        .and_then(|n| read_shape(r, n, &file.key("shape"), dir));
     let mass_kg = top
         .get("mass")
-        .and_then(|n| r.positive(n, "mass", Dimension::Mass));
+        .and_then(|n| r.positive(n, &file.key("mass"), Dimension::Mass));
     // Names of planes written in the file, also those whose values were wrong (reported), so
     // that `stable` does not report them a second time.
     let mut declared_planes = Vec::new();
     let planes = top
         .get("planes")
         .map_or_else(Vec::new, |n| {
-            read_frames(r, n, "planes", &mut declared_planes, |r, node, path| {
-                let m = r.mapping(node, path, &["normal", "point"], &["normal", "point"])?;
-                let normal = m
-                    .get("normal")
-                    .and_then(|n| r.direction(n, &format!("{path}.normal")));
-                let point = m
-                    .get("point")
-                    .and_then(|n| r.point(n, &format!("{path}.point")));
-                Some((normal?, point?))
-            })
+            read_frames(
+                r,
+                n,
+                &file.key("planes"),
+                &mut declared_planes,
+                |r, node, path| {
+                    let m = r.mapping(node, path, &["normal", "point"], &["normal", "point"])?;
+                    let normal = m
+                        .get("normal")
+                        .and_then(|n| r.direction(n, &path.key("normal")));
+                    let point = m.get("point").and_then(|n| r.point(n, &path.key("point")));
+                    Some((normal?, point?))
+                },
+            )
         })
         .into_iter()
         .map(|(name, (normal, point))| Plane {
@@ -142,16 +147,20 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
     let features = top
         .get("features")
         .map_or_else(Vec::new, |n| {
-            read_frames(r, n, "features", &mut Vec::new(), |r, node, path| {
-                let m = r.mapping(node, path, &["point", "normal"], &["point", "normal"])?;
-                let point = m
-                    .get("point")
-                    .and_then(|n| r.point(n, &format!("{path}.point")));
-                let normal = m
-                    .get("normal")
-                    .and_then(|n| r.direction(n, &format!("{path}.normal")));
-                Some((point?, normal?))
-            })
+            read_frames(
+                r,
+                n,
+                &file.key("features"),
+                &mut Vec::new(),
+                |r, node, path| {
+                    let m = r.mapping(node, path, &["point", "normal"], &["point", "normal"])?;
+                    let point = m.get("point").and_then(|n| r.point(n, &path.key("point")));
+                    let normal = m
+                        .get("normal")
+                        .and_then(|n| r.direction(n, &path.key("normal")));
+                    Some((point?, normal?))
+                },
+            )
         })
         .into_iter()
         .map(|(name, (point, normal))| Feature {
@@ -160,11 +169,11 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
             normal,
         })
         .collect::<Vec<_>>();
-    let stable = top
-        .get("stable")
-        .map_or_else(Vec::new, |n| read_stable(r, n, &planes, &declared_planes));
+    let stable = top.get("stable").map_or_else(Vec::new, |n| {
+        read_stable(r, n, &file.key("stable"), &planes, &declared_planes)
+    });
     let (grasps, grasp_source) = match (top.get("grasps"), &shape) {
-        (Some(n), Some(shape)) => read_grasps(r, n, shape)?,
+        (Some(n), Some(shape)) => read_grasps(r, n, &file.key("grasps"), shape)?,
         (Some(_), None) => return None,
         (None, _) => (Vec::new(), GraspSource::Explicit),
     };
@@ -185,9 +194,9 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
 fn read_frames<T>(
     r: &mut Reader,
     node: &Node,
-    path: &str,
+    path: &KeyPath,
     declared: &mut Vec<String>,
-    mut read: impl FnMut(&mut Reader, &Node, &str) -> Option<T>,
+    mut read: impl FnMut(&mut Reader, &Node, &KeyPath) -> Option<T>,
 ) -> Vec<(String, T)> {
     let Some(m) = r.mapping(node, path, &[], &[]) else {
         return Vec::new();
@@ -202,20 +211,26 @@ fn read_frames<T>(
             );
             continue;
         }
-        if let Some(value) = read(r, value, &format!("{path}.{name}")) {
+        if let Some(value) = read(r, value, &path.key(name)) {
             out.push((name.to_string(), value));
         }
     }
     out
 }
 
-fn read_stable(r: &mut Reader, node: &Node, planes: &[Plane], declared: &[String]) -> Vec<PlaneId> {
-    let Some(items) = r.list(node, "stable", "plane names") else {
+fn read_stable(
+    r: &mut Reader,
+    node: &Node,
+    path: &KeyPath,
+    planes: &[Plane],
+    declared: &[String],
+) -> Vec<PlaneId> {
+    let Some(items) = r.list(node, path, "plane names") else {
         return Vec::new();
     };
     let mut stable = Vec::new();
     for (i, item) in items.iter().enumerate() {
-        let Some(name) = r.string(item, &format!("stable[{i}]")) else {
+        let Some(name) = r.string(item, &path.index(i)) else {
             continue;
         };
         match planes.iter().position(|p| p.name == name) {
@@ -247,12 +262,18 @@ fn read_stable(r: &mut Reader, node: &Node, planes: &[Plane], declared: &[String
 }
 
 /// Grasps, explicit or generated (LANGUAGE.md: `grasps: { generate: { step: 15deg } }`).
-fn read_grasps(r: &mut Reader, node: &Node, shape: &Shape) -> Option<(Vec<Grasp>, GraspSource)> {
+fn read_grasps(
+    r: &mut Reader,
+    node: &Node,
+    path: &KeyPath,
+    shape: &Shape,
+) -> Option<(Vec<Grasp>, GraspSource)> {
     if let super::yaml::Value::Map(_) = node.value {
-        let m = r.mapping(node, "grasps", &["generate"], &["generate"])?;
-        let g = r.mapping(m.get("generate")?, "grasps.generate", &["step"], &["step"])?;
+        let m = r.mapping(node, path, &["generate"], &["generate"])?;
+        let generate = path.key("generate");
+        let g = r.mapping(m.get("generate")?, &generate, &["step"], &["step"])?;
         let step_node = g.get("step")?;
-        let step_rad = r.positive(step_node, "grasps.generate.step", Dimension::Angle)?;
+        let step_rad = r.positive(step_node, &generate.key("step"), Dimension::Angle)?;
         if step_rad > std::f64::consts::PI + 1e-9 {
             r.push(
                 Diagnostic::new(
@@ -281,26 +302,26 @@ fn read_grasps(r: &mut Reader, node: &Node, shape: &Shape) -> Option<(Vec<Grasp>
             .collect();
         return Some((grasps, GraspSource::Generated { step_rad }));
     }
-    let items = r.list(node, "grasps", "grasps")?;
+    let items = r.list(node, path, "grasps")?;
     let mut grasps = Vec::new();
     for (i, item) in items.iter().enumerate() {
-        let path = format!("grasps[{i}]");
+        let path = path.index(i);
         let keys = ["position", "approach", "closing", "width"];
         let Some(m) = r.mapping(item, &path, &keys, &keys) else {
             continue;
         };
         let position = m
             .get("position")
-            .and_then(|n| r.point(n, &format!("{path}.position")));
+            .and_then(|n| r.point(n, &path.key("position")));
         let approach = m
             .get("approach")
-            .and_then(|n| r.direction(n, &format!("{path}.approach")));
+            .and_then(|n| r.direction(n, &path.key("approach")));
         let closing = m
             .get("closing")
-            .and_then(|n| r.direction(n, &format!("{path}.closing")));
+            .and_then(|n| r.direction(n, &path.key("closing")));
         let width = m
             .get("width")
-            .and_then(|n| r.positive(n, &format!("{path}.width"), Dimension::Length));
+            .and_then(|n| r.positive(n, &path.key("width"), Dimension::Length));
         let (Some(position), Some(approach), Some(closing), Some(width_m)) =
             (position, approach, closing, width)
         else {
@@ -324,7 +345,7 @@ fn read_grasps(r: &mut Reader, node: &Node, shape: &Shape) -> Option<(Vec<Grasp>
 fn perpendicular_closing(
     r: &mut Reader,
     item: &Node,
-    path: &str,
+    path: &KeyPath,
     approach: Dir3,
     closing: Dir3,
 ) -> Option<Dir3> {

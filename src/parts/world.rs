@@ -2,7 +2,7 @@
 
 use super::read_shape;
 use super::shape::Shape;
-use super::yaml::{Node, Reader};
+use super::yaml::{KeyPath, Node, Reader};
 use crate::diag::Span;
 use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
@@ -85,13 +85,17 @@ const WORLD_KEYS: &[&str] = &["table", "robot", "parts", "objects", "obstacles"]
 
 /// Reads a world from its parsed file; `dir` resolves mesh paths.
 pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
-    let top = r.mapping(root, "world file", WORLD_KEYS, &["table"])?;
+    let file = KeyPath::File("world file");
+    let top = r.mapping(root, &file, WORLD_KEYS, &["table"])?;
     let table = top.get("table").and_then(|n| {
-        let m = r.mapping(n, "table", &["size", "at"], &["size", "at"])?;
-        let size = m.get("size").and_then(|n| positive3(r, n, "table.size"));
+        let path = file.key("table");
+        let m = r.mapping(n, &path, &["size", "at"], &["size", "at"])?;
+        let size = m
+            .get("size")
+            .and_then(|n| positive3(r, n, &path.key("size")));
         let at = m
             .get("at")
-            .and_then(|n| r.numbers::<2>(n, "table.at", Dimension::Length));
+            .and_then(|n| r.numbers::<2>(n, &path.key("at"), Dimension::Length));
         Some(Table {
             size_m: size?,
             center_xy_m: at?,
@@ -102,23 +106,26 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
             xy_m: [0.0, 0.0],
             yaw_rad: 0.0,
         }),
-        Some(n) => r
-            .mapping(n, "robot", &["at", "yaw"], &["at"])
-            .and_then(|m| planar(r, &m, "robot")),
+        Some(n) => {
+            let path = file.key("robot");
+            r.mapping(n, &path, &["at", "yaw"], &["at"])
+                .and_then(|m| planar(r, &m, &path))
+        }
     };
     let mut parts = Vec::new();
+    let parts_path = file.key("parts");
     if let Some(m) = top
         .get("parts")
-        .and_then(|n| r.mapping(n, "parts", &[], &[]))
+        .and_then(|n| r.mapping(n, &parts_path, &[], &[]))
     {
         for (name, name_span, value) in m.entries() {
-            let path = format!("parts.{name}");
+            let path = parts_path.key(name);
             let Some(e) = r.mapping(value, &path, &["rest", "at", "yaw"], &["rest", "at"]) else {
                 continue;
             };
             let rest = e
                 .get("rest")
-                .and_then(|n| Some((r.string(n, &format!("{path}.rest"))?, n.span)));
+                .and_then(|n| Some((r.string(n, &path.key("rest"))?, n.span)));
             let pose = planar(r, &e, &path);
             let (Some((rest, rest_span)), Some(pose), Some(at)) = (rest, pose, e.get("at")) else {
                 continue;
@@ -134,18 +141,19 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
         }
     }
     let mut objects = Vec::new();
+    let objects_path = file.key("objects");
     if let Some(m) = top
         .get("objects")
-        .and_then(|n| r.mapping(n, "objects", &[], &[]))
+        .and_then(|n| r.mapping(n, &objects_path, &[], &[]))
     {
         for (name, name_span, value) in m.entries() {
-            let path = format!("objects.{name}");
+            let path = objects_path.key(name);
             let Some(e) = r.mapping(value, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
                 continue;
             };
             let shape = e
                 .get("shape")
-                .and_then(|n| read_shape(r, n, &format!("{path}.shape"), dir));
+                .and_then(|n| read_shape(r, n, &path.key("shape"), dir));
             let pose = planar(r, &e, &path);
             if let (Some(shape), Some(pose)) = (shape, pose) {
                 objects.push(ObjectTruth {
@@ -158,21 +166,22 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
         }
     }
     let mut obstacles = Vec::new();
+    let obstacles_path = file.key("obstacles");
     if let Some(items) = top
         .get("obstacles")
-        .and_then(|n| r.list(n, "obstacles", "obstacles"))
+        .and_then(|n| r.list(n, &obstacles_path, "obstacles"))
     {
         for (i, item) in items.iter().enumerate() {
-            let path = format!("obstacles[{i}]");
+            let path = obstacles_path.index(i);
             let Some(e) = r.mapping(item, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
                 continue;
             };
             let shape = e
                 .get("shape")
-                .and_then(|n| read_shape(r, n, &format!("{path}.shape"), dir));
+                .and_then(|n| read_shape(r, n, &path.key("shape"), dir));
             let at = e
                 .get("at")
-                .and_then(|n| r.numbers::<3>(n, &format!("{path}.at"), Dimension::Length));
+                .and_then(|n| r.numbers::<3>(n, &path.key("at"), Dimension::Length));
             let yaw = yaw(r, &e, &path);
             if let (Some(shape), Some([x, y, z]), Some(yaw)) = (shape, at, yaw) {
                 let world_from_obstacle = Iso3::from_parts(
@@ -195,7 +204,7 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
     })
 }
 
-fn positive3(r: &mut Reader, node: &Node, path: &str) -> Option<Vec3> {
+fn positive3(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<Vec3> {
     let [x, y, z] = r.numbers::<3>(node, path, Dimension::Length)?;
     let items = match &node.value {
         super::yaml::Value::Seq(items) => items,
@@ -204,23 +213,23 @@ fn positive3(r: &mut Reader, node: &Node, path: &str) -> Option<Vec3> {
     let mut ok = true;
     for (i, item) in items.iter().enumerate() {
         ok &= r
-            .positive(item, &format!("{path}[{i}]"), Dimension::Length)
+            .positive(item, &path.index(i), Dimension::Length)
             .is_some();
     }
     ok.then(|| Vec3::new(x, y, z))
 }
 
-fn yaw(r: &mut Reader, m: &super::yaml::Mapping, path: &str) -> Option<f64> {
+fn yaw(r: &mut Reader, m: &super::yaml::Mapping, path: &KeyPath) -> Option<f64> {
     match m.get("yaw") {
         None => Some(0.0),
-        Some(n) => r.number(n, &format!("{path}.yaw"), Dimension::Angle),
+        Some(n) => r.number(n, &path.key("yaw"), Dimension::Angle),
     }
 }
 
-fn planar(r: &mut Reader, m: &super::yaml::Mapping, path: &str) -> Option<PlanarPose> {
+fn planar(r: &mut Reader, m: &super::yaml::Mapping, path: &KeyPath) -> Option<PlanarPose> {
     let at = m
         .get("at")
-        .and_then(|n| r.numbers::<2>(n, &format!("{path}.at"), Dimension::Length));
+        .and_then(|n| r.numbers::<2>(n, &path.key("at"), Dimension::Length));
     let yaw = yaw(r, m, path);
     Some(PlanarPose {
         xy_m: at?,

@@ -164,6 +164,7 @@ impl Builder<'_> {
                 self.stack.push(Open::Map {
                     entries: Vec::new(),
                     pending_key: None,
+
                     start,
                     anchor,
                 });
@@ -191,11 +192,12 @@ impl Builder<'_> {
                         node
                     }
                     Some(Open::Map {
-                        entries,
+                        mut entries,
                         start,
                         anchor,
                         ..
                     }) => {
+                        self.drop_duplicate_keys(&mut entries);
                         let start = start
                             .or_else(|| entries.first().map(|(k, _)| k.span.start as usize))
                             .unwrap_or(at);
@@ -260,32 +262,63 @@ impl Builder<'_> {
                 entries,
                 pending_key,
                 ..
-            }) => {
-                match pending_key.take() {
-                    None => *pending_key = Some(node),
-                    Some(key) => {
-                        if let Value::Scalar { text, .. } = &key.value {
-                            let first = entries.iter().find(|(k, _)| matches!(&k.value, Value::Scalar { text: t, .. } if t == text));
-                            if let Some((first, _)) = first {
-                                let line = self.source.line_col(first.span.start as usize).line;
-                                self.diagnostics.push(
-                                    Diagnostic::new(
-                                        Code::DuplicateKey,
-                                        key.span,
-                                        format!("duplicate key `{text}`"),
-                                    )
-                                    .help(format!(
-                                        "`{text}` is already set on line {line}; keep one of them"
-                                    ))
-                                    .note("only the first value is used"),
-                                );
-                                return;
-                            }
-                        }
-                        entries.push((key, node));
+            }) => match pending_key.take() {
+                None => *pending_key = Some(node),
+                Some(key) => entries.push((key, node)),
+            },
+        }
+    }
+
+    /// Reports every repeated scalar key of a finished mapping and keeps only its first entry.
+    /// Small mappings are scanned; large ones (a world with thousands of parts) are indexed by
+    /// key, borrowing the keys, so that this stays linear.
+    fn drop_duplicate_keys(&mut self, entries: &mut Vec<(Node, Node)>) {
+        fn key(e: &(Node, Node)) -> Option<&str> {
+            match &e.0.value {
+                Value::Scalar { text, .. } => Some(text.as_str()),
+                _ => None,
+            }
+        }
+        let mut duplicates: Vec<(usize, usize)> = Vec::new();
+        if entries.len() <= 16 {
+            for (i, e) in entries.iter().enumerate() {
+                if let Some(k) = key(e)
+                    && let Some(first) = entries[..i].iter().position(|f| key(f) == Some(k))
+                {
+                    duplicates.push((i, first));
+                }
+            }
+        } else {
+            let mut first_of: HashMap<&str, usize> = HashMap::with_capacity(entries.len());
+            for (i, e) in entries.iter().enumerate() {
+                if let Some(k) = key(e) {
+                    let first = *first_of.entry(k).or_insert(i);
+                    if first != i {
+                        duplicates.push((i, first));
                     }
                 }
             }
+        }
+        for &(i, first) in &duplicates {
+            let text = key(&entries[i]).unwrap_or_default();
+            let line = self
+                .source
+                .line_col(entries[first].0.span.start as usize)
+                .line;
+            self.diagnostics.push(
+                Diagnostic::new(
+                    Code::DuplicateKey,
+                    entries[i].0.span,
+                    format!("duplicate key `{text}`"),
+                )
+                .help(format!(
+                    "`{text}` is already set on line {line}; keep one of them"
+                ))
+                .note("only the first value is used"),
+            );
+        }
+        for &(i, _) in duplicates.iter().rev() {
+            entries.remove(i);
         }
     }
 
@@ -319,6 +352,45 @@ fn count_nodes(node: &Node) -> usize {
             .iter()
             .map(|(k, v)| count_nodes(k) + count_nodes(v))
             .sum(),
+    }
+}
+
+/// Where a value sits in its file, for messages: `planes.Top.normal`, `grasps[2].width`.
+/// Built for free as readers descend and turned into text only when a message needs it.
+#[derive(Clone, Copy, Debug)]
+pub enum KeyPath<'a> {
+    /// The whole file, named in words ("part file").
+    File(&'a str),
+    Key(&'a KeyPath<'a>, &'a str),
+    Index(&'a KeyPath<'a>, usize),
+}
+
+impl<'a> KeyPath<'a> {
+    pub fn key(&'a self, key: &'a str) -> KeyPath<'a> {
+        KeyPath::Key(self, key)
+    }
+
+    pub fn index(&'a self, index: usize) -> KeyPath<'a> {
+        KeyPath::Index(self, index)
+    }
+
+    /// How a message names it: "the part file", or the key path in backticks.
+    fn subject(&self) -> String {
+        match self {
+            KeyPath::File(what) => format!("the {what}"),
+            _ => format!("`{self}`"),
+        }
+    }
+}
+
+impl std::fmt::Display for KeyPath<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            KeyPath::File(what) => write!(f, "{what}"),
+            KeyPath::Key(KeyPath::File(_), key) => write!(f, "{key}"),
+            KeyPath::Key(parent, key) => write!(f, "{parent}.{key}"),
+            KeyPath::Index(parent, index) => write!(f, "{parent}[{index}]"),
+        }
     }
 }
 
@@ -382,16 +454,12 @@ impl Reader<'_> {
     pub fn mapping<'n>(
         &mut self,
         node: &'n Node,
-        path: &str,
+        path: &KeyPath,
         allowed: &[&str],
         required: &[&str],
     ) -> Option<Mapping<'n>> {
-        // Key paths are quoted as code; whole files ("part file") are named in words.
-        let subject = if path.contains(' ') {
-            format!("the {path}")
-        } else {
-            format!("`{path}`")
-        };
+        let subject = path.subject();
+
         let Value::Map(entries) = &node.value else {
             let keys: Vec<String> = required.iter().map(|k| format!("`{k}`")).collect();
             self.schema(
@@ -451,7 +519,7 @@ impl Reader<'_> {
     }
 
     /// A list.
-    pub fn list<'n>(&mut self, node: &'n Node, path: &str, what: &str) -> Option<&'n [Node]> {
+    pub fn list<'n>(&mut self, node: &'n Node, path: &KeyPath, what: &str) -> Option<&'n [Node]> {
         match &node.value {
             Value::Seq(items) => Some(items),
             _ => {
@@ -468,7 +536,7 @@ impl Reader<'_> {
         }
     }
 
-    pub fn string(&mut self, node: &Node, path: &str) -> Option<String> {
+    pub fn string(&mut self, node: &Node, path: &KeyPath) -> Option<String> {
         match &node.value {
             Value::Scalar { text, .. } if !node.is_null() => Some(text.clone()),
             _ => {
@@ -486,7 +554,7 @@ impl Reader<'_> {
     }
 
     /// A number in the base unit of `dim`.
-    pub fn number(&mut self, node: &Node, path: &str, dim: Dimension) -> Option<f64> {
+    pub fn number(&mut self, node: &Node, path: &KeyPath, dim: Dimension) -> Option<f64> {
         let Value::Scalar { text, .. } = &node.value else {
             self.schema(
                 node.span,
@@ -522,7 +590,7 @@ impl Reader<'_> {
     }
 
     /// A positive number in the base unit of `dim`.
-    pub fn positive(&mut self, node: &Node, path: &str, dim: Dimension) -> Option<f64> {
+    pub fn positive(&mut self, node: &Node, path: &KeyPath, dim: Dimension) -> Option<f64> {
         let v = self.number(node, path, dim)?;
         if v > 0.0 {
             Some(v)
@@ -543,7 +611,7 @@ impl Reader<'_> {
     pub fn numbers<const N: usize>(
         &mut self,
         node: &Node,
-        path: &str,
+        path: &KeyPath,
         dim: Dimension,
     ) -> Option<[f64; N]> {
         let example = match N {
@@ -572,7 +640,7 @@ impl Reader<'_> {
         let mut out = [0.0; N];
         let mut ok = true;
         for (i, item) in items.iter().enumerate() {
-            match self.number(item, &format!("{path}[{i}]"), dim) {
+            match self.number(item, &path.index(i), dim) {
                 Some(v) => out[i] = v,
                 None => ok = false,
             }
@@ -580,14 +648,14 @@ impl Reader<'_> {
         ok.then_some(out)
     }
 
-    pub fn point(&mut self, node: &Node, path: &str) -> Option<Pt3> {
+    pub fn point(&mut self, node: &Node, path: &KeyPath) -> Option<Pt3> {
         self.numbers::<3>(node, path, Dimension::Length)
             .map(|[x, y, z]| Pt3::new(x, y, z))
     }
 
     /// A direction: zero length is an error, a length other than one is normalized with a
     /// warning.
-    pub fn direction(&mut self, node: &Node, path: &str) -> Option<Dir3> {
+    pub fn direction(&mut self, node: &Node, path: &KeyPath) -> Option<Dir3> {
         let [x, y, z] = self.numbers::<3>(node, path, Dimension::Unitless)?;
         let v = Vec3::new(x, y, z);
         let norm = v.norm();
@@ -639,14 +707,19 @@ mod tests {
         let mut r = Reader {
             diagnostics: &mut diagnostics,
         };
-        let top = r.mapping(&node, "part", &[], &[]).unwrap();
+        let file = KeyPath::File("part file");
+        let top = r.mapping(&node, &file, &[], &[]).unwrap();
+        let planes_path = file.key("planes");
         let planes = r
-            .mapping(top.get("planes").unwrap(), "planes", &[], &[])
+            .mapping(top.get("planes").unwrap(), &planes_path, &[], &[])
             .unwrap();
+        let top_path = planes_path.key("Top");
+        assert_eq!(top_path.key("normal").to_string(), "planes.Top.normal");
+        assert_eq!(planes_path.index(2).to_string(), "planes[2]");
         let plane = r
             .mapping(
                 planes.get("Top").unwrap(),
-                "planes.Top",
+                &top_path,
                 &["normal", "point"],
                 &[],
             )
@@ -710,11 +783,19 @@ mod tests {
         let mut r = Reader {
             diagnostics: &mut diagnostics,
         };
-        let m = r.mapping(&node, "t", &[], &[]).unwrap();
-        assert!(r.direction(m.get("z").unwrap(), "z").is_none());
-        let n = r.direction(m.get("n").unwrap(), "n").unwrap();
+        let m = r.mapping(&node, &KeyPath::File("t"), &[], &[]).unwrap();
+        assert!(
+            r.direction(m.get("z").unwrap(), &KeyPath::File("z"))
+                .is_none()
+        );
+        let n = r
+            .direction(m.get("n").unwrap(), &KeyPath::File("n"))
+            .unwrap();
         assert!((n.z - 1.0).abs() < 1e-12);
-        assert!(r.direction(m.get("q").unwrap(), "q").is_none());
+        assert!(
+            r.direction(m.get("q").unwrap(), &KeyPath::File("q"))
+                .is_none()
+        );
         let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
         assert_eq!(
             codes,
