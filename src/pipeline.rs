@@ -2,8 +2,10 @@
 //! `parse -> load -> build -> check`. Later stages (compile, execute) start from its result.
 
 use crate::assembly::{self, Assembly};
-use crate::diag::{self, Code, Diagnostic, SourceMap, Span};
-use crate::{dsl, parts};
+use crate::diag::{self, Code, Diagnostic, SourceMap, Span, display_name, io_reason};
+use crate::dsl;
+use crate::dsl::ast::{Item, Program, RobotSpec};
+use crate::parts::{self, Inputs, Library};
 use std::path::Path;
 
 /// Everything a check found, with the files it read (for rendering) and the assembly when it
@@ -86,7 +88,7 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
             };
         }
     };
-    let (inputs, load_diagnostics) = parts::load(&program, path, &mut sources);
+    let (inputs, load_diagnostics) = load_inputs(&program, path, &mut sources);
     diagnostics.extend(load_diagnostics);
     let (assembly, build_diagnostics) = assembly::build(&program, inputs, &sources);
     diagnostics.extend(build_diagnostics);
@@ -97,4 +99,83 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
         diagnostics,
         assembly: Some(assembly),
     }
+}
+
+/// Loads what the program's statements name: the part types of its `part` statements from
+/// its library, and its world file. Paths are relative to the program's folder. The first
+/// `library` and `world` statements count; repeated or missing ones are the checker's to
+/// report.
+fn load_inputs(
+    program: &Program,
+    program_path: &Path,
+    sources: &mut SourceMap,
+) -> (Inputs, Vec<Diagnostic>) {
+    let base = program_path.parent().unwrap_or(Path::new(""));
+    let mut inputs = Inputs::default();
+    let mut diagnostics = Vec::new();
+
+    let library = program.items.iter().find_map(|i| match i {
+        Item::Library { path, .. } => Some(path),
+        _ => None,
+    });
+    if let Some(lit) = library {
+        let dir = base.join(&lit.value);
+        match Library::open(dir.clone()) {
+            Ok(mut library) => {
+                for item in &program.items {
+                    if let Item::Part { type_name, .. } = item {
+                        library.load_type(
+                            &type_name.text,
+                            type_name.span,
+                            &mut inputs,
+                            sources,
+                            &mut diagnostics,
+                        );
+                    }
+                }
+            }
+            Err(why) => diagnostics.push(
+                Diagnostic::new(
+                    Code::ProgramStructure,
+                    lit.span,
+                    format!(
+                        "cannot open the part library `{}`: {why}",
+                        display_name(&dir)
+                    ),
+                )
+                .help("the library path is relative to this program's folder"),
+            ),
+        }
+    }
+
+    let world = program.items.iter().find_map(|i| match i {
+        Item::World { path, .. } => Some(path),
+        _ => None,
+    });
+    if let Some(lit) = world {
+        let path = base.join(&lit.value);
+        inputs.world_name = Some(display_name(&path));
+        inputs.world = parts::read_world_file(&path, lit.span, sources, &mut diagnostics);
+    }
+
+    for item in &program.items {
+        if let Item::Robot {
+            robot: RobotSpec::File(lit),
+            ..
+        } = item
+        {
+            let path = base.join(&lit.value);
+            if let Err(e) = std::fs::File::open(&path) {
+                diagnostics.push(
+                    Diagnostic::new(
+                        Code::ProgramStructure,
+                        lit.span,
+                        format!("cannot read the robot description `{}`: {}", display_name(&path), io_reason(&e)),
+                    )
+                    .help("the robot path is relative to this program's folder; `robot default` uses the built-in robot"),
+                );
+            }
+        }
+    }
+    (inputs, diagnostics)
 }

@@ -7,5 +7,5 @@ pub mod ast;
 mod parse;
 mod print;
 
-pub use parse::{KEYWORDS, grammar_accepts, parse};
+pub use parse::{KEYWORDS, grammar_accepts, is_name, parse};
 pub use print::print;

@@ -21,6 +21,17 @@ pub const KEYWORDS: &[&str] = &[
     "P.T", "rest", "into", "keep", "lift", "unknown", "cylinder",
 ];
 
+/// Whether `text` can stand as a name in a program (a part, plane or feature name):
+/// `[A-Za-z_][A-Za-z0-9_]*` and not a keyword.
+pub fn is_name(text: &str) -> bool {
+    let mut chars = text.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !KEYWORDS.contains(&text)
+}
+
 /// Parses a whole program, returning every syntax error when there is any.
 pub fn parse(file: FileId, text: &str) -> Result<Program, Vec<Diagnostic>> {
     Driver {

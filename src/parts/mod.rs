@@ -3,7 +3,8 @@
 //! This is an input edge like `dsl`: it reads files and reports problems with their places.
 //! What it produces ([`PartType`], [`Shape`], [`World`]) is plain data the libraries use;
 //! only the world's entries remember where they were written, so that the program check can
-//! point at them.
+//! point at them. Which files to read is decided by the pipeline from the program; this
+//! module never sees a syntax tree.
 
 pub mod mesh;
 pub mod part;
@@ -16,7 +17,6 @@ pub use shape::{Mesh, Shape};
 pub use world::{ObjectTruth, Obstacle, PartPlacement, PlanarPose, Table, World};
 
 use crate::diag::{Code, Diagnostic, SourceMap, Span, did_you_mean, display_name};
-use crate::dsl::ast::{self, Item, RobotSpec};
 use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
 use std::collections::HashMap;
@@ -37,8 +37,6 @@ pub struct Inputs {
     pub world: Option<World>,
     /// The world file's name as users see it.
     pub world_name: Option<String>,
-    /// Whether the library folder could be opened at all.
-    pub library_found: bool,
 }
 
 impl Inputs {
@@ -47,156 +45,97 @@ impl Inputs {
     }
 }
 
-/// Whether a plane, feature or part name can be written in a program.
-pub fn is_program_name(name: &str) -> bool {
-    let mut chars = name.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !crate::dsl::KEYWORDS.contains(&name)
+/// A part library: a folder with one `TYPE.yaml` file per part type.
+pub struct Library {
+    dir: PathBuf,
+    /// The folder's part types, listed once when a suggestion needs them.
+    listing: Option<Vec<String>>,
 }
 
-/// Loads the library's part types used by the program's `part` statements and the world
-/// file. Paths in the program are relative to the program's folder. The first `library`
-/// and `world` statements count; repeated or missing ones are the program check's business.
-pub fn load(
-    program: &ast::Program,
-    program_path: &Path,
-    sources: &mut SourceMap,
-) -> (Inputs, Vec<Diagnostic>) {
-    let base = program_path.parent().unwrap_or(Path::new(""));
-    let mut inputs = Inputs::default();
-    let mut diagnostics = Vec::new();
-
-    let library = program.items.iter().find_map(|i| match i {
-        Item::Library { path, .. } => Some(path),
-        _ => None,
-    });
-    let library_dir = library.and_then(|lit| {
-        let dir = base.join(&lit.value);
+impl Library {
+    /// Opens a library folder; the error says in words why it cannot be used.
+    pub fn open(dir: PathBuf) -> Result<Library, String> {
         if dir.is_dir() {
-            Some(dir)
-        } else {
-            let why = match std::fs::metadata(&dir) {
-                Ok(_) => "it is not a folder".to_string(),
-                Err(e) => crate::diag::io_reason(&e),
-            };
-            diagnostics.push(
-                Diagnostic::new(
-                    Code::ProgramStructure,
-                    lit.span,
-                    format!(
-                        "cannot open the part library `{}`: {why}",
-                        display_name(&dir)
-                    ),
-                )
-                .help("the library path is relative to this program's folder"),
+            return Ok(Library { dir, listing: None });
+        }
+        Err(match std::fs::metadata(&dir) {
+            Ok(_) => "it is not a folder".to_string(),
+            Err(e) => crate::diag::io_reason(&e),
+        })
+    }
+
+    /// Loads the part type `name` into `inputs` (once per name). Problems finding the file
+    /// are reported at `named_at`; problems inside it, in the file.
+    pub fn load_type(
+        &mut self,
+        name: &str,
+        named_at: Span,
+        inputs: &mut Inputs,
+        sources: &mut SourceMap,
+        diagnostics: &mut Vec<Diagnostic>,
+    ) {
+        if inputs.type_ids.contains_key(name) {
+            return;
+        }
+        let id = self.read_type(name, named_at, &mut inputs.types, sources, diagnostics);
+        inputs.type_ids.insert(name.to_string(), id);
+    }
+
+    fn read_type(
+        &mut self,
+        name: &str,
+        named_at: Span,
+        types: &mut Vec<PartType>,
+        sources: &mut SourceMap,
+        diagnostics: &mut Vec<Diagnostic>,
+    ) -> Option<PartTypeId> {
+        let path = self.dir.join(format!("{name}.yaml"));
+        if !path.is_file() {
+            let names = self.listing.get_or_insert_with(|| library_types(&self.dir));
+            let mut d = Diagnostic::new(
+                Code::UnknownName,
+                named_at,
+                format!("unknown part type `{name}`: there is no `{name}.yaml` in the library"),
             );
-            None
-        }
-    });
-    inputs.library_found = library_dir.is_some();
-
-    if let Some(dir) = &library_dir {
-        let mut listing: Option<Vec<String>> = None;
-        for item in &program.items {
-            let Item::Part { type_name, .. } = item else {
-                continue;
+            d = match did_you_mean(name, names.iter().map(String::as_str)) {
+                Some(hint) => d.help(hint),
+                None if names.is_empty() => {
+                    d.help("the library has no part files; add one YAML file per part type")
+                }
+                None => d.help(format!(
+                    "the library has {}",
+                    names
+                        .iter()
+                        .map(|n| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )),
             };
-            if inputs.type_ids.contains_key(&type_name.text) {
-                continue;
-            }
-            let id = load_part_type(
-                dir,
-                type_name,
-                &mut listing,
-                &mut inputs.types,
-                sources,
-                &mut diagnostics,
-            );
-            inputs.type_ids.insert(type_name.text.clone(), id);
+            diagnostics.push(d);
+            return None;
         }
-    }
-
-    let world = program.items.iter().find_map(|i| match i {
-        Item::World { path, .. } => Some(path),
-        _ => None,
-    });
-    if let Some(lit) = world {
-        let path = base.join(&lit.value);
-        inputs.world_name = Some(display_name(&path));
-        if let Some(root) = read_yaml(&path, lit.span, "world file", sources, &mut diagnostics) {
-            let mut r = Reader {
-                diagnostics: &mut diagnostics,
-            };
-            inputs.world = world::read_world(&mut r, &root, path.parent().unwrap_or(Path::new("")));
+        let root = read_yaml(&path, named_at, "part file", sources, diagnostics)?;
+        let errors_before = diagnostics.iter().filter(|d| d.is_error()).count();
+        let mut r = Reader { diagnostics };
+        let part = part::read_part(&mut r, &root, name, &self.dir)?;
+        if diagnostics.iter().filter(|d| d.is_error()).count() > errors_before {
+            return None;
         }
+        types.push(part);
+        Some(PartTypeId(types.len() as u32 - 1))
     }
-
-    for item in &program.items {
-        if let Item::Robot {
-            robot: RobotSpec::File(lit),
-            ..
-        } = item
-        {
-            let path = base.join(&lit.value);
-            if let Err(e) = std::fs::File::open(&path) {
-                diagnostics.push(
-                    Diagnostic::new(Code::ProgramStructure, lit.span, format!("cannot read the robot description `{}`: {}", display_name(&path), crate::diag::io_reason(&e)))
-                        .help("the robot path is relative to this program's folder; `robot default` uses the built-in robot"),
-                );
-            }
-        }
-    }
-    (inputs, diagnostics)
 }
 
-fn load_part_type(
-    dir: &Path,
-    type_name: &ast::Ident,
-    listing: &mut Option<Vec<String>>,
-    types: &mut Vec<PartType>,
+/// Reads a world file named at `named_at`; mesh paths inside resolve against its folder.
+pub fn read_world_file(
+    path: &Path,
+    named_at: Span,
     sources: &mut SourceMap,
     diagnostics: &mut Vec<Diagnostic>,
-) -> Option<PartTypeId> {
-    let path = dir.join(format!("{}.yaml", type_name.text));
-    if !path.is_file() {
-        let names = listing.get_or_insert_with(|| library_types(dir));
-        let mut d = Diagnostic::new(
-            Code::UnknownName,
-            type_name.span,
-            format!(
-                "unknown part type `{}`: there is no `{}.yaml` in the library",
-                type_name.text, type_name.text
-            ),
-        );
-        d = match did_you_mean(&type_name.text, names.iter().map(String::as_str)) {
-            Some(hint) => d.help(hint),
-            None if names.is_empty() => {
-                d.help("the library has no part files; add one YAML file per part type")
-            }
-            None => d.help(format!(
-                "the library has {}",
-                names
-                    .iter()
-                    .map(|n| format!("`{n}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )),
-        };
-        diagnostics.push(d);
-        return None;
-    }
-    let root = read_yaml(&path, type_name.span, "part file", sources, diagnostics)?;
-    let errors_before = diagnostics.iter().filter(|d| d.is_error()).count();
+) -> Option<World> {
+    let root = read_yaml(path, named_at, "world file", sources, diagnostics)?;
     let mut r = Reader { diagnostics };
-    let part = part::read_part(&mut r, &root, &type_name.text, dir)?;
-    if diagnostics.iter().filter(|d| d.is_error()).count() > errors_before {
-        return None;
-    }
-    types.push(part);
-    Some(PartTypeId(types.len() as u32 - 1))
+    world::read_world(&mut r, &root, path.parent().unwrap_or(Path::new("")))
 }
 
 /// The part types a library folder offers: its `*.yaml` file stems, sorted.
@@ -219,7 +158,7 @@ fn library_types(dir: &Path) -> Vec<String> {
 /// Reads and parses a YAML file named at `named_at`, adding it to the sources. Problems
 /// opening it are reported at `named_at`; problems inside it, in the file.
 fn read_yaml(
-    path: &PathBuf,
+    path: &Path,
     named_at: Span,
     what: &str,
     sources: &mut SourceMap,

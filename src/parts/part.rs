@@ -1,8 +1,8 @@
 //! Part types: one YAML file per type in a part library (LANGUAGE.md "Part files").
 
+use super::read_shape;
 use super::shape::Shape;
 use super::yaml::{KeyPath, Node, Reader};
-use super::{is_program_name, read_shape};
 use crate::diag::{Code, Diagnostic, did_you_mean};
 use crate::geom::units::Dimension;
 use crate::geom::{Dir3, Pt3};
@@ -204,7 +204,7 @@ fn read_frames<T>(
     let mut out = Vec::new();
     for (name, key_span, value) in m.entries() {
         declared.push(name.to_string());
-        if !is_program_name(name) {
+        if !crate::dsl::is_name(name) {
             r.push(
                 Diagnostic::new(Code::InvalidValue, key_span, format!("`{name}` cannot be written in a program"))
                     .help("names are letters, digits and `_`, start with a letter or `_`, and are not keywords"),
