@@ -56,6 +56,18 @@ struct TaskPlane {
 
 const KEEP: &str = "to keep free";
 
+/// Adds a plane of the node `node` (one of its frame-owning part's) to the task planes.
+fn push_plane_of(
+    planes: &mut Vec<TaskPlane>,
+    ty: &PartType,
+    node: &str,
+    plane: PlaneId,
+    why: &str,
+) {
+    let p = ty.plane(plane);
+    push_derived(planes, p.normal, format!("{node}.{}", p.name), why);
+}
+
 /// Adds a plane the skill derives itself, unless one facing the same way is there already.
 fn push_derived(planes: &mut Vec<TaskPlane>, normal: crate::geom::Dir3, name: String, why: &str) {
     if !planes.iter().any(|p| p.normal.dot(&normal) > 1.0 - 1e-9) {
@@ -236,17 +248,13 @@ impl<'a> Checker<'a> {
         }
         let mut planes = Vec::new();
         if let Some(current) = current {
-            push_derived(
-                &mut planes,
-                ty.plane(current).normal,
-                format!("{name}.{}", ty.plane(current).name),
-                "the plane it rests on now",
-            );
+            push_plane_of(&mut planes, ty, &name, current, "the plane it rests on now");
         }
-        push_derived(
+        push_plane_of(
             &mut planes,
-            ty.plane(plane.plane).normal,
-            format!("{name}.{}", ty.plane(plane.plane).name),
+            ty,
+            &name,
+            plane.plane,
             "the plane it will rest on",
         );
         self.add_keep(node.node, keep, &mut planes);
@@ -324,12 +332,7 @@ impl<'a> Checker<'a> {
         ) {
             let name = self.asm.node_name(inserted.node).to_string();
             let mut planes = Vec::new();
-            push_derived(
-                &mut planes,
-                ty.plane(rest).normal,
-                format!("{name}.{}", ty.plane(rest).name),
-                "the plane it rests on now",
-            );
+            push_plane_of(&mut planes, ty, &name, rest, "the plane it rests on now");
             push_derived(
                 &mut planes,
                 normal,

@@ -119,56 +119,26 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
     // Names of planes written in the file, also those whose values were wrong (reported), so
     // that `stable` does not report them a second time.
     let mut declared_planes = Vec::new();
-    let planes = top
-        .get("planes")
-        .map_or_else(Vec::new, |n| {
-            read_frames(
-                r,
-                n,
-                &file.key("planes"),
-                &mut declared_planes,
-                |r, node, path| {
-                    let m = r.mapping(node, path, &["normal", "point"], &["normal", "point"])?;
-                    let normal = m
-                        .get("normal")
-                        .and_then(|n| r.direction(n, &path.key("normal")));
-                    let point = m.get("point").and_then(|n| r.point(n, &path.key("point")));
-                    Some((normal?, point?))
-                },
-            )
-        })
-        .into_iter()
-        .map(|(name, (normal, point))| Plane {
-            name,
-            normal,
-            point,
-        })
-        .collect::<Vec<_>>();
-    let features = top
-        .get("features")
-        .map_or_else(Vec::new, |n| {
-            read_frames(
-                r,
-                n,
-                &file.key("features"),
-                &mut Vec::new(),
-                |r, node, path| {
-                    let m = r.mapping(node, path, &["point", "normal"], &["point", "normal"])?;
-                    let point = m.get("point").and_then(|n| r.point(n, &path.key("point")));
-                    let normal = m
-                        .get("normal")
-                        .and_then(|n| r.direction(n, &path.key("normal")));
-                    Some((point?, normal?))
-                },
-            )
-        })
-        .into_iter()
-        .map(|(name, (point, normal))| Feature {
-            name,
-            point,
-            normal,
-        })
-        .collect::<Vec<_>>();
+    let planes = top.get("planes").map_or_else(Vec::new, |n| {
+        read_faces(r, n, &file.key("planes"), &mut declared_planes)
+            .into_iter()
+            .map(|(name, normal, point)| Plane {
+                name,
+                normal,
+                point,
+            })
+            .collect()
+    });
+    let features = top.get("features").map_or_else(Vec::new, |n| {
+        read_faces(r, n, &file.key("features"), &mut Vec::new())
+            .into_iter()
+            .map(|(name, normal, point)| Feature {
+                name,
+                point,
+                normal,
+            })
+            .collect()
+    });
     let stable = top.get("stable").map_or_else(Vec::new, |n| {
         read_stable(r, n, &file.key("stable"), &planes, &declared_planes)
     });
@@ -189,15 +159,15 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
     })
 }
 
-/// A mapping of named frames (planes or features), each read by `read`. Names must be
-/// writable in a program.
-fn read_frames<T>(
+/// A mapping of named faces (planes or features: each an outward `normal` and a `point`).
+/// Names must be writable in a program. Every name is recorded in `declared`, also when its
+/// value is wrong.
+fn read_faces(
     r: &mut Reader,
     node: &Node,
     path: &KeyPath,
     declared: &mut Vec<String>,
-    mut read: impl FnMut(&mut Reader, &Node, &KeyPath) -> Option<T>,
-) -> Vec<(String, T)> {
+) -> Vec<(String, Dir3, Pt3)> {
     let Some(m) = r.mapping(node, path, &[], &[]) else {
         return Vec::new();
     };
@@ -211,8 +181,16 @@ fn read_frames<T>(
             );
             continue;
         }
-        if let Some(value) = read(r, value, &path.key(name)) {
-            out.push((name.to_string(), value));
+        let face = path.key(name);
+        let Some(m) = r.mapping(value, &face, &["normal", "point"], &["normal", "point"]) else {
+            continue;
+        };
+        let normal = m
+            .get("normal")
+            .and_then(|n| r.direction(n, &face.key("normal")));
+        let point = m.get("point").and_then(|n| r.point(n, &face.key("point")));
+        if let (Some(normal), Some(point)) = (normal, point) {
+            out.push((name.to_string(), normal, point));
         }
     }
     out
