@@ -91,15 +91,14 @@ fn check(file: &Path, format: CheckFormat) -> ExitCode {
                 let (_, warnings) = diag::count(&result.diagnostics);
                 let warned = match warnings {
                     0 => String::new(),
-                    1 => ", 1 warning".to_string(),
-                    n => format!(", {n} warnings"),
+                    n => format!(", {}", plural(n, "warning")),
                 };
                 println!(
-                    "{}: ok: assembly `{}` with {} parts, {} steps, tree depth {}{warned}",
+                    "{}: ok: assembly `{}` with {}, {}, tree depth {}{warned}",
                     diag::display_name(file),
                     asm.name,
-                    asm.parts.len(),
-                    asm.steps.len(),
+                    plural(asm.parts.len(), "part"),
+                    plural(asm.steps.len(), "step"),
                     asm.depth()
                 );
             }
@@ -143,18 +142,20 @@ fn report(result: &Checked, file: &Path) {
     }
     let (errors, warnings) = diag::count(&result.diagnostics);
     if errors > 0 {
-        let plural = |n: usize, word: &str| {
-            if n == 1 {
-                format!("1 {word}")
-            } else {
-                format!("{n} {word}s")
-            }
-        };
         let mut counts = plural(errors, "error");
         if warnings > 0 {
             counts.push_str(&format!(" and {}", plural(warnings, "warning")));
         }
         eprintln!("error: `{}` has {counts}", diag::display_name(file));
+    }
+}
+
+/// `1 step`, `6 steps`.
+fn plural(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
     }
 }
 

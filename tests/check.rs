@@ -267,6 +267,12 @@ fn random_mutations_never_panic() {
         b"\xc3",
         b"\t",
         b"\n",
+        "é".as_bytes(),
+        "名前".as_bytes(),
+        "🤖".as_bytes(),
+        "\u{feff}".as_bytes(),
+        b"\r\n",
+        b"\x00",
     ];
     let mut rng = StdRng::seed_from_u64(20261213);
     let mut clean = 0;
@@ -424,4 +430,144 @@ fn inner_parts_resolve_through_the_mates() {
     let (normal, point) = asm.plane_in(root, &membrane).unwrap();
     assert!(close(&[0.0, -1.0, 0.0], normal.into_inner()), "{normal:?}");
     assert!(close(&[0.0, -0.035, 0.0], point.coords), "{point:?}");
+}
+
+/// Part and world files mutated at random (lines deleted, duplicated or swapped, bytes
+/// inserted, text truncated) never make the YAML readers panic, and whatever they report
+/// renders.
+#[test]
+fn random_yaml_mutations_never_panic() {
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    use skillasm::diag::SourceMap;
+    use skillasm::parts::{part::read_part, world::read_world, yaml};
+
+    let files = [
+        "parts/radio/radio_case.yaml",
+        "parts/radio/speaker.yaml",
+        "parts/radio/front_panel.yaml",
+        "parts/radio/knob.yaml",
+        "programs/radio.world.yaml",
+        "tests/data/check/worlds/radio_plus.world.yaml",
+    ];
+    let pool = [
+        "{",
+        "}",
+        "[",
+        "]",
+        ":",
+        ",",
+        "- ",
+        "&a ",
+        "*a",
+        "!tag ",
+        "---",
+        "...",
+        ".nan",
+        "1e999",
+        "10in",
+        "\"",
+        "'",
+        "#",
+        "\t",
+        "é",
+        "~",
+        "? ",
+        "|",
+        ">",
+        "%YAML 1.2",
+    ];
+    let mut rng = StdRng::seed_from_u64(7);
+    for iteration in 0..4000 {
+        let path = Path::new(files[iteration % files.len()]);
+        let text = std::fs::read_to_string(path).expect("seed file");
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        for _ in 0..rng.random_range(1..=3) {
+            if lines.is_empty() {
+                break;
+            }
+            let i = rng.random_range(0..lines.len());
+            match rng.random_range(0..5) {
+                0 => {
+                    lines.remove(i);
+                }
+                1 => {
+                    let copy = lines[i].clone();
+                    lines.insert(i, copy);
+                }
+                2 => {
+                    let j = rng.random_range(0..lines.len());
+                    lines.swap(i, j);
+                }
+                3 => {
+                    let cut = rng.random_range(0..=lines[i].len());
+                    let cut = (0..=cut)
+                        .rev()
+                        .find(|c| lines[i].is_char_boundary(*c))
+                        .unwrap_or(0);
+                    lines[i].truncate(cut);
+                }
+                _ => {
+                    let at = (0..=rng.random_range(0..=lines[i].len()))
+                        .rev()
+                        .find(|c| lines[i].is_char_boundary(*c))
+                        .unwrap_or(0);
+                    lines[i].insert_str(at, pool[rng.random_range(0..pool.len())]);
+                }
+            }
+        }
+        let mutant = lines.join("\n");
+        let outcome = std::panic::catch_unwind(|| {
+            let mut sources = SourceMap::new();
+            let file = sources.add(path, mutant.clone());
+            let (root, mut diagnostics) = yaml::parse(file, sources.get(file));
+            if let Some(root) = root {
+                let mut r = yaml::Reader {
+                    diagnostics: &mut diagnostics,
+                };
+                if path.extension().is_some_and(|e| e == "yaml")
+                    && path.to_string_lossy().contains("world")
+                {
+                    let _ = read_world(&mut r, &root, path.parent().unwrap());
+                } else {
+                    let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+                    let _ = read_part(&mut r, &root, &stem, path.parent().unwrap());
+                }
+            }
+            let _ = render_text(&diagnostics, &sources);
+            let _ = render_json(&diagnostics, &sources);
+        });
+        assert!(
+            outcome.is_ok(),
+            "iteration {iteration} of {} panicked on:\n{mutant}",
+            path.display()
+        );
+    }
+}
+
+/// Parts made of STL and OBJ meshes load, and their generated grasps open as wide as the
+/// meshes are along each axis.
+#[test]
+fn mesh_parts_load_with_generated_grasps() {
+    let result = check_file(Path::new("tests/data/check/ok/meshes.asm"));
+    let asm = result.checked().expect("meshes check");
+    for (part, widths) in [("base", [0.06, 0.06, 0.03]), ("peg", [0.02, 0.02, 0.04])] {
+        let id = skillasm::assembly::PartId(
+            asm.parts.iter().position(|p| p.name == part).unwrap() as u32
+        );
+        let ty = asm.part_type(id).unwrap();
+        assert!(matches!(ty.shape, skillasm::parts::Shape::Mesh(_)));
+        for (axis, width) in widths.iter().enumerate() {
+            let along: Vec<f64> = ty
+                .grasps
+                .iter()
+                .filter(|g| g.closing[axis].abs() > 0.99)
+                .map(|g| g.width_m)
+                .collect();
+            assert!(!along.is_empty());
+            assert!(
+                along.iter().all(|w| (w - width).abs() < 1e-6),
+                "{part} axis {axis}: {along:?}"
+            );
+        }
+    }
 }

@@ -13,6 +13,10 @@ use yaml_rust2::scanner::{Marker, TScalarStyle};
 /// Upper bound on nodes made by alias expansion, against "billion laughs" files.
 const MAX_ALIAS_NODES: usize = 1_000_000;
 
+/// Deepest nesting of lists and mappings accepted. Part and world files nest a few levels;
+/// the bound keeps recursive passes over the tree (and dropping it) far from the stack limit.
+const MAX_DEPTH: usize = 200;
+
 #[derive(Clone, Debug)]
 pub struct Node {
     pub value: Value,
@@ -152,6 +156,15 @@ impl Builder<'_> {
                 };
                 self.remember(anchor, &node);
                 self.push(node);
+            }
+            Event::SequenceStart(..) | Event::MappingStart(..) if self.stack.len() >= MAX_DEPTH => {
+                let span = Span::new(self.file, at, at + 1);
+                return Err(Diagnostic::new(
+                    Code::YamlSyntax,
+                    span,
+                    format!("lists and mappings nest more than {MAX_DEPTH} levels deep here"),
+                )
+                .help("part and world files nest a few levels; check the brackets"));
             }
             Event::SequenceStart(anchor, _) => self.stack.push(Open::Seq {
                 items: Vec::new(),

@@ -1,0 +1,4 @@
+table: { size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }
+parts:
+  base: { rest: Bottom, at: [1.0, 0.0] }
+  peg:  { rest: Side,   at: [1.2, 0.1], yaw: 45deg }
