@@ -265,17 +265,4 @@ impl Assembly {
             .max()
             .unwrap_or(0)
     }
-
-    /// Number of parts below a node (itself included for a leaf).
-    pub fn part_count(&self, node: NodeId) -> usize {
-        let mut stack = vec![node];
-        let mut count = 0;
-        while let Some(n) = stack.pop() {
-            match self.children(n) {
-                Some((a, b)) => stack.extend([a, b]),
-                None => count += 1,
-            }
-        }
-        count
-    }
 }

@@ -71,16 +71,6 @@ pub struct World {
     pub obstacles: Vec<Obstacle>,
 }
 
-impl World {
-    pub fn part(&self, name: &str) -> Option<&PartPlacement> {
-        self.parts.iter().find(|p| p.name == name)
-    }
-
-    pub fn object(&self, name: &str) -> Option<&ObjectTruth> {
-        self.objects.iter().find(|o| o.name == name)
-    }
-}
-
 const WORLD_KEYS: &[&str] = &["table", "robot", "parts", "objects", "obstacles"];
 
 /// Reads a world from its parsed file; `dir` resolves mesh paths.
