@@ -51,7 +51,7 @@ pub fn check(asm: &Assembly) -> Vec<Diagnostic> {
 struct TaskPlane {
     normal: crate::geom::Dir3,
     name: String,
-    why: String,
+    why: &'static str,
 }
 
 const KEEP: &str = "to keep free";
@@ -62,20 +62,21 @@ fn push_plane_of(
     ty: &PartType,
     node: &str,
     plane: PlaneId,
-    why: &str,
+    why: &'static str,
 ) {
     let p = ty.plane(plane);
     push_derived(planes, p.normal, format!("{node}.{}", p.name), why);
 }
 
 /// Adds a plane the skill derives itself, unless one facing the same way is there already.
-fn push_derived(planes: &mut Vec<TaskPlane>, normal: crate::geom::Dir3, name: String, why: &str) {
+fn push_derived(
+    planes: &mut Vec<TaskPlane>,
+    normal: crate::geom::Dir3,
+    name: String,
+    why: &'static str,
+) {
     if !planes.iter().any(|p| p.normal.dot(&normal) > 1.0 - 1e-9) {
-        planes.push(TaskPlane {
-            normal,
-            name,
-            why: why.into(),
-        });
+        planes.push(TaskPlane { normal, name, why });
     }
 }
 
@@ -375,7 +376,7 @@ impl<'a> Checker<'a> {
             planes.push(TaskPlane {
                 normal,
                 name: k.written.clone(),
-                why: KEEP.into(),
+                why: KEEP,
             });
         }
     }
