@@ -11,3 +11,4 @@ pub mod geom;
 pub mod grasp;
 pub mod parts;
 pub mod pipeline;
+pub mod yaml;

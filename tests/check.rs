@@ -439,7 +439,8 @@ fn inner_parts_resolve_through_the_mates() {
 fn random_yaml_mutations_never_panic() {
     use rand::{Rng, SeedableRng, rngs::StdRng};
     use skillasm::diag::SourceMap;
-    use skillasm::parts::{part::read_part, world::read_world, yaml};
+    use skillasm::parts::{part::read_part, world::read_world};
+    use skillasm::yaml;
 
     let files = [
         "parts/radio/radio_case.yaml",

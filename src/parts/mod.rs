@@ -10,7 +10,6 @@ pub mod mesh;
 pub mod part;
 pub mod shape;
 pub mod world;
-pub mod yaml;
 
 pub use part::{Feature, FeatureId, GraspSource, PartType, Plane, PlaneId};
 pub use shape::{Mesh, Shape};
@@ -19,9 +18,9 @@ pub use world::{ObjectTruth, Obstacle, PartPlacement, PlanarPose, Table, World};
 use crate::diag::{Code, Diagnostic, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
+use crate::yaml::{self, KeyPath, Node, Reader};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use yaml::{KeyPath, Node, Reader};
 
 /// Index of a loaded part type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -114,7 +113,7 @@ impl Library {
             diagnostics.push(d);
             return None;
         }
-        let root = read_yaml(&path, named_at, "part file", sources, diagnostics)?;
+        let root = yaml::read_file(&path, Some(named_at), "part file", sources, diagnostics)?;
         let errors_before = diagnostics.iter().filter(|d| d.is_error()).count();
         let mut r = Reader { diagnostics };
         let part = part::read_part(&mut r, &root, name, &self.dir)?;
@@ -133,7 +132,7 @@ pub fn read_world_file(
     sources: &mut SourceMap,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<World> {
-    let root = read_yaml(path, named_at, "world file", sources, diagnostics)?;
+    let root = yaml::read_file(path, Some(named_at), "world file", sources, diagnostics)?;
     let mut r = Reader { diagnostics };
     world::read_world(&mut r, &root, path.parent().unwrap_or(Path::new("")))
 }
@@ -153,57 +152,6 @@ fn library_types(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
-}
-
-/// Reads and parses a YAML file named at `named_at`, adding it to the sources. Problems
-/// opening it are reported at `named_at`; problems inside it, in the file.
-fn read_yaml(
-    path: &Path,
-    named_at: Span,
-    what: &str,
-    sources: &mut SourceMap,
-    diagnostics: &mut Vec<Diagnostic>,
-) -> Option<Node> {
-    let shown = display_name(path);
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) => {
-            diagnostics.push(
-                Diagnostic::new(
-                    Code::ProgramStructure,
-                    named_at,
-                    format!(
-                        "cannot read the {what} `{shown}`: {}",
-                        crate::diag::io_reason(&e)
-                    ),
-                )
-                .help("paths are relative to the folder of the file that names them"),
-            );
-            return None;
-        }
-    };
-    let (text, bad_utf8) = match String::from_utf8(bytes) {
-        Ok(t) => (t, None),
-        Err(e) => {
-            let at = e.utf8_error().valid_up_to();
-            (String::from_utf8_lossy(e.as_bytes()).into_owned(), Some(at))
-        }
-    };
-    let file = sources.add(path, text);
-    if let Some(at) = bad_utf8 {
-        diagnostics.push(
-            Diagnostic::new(
-                Code::YamlSyntax,
-                Span::new(file, at, at + 1),
-                format!("the {what} is not valid UTF-8"),
-            )
-            .help("save the file as UTF-8 text"),
-        );
-        return None;
-    }
-    let (root, parse_diagnostics) = yaml::parse(file, sources.get(file));
-    diagnostics.extend(parse_diagnostics);
-    root
 }
 
 const SHAPE_KINDS: &[&str] = &["box", "cylinder", "mesh", "compound"];

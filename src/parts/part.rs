@@ -2,12 +2,12 @@
 
 use super::read_shape;
 use super::shape::Shape;
-use super::yaml::{KeyPath, Node, Reader};
 use crate::diag::{Code, Diagnostic, did_you_mean};
 use crate::geom::units::Dimension;
 use crate::geom::{Dir3, Pt3};
 use crate::grasp::Grasp;
 use crate::grasp::generate::rotated_parallel;
+use crate::yaml::{KeyPath, Node, Reader};
 use std::path::Path;
 
 /// Index of a plane in its part type.
@@ -246,7 +246,7 @@ fn read_grasps(
     path: &KeyPath,
     shape: &Shape,
 ) -> Option<(Vec<Grasp>, GraspSource)> {
-    if let super::yaml::Value::Map(_) = node.value {
+    if let crate::yaml::Value::Map(_) = node.value {
         let m = r.mapping(node, path, &["generate"], &["generate"])?;
         let generate = path.key("generate");
         let g = r.mapping(m.get("generate")?, &generate, &["step"], &["step"])?;

@@ -2,10 +2,10 @@
 
 use super::read_shape;
 use super::shape::Shape;
-use super::yaml::{KeyPath, Node, Reader};
 use crate::diag::Span;
 use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
+use crate::yaml::{KeyPath, Node, Reader};
 use std::path::Path;
 
 /// The table: a box standing on the floor, its top surface at z = height.
@@ -197,7 +197,7 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
 fn positive3(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<Vec3> {
     let [x, y, z] = r.numbers::<3>(node, path, Dimension::Length)?;
     let items = match &node.value {
-        super::yaml::Value::Seq(items) => items,
+        crate::yaml::Value::Seq(items) => items,
         _ => return None,
     };
     let mut ok = true;
@@ -209,14 +209,14 @@ fn positive3(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<Vec3> {
     ok.then(|| Vec3::new(x, y, z))
 }
 
-fn yaw(r: &mut Reader, m: &super::yaml::Mapping, path: &KeyPath) -> Option<f64> {
+fn yaw(r: &mut Reader, m: &crate::yaml::Mapping, path: &KeyPath) -> Option<f64> {
     match m.get("yaw") {
         None => Some(0.0),
         Some(n) => r.number(n, &path.key("yaw"), Dimension::Angle),
     }
 }
 
-fn planar(r: &mut Reader, m: &super::yaml::Mapping, path: &KeyPath) -> Option<PlanarPose> {
+fn planar(r: &mut Reader, m: &crate::yaml::Mapping, path: &KeyPath) -> Option<PlanarPose> {
     let at = m
         .get("at")
         .and_then(|n| r.numbers::<2>(n, &path.key("at"), Dimension::Length));

@@ -1,12 +1,15 @@
 //! YAML with places: a small tree built from the yaml-rust2 event parser in which every node
 //! keeps its span, and a [`Reader`] that turns nodes into typed values while collecting every
-//! problem as a [`Diagnostic`] naming the key and its line. Part and world files are read
-//! through it, so that a bad value deep inside a file is reported right where it stands.
+//! problem as a [`Diagnostic`] naming the key and its line. Part, world and robot files are
+//! read through it, so that a bad value deep inside a file is reported right where it stands.
 
-use crate::diag::{Code, Diagnostic, FileId, SourceFile, Span, did_you_mean};
+use crate::diag::{
+    Code, Diagnostic, FileId, SourceFile, SourceMap, Span, did_you_mean, display_name,
+};
 use crate::geom::units::{Dimension, QuantityError, parse_quantity};
 use crate::geom::{Dir3, Pt3, Vec3};
 use std::collections::HashMap;
+use std::path::Path;
 use yaml_rust2::parser::{Event, Parser};
 use yaml_rust2::scanner::{Marker, TScalarStyle};
 
@@ -104,6 +107,57 @@ pub fn parse(file: FileId, source: &SourceFile) -> (Option<Node>, Vec<Diagnostic
         );
     }
     (builder.root, builder.diagnostics)
+}
+
+/// Reads and parses a YAML file, adding it to the sources. Problems opening it are reported at
+/// `named_at` (where a program names the file; `None` for a path given on the command line);
+/// problems inside it, in the file.
+pub fn read_file(
+    path: &Path,
+    named_at: Option<Span>,
+    what: &str,
+    sources: &mut SourceMap,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<Node> {
+    let shown = display_name(path);
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            let message = format!(
+                "cannot read the {what} `{shown}`: {}",
+                crate::diag::io_reason(&e)
+            );
+            let d = match named_at {
+                Some(span) => Diagnostic::new(Code::ProgramStructure, span, message),
+                None => Diagnostic::unplaced(Code::ProgramStructure, message),
+            };
+            diagnostics
+                .push(d.help("paths are relative to the folder of the file that names them"));
+            return None;
+        }
+    };
+    let (text, bad_utf8) = match String::from_utf8(bytes) {
+        Ok(t) => (t, None),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            (String::from_utf8_lossy(e.as_bytes()).into_owned(), Some(at))
+        }
+    };
+    let file = sources.add(path, text);
+    if let Some(at) = bad_utf8 {
+        diagnostics.push(
+            Diagnostic::new(
+                Code::YamlSyntax,
+                Span::new(file, at, at + 1),
+                format!("the {what} is not valid UTF-8"),
+            )
+            .help("save the file as UTF-8 text"),
+        );
+        return None;
+    }
+    let (root, parse_diagnostics) = parse(file, sources.get(file));
+    diagnostics.extend(parse_diagnostics);
+    root
 }
 
 enum Open {
