@@ -9,6 +9,7 @@ pub mod diag;
 pub mod dsl;
 pub mod geom;
 pub mod grasp;
+pub mod mesh;
 pub mod parts;
 pub mod pipeline;
 pub mod yaml;

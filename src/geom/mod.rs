@@ -1,6 +1,7 @@
 //! The one math module: scalar and pose types every other module uses, and the few helpers
 //! they share. No second quaternion type and no second rotation helper live anywhere else.
 
+pub mod shape;
 pub mod units;
 
 pub use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};

@@ -6,13 +6,11 @@
 //! point at them. Which files to read is decided by the pipeline from the program; this
 //! module never sees a syntax tree.
 
-pub mod mesh;
 pub mod part;
-pub mod shape;
 pub mod world;
 
+pub use crate::geom::shape::{Mesh, Shape};
 pub use part::{Feature, FeatureId, GraspSource, PartType, Plane, PlaneId};
-pub use shape::{Mesh, Shape};
 pub use world::{ObjectTruth, Obstacle, PartPlacement, PlanarPose, Table, World};
 
 use crate::diag::{Code, Diagnostic, SourceMap, Span, did_you_mean, display_name};
@@ -219,7 +217,7 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
         "mesh" => {
             let file = r.string(value, &inner)?;
             let mesh_path = dir.join(&file);
-            match mesh::read_mesh(&mesh_path) {
+            match crate::mesh::read_mesh(&mesh_path) {
                 Ok(mesh) => Some(Shape::Mesh(mesh)),
                 Err(why) => {
                     r.push(

@@ -1,8 +1,8 @@
 //! Part types: one YAML file per type in a part library (LANGUAGE.md "Part files").
 
 use super::read_shape;
-use super::shape::Shape;
 use crate::diag::{Code, Diagnostic, did_you_mean};
+use crate::geom::shape::Shape;
 use crate::geom::units::Dimension;
 use crate::geom::{Dir3, Pt3};
 use crate::grasp::Grasp;

@@ -1,8 +1,8 @@
 //! World files: the initial scene for dry runs and the simulator (LANGUAGE.md "World files").
 
 use super::read_shape;
-use super::shape::Shape;
 use crate::diag::Span;
+use crate::geom::shape::Shape;
 use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
 use crate::yaml::{KeyPath, Node, Reader};

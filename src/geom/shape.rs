@@ -1,15 +1,29 @@
-//! Solid shapes of parts, objects and obstacles, in their own frame.
+//! Solid shapes of parts, objects, obstacles and robot links, in their own frame.
 //!
-//! Conventions: a box is centred on its frame's origin with its edges along the axes; a
-//! cylinder is centred on the origin with its axis along z; a mesh is in its file's
-//! coordinates (metres); a compound places its children by pose.
+//! Conventions (those of URDF too): a box is centred on its frame's origin with its edges
+//! along the axes; a cylinder and a capsule are centred on the origin with their axis along z;
+//! a sphere is centred on the origin; a mesh is in its file's coordinates (metres); a compound
+//! places its children by pose.
 
-use crate::geom::{Dir3, Iso3, Pt3, Vec3};
+use super::{Dir3, Iso3, Pt3, Vec3};
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
-    Box { half_extents_m: Vec3 },
-    Cylinder { radius_m: f64, half_height_m: f64 },
+    Box {
+        half_extents_m: Vec3,
+    },
+    Cylinder {
+        radius_m: f64,
+        half_height_m: f64,
+    },
+    Sphere {
+        radius_m: f64,
+    },
+    /// A cylinder of `half_height_m` with hemispherical caps of its radius on both ends.
+    Capsule {
+        radius_m: f64,
+        half_height_m: f64,
+    },
     Mesh(Mesh),
     Compound(Vec<(Iso3, Shape)>),
 }
@@ -35,6 +49,14 @@ impl Shape {
             } => {
                 let radial = (dir.x * dir.x + dir.y * dir.y).sqrt();
                 let r = radius_m * radial + half_height_m * dir.z.abs();
+                (-r, r)
+            }
+            Shape::Sphere { radius_m } => (-radius_m, *radius_m),
+            Shape::Capsule {
+                radius_m,
+                half_height_m,
+            } => {
+                let r = radius_m + half_height_m * dir.z.abs();
                 (-r, r)
             }
             Shape::Mesh(mesh) => mesh

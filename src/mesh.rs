@@ -1,7 +1,8 @@
-//! Mesh files: STL (binary or ASCII, via stl_io) and OBJ (via tobj), in metres.
+//! Mesh files: STL (binary or ASCII, via stl_io) and OBJ (via tobj), in metres. Used for
+//! part shapes and robot collision geometry.
 
-use super::shape::Mesh;
 use crate::geom::Pt3;
+use crate::geom::shape::Mesh;
 use std::path::Path;
 
 /// Reads a mesh file, choosing the format by extension. The error says why in words a user
