@@ -29,26 +29,17 @@ fn main() {
             let start = Instant::now();
             let result = check_file(&program);
             let elapsed = start.elapsed().as_secs_f64();
-            assert!(
-                !result.has_errors(),
-                "the generated program must check clean"
-            );
+            assert!(!result.has_errors(), "the generated program must check clean");
             assert_eq!(result.assembly.as_ref().map(|a| a.steps.len()), Some(steps));
             best = best.min(elapsed);
         }
         let us = best * 1e6 / steps as f64;
-        println!(
-            "{steps:>7} steps: {:>8.1} ms total, {us:>6.2} us/step (best of {runs})",
-            best * 1e3
-        );
+        println!("{steps:>7} steps: {:>8.1} ms total, {us:>6.2} us/step (best of {runs})", best * 1e3);
         per_step_us.push(us);
     }
     let _ = std::fs::remove_dir_all(&dir);
     let (small, large) = (per_step_us[0], per_step_us[2]);
-    println!(
-        "check_scaling: ours {large:.2} | peer {small:.2} | ratio {:.2}",
-        small / large
-    );
+    println!("check_scaling: ours {large:.2} | peer {small:.2} | ratio {:.2}", small / large);
 }
 
 fn write_library(dir: &Path) {
@@ -74,32 +65,17 @@ fn write_library(dir: &Path) {
 fn write_program(dir: &Path, steps: usize) -> PathBuf {
     let mut program = String::with_capacity(steps * 64);
     let mut world = String::with_capacity(steps * 48);
-    let _ = writeln!(
-        program,
-        "assembly tower {{\n    library \"parts\"\n    world \"tower_{steps}.world.yaml\""
-    );
-    let _ = writeln!(
-        world,
-        "table: {{ size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }}\nparts:"
-    );
+    let _ = writeln!(program, "assembly tower {{\n    library \"parts\"\n    world \"tower_{steps}.world.yaml\"");
+    let _ = writeln!(world, "table: {{ size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }}\nparts:");
     for k in 0..=steps {
         let _ = writeln!(program, "    part b{k} : block_{}", k % TYPES);
         let x = 0.7 + 1.0 * ((k * 7919) % 1000) as f64 / 1000.0;
         let y = -0.35 + 0.7 * ((k * 104_729) % 1000) as f64 / 1000.0;
-        let _ = writeln!(
-            world,
-            "  b{k}: {{ rest: Bottom, at: [{x:.3}, {y:.3}], yaw: {}deg }}",
-            (k * 37) % 360
-        );
+        let _ = writeln!(world, "  b{k}: {{ rest: Bottom, at: [{x:.3}, {y:.3}], yaw: {}deg }}", (k * 37) % 360);
     }
     let _ = writeln!(program, "    P.I b1.pin into b0.hole -> n1");
     for k in 2..=steps {
-        let _ = writeln!(
-            program,
-            "    P.I b{k}.pin into n{}.b{}.hole -> n{k}",
-            k - 1,
-            k - 1
-        );
+        let _ = writeln!(program, "    P.I b{k}.pin into n{}.b{}.hole -> n{k}", k - 1, k - 1);
     }
     program.push_str("}\n");
     std::fs::write(dir.join(format!("tower_{steps}.world.yaml")), world).expect("write world");

@@ -8,20 +8,13 @@ use std::path::Path;
 /// Reads a mesh file, choosing the format by extension. The error says why in words a user
 /// can act on.
 pub fn read_mesh(path: &Path) -> Result<Mesh, String> {
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    let read = || {
-        std::fs::read(path).map_err(|e| format!("cannot read it: {}", crate::diag::io_reason(&e)))
-    };
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let read = || std::fs::read(path).map_err(|e| format!("cannot read it: {}", crate::diag::io_reason(&e)));
     let mesh = match extension.as_deref() {
         Some("stl") => read_stl(&read()?)?,
         Some("obj") => read_obj(&read()?)?,
         Some(other) => {
-            return Err(format!(
-                "`.{other}` files are not supported; use STL or OBJ"
-            ));
+            return Err(format!("`.{other}` files are not supported; use STL or OBJ"));
         }
         None => return Err("the file has no extension; use a `.stl` or `.obj` file".into()),
     };
@@ -31,58 +24,26 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, String> {
 fn read_stl(bytes: &[u8]) -> Result<Mesh, String> {
     let mut cursor = std::io::Cursor::new(bytes);
     let stl = stl_io::read_stl(&mut cursor).map_err(|e| match e.kind() {
-        std::io::ErrorKind::UnexpectedEof => {
-            "it is not a valid STL file: it ends before its last triangle".to_string()
-        }
+        std::io::ErrorKind::UnexpectedEof => "it is not a valid STL file: it ends before its last triangle".to_string(),
         _ => format!("it is not a valid STL file: {e}"),
     })?;
-    let vertices = stl
-        .vertices
-        .iter()
-        .map(|v| Pt3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])))
-        .collect();
-    let triangles = stl
-        .faces
-        .iter()
-        .map(|f| f.vertices.map(|i| u32::try_from(i).unwrap_or(u32::MAX)))
-        .collect();
-    Ok(Mesh {
-        vertices,
-        triangles,
-    })
+    let vertices = stl.vertices.iter().map(|v| Pt3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))).collect();
+    let triangles = stl.faces.iter().map(|f| f.vertices.map(|i| u32::try_from(i).unwrap_or(u32::MAX))).collect();
+    Ok(Mesh { vertices, triangles })
 }
 
 fn read_obj(bytes: &[u8]) -> Result<Mesh, String> {
     let mut reader = std::io::BufReader::new(bytes);
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ..Default::default()
-    };
-    let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| format!("it is not a valid OBJ file: {e}"))?;
-    let mut mesh = Mesh {
-        vertices: Vec::new(),
-        triangles: Vec::new(),
-    };
+    let options = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
+    let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
+        .map_err(|e| format!("it is not a valid OBJ file: {e}"))?;
+    let mut mesh = Mesh { vertices: Vec::new(), triangles: Vec::new() };
     for model in models {
-        let base = u32::try_from(mesh.vertices.len())
-            .map_err(|_| "it has too many vertices".to_string())?;
+        let base = u32::try_from(mesh.vertices.len()).map_err(|_| "it has too many vertices".to_string())?;
         let positions = &model.mesh.positions;
-        mesh.vertices.extend(
-            positions
-                .chunks_exact(3)
-                .map(|p| Pt3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))),
-        );
-        mesh.triangles.extend(
-            model
-                .mesh
-                .indices
-                .chunks_exact(3)
-                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-        );
+        mesh.vertices
+            .extend(positions.chunks_exact(3).map(|p| Pt3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))));
+        mesh.triangles.extend(model.mesh.indices.chunks_exact(3).map(|t| [t[0] + base, t[1] + base, t[2] + base]));
     }
     Ok(mesh)
 }
@@ -91,20 +52,11 @@ fn validate(mesh: Mesh) -> Result<Mesh, String> {
     if mesh.triangles.is_empty() {
         return Err("it has no triangles".into());
     }
-    if mesh
-        .vertices
-        .iter()
-        .any(|v| !v.coords.iter().all(|c| c.is_finite()))
-    {
+    if mesh.vertices.iter().any(|v| !v.coords.iter().all(|c| c.is_finite())) {
         return Err("it has a vertex with a NaN or infinite coordinate".into());
     }
     let count = mesh.vertices.len();
-    if mesh
-        .triangles
-        .iter()
-        .flatten()
-        .any(|&i| i as usize >= count)
-    {
+    if mesh.triangles.iter().flatten().any(|&i| i as usize >= count) {
         return Err("a triangle refers to a vertex that does not exist".into());
     }
     Ok(mesh)
@@ -133,10 +85,8 @@ mod tests {
         assert!(validate(read_obj(b"v 0 0 0\n").unwrap()).is_err());
         assert!(
             validate(
-                read_obj(b"v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap_or(Mesh {
-                    vertices: vec![],
-                    triangles: vec![]
-                })
+                read_obj(b"v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+                    .unwrap_or(Mesh { vertices: vec![], triangles: vec![] })
             )
             .is_err()
         );

@@ -2,10 +2,10 @@
 //! `parse -> load -> build -> check`. Later stages (compile, execute) start from its result.
 
 use crate::assembly::{self, Assembly};
-use crate::diag::{self, Code, Diagnostic, SourceMap, Span, display_name, io_reason};
-use crate::dsl;
+use crate::diag::{self, Code, Diagnostic, SourceMap, Span, display_name};
 use crate::dsl::ast::{Item, Program, RobotSpec};
 use crate::parts::{self, Inputs, Library};
+use crate::{dsl, robot};
 use std::path::Path;
 
 /// Everything a check found, with the files it read (for rendering) and the assembly when it
@@ -23,11 +23,7 @@ impl Checked {
 
     /// The assembly, if the program has no errors.
     pub fn checked(&self) -> Option<&Assembly> {
-        if self.has_errors() {
-            None
-        } else {
-            self.assembly.as_ref()
-        }
+        if self.has_errors() { None } else { self.assembly.as_ref() }
     }
 }
 
@@ -40,11 +36,7 @@ pub fn check_file(path: &Path) -> Checked {
             diagnostics: vec![
                 Diagnostic::unplaced(
                     Code::ProgramStructure,
-                    format!(
-                        "cannot read `{}`: {}",
-                        diag::display_name(path),
-                        diag::io_reason(&e)
-                    ),
+                    format!("cannot read `{}`: {}", diag::display_name(path), diag::io_reason(&e)),
                 )
                 .help("give the path of a `.asm` program"),
             ],
@@ -63,29 +55,17 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
             let at = e.utf8_error().valid_up_to();
             let file = sources.add(path, String::from_utf8_lossy(e.as_bytes()).into_owned());
             diagnostics.push(
-                Diagnostic::new(
-                    Code::Syntax,
-                    Span::new(file, at, at + 1),
-                    "the program is not valid UTF-8 text",
-                )
-                .help("save the file as UTF-8; programs are plain text"),
+                Diagnostic::new(Code::Syntax, Span::new(file, at, at + 1), "the program is not valid UTF-8 text")
+                    .help("save the file as UTF-8; programs are plain text"),
             );
-            return Checked {
-                sources,
-                diagnostics,
-                assembly: None,
-            };
+            return Checked { sources, diagnostics, assembly: None };
         }
     };
     let file = sources.add(path, text);
     let program = match dsl::parse(file, &sources.get(file).text) {
         Ok(program) => program,
         Err(errors) => {
-            return Checked {
-                sources,
-                diagnostics: errors,
-                assembly: None,
-            };
+            return Checked { sources, diagnostics: errors, assembly: None };
         }
     };
     let (inputs, load_diagnostics) = load_inputs(&program, path, &mut sources);
@@ -94,22 +74,14 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
     diagnostics.extend(build_diagnostics);
     diagnostics.extend(assembly::check(&assembly));
     diag::sort(&mut diagnostics);
-    Checked {
-        sources,
-        diagnostics,
-        assembly: Some(assembly),
-    }
+    Checked { sources, diagnostics, assembly: Some(assembly) }
 }
 
 /// Loads what the program's statements name: the part types of its `part` statements from
 /// its library, and its world file. Paths are relative to the program's folder. The first
 /// `library` and `world` statements count; repeated or missing ones are the checker's to
 /// report.
-fn load_inputs(
-    program: &Program,
-    program_path: &Path,
-    sources: &mut SourceMap,
-) -> (Inputs, Vec<Diagnostic>) {
+fn load_inputs(program: &Program, program_path: &Path, sources: &mut SourceMap) -> (Inputs, Vec<Diagnostic>) {
     let base = program_path.parent().unwrap_or(Path::new(""));
     let mut inputs = Inputs::default();
     let mut diagnostics = Vec::new();
@@ -124,13 +96,7 @@ fn load_inputs(
             Ok(mut library) => {
                 for item in &program.items {
                     if let Item::Part { type_name, .. } = item {
-                        library.load_type(
-                            &type_name.text,
-                            type_name.span,
-                            &mut inputs,
-                            sources,
-                            &mut diagnostics,
-                        );
+                        library.load_type(&type_name.text, type_name.span, &mut inputs, sources, &mut diagnostics);
                     }
                 }
             }
@@ -138,10 +104,7 @@ fn load_inputs(
                 Diagnostic::new(
                     Code::ProgramStructure,
                     lit.span,
-                    format!(
-                        "cannot open the part library `{}`: {why}",
-                        display_name(&dir)
-                    ),
+                    format!("cannot open the part library `{}`: {why}", display_name(&dir)),
                 )
                 .help("the library path is relative to this program's folder"),
             ),
@@ -158,24 +121,15 @@ fn load_inputs(
         inputs.world = parts::read_world_file(&path, lit.span, sources, &mut diagnostics);
     }
 
-    for item in &program.items {
-        if let Item::Robot {
-            robot: RobotSpec::File(lit),
-            ..
-        } = item
-        {
-            let path = base.join(&lit.value);
-            if let Err(e) = std::fs::File::open(&path) {
-                diagnostics.push(
-                    Diagnostic::new(
-                        Code::ProgramStructure,
-                        lit.span,
-                        format!("cannot read the robot description `{}`: {}", display_name(&path), io_reason(&e)),
-                    )
-                    .help("the robot path is relative to this program's folder; `robot default` uses the built-in robot"),
-                );
-            }
-        }
+    // A robot file is loaded and checked in full; the built-in robot is known to load.
+    let robot_file = program.items.iter().find_map(|i| match i {
+        Item::Robot { robot: RobotSpec::File(lit), .. } => Some(lit),
+        _ => None,
+    });
+    if let Some(lit) = robot_file {
+        let path = base.join(&lit.value);
+        let (_, robot_diagnostics) = robot::load_named(&path, Some(lit.span), &robot::LoadOptions::default(), sources);
+        diagnostics.extend(robot_diagnostics);
     }
     (inputs, diagnostics)
 }

@@ -3,9 +3,7 @@
 //! problem as a [`Diagnostic`] naming the key and its line. Part, world and robot files are
 //! read through it, so that a bad value deep inside a file is reported right where it stands.
 
-use crate::diag::{
-    Code, Diagnostic, FileId, SourceFile, SourceMap, Span, did_you_mean, display_name,
-};
+use crate::diag::{Code, Diagnostic, FileId, SourceFile, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::units::{Dimension, QuantityError, parse_quantity};
 use crate::geom::{Dir3, Pt3, Vec3};
 use std::collections::HashMap;
@@ -42,10 +40,7 @@ pub enum Value {
 impl Node {
     fn kind_name(&self) -> &'static str {
         match &self.value {
-            Value::Scalar {
-                text,
-                quoted: false,
-            } if is_null(text) => "nothing",
+            Value::Scalar { text, quoted: false } if is_null(text) => "nothing",
             Value::Scalar { .. } => "a scalar",
             Value::Seq(_) => "a list",
             Value::Map(_) => "a mapping",
@@ -88,12 +83,8 @@ pub fn parse(file: FileId, source: &SourceFile) -> (Option<Node>, Vec<Diagnostic
                 let at = builder.offset(error.marker());
                 let span = Span::new(file, at, at + 1);
                 builder.diagnostics.push(
-                    Diagnostic::new(
-                        Code::YamlSyntax,
-                        span,
-                        format!("this is not valid YAML: {}", error.info()),
-                    )
-                    .help("check the indentation and the brackets around this place"),
+                    Diagnostic::new(Code::YamlSyntax, span, format!("this is not valid YAML: {}", error.info()))
+                        .help("check the indentation and the brackets around this place"),
                 );
                 return (None, builder.diagnostics);
             }
@@ -123,16 +114,12 @@ pub fn read_file(
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) => {
-            let message = format!(
-                "cannot read the {what} `{shown}`: {}",
-                crate::diag::io_reason(&e)
-            );
+            let message = format!("cannot read the {what} `{shown}`: {}", crate::diag::io_reason(&e));
             let d = match named_at {
                 Some(span) => Diagnostic::new(Code::ProgramStructure, span, message),
                 None => Diagnostic::unplaced(Code::ProgramStructure, message),
             };
-            diagnostics
-                .push(d.help("paths are relative to the folder of the file that names them"));
+            diagnostics.push(d.help("paths are relative to the folder of the file that names them"));
             return None;
         }
     };
@@ -146,12 +133,8 @@ pub fn read_file(
     let file = sources.add(path, text);
     if let Some(at) = bad_utf8 {
         diagnostics.push(
-            Diagnostic::new(
-                Code::YamlSyntax,
-                Span::new(file, at, at + 1),
-                format!("the {what} is not valid UTF-8"),
-            )
-            .help("save the file as UTF-8 text"),
+            Diagnostic::new(Code::YamlSyntax, Span::new(file, at, at + 1), format!("the {what} is not valid UTF-8"))
+                .help("save the file as UTF-8 text"),
         );
         return None;
     }
@@ -161,17 +144,8 @@ pub fn read_file(
 }
 
 enum Open {
-    Seq {
-        items: Vec<Node>,
-        start: usize,
-        anchor: usize,
-    },
-    Map {
-        entries: Vec<(Node, Node)>,
-        pending_key: Option<Node>,
-        start: Option<usize>,
-        anchor: usize,
-    },
+    Seq { items: Vec<Node>, start: usize, anchor: usize },
+    Map { entries: Vec<(Node, Node)>, pending_key: Option<Node>, start: Option<usize>, anchor: usize },
 }
 
 struct Builder<'s> {
@@ -197,17 +171,15 @@ impl Builder<'_> {
                 self.documents += 1;
                 if self.documents > 1 {
                     let span = Span::new(self.file, at, at + 3);
-                    return Err(Diagnostic::new(Code::YamlSyntax, span, "a second YAML document in one file")
-                        .help("a part or world file holds one document; remove this `---` and what follows or merge it"));
+                    return Err(Diagnostic::new(Code::YamlSyntax, span, "a second YAML document in one file").help(
+                        "a part or world file holds one document; remove this `---` and what follows or merge it",
+                    ));
                 }
             }
             Event::Scalar(text, style, anchor, _) => {
                 let quoted = !matches!(style, TScalarStyle::Plain);
                 let end = self.scalar_end(at, &text, quoted);
-                let node = Node {
-                    value: Value::Scalar { text, quoted },
-                    span: Span::new(self.file, at, end),
-                };
+                let node = Node { value: Value::Scalar { text, quoted }, span: Span::new(self.file, at, end) };
                 self.remember(anchor, &node);
                 self.push(node);
             }
@@ -220,63 +192,27 @@ impl Builder<'_> {
                 )
                 .help("part and world files nest a few levels; check the brackets"));
             }
-            Event::SequenceStart(anchor, _) => self.stack.push(Open::Seq {
-                items: Vec::new(),
-                start: at,
-                anchor,
-            }),
+            Event::SequenceStart(anchor, _) => self.stack.push(Open::Seq { items: Vec::new(), start: at, anchor }),
             Event::MappingStart(anchor, _) => {
                 let flow = self.source.text[at..].starts_with('{');
                 let start = flow.then_some(at);
-                self.stack.push(Open::Map {
-                    entries: Vec::new(),
-                    pending_key: None,
-
-                    start,
-                    anchor,
-                });
+                self.stack.push(Open::Map { entries: Vec::new(), pending_key: None, start, anchor });
             }
             Event::SequenceEnd | Event::MappingEnd => {
-                let end = self.source.text[..at.min(self.source.text.len())]
-                    .trim_end()
-                    .len();
+                let end = self.source.text[..at.min(self.source.text.len())].trim_end().len();
                 let node = match self.stack.pop() {
-                    Some(Open::Seq {
-                        items,
-                        start,
-                        anchor,
-                    }) => {
-                        let end = if self.source.text[start..].starts_with('[') {
-                            at + 1
-                        } else {
-                            end
-                        };
-                        let node = Node {
-                            value: Value::Seq(items),
-                            span: Span::new(self.file, start, end.max(start)),
-                        };
+                    Some(Open::Seq { items, start, anchor }) => {
+                        let end = if self.source.text[start..].starts_with('[') { at + 1 } else { end };
+                        let node = Node { value: Value::Seq(items), span: Span::new(self.file, start, end.max(start)) };
                         self.remember(anchor, &node);
                         node
                     }
-                    Some(Open::Map {
-                        mut entries,
-                        start,
-                        anchor,
-                        ..
-                    }) => {
+                    Some(Open::Map { mut entries, start, anchor, .. }) => {
                         self.drop_duplicate_keys(&mut entries);
-                        let start = start
-                            .or_else(|| entries.first().map(|(k, _)| k.span.start as usize))
-                            .unwrap_or(at);
-                        let end = if self.source.text[start..].starts_with('{') {
-                            at + 1
-                        } else {
-                            end
-                        };
-                        let node = Node {
-                            value: Value::Map(entries),
-                            span: Span::new(self.file, start, end.max(start)),
-                        };
+                        let start = start.or_else(|| entries.first().map(|(k, _)| k.span.start as usize)).unwrap_or(at);
+                        let end = if self.source.text[start..].starts_with('{') { at + 1 } else { end };
+                        let node =
+                            Node { value: Value::Map(entries), span: Span::new(self.file, start, end.max(start)) };
                         self.remember(anchor, &node);
                         node
                     }
@@ -287,27 +223,16 @@ impl Builder<'_> {
             Event::Alias(id) => {
                 let Some(node) = self.anchors.get(&id).cloned() else {
                     let span = Span::new(self.file, at, at + 1);
-                    return Err(Diagnostic::new(
-                        Code::YamlSyntax,
-                        span,
-                        "alias of an unknown anchor",
-                    )
-                    .help("define the anchor with `&name` before using `*name`"));
+                    return Err(Diagnostic::new(Code::YamlSyntax, span, "alias of an unknown anchor")
+                        .help("define the anchor with `&name` before using `*name`"));
                 };
                 self.alias_nodes += count_nodes(&node);
                 if self.alias_nodes > MAX_ALIAS_NODES {
                     let span = Span::new(self.file, at, at + 1);
-                    return Err(Diagnostic::new(
-                        Code::YamlSyntax,
-                        span,
-                        "aliases expand to more than a million nodes",
-                    )
-                    .help("write the repeated values out instead of nesting aliases"));
+                    return Err(Diagnostic::new(Code::YamlSyntax, span, "aliases expand to more than a million nodes")
+                        .help("write the repeated values out instead of nesting aliases"));
                 }
-                let node = Node {
-                    span: Span::new(self.file, at, at + 1),
-                    ..node
-                };
+                let node = Node { span: Span::new(self.file, at, at + 1), ..node };
                 self.push(node);
             }
             Event::StreamStart | Event::StreamEnd | Event::DocumentEnd | Event::Nothing => {}
@@ -325,11 +250,7 @@ impl Builder<'_> {
         match self.stack.last_mut() {
             None => self.root = Some(node),
             Some(Open::Seq { items, .. }) => items.push(node),
-            Some(Open::Map {
-                entries,
-                pending_key,
-                ..
-            }) => match pending_key.take() {
+            Some(Open::Map { entries, pending_key, .. }) => match pending_key.take() {
                 None => *pending_key = Some(node),
                 Some(key) => entries.push((key, node)),
             },
@@ -368,20 +289,11 @@ impl Builder<'_> {
         }
         for &(i, first) in &duplicates {
             let text = key(&entries[i]).unwrap_or_default();
-            let line = self
-                .source
-                .line_col(entries[first].0.span.start as usize)
-                .line;
+            let line = self.source.line_col(entries[first].0.span.start as usize).line;
             self.diagnostics.push(
-                Diagnostic::new(
-                    Code::DuplicateKey,
-                    entries[i].0.span,
-                    format!("duplicate key `{text}`"),
-                )
-                .help(format!(
-                    "`{text}` is already set on line {line}; keep one of them"
-                ))
-                .note("only the first value is used"),
+                Diagnostic::new(Code::DuplicateKey, entries[i].0.span, format!("duplicate key `{text}`"))
+                    .help(format!("`{text}` is already set on line {line}; keep one of them"))
+                    .note("only the first value is used"),
             );
         }
         for &(i, _) in duplicates.iter().rev() {
@@ -395,19 +307,12 @@ impl Builder<'_> {
         let line = rest.split('\n').next().unwrap_or("");
         if quoted {
             let quote = line.chars().next().unwrap_or('"');
-            return start
-                + line[1.min(line.len())..]
-                    .find(quote)
-                    .map_or(line.len(), |i| i + 2);
+            return start + line[1.min(line.len())..].find(quote).map_or(line.len(), |i| i + 2);
         }
         if !text.is_empty() && rest.starts_with(text) {
             return start + text.len();
         }
-        start
-            + line
-                .find([',', ']', '}', '#'])
-                .unwrap_or(line.len())
-                .max(usize::from(!line.is_empty()))
+        start + line.find([',', ']', '}', '#']).unwrap_or(line.len()).max(usize::from(!line.is_empty()))
     }
 }
 
@@ -415,10 +320,7 @@ fn count_nodes(node: &Node) -> usize {
     1 + match &node.value {
         Value::Scalar { .. } => 0,
         Value::Seq(items) => items.iter().map(count_nodes).sum(),
-        Value::Map(entries) => entries
-            .iter()
-            .map(|(k, v)| count_nodes(k) + count_nodes(v))
-            .sum(),
+        Value::Map(entries) => entries.iter().map(|(k, v)| count_nodes(k) + count_nodes(v)).sum(),
     }
 }
 
@@ -469,24 +371,16 @@ pub struct Mapping<'n> {
 
 impl<'n> Mapping<'n> {
     pub fn get(&self, key: &str) -> Option<&'n Node> {
-        self.entries
-            .iter()
-            .find(|(k, _)| key_text(k) == Some(key))
-            .map(|(_, v)| v)
+        self.entries.iter().find(|(k, _)| key_text(k) == Some(key)).map(|(_, v)| v)
     }
 
     pub fn key_span(&self, key: &str) -> Option<Span> {
-        self.entries
-            .iter()
-            .find(|(k, _)| key_text(k) == Some(key))
-            .map(|(k, _)| k.span)
+        self.entries.iter().find(|(k, _)| key_text(k) == Some(key)).map(|(k, _)| k.span)
     }
 
     /// Entries with string keys, in file order.
     pub fn entries(&self) -> impl Iterator<Item = (&'n str, Span, &'n Node)> + '_ {
-        self.entries
-            .iter()
-            .filter_map(|(k, v)| key_text(k).map(|t| (t, k.span, v)))
+        self.entries.iter().filter_map(|(k, v)| key_text(k).map(|t| (t, k.span, v)))
     }
 
     pub fn is_empty(&self) -> bool {
@@ -540,20 +434,13 @@ impl Reader<'_> {
             );
             return None;
         };
-        let mapping = Mapping {
-            entries,
-            span: node.span,
-        };
+        let mapping = Mapping { entries, span: node.span };
         for (key, key_span, _) in mapping.entries() {
             if !allowed.is_empty() && !allowed.contains(&key) {
                 let help = did_you_mean(key, allowed.iter().copied()).unwrap_or_else(|| {
                     format!(
                         "the keys of {subject} are {}",
-                        allowed
-                            .iter()
-                            .map(|k| format!("`{k}`"))
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        allowed.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
                     )
                 });
                 self.schema(key_span, format!("unknown key `{key}` in {subject}"), help);
@@ -570,11 +457,7 @@ impl Reader<'_> {
         }
         for key in required {
             if mapping.get(key).is_none() {
-                let span = Span::new(
-                    node.span.file,
-                    node.span.start as usize,
-                    node.span.start as usize,
-                );
+                let span = Span::new(node.span.file, node.span.start as usize, node.span.start as usize);
                 self.schema(
                     span,
                     format!("{subject} is missing the key `{key}`"),
@@ -592,10 +475,7 @@ impl Reader<'_> {
             _ => {
                 self.schema(
                     node.span,
-                    format!(
-                        "`{path}` must be a list of {what}, found {}",
-                        node.kind_name()
-                    ),
+                    format!("`{path}` must be a list of {what}, found {}", node.kind_name()),
                     "write it as `[...]` or as lines starting with `- `".to_string(),
                 );
                 None
@@ -609,10 +489,7 @@ impl Reader<'_> {
             _ => {
                 self.schema(
                     node.span,
-                    format!(
-                        "`{path}` must be a name or a string, found {}",
-                        node.kind_name()
-                    ),
+                    format!("`{path}` must be a name or a string, found {}", node.kind_name()),
                     "write a plain name or a string in quotes".into(),
                 );
                 None
@@ -636,9 +513,7 @@ impl Reader<'_> {
                 let code = match e {
                     QuantityError::NotANumber => Code::Schema,
                     QuantityError::NotFinite => Code::NotFinite,
-                    QuantityError::UnknownUnit { .. } | QuantityError::WrongDimension { .. } => {
-                        Code::BadUnit
-                    }
+                    QuantityError::UnknownUnit { .. } | QuantityError::WrongDimension { .. } => Code::BadUnit,
                 };
                 let message = match &e {
                     QuantityError::NotANumber if node.is_null() => format!("`{path}` has no value"),
@@ -663,24 +538,15 @@ impl Reader<'_> {
             Some(v)
         } else {
             self.push(
-                Diagnostic::new(
-                    Code::InvalidValue,
-                    node.span,
-                    format!("`{path}` must be positive, found {v}"),
-                )
-                .help("sizes, widths and masses are greater than zero"),
+                Diagnostic::new(Code::InvalidValue, node.span, format!("`{path}` must be positive, found {v}"))
+                    .help("sizes, widths and masses are greater than zero"),
             );
             None
         }
     }
 
     /// A list of exactly `N` numbers.
-    pub fn numbers<const N: usize>(
-        &mut self,
-        node: &Node,
-        path: &KeyPath,
-        dim: Dimension,
-    ) -> Option<[f64; N]> {
+    pub fn numbers<const N: usize>(&mut self, node: &Node, path: &KeyPath, dim: Dimension) -> Option<[f64; N]> {
         let example = match N {
             2 => "[x, y]",
             _ => "[x, y, z]",
@@ -688,10 +554,7 @@ impl Reader<'_> {
         let Value::Seq(items) = &node.value else {
             self.schema(
                 node.span,
-                format!(
-                    "`{path}` must be a list of {N} numbers, found {}",
-                    node.kind_name()
-                ),
+                format!("`{path}` must be a list of {N} numbers, found {}", node.kind_name()),
                 format!("write it as `{example}`"),
             );
             return None;
@@ -716,8 +579,7 @@ impl Reader<'_> {
     }
 
     pub fn point(&mut self, node: &Node, path: &KeyPath) -> Option<Pt3> {
-        self.numbers::<3>(node, path, Dimension::Length)
-            .map(|[x, y, z]| Pt3::new(x, y, z))
+        self.numbers::<3>(node, path, Dimension::Length).map(|[x, y, z]| Pt3::new(x, y, z))
     }
 
     /// A direction: zero length is an error, a length other than one is normalized with a
@@ -728,12 +590,8 @@ impl Reader<'_> {
         let norm = v.norm();
         if norm < 1e-9 {
             self.push(
-                Diagnostic::new(
-                    Code::Degenerate,
-                    node.span,
-                    format!("`{path}` has zero length"),
-                )
-                .help("a direction needs at least one non-zero component, like `[0, 0, 1]`"),
+                Diagnostic::new(Code::Degenerate, node.span, format!("`{path}` has zero length"))
+                    .help("a direction needs at least one non-zero component, like `[0, 0, 1]`"),
             );
             return None;
         }
@@ -771,26 +629,15 @@ mod tests {
         assert!(diags.is_empty());
         let node = node.unwrap();
         let mut diagnostics = Vec::new();
-        let mut r = Reader {
-            diagnostics: &mut diagnostics,
-        };
+        let mut r = Reader { diagnostics: &mut diagnostics };
         let file = KeyPath::File("part file");
         let top = r.mapping(&node, &file, &[], &[]).unwrap();
         let planes_path = file.key("planes");
-        let planes = r
-            .mapping(top.get("planes").unwrap(), &planes_path, &[], &[])
-            .unwrap();
+        let planes = r.mapping(top.get("planes").unwrap(), &planes_path, &[], &[]).unwrap();
         let top_path = planes_path.key("Top");
         assert_eq!(top_path.key("normal").to_string(), "planes.Top.normal");
         assert_eq!(planes_path.index(2).to_string(), "planes[2]");
-        let plane = r
-            .mapping(
-                planes.get("Top").unwrap(),
-                &top_path,
-                &["normal", "point"],
-                &[],
-            )
-            .unwrap();
+        let plane = r.mapping(planes.get("Top").unwrap(), &top_path, &["normal", "point"], &[]).unwrap();
         let normal = plane.get("normal").unwrap();
         assert_eq!(&text[normal.span.range()], "[0, 0, 1]");
         let file = sources.get(normal.span.file);
@@ -830,11 +677,7 @@ mod tests {
         );
         let mut bomb = String::from("a: &a [x, x, x, x, x, x, x, x, x, x]\n");
         for i in 0..8 {
-            let prev = if i == 0 {
-                "a".to_string()
-            } else {
-                format!("l{}", i - 1)
-            };
+            let prev = if i == 0 { "a".to_string() } else { format!("l{}", i - 1) };
             bomb.push_str(&format!("l{i}: &l{i} [*{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}]\n"));
         }
         let (_, node, diags) = parse_text(&bomb);
@@ -847,26 +690,13 @@ mod tests {
         let (_, node, _) = parse_text("z: [0, 0, 0]\nn: [0, 0, 2]\nq: [0, .nan, 1]\n");
         let node = node.unwrap();
         let mut diagnostics = Vec::new();
-        let mut r = Reader {
-            diagnostics: &mut diagnostics,
-        };
+        let mut r = Reader { diagnostics: &mut diagnostics };
         let m = r.mapping(&node, &KeyPath::File("t"), &[], &[]).unwrap();
-        assert!(
-            r.direction(m.get("z").unwrap(), &KeyPath::File("z"))
-                .is_none()
-        );
-        let n = r
-            .direction(m.get("n").unwrap(), &KeyPath::File("n"))
-            .unwrap();
+        assert!(r.direction(m.get("z").unwrap(), &KeyPath::File("z")).is_none());
+        let n = r.direction(m.get("n").unwrap(), &KeyPath::File("n")).unwrap();
         assert!((n.z - 1.0).abs() < 1e-12);
-        assert!(
-            r.direction(m.get("q").unwrap(), &KeyPath::File("q"))
-                .is_none()
-        );
+        assert!(r.direction(m.get("q").unwrap(), &KeyPath::File("q")).is_none());
         let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
-        assert_eq!(
-            codes,
-            vec![Code::Degenerate, Code::Normalized, Code::NotFinite]
-        );
+        assert_eq!(codes, vec![Code::Degenerate, Code::Normalized, Code::NotFinite]);
     }
 }

@@ -30,12 +30,7 @@ fn compare(expected: &Path, actual: &str) -> Option<String> {
         return None;
     }
     let want = std::fs::read_to_string(expected).unwrap_or_default();
-    (want != actual).then(|| {
-        format!(
-            "--- {} (expected)\n{want}\n+++ actual\n{actual}",
-            expected.display()
-        )
-    })
+    (want != actual).then(|| format!("--- {} (expected)\n{want}\n+++ actual\n{actual}", expected.display()))
 }
 
 #[test]
@@ -69,22 +64,16 @@ fn golden_diagnostics() {
                 if d.message.ends_with('.')
                     || (d.message.starts_with(char::is_uppercase) && !d.message.starts_with("P."))
                 {
-                    failures.push(format!(
-                        "{}: message style: {}",
-                        program.display(),
-                        d.message
-                    ));
+                    failures.push(format!("{}: message style: {}", program.display(), d.message));
                 }
             }
         }
     }
     for code in Code::ALL {
-        if !codes_seen.contains(code.as_str()) {
-            failures.push(format!(
-                "no program in the corpus produces {} ({})",
-                code.as_str(),
-                code.title()
-            ));
+        // Robot descriptions have their own corpus (tests/robot.rs).
+        let robot_only = code.as_str().starts_with("E02") || *code == Code::Assumed;
+        if !robot_only && !codes_seen.contains(code.as_str()) {
+            failures.push(format!("no program in the corpus produces {} ({})", code.as_str(), code.title()));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
@@ -97,19 +86,13 @@ fn corpus_is_large_and_covers_every_rule_several_times() {
     let mut per_code = std::collections::BTreeMap::<&str, usize>::new();
     for program in &err {
         let result = check_file(program);
-        let codes: BTreeSet<&str> = result
-            .diagnostics
-            .iter()
-            .filter(|d| d.severity() == Severity::Error)
-            .map(|d| d.code.as_str())
-            .collect();
+        let codes: BTreeSet<&str> =
+            result.diagnostics.iter().filter(|d| d.severity() == Severity::Error).map(|d| d.code.as_str()).collect();
         for code in codes {
             *per_code.entry(code).or_default() += 1;
         }
     }
-    for rule in [
-        "E0001", "E0002", "E0003", "E0004", "E0005", "E0006", "E0007", "E0008",
-    ] {
+    for rule in ["E0001", "E0002", "E0003", "E0004", "E0005", "E0006", "E0007", "E0008"] {
         let n = per_code.get(rule).copied().unwrap_or(0);
         assert!(n >= 2, "rule {rule} is exercised by {n} programs");
     }
@@ -125,17 +108,7 @@ fn json_diagnostics() {
         let items = parsed.as_array().expect("an array");
         assert!(!items.is_empty());
         for item in items {
-            for key in [
-                "code",
-                "severity",
-                "message",
-                "file",
-                "line",
-                "column",
-                "end_line",
-                "end_column",
-                "help",
-            ] {
+            for key in ["code", "severity", "message", "file", "line", "column", "end_line", "end_column", "help"] {
                 assert!(item.get(key).is_some(), "missing {key} in {item}");
             }
         }
@@ -192,12 +165,8 @@ fn print_parse_round_trip() {
             };
             let printed = dsl::print(&ast);
             let again = sources.add(Path::new("printed.asm"), printed.clone());
-            let reparsed = dsl::parse(again, &printed).unwrap_or_else(|e| {
-                panic!(
-                    "{}: the print does not parse: {e:?}\n{printed}",
-                    program.display()
-                )
-            });
+            let reparsed = dsl::parse(again, &printed)
+                .unwrap_or_else(|e| panic!("{}: the print does not parse: {e:?}\n{printed}", program.display()));
             assert_eq!(dsl::print(&reparsed), printed);
             assert_eq!(reparsed.items.len(), ast.items.len());
             count += 1;
@@ -215,19 +184,11 @@ fn random_mutations_never_panic() {
     use rand::{Rng, SeedableRng, rngs::StdRng};
     use skillasm::pipeline::check_source;
 
-    let mut seeds: Vec<PathBuf> = vec![
-        "programs/radio.asm".into(),
-        "programs/radio_seq2.asm".into(),
-    ];
+    let mut seeds: Vec<PathBuf> = vec!["programs/radio.asm".into(), "programs/radio_seq2.asm".into()];
     seeds.extend(programs("ok"));
     seeds.extend(
-        [
-            "err/r6_sideways.asm",
-            "err/k01_pick_kinds.asm",
-            "err/r7_reconfigure.asm",
-            "err/y10_world.asm",
-        ]
-        .map(|p| Path::new(DATA).join(p)),
+        ["err/r6_sideways.asm", "err/k01_pick_kinds.asm", "err/r7_reconfigure.asm", "err/y10_world.asm"]
+            .map(|p| Path::new(DATA).join(p)),
     );
     let pool: Vec<&[u8]> = vec![
         b"P.R",
@@ -310,8 +271,7 @@ fn random_mutations_never_panic() {
                 }
                 4 => {
                     let at = rng.random_range(0..=bytes.len());
-                    let noise: Vec<u8> =
-                        (0..rng.random_range(1..6)).map(|_| rng.random()).collect();
+                    let noise: Vec<u8> = (0..rng.random_range(1..6)).map(|_| rng.random()).collect();
                     bytes.splice(at..at, noise);
                 }
                 5 if !tokens.is_empty() => {
@@ -330,14 +290,7 @@ fn random_mutations_never_panic() {
             let _ = render_text(&result.diagnostics, &result.sources);
             let json = render_json(&result.diagnostics, &result.sources);
             serde_json::from_str::<serde_json::Value>(&json).expect("JSON parses");
-            (
-                result.has_errors(),
-                result
-                    .diagnostics
-                    .iter()
-                    .filter(|d| d.severity() == Severity::Error)
-                    .count(),
-            )
+            (result.has_errors(), result.diagnostics.iter().filter(|d| d.severity() == Severity::Error).count())
         });
         match outcome {
             Ok((false, _)) => clean += 1,
@@ -352,10 +305,7 @@ fn random_mutations_never_panic() {
             ),
         }
     }
-    assert!(
-        failing > 3000,
-        "the mutations should mostly break programs ({failing} failing, {clean} clean)"
-    );
+    assert!(failing > 3000, "the mutations should mostly break programs ({failing} failing, {clean} clean)");
     assert!(clean > 10, "some mutations keep programs valid ({clean})");
 }
 
@@ -390,9 +340,7 @@ fn inner_parts_resolve_through_the_mates() {
     assert_eq!(asm.depth(), 3);
     let root = asm.roots[0];
     assert_eq!(asm.node_name(root), "radio");
-    let part = |name: &str| {
-        skillasm::assembly::PartId(asm.parts.iter().position(|p| p.name == name).unwrap() as u32)
-    };
+    let part = |name: &str| skillasm::assembly::PartId(asm.parts.iter().position(|p| p.name == name).unwrap() as u32);
     let ty = |name: &str| asm.part_type(part(name)).unwrap();
     let close = |a: &[f64; 3], b: skillasm::geom::Vec3| {
         ((a[0] - b.x).powi(2) + (a[1] - b.y).powi(2) + (a[2] - b.z).powi(2)).sqrt() < 1e-9
@@ -501,10 +449,7 @@ fn random_yaml_mutations_never_panic() {
                 }
                 3 => {
                     let cut = rng.random_range(0..=lines[i].len());
-                    let cut = (0..=cut)
-                        .rev()
-                        .find(|c| lines[i].is_char_boundary(*c))
-                        .unwrap_or(0);
+                    let cut = (0..=cut).rev().find(|c| lines[i].is_char_boundary(*c)).unwrap_or(0);
                     lines[i].truncate(cut);
                 }
                 _ => {
@@ -522,12 +467,8 @@ fn random_yaml_mutations_never_panic() {
             let file = sources.add(path, mutant.clone());
             let (root, mut diagnostics) = yaml::parse(file, sources.get(file));
             if let Some(root) = root {
-                let mut r = yaml::Reader {
-                    diagnostics: &mut diagnostics,
-                };
-                if path.extension().is_some_and(|e| e == "yaml")
-                    && path.to_string_lossy().contains("world")
-                {
+                let mut r = yaml::Reader { diagnostics: &mut diagnostics };
+                if path.extension().is_some_and(|e| e == "yaml") && path.to_string_lossy().contains("world") {
                     let _ = read_world(&mut r, &root, path.parent().unwrap());
                 } else {
                     let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
@@ -537,11 +478,7 @@ fn random_yaml_mutations_never_panic() {
             let _ = render_text(&diagnostics, &sources);
             let _ = render_json(&diagnostics, &sources);
         });
-        assert!(
-            outcome.is_ok(),
-            "iteration {iteration} of {} panicked on:\n{mutant}",
-            path.display()
-        );
+        assert!(outcome.is_ok(), "iteration {iteration} of {} panicked on:\n{mutant}", path.display());
     }
 }
 
@@ -552,23 +489,14 @@ fn mesh_parts_load_with_generated_grasps() {
     let result = check_file(Path::new("tests/data/check/ok/meshes.asm"));
     let asm = result.checked().expect("meshes check");
     for (part, widths) in [("base", [0.06, 0.06, 0.03]), ("peg", [0.02, 0.02, 0.04])] {
-        let id = skillasm::assembly::PartId(
-            asm.parts.iter().position(|p| p.name == part).unwrap() as u32
-        );
+        let id = skillasm::assembly::PartId(asm.parts.iter().position(|p| p.name == part).unwrap() as u32);
         let ty = asm.part_type(id).unwrap();
         assert!(matches!(ty.shape, skillasm::parts::Shape::Mesh(_)));
         for (axis, width) in widths.iter().enumerate() {
-            let along: Vec<f64> = ty
-                .grasps
-                .iter()
-                .filter(|g| g.closing[axis].abs() > 0.99)
-                .map(|g| g.width_m)
-                .collect();
+            let along: Vec<f64> =
+                ty.grasps.iter().filter(|g| g.closing[axis].abs() > 0.99).map(|g| g.width_m).collect();
             assert!(!along.is_empty());
-            assert!(
-                along.iter().all(|w| (w - width).abs() < 1e-6),
-                "{part} axis {axis}: {along:?}"
-            );
+            assert!(along.iter().all(|w| (w - width).abs() < 1e-6), "{part} axis {axis}: {along:?}");
         }
     }
 }

@@ -47,16 +47,8 @@ enum Miss {
 
 type Resolved<T> = Result<T, Miss>;
 
-pub fn build(
-    program: &ast::Program,
-    inputs: Inputs,
-    sources: &SourceMap,
-) -> (Assembly, Vec<Diagnostic>) {
-    let parts = program
-        .items
-        .iter()
-        .filter(|i| matches!(i, Item::Part { .. }))
-        .count();
+pub fn build(program: &ast::Program, inputs: Inputs, sources: &SourceMap) -> (Assembly, Vec<Diagnostic>) {
+    let parts = program.items.iter().filter(|i| matches!(i, Item::Part { .. })).count();
     let steps = program.steps().count();
     let mut b = Builder {
         sources,
@@ -82,15 +74,7 @@ pub fn build(
     b.unused_objects();
     let roots = b.roots();
     let (product_of, root_from_part) = b.frames.flatten();
-    let Builder {
-        parts,
-        objects,
-        tree,
-        node_owner,
-        steps,
-        diagnostics,
-        ..
-    } = b;
+    let Builder { parts, objects, tree, node_owner, steps, diagnostics, .. } = b;
     let assembly = Assembly {
         name: program.name.text.clone(),
         types: inputs.types,
@@ -131,10 +115,7 @@ struct Builder<'a, 'p> {
 
 impl<'p> Builder<'_, 'p> {
     fn line_of(&self, span: Span) -> usize {
-        self.sources
-            .get(span.file)
-            .line_col(span.start as usize)
-            .line
+        self.sources.get(span.file).line_col(span.start as usize).line
     }
 
     fn binding(&self, name: &str) -> Option<Binding> {
@@ -148,37 +129,17 @@ impl<'p> Builder<'_, 'p> {
     }
 
     /// Introduces a name, or reports that it is taken.
-    fn declare(
-        &mut self,
-        name: &'p Ident,
-        what: &str,
-        binding: Binding,
-        part: Option<PartId>,
-    ) -> bool {
+    fn declare(&mut self, name: &'p Ident, what: &str, binding: Binding, part: Option<PartId>) -> bool {
         if let Some(first) = self.names.get(name.text.as_str()) {
             let line = self.line_of(first.declared_at);
             self.diagnostics.push(
-                Diagnostic::new(
-                    Code::NameConflict,
-                    name.span,
-                    format!("the name `{}` is already used", name.text),
-                )
-                .help(format!("give this {what} a name of its own"))
-                .note(format!(
-                    "`{}` was first introduced on line {line}",
-                    name.text
-                )),
+                Diagnostic::new(Code::NameConflict, name.span, format!("the name `{}` is already used", name.text))
+                    .help(format!("give this {what} a name of its own"))
+                    .note(format!("`{}` was first introduced on line {line}", name.text)),
             );
             return false;
         }
-        self.names.insert(
-            &name.text,
-            Name {
-                declared_at: name.span,
-                binding,
-                part,
-            },
-        );
+        self.names.insert(&name.text, Name { declared_at: name.span, binding, part });
         true
     }
 
@@ -195,24 +156,16 @@ impl<'p> Builder<'_, 'p> {
                 if let Some(first) = first_of.get(keyword) {
                     let line = self.line_of(*first);
                     self.diagnostics.push(
-                        Diagnostic::new(
-                            Code::ProgramStructure,
-                            item.span(),
-                            format!("`{keyword}` is given twice"),
-                        )
-                        .help(format!("keep one `{keyword}` statement"))
-                        .note(format!("the first is on line {line} and is the one used")),
+                        Diagnostic::new(Code::ProgramStructure, item.span(), format!("`{keyword}` is given twice"))
+                            .help(format!("keep one `{keyword}` statement"))
+                            .note(format!("the first is on line {line} and is the one used")),
                     );
                 } else {
                     first_of.insert(keyword, item.span());
                 }
             }
             match item {
-                Item::Part {
-                    name,
-                    type_name,
-                    span,
-                } => {
+                Item::Part { name, type_name, span } => {
                     let id = PartId(self.parts.len() as u32);
                     let leaf = NodeId(petgraph::graph::NodeIndex::new(self.tree.node_count()));
                     if !self.declare(name, "part", Binding::Node(leaf), Some(id)) {
@@ -230,27 +183,18 @@ impl<'p> Builder<'_, 'p> {
                         decl_span: *span,
                     });
                 }
-                Item::Object {
-                    name, kind, span, ..
-                } => {
+                Item::Object { name, kind, span, .. } => {
                     let id = ObjectId(self.objects.len() as u32);
                     if !self.declare(name, "object", Binding::Object(id), None) {
                         continue;
                     }
-                    self.objects.push(ObjectInstance {
-                        name: name.text.clone(),
-                        kind: *kind,
-                        decl_span: *span,
-                    });
+                    self.objects.push(ObjectInstance { name: name.text.clone(), kind: *kind, decl_span: *span });
                     self.objects_used.push(false);
                 }
                 _ => {}
             }
         }
-        for (keyword, example) in [
-            ("library", "library \"../parts/NAME\""),
-            ("world", "world \"NAME.world.yaml\""),
-        ] {
+        for (keyword, example) in [("library", "library \"../parts/NAME\""), ("world", "world \"NAME.world.yaml\"")] {
             if !first_of.contains_key(keyword) {
                 self.diagnostics.push(
                     Diagnostic::new(
@@ -272,11 +216,7 @@ impl<'p> Builder<'_, 'p> {
                 Diagnostic::new(
                     Code::ProgramStructure,
                     label.span,
-                    format!(
-                        "step label `{}.` is out of order: this is step {}",
-                        label.digits,
-                        id.number()
-                    ),
+                    format!("step label `{}.` is out of order: this is step {}", label.digits, id.number()),
                 )
                 .help(format!(
                     "write `{}.` or drop the label; labels count 1, 2, 3, ... in program order",
@@ -292,27 +232,13 @@ impl<'p> Builder<'_, 'p> {
         let unresolved = StepOp::Unresolved { picked: None };
         let op = match &step.op {
             ast::StepOp::Reconfigure { node, plane, keep } => self.reconfigure(node, plane, keep),
-            ast::StepOp::Insert {
-                inserted,
-                base,
-                result,
-                keep,
-            } => self
-                .insert(id, step, inserted, base, result, keep)
-                .unwrap_or(unresolved),
-            ast::StepOp::PickUnknown { object, lift } => self
-                .pick(object, lift.as_ref(), false)
-                .unwrap_or(unresolved),
-            ast::StepOp::PickTracked { object, lift } => {
-                self.pick(object, lift.as_ref(), true).unwrap_or(unresolved)
+            ast::StepOp::Insert { inserted, base, result, keep } => {
+                self.insert(id, step, inserted, base, result, keep).unwrap_or(unresolved)
             }
+            ast::StepOp::PickUnknown { object, lift } => self.pick(object, lift.as_ref(), false).unwrap_or(unresolved),
+            ast::StepOp::PickTracked { object, lift } => self.pick(object, lift.as_ref(), true).unwrap_or(unresolved),
         };
-        self.steps.push(Step {
-            id,
-            keyword: step.op.keyword(),
-            span: step.span,
-            op,
-        });
+        self.steps.push(Step { id, keyword: step.op.keyword(), span: step.span, op });
     }
 
     fn report<T>(&mut self, result: Resolved<T>) -> Option<T> {
@@ -329,16 +255,12 @@ impl<'p> Builder<'_, 'p> {
     fn reconfigure(&mut self, node: &Ident, plane: &Ident, keep: &[Ref]) -> StepOp {
         let r = self.resolve_node(node);
         let Some(node_ref) = self.report(r) else {
-            return StepOp::Unresolved {
-                picked: self.likely_node(&node.text),
-            };
+            return StepOp::Unresolved { picked: self.likely_node(&node.text) };
         };
         let owner = self.node_owner[node_ref.node.0.index()];
         let r = self.resolve_name_in_part(owner, node, None, plane, Kind::Plane);
         let Some(Found::Plane(plane_id)) = self.report(r) else {
-            return StepOp::Unresolved {
-                picked: Some(node_ref.node),
-            };
+            return StepOp::Unresolved { picked: Some(node_ref.node) };
         };
         let plane_ref = PlaneRef {
             part: owner,
@@ -347,21 +269,13 @@ impl<'p> Builder<'_, 'p> {
             span: plane.span,
         };
         let keep = self.keep(keep, node_ref.node);
-        StepOp::Reconfigure {
-            node: node_ref,
-            plane: plane_ref,
-            keep,
-        }
+        StepOp::Reconfigure { node: node_ref, plane: plane_ref, keep }
     }
 
     /// Names of the nodes that exist on their own, sorted (for suggestions).
     fn live_names(&self) -> Vec<&'p str> {
-        let mut live: Vec<&'p str> = self
-            .names
-            .iter()
-            .filter(|(_, n)| matches!(n.binding, Binding::Node(_)))
-            .map(|(k, _)| *k)
-            .collect();
+        let mut live: Vec<&'p str> =
+            self.names.iter().filter(|(_, n)| matches!(n.binding, Binding::Node(_))).map(|(k, _)| *k).collect();
         live.sort_unstable();
         live
     }
@@ -450,11 +364,7 @@ impl<'p> Builder<'_, 'p> {
             base: b_feature.clone(),
             base_from_inserted,
         };
-        self.tree.add_node(TreeNode::Subproduct {
-            name: result.text.clone(),
-            step: id,
-            mate: Box::new(mate),
-        });
+        self.tree.add_node(TreeNode::Subproduct { name: result.text.clone(), step: id, mate: Box::new(mate) });
         self.tree.add_edge(node.0, a_node.node.0, Role::Inserted);
         self.tree.add_edge(node.0, b_node.node.0, Role::Base);
         self.node_owner.push(b_owner);
@@ -489,21 +399,12 @@ impl<'p> Builder<'_, 'p> {
     /// A part's name as a key of the name table (the table's own borrowed string).
     fn name_of_part(&self, part: PartId) -> &'p str {
         let name = self.parts[part.0 as usize].name.as_str();
-        self.names
-            .get_key_value(name)
-            .map(|(k, _)| *k)
-            .expect("parts are declared")
+        self.names.get_key_value(name).map(|(k, _)| *k).expect("parts are declared")
     }
 
-    fn feature_pose(
-        &mut self,
-        owner: PartId,
-        feature: &FeatureRef,
-    ) -> (crate::geom::Dir3, crate::geom::Pt3) {
+    fn feature_pose(&mut self, owner: PartId, feature: &FeatureRef) -> (crate::geom::Dir3, crate::geom::Pt3) {
         let pose = self.frames.owner_from_part(owner, feature.part);
-        let ty = self.parts[feature.part.0 as usize]
-            .type_id
-            .expect("resolved features have types");
+        let ty = self.parts[feature.part.0 as usize].type_id.expect("resolved features have types");
         let f = self.inputs.types[ty.0 as usize].feature(feature.feature);
         (pose.rotation * f.normal, pose * f.point)
     }
@@ -550,21 +451,13 @@ impl<'p> Builder<'_, 'p> {
                         o.decl_span,
                         format!("object `{}` is declared but never picked", o.name),
                     )
-                    .help(format!(
-                        "pick it with `P.U {}` or `P.T {}`, or remove the declaration",
-                        o.name, o.name
-                    )),
+                    .help(format!("pick it with `P.U {}` or `P.T {}`, or remove the declaration", o.name, o.name)),
                 );
             }
         }
     }
 
-    fn pick(
-        &mut self,
-        object: &Ident,
-        lift: Option<&ast::Quantity>,
-        tracked: bool,
-    ) -> Option<StepOp> {
+    fn pick(&mut self, object: &Ident, lift: Option<&ast::Quantity>, tracked: bool) -> Option<StepOp> {
         let keyword = if tracked { "P.T" } else { "P.U" };
         let id = match self.binding(&object.text) {
             Some(Binding::Object(id)) => id,
@@ -580,16 +473,10 @@ impl<'p> Builder<'_, 'p> {
             }
             None => {
                 let help = did_you_mean(&object.text, self.objects.iter().map(|o| o.name.as_str()))
-                    .unwrap_or_else(|| {
-                        format!("declare it first: `object {} : unknown`", object.text)
-                    });
+                    .unwrap_or_else(|| format!("declare it first: `object {} : unknown`", object.text));
                 self.diagnostics.push(
-                    Diagnostic::new(
-                        Code::UnknownName,
-                        object.span,
-                        format!("unknown object `{}`", object.text),
-                    )
-                    .help(help),
+                    Diagnostic::new(Code::UnknownName, object.span, format!("unknown object `{}`", object.text))
+                        .help(help),
                 );
                 return None;
             }
@@ -601,16 +488,9 @@ impl<'p> Builder<'_, 'p> {
                 Diagnostic::new(
                     Code::WrongKind,
                     object.span,
-                    format!(
-                        "P.T grasps cylinder-like objects, but `{}` is declared `{}`",
-                        o.name,
-                        o.kind.keyword()
-                    ),
+                    format!("P.T grasps cylinder-like objects, but `{}` is declared `{}`", o.name, o.kind.keyword()),
                 )
-                .help(format!(
-                    "declare `object {} : cylinder`, or pick it with `P.U {}`",
-                    o.name, o.name
-                )),
+                .help(format!("declare `object {} : cylinder`, or pick it with `P.U {}`", o.name, o.name)),
             );
             return None;
         }
@@ -631,25 +511,15 @@ impl<'p> Builder<'_, 'p> {
             Ok(v) if v > 0.0 => Some(v),
             Ok(_) => {
                 self.diagnostics.push(
-                    Diagnostic::new(
-                        Code::WrongKind,
-                        q.span,
-                        format!("`lift {text}` is not a height above the table"),
-                    )
-                    .help("lift by a positive length, like `lift 10cm`"),
+                    Diagnostic::new(Code::WrongKind, q.span, format!("`lift {text}` is not a height above the table"))
+                        .help("lift by a positive length, like `lift 10cm`"),
                 );
                 None
             }
             Err(e) => {
-                let code = if e == QuantityError::NotFinite {
-                    Code::NotFinite
-                } else {
-                    Code::BadUnit
-                };
-                self.diagnostics.push(
-                    Diagnostic::new(code, q.span, format!("`lift {text}`: {e}"))
-                        .help(e.help(Dimension::Length)),
-                );
+                let code = if e == QuantityError::NotFinite { Code::NotFinite } else { Code::BadUnit };
+                self.diagnostics
+                    .push(Diagnostic::new(code, q.span, format!("`lift {text}`: {e}")).help(e.help(Dimension::Length)));
                 None
             }
         }
@@ -657,10 +527,7 @@ impl<'p> Builder<'_, 'p> {
 
     fn resolve_node(&self, name: &Ident) -> Resolved<NodeRef> {
         match self.binding(&name.text) {
-            Some(Binding::Node(node)) => Ok(NodeRef {
-                node,
-                span: name.span,
-            }),
+            Some(Binding::Node(node)) => Ok(NodeRef { node, span: name.span }),
             Some(Binding::Poisoned) => Err(Miss::Silent),
             Some(Binding::Consumed(step)) => {
                 let into = self.results[step.0 as usize];
@@ -683,30 +550,16 @@ impl<'p> Builder<'_, 'p> {
                 Diagnostic::new(
                     Code::WrongKind,
                     name.span,
-                    format!(
-                        "`{}` is an object, and objects are not part of the assembly",
-                        name.text
-                    ),
+                    format!("`{}` is an object, and objects are not part of the assembly", name.text),
                 )
-                .help(format!(
-                    "objects are picked with `P.U {}` or `P.T {}`",
-                    name.text, name.text
-                )),
+                .help(format!("objects are picked with `P.U {}` or `P.T {}`", name.text, name.text)),
             )),
             None => {
                 let help = did_you_mean(&name.text, self.live_names()).unwrap_or_else(|| {
-                    format!(
-                        "declare it with `part {} : TYPE`, or name a node made by an earlier `P.I`",
-                        name.text
-                    )
+                    format!("declare it with `part {} : TYPE`, or name a node made by an earlier `P.I`", name.text)
                 });
                 Err(Miss::Reported(
-                    Diagnostic::new(
-                        Code::UnknownName,
-                        name.span,
-                        format!("unknown node `{}`", name.text),
-                    )
-                    .help(help),
+                    Diagnostic::new(Code::UnknownName, name.span, format!("unknown node `{}`", name.text)).help(help),
                 ))
             }
         }
@@ -734,11 +587,7 @@ impl<'p> Builder<'_, 'p> {
         };
         let named = self.names.get(part.text.as_str()).copied();
         let Some(id) = named.and_then(|n| n.part) else {
-            let d = Diagnostic::new(
-                Code::UnknownName,
-                part.span,
-                format!("`{}` is not a part", part.text),
-            );
+            let d = Diagnostic::new(Code::UnknownName, part.span, format!("`{}` is not a part", part.text));
             let d = match named.map(|n| n.binding) {
                 Some(Binding::Node(_) | Binding::Consumed(_) | Binding::Poisoned) => d.help(format!(
                     "`{}` is a node; inner planes and features are reached through a part's instance name",
@@ -769,15 +618,7 @@ impl<'p> Builder<'_, 'p> {
     fn resolve_feature(&mut self, r: &Ref) -> Resolved<(NodeRef, FeatureRef)> {
         let (node, part) = self.resolve_part(r)?;
         match self.resolve_name_in_part(part, &r.node, r.part.as_ref(), &r.name, Kind::Feature)? {
-            Found::Feature(feature) => Ok((
-                node,
-                FeatureRef {
-                    part,
-                    feature,
-                    written: written(r),
-                    span: r.name.span,
-                },
-            )),
+            Found::Feature(feature) => Ok((node, FeatureRef { part, feature, written: written(r), span: r.name.span })),
             Found::Plane(_) => unreachable!("feature lookups find features"),
         }
     }
@@ -785,15 +626,7 @@ impl<'p> Builder<'_, 'p> {
     fn resolve_plane_ref(&mut self, r: &Ref) -> Resolved<(NodeRef, PlaneRef)> {
         let (node, part) = self.resolve_part(r)?;
         match self.resolve_name_in_part(part, &r.node, r.part.as_ref(), &r.name, Kind::Plane)? {
-            Found::Plane(plane) => Ok((
-                node,
-                PlaneRef {
-                    part,
-                    plane,
-                    written: written(r),
-                    span: r.name.span,
-                },
-            )),
+            Found::Plane(plane) => Ok((node, PlaneRef { part, plane, written: written(r), span: r.name.span })),
             Found::Feature(_) => unreachable!("plane lookups find planes"),
         }
     }
@@ -823,39 +656,19 @@ impl<'p> Builder<'_, 'p> {
             Some(p) => format!("{}.{}", node.text, p.text),
             None => node.text.clone(),
         };
-        let planes = || {
-            ty.planes
-                .iter()
-                .map(|p| p.name.as_str())
-                .collect::<Vec<_>>()
-        };
-        let features = || {
-            ty.features
-                .iter()
-                .map(|f| f.name.as_str())
-                .collect::<Vec<_>>()
-        };
+        let planes = || ty.planes.iter().map(|p| p.name.as_str()).collect::<Vec<_>>();
+        let features = || ty.features.iter().map(|f| f.name.as_str()).collect::<Vec<_>>();
         let (what, names, other, other_names) = match kind {
             Kind::Plane => ("plane", planes(), "feature", features()),
             Kind::Feature => ("feature", features(), "plane", planes()),
         };
-        let mut d = Diagnostic::new(
-            Code::UnknownName,
-            name.span,
-            format!("`{holder}` has no {what} `{}`", name.text),
-        );
+        let mut d = Diagnostic::new(Code::UnknownName, name.span, format!("`{holder}` has no {what} `{}`", name.text));
         d = if other_names.contains(&name.text.as_str()) {
-            d.help(format!(
-                "`{}` is a {other} of `{}`; this place takes a {what}",
-                name.text, instance.type_name
-            ))
+            d.help(format!("`{}` is a {other} of `{}`; this place takes a {what}", name.text, instance.type_name))
         } else if let Some(hint) = did_you_mean(&name.text, names.iter().copied()) {
             d.help(hint)
         } else if names.is_empty() {
-            d.help(format!(
-                "part type `{}` defines no {what}s",
-                instance.type_name
-            ))
+            d.help(format!("part type `{}` defines no {what}s", instance.type_name))
         } else {
             let list: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
             d.help(format!("the {what}s of `{holder}` are {}", list.join(", ")))
@@ -878,31 +691,19 @@ impl<'p> Builder<'_, 'p> {
         let mut roots: Vec<NodeId> = self
             .names
             .values()
-            .filter_map(|n| {
-                if let Binding::Node(id) = n.binding {
-                    Some(id)
-                } else {
-                    None
-                }
-            })
+            .filter_map(|n| if let Binding::Node(id) = n.binding { Some(id) } else { None })
             .collect();
         roots.sort();
         if roots.len() > 1 && !self.poisoned {
-            let main = *roots
-                .iter()
-                .max_by_key(|n| (self.part_count_in_tree(**n), n.0.index()))
-                .expect("several roots");
+            let main =
+                *roots.iter().max_by_key(|n| (self.part_count_in_tree(**n), n.0.index())).expect("several roots");
             let main_name = self.node_name(main).to_string();
             for &r in &roots {
                 if r == main {
                     continue;
                 }
                 let name = self.node_name(r).to_string();
-                let what = if matches!(self.tree[r.0], TreeNode::Part(_)) {
-                    "part"
-                } else {
-                    "subproduct"
-                };
+                let what = if matches!(self.tree[r.0], TreeNode::Part(_)) { "part" } else { "subproduct" };
                 self.diagnostics.push(
                     Diagnostic::new(
                         Code::Roots,

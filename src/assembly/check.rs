@@ -13,34 +13,16 @@ use std::collections::{HashMap, HashSet};
 pub const UPWARD_TOLERANCE_DEG: f64 = 10.0;
 
 pub fn check(asm: &Assembly) -> Vec<Diagnostic> {
-    let mut c = Checker {
-        asm,
-        rest: vec![None; asm.tree.node_count()],
-        diagnostics: Vec::new(),
-    };
+    let mut c = Checker { asm, rest: vec![None; asm.tree.node_count()], diagnostics: Vec::new() };
     c.world();
     for step in &asm.steps {
         match &step.op {
             StepOp::Reconfigure { node, plane, keep } => c.reconfigure(*node, plane, keep),
-            StepOp::Insert {
-                inserted,
-                inserted_feature,
-                base,
-                base_feature,
-                result,
-                keep,
-            } => c.insert(
-                *inserted,
-                inserted_feature,
-                *base,
-                base_feature,
-                *result,
-                keep,
-            ),
+            StepOp::Insert { inserted, inserted_feature, base, base_feature, result, keep } => {
+                c.insert(*inserted, inserted_feature, *base, base_feature, *result, keep)
+            }
             StepOp::Unresolved { picked: Some(node) } => c.rest[node.0.index()] = None,
-            StepOp::PickUnknown { .. }
-            | StepOp::PickTracked { .. }
-            | StepOp::Unresolved { picked: None } => {}
+            StepOp::PickUnknown { .. } | StepOp::PickTracked { .. } | StepOp::Unresolved { picked: None } => {}
         }
     }
     c.diagnostics
@@ -57,24 +39,13 @@ struct TaskPlane {
 const KEEP: &str = "to keep free";
 
 /// Adds a plane of the node `node` (one of its frame-owning part's) to the task planes.
-fn push_plane_of(
-    planes: &mut Vec<TaskPlane>,
-    ty: &PartType,
-    node: &str,
-    plane: PlaneId,
-    why: &'static str,
-) {
+fn push_plane_of(planes: &mut Vec<TaskPlane>, ty: &PartType, node: &str, plane: PlaneId, why: &'static str) {
     let p = ty.plane(plane);
     push_derived(planes, p.normal, format!("{node}.{}", p.name), why);
 }
 
 /// Adds a plane the skill derives itself, unless one facing the same way is there already.
-fn push_derived(
-    planes: &mut Vec<TaskPlane>,
-    normal: crate::geom::Dir3,
-    name: String,
-    why: &'static str,
-) {
+fn push_derived(planes: &mut Vec<TaskPlane>, normal: crate::geom::Dir3, name: String, why: &'static str) {
     if !planes.iter().any(|p| p.normal.dot(&normal) > 1.0 - 1e-9) {
         planes.push(TaskPlane { normal, name, why });
     }
@@ -99,23 +70,16 @@ impl<'a> Checker<'a> {
         let asm = self.asm;
         let Some(world) = &asm.world else { return };
         let world_name = asm.world_name.as_deref().unwrap_or("the world file");
-        let placements: HashMap<&str, &PartPlacement> =
-            world.parts.iter().map(|p| (p.name.as_str(), p)).collect();
+        let placements: HashMap<&str, &PartPlacement> = world.parts.iter().map(|p| (p.name.as_str(), p)).collect();
         for part in &asm.parts {
             let Some(placement) = placements.get(part.name.as_str()) else {
                 self.diagnostics.push(
                     Diagnostic::new(
                         Code::ProgramStructure,
                         part.decl_span,
-                        format!(
-                            "part `{}` has no entry under `parts:` in {world_name}",
-                            part.name
-                        ),
+                        format!("part `{}` has no entry under `parts:` in {world_name}", part.name),
                     )
-                    .help(format!(
-                        "add `{}: {{ rest: PLANE, at: [x, y] }}` under `parts:`",
-                        part.name
-                    )),
+                    .help(format!("add `{}: {{ rest: PLANE, at: [x, y] }}` under `parts:`", part.name)),
                 );
                 continue;
             };
@@ -141,9 +105,8 @@ impl<'a> Checker<'a> {
             };
             match ty.plane_id(&placement.rest) {
                 None => {
-                    let help =
-                        did_you_mean(&placement.rest, ty.planes.iter().map(|p| p.name.as_str()))
-                            .unwrap_or_else(|| stable_list(ty, &part.name));
+                    let help = did_you_mean(&placement.rest, ty.planes.iter().map(|p| p.name.as_str()))
+                        .unwrap_or_else(|| stable_list(ty, &part.name));
                     self.diagnostics.push(
                         Diagnostic::new(
                             Code::UnknownName,
@@ -185,17 +148,12 @@ impl<'a> Checker<'a> {
         for placement in &world.parts {
             if !declared.contains(placement.name.as_str()) {
                 let help = did_you_mean(&placement.name, asm.parts.iter().map(|p| p.name.as_str()))
-                    .unwrap_or_else(|| {
-                        "remove the entry or declare the part in the program".into()
-                    });
+                    .unwrap_or_else(|| "remove the entry or declare the part in the program".into());
                 self.diagnostics.push(
                     Diagnostic::new(
                         Code::UnusedWorldEntry,
                         placement.name_span,
-                        format!(
-                            "the world places `{}`, which the program does not declare",
-                            placement.name
-                        ),
+                        format!("the world places `{}`, which the program does not declare", placement.name),
                     )
                     .help(help),
                 );
@@ -208,10 +166,7 @@ impl<'a> Checker<'a> {
                     Diagnostic::new(
                         Code::UnusedWorldEntry,
                         truth.name_span,
-                        format!(
-                            "the world places object `{}`, which the program does not declare",
-                            truth.name
-                        ),
+                        format!("the world places object `{}`, which the program does not declare", truth.name),
                     )
                     .help("remove the entry or declare it with `object NAME : unknown`"),
                 );
@@ -231,10 +186,7 @@ impl<'a> Checker<'a> {
                 Diagnostic::new(
                     Code::NotStable,
                     plane.span,
-                    format!(
-                        "`{name}` cannot rest on `{}`: it is not a stable plane",
-                        ty.plane(plane.plane).name
-                    ),
+                    format!("`{name}` cannot rest on `{}`: it is not a stable plane", ty.plane(plane.plane).name),
                 )
                 .help(stable_list(ty, &name)),
             );
@@ -243,21 +195,22 @@ impl<'a> Checker<'a> {
         }
         if current == Some(plane.plane) {
             self.diagnostics.push(
-                Diagnostic::new(Code::AlreadyResting, plane.span, format!("`{name}` already rests on `{}`; this step picks it up and puts it back the same way", ty.plane(plane.plane).name))
-                    .help("remove the step, or rest it on another stable plane"),
+                Diagnostic::new(
+                    Code::AlreadyResting,
+                    plane.span,
+                    format!(
+                        "`{name}` already rests on `{}`; this step picks it up and puts it back the same way",
+                        ty.plane(plane.plane).name
+                    ),
+                )
+                .help("remove the step, or rest it on another stable plane"),
             );
         }
         let mut planes = Vec::new();
         if let Some(current) = current {
             push_plane_of(&mut planes, ty, &name, current, "the plane it rests on now");
         }
-        push_plane_of(
-            &mut planes,
-            ty,
-            &name,
-            plane.plane,
-            "the plane it will rest on",
-        );
+        push_plane_of(&mut planes, ty, &name, plane.plane, "the plane it will rest on");
         self.add_keep(node.node, keep, &mut planes);
         if current.is_some() {
             self.grasp_rule(node, &planes);
@@ -276,11 +229,9 @@ impl<'a> Checker<'a> {
         keep: &[PlaneRef],
     ) {
         let base_rest = self.rest[base.node.0.index()];
-        if let (Some(rest), Some(ty), Some((normal, _))) = (
-            base_rest,
-            self.owner_type(base.node),
-            self.asm.feature_in(base.node, base_feature),
-        ) {
+        if let (Some(rest), Some(ty), Some((normal, _))) =
+            (base_rest, self.owner_type(base.node), self.asm.feature_in(base.node, base_feature))
+        {
             let world_normal = resting_rotation(&ty.plane(rest).normal) * normal;
             let tilt = angle_between(&world_normal, &up()).to_degrees();
             if tilt > UPWARD_TOLERANCE_DEG {
@@ -295,20 +246,11 @@ impl<'a> Checker<'a> {
                 let best = ty
                     .stable
                     .iter()
-                    .map(|&s| {
-                        (
-                            s,
-                            angle_between(&(resting_rotation(&ty.plane(s).normal) * normal), &up())
-                                .to_degrees(),
-                        )
-                    })
+                    .map(|&s| (s, angle_between(&(resting_rotation(&ty.plane(s).normal) * normal), &up()).to_degrees()))
                     .filter(|(_, a)| *a <= UPWARD_TOLERANCE_DEG)
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 let help = match best {
-                    Some((s, _)) => format!(
-                        "insert `P.R {base_name} rest {}` before this step",
-                        ty.plane(s).name
-                    ),
+                    Some((s, _)) => format!("insert `P.R {base_name} rest {}` before this step", ty.plane(s).name),
                     None => format!(
                         "no stable plane of `{base_name}` turns `{}` upward; mate another feature or add a stable plane",
                         base_feature.written
@@ -318,7 +260,11 @@ impl<'a> Checker<'a> {
                     Diagnostic::new(
                         Code::NotFacingUp,
                         base_feature.span,
-                        format!("`{}` {facing} while `{base_name}` rests on `{}`; inserts come from above", base_feature.written, ty.plane(rest).name),
+                        format!(
+                            "`{}` {facing} while `{base_name}` rests on `{}`; inserts come from above",
+                            base_feature.written,
+                            ty.plane(rest).name
+                        ),
                     )
                     .help(help),
                 );
@@ -326,20 +272,13 @@ impl<'a> Checker<'a> {
         }
 
         let inserted_rest = self.rest[inserted.node.0.index()];
-        if let (Some(rest), Some(ty), Some((normal, _))) = (
-            inserted_rest,
-            self.owner_type(inserted.node),
-            self.asm.feature_in(inserted.node, inserted_feature),
-        ) {
+        if let (Some(rest), Some(ty), Some((normal, _))) =
+            (inserted_rest, self.owner_type(inserted.node), self.asm.feature_in(inserted.node, inserted_feature))
+        {
             let name = self.asm.node_name(inserted.node).to_string();
             let mut planes = Vec::new();
             push_plane_of(&mut planes, ty, &name, rest, "the plane it rests on now");
-            push_derived(
-                &mut planes,
-                normal,
-                inserted_feature.written.clone(),
-                "its mating face",
-            );
+            push_derived(&mut planes, normal, inserted_feature.written.clone(), "its mating face");
             self.add_keep(inserted.node, keep, &mut planes);
             self.grasp_rule(inserted, &planes);
         }
@@ -362,10 +301,7 @@ impl<'a> Checker<'a> {
                 } else if existing.why == KEEP {
                     format!("`keep {}` is listed twice", k.written)
                 } else {
-                    format!(
-                        "`keep {}` is already a task plane of this step: {}",
-                        k.written, existing.why
-                    )
+                    format!("`keep {}` is already a task plane of this step: {}", k.written, existing.why)
                 };
                 self.diagnostics.push(
                     Diagnostic::new(Code::RedundantKeep, k.span, message)
@@ -373,11 +309,7 @@ impl<'a> Checker<'a> {
                 );
                 continue;
             }
-            planes.push(TaskPlane {
-                normal,
-                name: k.written.clone(),
-                why: KEEP,
-            });
+            planes.push(TaskPlane { normal, name: k.written.clone(), why: KEEP });
         }
     }
 
@@ -392,7 +324,9 @@ impl<'a> Checker<'a> {
         if ty.grasps.is_empty() {
             self.diagnostics.push(
                 Diagnostic::new(Code::NoTaskGrasp, picked.span, format!("`{name}` has no grasps to pick it with"))
-                    .help(format!("add `grasps:` to part type `{owner_type}`, listed or as `{{ generate: {{ step: 15deg }} }}`")),
+                    .help(format!(
+                        "add `grasps:` to part type `{owner_type}`, listed or as `{{ generate: {{ step: 15deg }} }}`"
+                    )),
             );
             return;
         }
@@ -448,26 +382,15 @@ impl<'a> Checker<'a> {
 fn show(d: &crate::geom::Dir3) -> String {
     let c = |v: f64| {
         let r = (v * 100.0).round() / 100.0;
-        if r == 0.0 {
-            "0".to_string()
-        } else {
-            format!("{r}")
-        }
+        if r == 0.0 { "0".to_string() } else { format!("{r}") }
     };
     format!("[{}, {}, {}]", c(d.x), c(d.y), c(d.z))
 }
 
 fn stable_list(ty: &PartType, name: &str) -> String {
     if ty.stable.is_empty() {
-        return format!(
-            "`{name}` has no stable planes; list some under `stable:` in part type `{}`",
-            ty.name
-        );
+        return format!("`{name}` has no stable planes; list some under `stable:` in part type `{}`", ty.name);
     }
-    let names: Vec<String> = ty
-        .stable
-        .iter()
-        .map(|s| format!("`{}`", ty.plane(*s).name))
-        .collect();
+    let names: Vec<String> = ty.stable.iter().map(|s| format!("`{}`", ty.plane(*s).name)).collect();
     format!("`{name}` can rest on {}", names.join(", "))
 }

@@ -18,12 +18,7 @@ pub fn to_dot(asm: &Assembly) -> String {
             TreeNode::Part(p) => {
                 let part = asm.part(*p);
                 let label = format!("{}\n: {}", part.name, part.type_name);
-                let _ = writeln!(
-                    out,
-                    "    n{} [label={}, shape=box];",
-                    index.index(),
-                    quote(&label)
-                );
+                let _ = writeln!(out, "    n{} [label={}, shape=box];", index.index(), quote(&label));
             }
             TreeNode::Subproduct { name, .. } => {
                 let peripheries = if asm.roots.contains(&node) { 2 } else { 1 };
@@ -48,13 +43,7 @@ pub fn to_dot(asm: &Assembly) -> String {
         };
         let inserted_label = format!("{}. {op} {}", step.number(), mate.inserted.written);
         let base_label = format!("into {}", mate.base.written);
-        let _ = writeln!(
-            out,
-            "    n{} -> n{} [label={}];",
-            index.index(),
-            inserted.0.index(),
-            quote(&inserted_label)
-        );
+        let _ = writeln!(out, "    n{} -> n{} [label={}];", index.index(), inserted.0.index(), quote(&inserted_label));
         let _ = writeln!(
             out,
             "    n{} -> n{} [label={}, style=dashed];",

@@ -54,11 +54,7 @@ impl Frames {
             self.parent_from_part[node as usize] = root_from_node;
             root_from_above = root_from_node;
         }
-        let pose = if path.is_empty() {
-            Iso3::identity()
-        } else {
-            self.parent_from_part[part.0 as usize]
-        };
+        let pose = if path.is_empty() { Iso3::identity() } else { self.parent_from_part[part.0 as usize] };
         (root, pose)
     }
 
@@ -70,19 +66,14 @@ impl Frames {
     /// For every part: an identifier of its final node and its pose in a frame shared by all
     /// parts of that node. Relative poses of two parts of one node follow from these.
     pub fn flatten(&mut self) -> (Vec<u32>, Vec<Iso3>) {
-        (0..self.parent.len() as u32)
-            .map(|p| self.find(PartId(p)))
-            .unzip()
+        (0..self.parent.len() as u32).map(|p| self.find(PartId(p))).unzip()
     }
 
     /// Pose of `part` in the frame of `owner`. Both must be in the same node.
     pub fn owner_from_part(&mut self, owner: PartId, part: PartId) -> Iso3 {
         let (root_a, root_from_owner) = self.find(owner);
         let (root_b, root_from_part) = self.find(part);
-        debug_assert_eq!(
-            root_a, root_b,
-            "parts of different nodes have no relative pose"
-        );
+        debug_assert_eq!(root_a, root_b, "parts of different nodes have no relative pose");
         root_from_owner.inverse() * root_from_part
     }
 
@@ -95,8 +86,7 @@ impl Frames {
             return;
         }
         let rb_from_ra = rb_from_b * base_from_inserted * ra_from_a.inverse();
-        let (child, parent, parent_from_child) = if self.size[ra as usize] <= self.size[rb as usize]
-        {
+        let (child, parent, parent_from_child) = if self.size[ra as usize] <= self.size[rb as usize] {
             (ra, rb, rb_from_ra)
         } else {
             (rb, ra, rb_from_ra.inverse())
@@ -113,15 +103,11 @@ mod tests {
     use crate::geom::{Rot3, Vec3};
 
     fn pose(x: f64, yaw: f64) -> Iso3 {
-        Iso3::from_parts(
-            Vec3::new(x, 0.0, 0.0).into(),
-            Rot3::from_axis_angle(&Vec3::z_axis(), yaw),
-        )
+        Iso3::from_parts(Vec3::new(x, 0.0, 0.0).into(), Rot3::from_axis_angle(&Vec3::z_axis(), yaw))
     }
 
     fn close(a: &Iso3, b: &Iso3) -> bool {
-        (a.translation.vector - b.translation.vector).norm() < 1e-9
-            && a.rotation.angle_to(&b.rotation) < 1e-9
+        (a.translation.vector - b.translation.vector).norm() < 1e-9 && a.rotation.angle_to(&b.rotation) < 1e-9
     }
 
     #[test]
@@ -137,16 +123,10 @@ mod tests {
         let mut expected = Iso3::identity();
         for k in 1..6 {
             expected *= pose(1.0, 0.1);
-            assert!(
-                close(&f.owner_from_part(parts[0], parts[k]), &expected),
-                "part {k}"
-            );
+            assert!(close(&f.owner_from_part(parts[0], parts[k]), &expected), "part {k}");
         }
         let three_from_five = pose(1.0, 0.1) * pose(1.0, 0.1);
-        assert!(close(
-            &f.owner_from_part(parts[3], parts[5]),
-            &three_from_five
-        ));
+        assert!(close(&f.owner_from_part(parts[3], parts[5]), &three_from_five));
     }
 
     #[test]
@@ -156,9 +136,6 @@ mod tests {
         for k in (1..parts.len()).rev() {
             f.merge(parts[k - 1], parts[k], pose(0.0, 0.0));
         }
-        assert!(close(
-            &f.owner_from_part(parts[0], parts[199_999]),
-            &Iso3::identity()
-        ));
+        assert!(close(&f.owner_from_part(parts[0], parts[199_999]), &Iso3::identity()));
     }
 }

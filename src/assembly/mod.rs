@@ -83,11 +83,7 @@ pub struct Mate {
 #[derive(Clone, Debug)]
 pub enum TreeNode {
     Part(PartId),
-    Subproduct {
-        name: String,
-        step: StepId,
-        mate: Box<Mate>,
-    },
+    Subproduct { name: String, step: StepId, mate: Box<Mate> },
 }
 
 /// What a child is to its parent.
@@ -214,10 +210,7 @@ impl Assembly {
 
     /// Pose of `part` in the frame of part `owner`; both must end in the same product.
     pub fn owner_from_part(&self, owner: PartId, part: PartId) -> Iso3 {
-        debug_assert_eq!(
-            self.product_of[owner.0 as usize],
-            self.product_of[part.0 as usize]
-        );
+        debug_assert_eq!(self.product_of[owner.0 as usize], self.product_of[part.0 as usize]);
         self.root_from_part[owner.0 as usize].inverse() * self.root_from_part[part.0 as usize]
     }
 
@@ -259,10 +252,6 @@ impl Assembly {
                 depth[index.index()] = 1 + depth[a.0.index()].max(depth[b.0.index()]);
             }
         }
-        self.roots
-            .iter()
-            .map(|r| depth[r.0.index()])
-            .max()
-            .unwrap_or(0)
+        self.roots.iter().map(|r| depth[r.0.index()]).max().unwrap_or(0)
     }
 }

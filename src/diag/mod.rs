@@ -76,12 +76,17 @@ codes! {
     NameMismatch = "E0107", Error, "part type name disagrees with its file name";
     Mesh = "E0108", Error, "a mesh file that does not load";
     InvalidValue = "E0109", Error, "a value out of its allowed range";
+    UrdfSyntax = "E0201", Error, "a URDF that does not parse";
+    KinematicTree = "E0202", Error, "links and joints that do not form one tree";
+    Chain = "E0203", Error, "an arm chain that cannot be made";
+    JointDefinition = "E0204", Error, "a joint that cannot be modelled as written";
     AlreadyResting = "W0001", Warning, "P.R to the plane the node already rests on";
     RedundantKeep = "W0002", Warning, "keep plane that is already a task-constraint plane of the step";
     UnusedObject = "W0003", Warning, "object declared but never picked";
     UnusedWorldEntry = "W0004", Warning, "world entry for a name the program does not declare";
     Normalized = "W0005", Warning, "direction that is not unit length, normalized";
     Orthogonalized = "W0006", Warning, "grasp closing direction not perpendicular to its approach, corrected";
+    Assumed = "W0007", Warning, "robot modelled with an assumption (a joint held fixed, a default limit)";
 }
 
 /// One problem in a user's input.
@@ -100,24 +105,12 @@ pub struct Diagnostic {
 impl Diagnostic {
     /// A diagnostic at a place. Severity follows from the code.
     pub fn new(code: Code, span: Span, message: impl Into<String>) -> Self {
-        Diagnostic {
-            code,
-            message: message.into(),
-            span: Some(span),
-            help: Vec::new(),
-            notes: Vec::new(),
-        }
+        Diagnostic { code, message: message.into(), span: Some(span), help: Vec::new(), notes: Vec::new() }
     }
 
     /// A diagnostic with no place in any file.
     pub fn unplaced(code: Code, message: impl Into<String>) -> Self {
-        Diagnostic {
-            code,
-            message: message.into(),
-            span: None,
-            help: Vec::new(),
-            notes: Vec::new(),
-        }
+        Diagnostic { code, message: message.into(), span: None, help: Vec::new(), notes: Vec::new() }
     }
 
     pub fn help(mut self, help: impl Into<String>) -> Self {

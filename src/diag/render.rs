@@ -19,34 +19,19 @@ pub fn render_text(diagnostics: &[Diagnostic], sources: &SourceMap) -> String {
 }
 
 fn render_one(out: &mut String, d: &Diagnostic, sources: &SourceMap) {
-    let _ = writeln!(
-        out,
-        "{}[{}]: {}",
-        d.severity().as_str(),
-        d.code.as_str(),
-        d.message
-    );
+    let _ = writeln!(out, "{}[{}]: {}", d.severity().as_str(), d.code.as_str(), d.message);
     let mut pad = String::new();
     if let Some(span) = d.span {
         let file = sources.get(span.file);
         let start = file.line_col(span.start as usize);
         let end = file.line_col(span.end as usize);
         pad = " ".repeat(start.line.to_string().len());
-        let _ = writeln!(
-            out,
-            "{pad}--> {}:{}:{}",
-            file.name, start.line, start.column
-        );
+        let _ = writeln!(out, "{pad}--> {}:{}:{}", file.name, start.line, start.column);
         let _ = writeln!(out, "{pad} |");
         let line = file.line_text(start.line);
         let (shown, caret_from, caret_len) = caret_columns(line, start.column, end, start.line);
         let _ = writeln!(out, "{} | {}", start.line, shown.trim_end());
-        let _ = writeln!(
-            out,
-            "{pad} | {}{}",
-            " ".repeat(caret_from),
-            "^".repeat(caret_len)
-        );
+        let _ = writeln!(out, "{pad} | {}{}", " ".repeat(caret_from), "^".repeat(caret_len));
     }
     for help in &d.help {
         let _ = writeln!(out, "{pad} = help: {help}");
@@ -58,12 +43,7 @@ fn render_one(out: &mut String, d: &Diagnostic, sources: &SourceMap) {
 
 /// The line with tabs expanded, and the display column and width of the caret. A span that
 /// runs past its first line is underlined to the end of that line; an empty one gets one caret.
-fn caret_columns(
-    line: &str,
-    start_column: usize,
-    end: super::LineCol,
-    start_line: usize,
-) -> (String, usize, usize) {
+fn caret_columns(line: &str, start_column: usize, end: super::LineCol, start_line: usize) -> (String, usize, usize) {
     let mut shown = String::new();
     let mut display_col = Vec::with_capacity(line.len() + 1);
     for c in line.chars() {
@@ -80,11 +60,7 @@ fn caret_columns(
     display_col.push(line_end);
     let at = |column: usize| display_col.get(column - 1).copied().unwrap_or(line_end);
     let from = at(start_column);
-    let to = if end.line == start_line {
-        at(end.column)
-    } else {
-        line_end
-    };
+    let to = if end.line == start_line { at(end.column) } else { line_end };
     (shown, from, to.saturating_sub(from).max(1))
 }
 
@@ -111,11 +87,7 @@ pub fn render_json(diagnostics: &[Diagnostic], sources: &SourceMap) -> String {
         .map(|d| {
             let place = d.span.map(|s| {
                 let file = sources.get(s.file);
-                (
-                    file.name.as_str(),
-                    file.line_col(s.start as usize),
-                    file.line_col(s.end as usize),
-                )
+                (file.name.as_str(), file.line_col(s.start as usize), file.line_col(s.end as usize))
             });
             JsonDiagnostic {
                 code: d.code.as_str(),
@@ -131,15 +103,9 @@ pub fn render_json(diagnostics: &[Diagnostic], sources: &SourceMap) -> String {
             }
         })
         .collect();
-    let lines: Vec<String> = items
-        .iter()
-        .map(|item| serde_json::to_string(item).expect("diagnostics serialize"))
-        .collect();
-    if lines.is_empty() {
-        "[]\n".to_string()
-    } else {
-        format!("[\n  {}\n]\n", lines.join(",\n  "))
-    }
+    let lines: Vec<String> =
+        items.iter().map(|item| serde_json::to_string(item).expect("diagnostics serialize")).collect();
+    if lines.is_empty() { "[]\n".to_string() } else { format!("[\n  {}\n]\n", lines.join(",\n  ")) }
 }
 
 #[cfg(test)]

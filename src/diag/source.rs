@@ -17,11 +17,7 @@ pub struct Span {
 impl Span {
     pub fn new(file: FileId, start: usize, end: usize) -> Self {
         let clamp = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
-        Span {
-            file,
-            start: clamp(start),
-            end: clamp(end.max(start)),
-        }
+        Span { file, start: clamp(start), end: clamp(end.max(start)) }
     }
 
     pub fn range(self) -> std::ops::Range<usize> {
@@ -46,14 +42,8 @@ pub struct SourceFile {
 
 impl SourceFile {
     fn new(name: String, text: String) -> Self {
-        let line_starts = std::iter::once(0)
-            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
-            .collect();
-        SourceFile {
-            name,
-            text,
-            line_starts,
-        }
+        let line_starts = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect();
+        SourceFile { name, text, line_starts }
     }
 
     /// Line and column of a byte offset (clamped to the text; a position just past a final
@@ -68,23 +58,13 @@ impl SourceFile {
         }
         let line = self.line_starts.partition_point(|&s| s <= offset) - 1;
         let column = self.text[self.line_starts[line]..offset].chars().count() + 1;
-        LineCol {
-            line: line + 1,
-            column,
-        }
+        LineCol { line: line + 1, column }
     }
 
     /// The text of a 1-based line, without its newline.
     pub fn line_text(&self, line: usize) -> &str {
-        let start = self
-            .line_starts
-            .get(line - 1)
-            .copied()
-            .unwrap_or(self.text.len());
-        let end = self
-            .line_starts
-            .get(line)
-            .map_or(self.text.len(), |&e| e - 1);
+        let start = self.line_starts.get(line - 1).copied().unwrap_or(self.text.len());
+        let end = self.line_starts.get(line).map_or(self.text.len(), |&e| e - 1);
         self.text[start..end.max(start)].trim_end_matches('\r')
     }
 
@@ -95,10 +75,7 @@ impl SourceFile {
         };
         let rest = &self.text[start..];
         let line_len = rest.find('\n').unwrap_or(rest.len());
-        let within = rest[..line_len]
-            .char_indices()
-            .nth(column.saturating_sub(1))
-            .map_or(line_len, |(i, _)| i);
+        let within = rest[..line_len].char_indices().nth(column.saturating_sub(1)).map_or(line_len, |(i, _)| i);
         start + within
     }
 }
@@ -147,11 +124,7 @@ pub fn display_name(path: &Path) -> String {
             other => out.push(other.as_os_str()),
         }
     }
-    if out.as_os_str().is_empty() {
-        ".".into()
-    } else {
-        out.to_string_lossy().into_owned()
-    }
+    if out.as_os_str().is_empty() { ".".into() } else { out.to_string_lossy().into_owned() }
 }
 
 #[cfg(test)]
@@ -171,10 +144,7 @@ mod tests {
 
     #[test]
     fn display_names_fold_parent_dirs() {
-        assert_eq!(
-            display_name(Path::new("programs/../parts/radio/knob.yaml")),
-            "parts/radio/knob.yaml"
-        );
+        assert_eq!(display_name(Path::new("programs/../parts/radio/knob.yaml")), "parts/radio/knob.yaml");
         assert_eq!(display_name(Path::new("./x/./y.asm")), "x/y.asm");
         assert_eq!(display_name(Path::new("../up.asm")), "../up.asm");
     }

@@ -47,9 +47,7 @@ fn distance_x2(a: &str, b: &str) -> usize {
             } else {
                 2
             };
-            let mut best = (d[i - 1][j] + 2)
-                .min(d[i][j - 1] + 2)
-                .min(d[i - 1][j - 1] + sub);
+            let mut best = (d[i - 1][j] + 2).min(d[i][j - 1] + 2).min(d[i - 1][j - 1] + sub);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
                 best = best.min(d[i - 2][j - 2] + 2);
             }
@@ -69,10 +67,7 @@ mod tests {
         assert_eq!(closest("bottom", planes), Some("Bottom"));
         assert_eq!(closest("Bak", planes), Some("Back"));
         assert_eq!(closest("Tpo", planes), Some("Top"));
-        assert_eq!(
-            closest("speaker_slto", ["speaker_slot", "top_slot"]),
-            Some("speaker_slot")
-        );
+        assert_eq!(closest("speaker_slto", ["speaker_slot", "top_slot"]), Some("speaker_slot"));
         assert_eq!(closest("Left", planes), None);
         assert_eq!(closest("Back", planes), None);
     }

@@ -63,29 +63,11 @@ impl ObjectKind {
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Item {
-    Library {
-        path: StrLit,
-        span: Span,
-    },
-    World {
-        path: StrLit,
-        span: Span,
-    },
-    Robot {
-        robot: RobotSpec,
-        span: Span,
-    },
-    Part {
-        name: Ident,
-        type_name: Ident,
-        span: Span,
-    },
-    Object {
-        name: Ident,
-        kind: ObjectKind,
-        kind_span: Span,
-        span: Span,
-    },
+    Library { path: StrLit, span: Span },
+    World { path: StrLit, span: Span },
+    Robot { robot: RobotSpec, span: Span },
+    Part { name: Ident, type_name: Ident, span: Span },
+    Object { name: Ident, kind: ObjectKind, kind_span: Span, span: Span },
     Step(Step),
 }
 
@@ -123,28 +105,13 @@ pub struct Step {
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepOp {
     /// `P.R NODE rest PLANE [keep REFS]`
-    Reconfigure {
-        node: Ident,
-        plane: Ident,
-        keep: Vec<Ref>,
-    },
+    Reconfigure { node: Ident, plane: Ident, keep: Vec<Ref> },
     /// `P.I NODE.FEATURE into NODE.FEATURE -> NEW [keep REFS]`
-    Insert {
-        inserted: Ref,
-        base: Ref,
-        result: Ident,
-        keep: Vec<Ref>,
-    },
+    Insert { inserted: Ref, base: Ref, result: Ident, keep: Vec<Ref> },
     /// `P.U NAME [lift LENGTH]`
-    PickUnknown {
-        object: Ident,
-        lift: Option<Quantity>,
-    },
+    PickUnknown { object: Ident, lift: Option<Quantity> },
     /// `P.T NAME [lift LENGTH]`
-    PickTracked {
-        object: Ident,
-        lift: Option<Quantity>,
-    },
+    PickTracked { object: Ident, lift: Option<Quantity> },
 }
 
 impl StepOp {

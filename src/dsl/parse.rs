@@ -11,35 +11,26 @@ use pest::iterators::Pair;
 struct AsmParser;
 
 /// Words that start a statement, in the order users read them in help lines.
-const STATEMENT_KEYWORDS: &[&str] = &[
-    "library", "world", "robot", "part", "object", "P.R", "P.I", "P.U", "P.T",
-];
+const STATEMENT_KEYWORDS: &[&str] = &["library", "world", "robot", "part", "object", "P.R", "P.I", "P.U", "P.T"];
 
 /// All reserved words.
 pub const KEYWORDS: &[&str] = &[
-    "assembly", "library", "world", "robot", "default", "part", "object", "P.R", "P.I", "P.U",
-    "P.T", "rest", "into", "keep", "lift", "unknown", "cylinder",
+    "assembly", "library", "world", "robot", "default", "part", "object", "P.R", "P.I", "P.U", "P.T", "rest", "into",
+    "keep", "lift", "unknown", "cylinder",
 ];
 
 /// Whether `text` can stand as a name in a program (a part, plane or feature name):
 /// `[A-Za-z_][A-Za-z0-9_]*` and not a keyword.
 pub fn is_name(text: &str) -> bool {
     let mut chars = text.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !KEYWORDS.contains(&text)
 }
 
 /// Parses a whole program, returning every syntax error when there is any.
 pub fn parse(file: FileId, text: &str) -> Result<Program, Vec<Diagnostic>> {
-    Driver {
-        file,
-        text,
-        diagnostics: Vec::new(),
-    }
-    .run()
+    Driver { file, text, diagnostics: Vec::new() }.run()
 }
 
 /// Whether the grammar's `program` rule alone accepts the text. The statement-wise driver
@@ -70,10 +61,8 @@ impl<'t> Driver<'t> {
             Ok(mut pairs) => {
                 let header = pairs.next().expect("header pair");
                 let end = pos + header.as_span().end();
-                let name = header
-                    .into_inner()
-                    .find(|p| p.as_rule() == Rule::assembly_name)
-                    .map(|p| self.ident(&p, pos));
+                let name =
+                    header.into_inner().find(|p| p.as_rule() == Rule::assembly_name).map(|p| self.ident(&p, pos));
                 pos = end;
                 name
             }
@@ -137,22 +126,15 @@ impl<'t> Driver<'t> {
         }
 
         match name {
-            Some(name) if self.diagnostics.is_empty() => Ok(Program {
-                name,
-                items,
-                span: Span::new(self.file, header_start, text.len()),
-            }),
+            Some(name) if self.diagnostics.is_empty() => {
+                Ok(Program { name, items, span: Span::new(self.file, header_start, text.len()) })
+            }
             _ => Err(self.diagnostics),
         }
     }
 
     /// Records a syntax error and returns the byte offset in the file where it is.
-    fn report(
-        &mut self,
-        error: &pest::error::Error<Rule>,
-        offset: usize,
-        context: Context,
-    ) -> usize {
+    fn report(&mut self, error: &pest::error::Error<Rule>, offset: usize, context: Context) -> usize {
         let at = offset
             + match error.location {
                 pest::error::InputLocation::Pos(p) => p,
@@ -161,33 +143,25 @@ impl<'t> Driver<'t> {
         let found = token_at(self.text, at);
         let span = Span::new(self.file, at, at + found.len);
         let mut expected: Vec<&'static str> = match &error.variant {
-            pest::error::ErrorVariant::ParsingError { positives, .. } => positives
-                .iter()
-                .filter_map(|r| expected_phrase(*r))
-                .collect(),
+            pest::error::ErrorVariant::ParsingError { positives, .. } => {
+                positives.iter().filter_map(|r| expected_phrase(*r)).collect()
+            }
             pest::error::ErrorVariant::CustomError { .. } => Vec::new(),
         };
         expected.dedup();
         let statement_start = at == offset && matches!(context, Context::Statement);
-        let unterminated = found.kind == TokenKind::Str
-            && (found.len == 1 || !found.text(self.text, at).ends_with('"'));
+        let unterminated =
+            found.kind == TokenKind::Str && (found.len == 1 || !found.text(self.text, at).ends_with('"'));
         let message = if unterminated {
             "this string is never closed: a string ends with `\"` on the same line".to_string()
         } else if let pest::error::ErrorVariant::CustomError { message } = &error.variant {
             format!("the parser gave up here: {message}")
         } else if statement_start {
-            format!(
-                "expected a statement or `}}`, found {}",
-                found.describe(self.text, at)
-            )
+            format!("expected a statement or `}}`, found {}", found.describe(self.text, at))
         } else if expected.is_empty() {
             format!("unexpected {}", found.describe(self.text, at))
         } else {
-            format!(
-                "expected {}, found {}",
-                join_alternatives(&expected),
-                found.describe(self.text, at)
-            )
+            format!("expected {}, found {}", join_alternatives(&expected), found.describe(self.text, at))
         };
         let mut diagnostic = Diagnostic::new(Code::Syntax, span, message);
         let word = found.text(self.text, at);
@@ -200,46 +174,30 @@ impl<'t> Driver<'t> {
             }
         }
         let usage = match context {
-            Context::Header => {
-                "a program starts with `assembly NAME {` and ends with `}`".to_string()
-            }
+            Context::Header => "a program starts with `assembly NAME {` and ends with `}`".to_string(),
             Context::Statement if statement_start && word == "keep" => {
-                "`keep` is followed by one or more planes like `panel.Front`, separated by commas"
-                    .to_string()
+                "`keep` is followed by one or more planes like `panel.Front`, separated by commas".to_string()
             }
             Context::Statement if statement_start && word == "lift" => {
                 "`lift` is followed by a length like `10cm`".to_string()
             }
             Context::Statement
-                if statement_start
-                    && !suggested
-                    && found.kind == TokenKind::Word
-                    && word.contains('.') =>
+                if statement_start && !suggested && found.kind == TokenKind::Word && word.contains('.') =>
             {
-                "separate the planes of a `keep` list with commas: `keep a.Top, b.Front`"
-                    .to_string()
+                "separate the planes of a `keep` list with commas: `keep a.Top, b.Front`".to_string()
             }
             Context::Statement if statement_start && found.kind == TokenKind::Number => {
-                format!(
-                    "a step label is a number and a dot: `{}. P.R ...`",
-                    word.trim_end_matches('.')
-                )
+                format!("a step label is a number and a dot: `{}. P.R ...`", word.trim_end_matches('.'))
             }
             Context::Statement if statement_start => format!(
                 "statements start with one of {}",
-                STATEMENT_KEYWORDS
-                    .iter()
-                    .map(|k| format!("`{k}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                STATEMENT_KEYWORDS.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
             ),
             Context::Statement => usage_of(statement_keyword(self.text, offset)),
         };
         diagnostic = diagnostic.help(usage);
         if found.is_keyword && !statement_start && !STATEMENT_KEYWORDS.contains(&word) {
-            diagnostic = diagnostic.note(format!(
-                "`{word}` is a reserved word and cannot be used as a name"
-            ));
+            diagnostic = diagnostic.note(format!("`{word}` is a reserved word and cannot be used as a name"));
         }
         self.diagnostics.push(diagnostic);
         at
@@ -251,38 +209,23 @@ impl<'t> Driver<'t> {
     }
 
     fn ident(&self, pair: &Pair<Rule>, offset: usize) -> Ident {
-        Ident {
-            text: pair.as_str().to_string(),
-            span: self.span(pair, offset),
-        }
+        Ident { text: pair.as_str().to_string(), span: self.span(pair, offset) }
     }
 
     fn string(&self, pair: Pair<Rule>, offset: usize) -> StrLit {
         let span = self.span(&pair, offset);
         let raw = pair.into_inner().next().map_or("", |p| p.as_str());
-        StrLit {
-            value: raw.replace("\\\"", "\"").replace("\\\\", "\\"),
-            span,
-        }
+        StrLit { value: raw.replace("\\\"", "\"").replace("\\\\", "\\"), span }
     }
 
     fn statement(&self, pair: Pair<Rule>, offset: usize) -> Item {
         let span = self.span(&pair, offset);
-        let inner = pair
-            .into_inner()
-            .next()
-            .expect("statement has one alternative");
+        let inner = pair.into_inner().next().expect("statement has one alternative");
         let rule = inner.as_rule();
         let mut parts = named(inner);
         match rule {
-            Rule::library_stmt => Item::Library {
-                path: self.string(parts.remove(0), offset),
-                span,
-            },
-            Rule::world_stmt => Item::World {
-                path: self.string(parts.remove(0), offset),
-                span,
-            },
+            Rule::library_stmt => Item::Library { path: self.string(parts.remove(0), offset), span },
+            Rule::world_stmt => Item::World { path: self.string(parts.remove(0), offset), span },
             Rule::robot_stmt => {
                 let arg = parts.remove(0);
                 let robot = match arg.as_rule() {
@@ -291,11 +234,9 @@ impl<'t> Driver<'t> {
                 };
                 Item::Robot { robot, span }
             }
-            Rule::part_stmt => Item::Part {
-                name: self.ident(&parts[0], offset),
-                type_name: self.ident(&parts[1], offset),
-                span,
-            },
+            Rule::part_stmt => {
+                Item::Part { name: self.ident(&parts[0], offset), type_name: self.ident(&parts[1], offset), span }
+            }
             Rule::object_stmt => {
                 let kind_pair = &parts[1];
                 let kind = match kind_pair.as_str() {
@@ -317,24 +258,12 @@ impl<'t> Driver<'t> {
     fn step(&self, parts: Vec<Pair<Rule>>, span: Span, offset: usize) -> Step {
         let mut parts = parts.into_iter().peekable();
         let label = parts.next_if(|p| p.as_rule() == Rule::label).map(|p| {
-            let digits = p
-                .clone()
-                .into_inner()
-                .next()
-                .map_or("", |d| d.as_str())
-                .to_string();
-            Label {
-                digits,
-                span: self.span(&p, offset),
-            }
+            let digits = p.clone().into_inner().next().map_or("", |d| d.as_str()).to_string();
+            Label { digits, span: self.span(&p, offset) }
         });
         let body = parts.next().expect("step has a skill");
         let rule = body.as_rule();
-        let keyword_span = body
-            .clone()
-            .into_inner()
-            .next()
-            .map_or(span, |k| self.span(&k, offset));
+        let keyword_span = body.clone().into_inner().next().map_or(span, |k| self.span(&k, offset));
         let args = named(body);
         let keep = |args: &[Pair<Rule>]| -> Vec<Ref> {
             args.iter()
@@ -350,11 +279,7 @@ impl<'t> Driver<'t> {
                 let mut inner = q.into_inner();
                 let number = inner.next().map_or("", |n| n.as_str()).to_string();
                 let unit = inner.next().map(|u| u.as_str().to_string());
-                Quantity {
-                    number,
-                    unit,
-                    span: qspan,
-                }
+                Quantity { number, unit, span: qspan }
             })
         };
         let op = match rule {
@@ -369,22 +294,11 @@ impl<'t> Driver<'t> {
                 result: self.ident(&args[2], offset),
                 keep: keep(&args),
             },
-            Rule::pick_unknown => StepOp::PickUnknown {
-                object: self.ident(&args[0], offset),
-                lift: lift(&args),
-            },
-            Rule::pick_tracked => StepOp::PickTracked {
-                object: self.ident(&args[0], offset),
-                lift: lift(&args),
-            },
+            Rule::pick_unknown => StepOp::PickUnknown { object: self.ident(&args[0], offset), lift: lift(&args) },
+            Rule::pick_tracked => StepOp::PickTracked { object: self.ident(&args[0], offset), lift: lift(&args) },
             other => unreachable!("step alternative {other:?}"),
         };
-        Step {
-            label,
-            op,
-            keyword_span,
-            span,
-        }
+        Step { label, op, keyword_span, span }
     }
 
     fn reference(&self, pair: Pair<Rule>, offset: usize) -> Ref {
@@ -394,18 +308,8 @@ impl<'t> Driver<'t> {
         let node = it.next().expect("a reference has a node");
         let second = it.next().expect("a reference has a name");
         match it.next() {
-            Some(name) => Ref {
-                node,
-                part: Some(second),
-                name,
-                span,
-            },
-            None => Ref {
-                node,
-                part: None,
-                name: second,
-                span,
-            },
+            Some(name) => Ref { node, part: Some(second), name, span },
+            None => Ref { node, part: None, name: second, span },
         }
     }
 }
@@ -513,8 +417,7 @@ fn usage_of(keyword: &str) -> String {
         "P.U" => "P.U NAME [lift LENGTH]",
         "P.T" => "P.T NAME [lift LENGTH]",
         _ => {
-            return "steps are `P.R`, `P.I`, `P.U` or `P.T`, optionally after a label like `3.`"
-                .to_string();
+            return "steps are `P.R`, `P.I`, `P.U` or `P.T`, optionally after a label like `3.`".to_string();
         }
     };
     format!("write it as `{usage}`")
@@ -562,33 +465,18 @@ impl Token {
 fn token_at(text: &str, at: usize) -> Token {
     let rest = &text[at..];
     let Some(first) = rest.chars().next() else {
-        return Token {
-            len: 0,
-            kind: TokenKind::End,
-            is_keyword: false,
-        };
+        return Token { len: 0, kind: TokenKind::End, is_keyword: false };
     };
     let word_char = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.';
     let (len, kind) = if first.is_ascii_alphabetic() || first == '_' {
-        (
-            rest.find(|c: char| !word_char(c)).unwrap_or(rest.len()),
-            TokenKind::Word,
-        )
-    } else if first.is_ascii_digit()
-        || (first == '-' && rest[1..].starts_with(|c: char| c.is_ascii_digit()))
-    {
-        let body = rest[1..]
-            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '.'))
-            .map_or(rest.len(), |i| i + 1);
+        (rest.find(|c: char| !word_char(c)).unwrap_or(rest.len()), TokenKind::Word)
+    } else if first.is_ascii_digit() || (first == '-' && rest[1..].starts_with(|c: char| c.is_ascii_digit())) {
+        let body = rest[1..].find(|c: char| !(c.is_ascii_alphanumeric() || c == '.')).map_or(rest.len(), |i| i + 1);
         (body, TokenKind::Number)
     } else if first == '"' {
-        let close = rest[1..].find(['"', '\n']).map_or(rest.len(), |i| {
-            if rest[1 + i..].starts_with('"') {
-                i + 2
-            } else {
-                i + 1
-            }
-        });
+        let close = rest[1..]
+            .find(['"', '\n'])
+            .map_or(rest.len(), |i| if rest[1 + i..].starts_with('"') { i + 2 } else { i + 1 });
         (close, TokenKind::Str)
     } else if rest.starts_with("->") {
         (2, TokenKind::Punct)
@@ -598,17 +486,9 @@ fn token_at(text: &str, at: usize) -> Token {
         (first.len_utf8(), TokenKind::Invalid)
     };
     let word = rest[..len].trim_end_matches('.');
-    let len = if kind == TokenKind::Word {
-        word.len()
-    } else {
-        len
-    };
+    let len = if kind == TokenKind::Word { word.len() } else { len };
     let is_keyword = kind == TokenKind::Word && KEYWORDS.contains(&word);
-    Token {
-        len,
-        kind,
-        is_keyword,
-    }
+    Token { len, kind, is_keyword }
 }
 
 /// Skips whitespace and `//` comments.
@@ -644,15 +524,12 @@ fn resync(text: &str, at: usize, start: usize) -> usize {
         let token = token_at(text, pos);
         let line_start = text[..pos].rfind('\n').map_or(0, |i| i + 1);
         let first_on_line = text[line_start..pos].trim().is_empty();
-        let at_statement =
-            starts_statement(text, pos) || (token.kind == TokenKind::Word && !token.is_keyword);
+        let at_statement = starts_statement(text, pos) || (token.kind == TokenKind::Word && !token.is_keyword);
         if at_statement && first_on_line && !(first_iteration && pos == start) {
             return pos;
         }
         first_iteration = false;
-        pos += token
-            .len
-            .max(text[pos..].chars().next().map_or(1, char::len_utf8));
+        pos += token.len.max(text[pos..].chars().next().map_or(1, char::len_utf8));
     }
 }
 

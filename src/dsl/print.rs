@@ -16,19 +16,11 @@ pub fn print(program: &Program) -> String {
             Item::World { path, .. } => {
                 let _ = write!(out, "world {}", quote(&path.value));
             }
-            Item::Robot {
-                robot: RobotSpec::Default,
-                ..
-            } => out.push_str("robot default"),
-            Item::Robot {
-                robot: RobotSpec::File(path),
-                ..
-            } => {
+            Item::Robot { robot: RobotSpec::Default, .. } => out.push_str("robot default"),
+            Item::Robot { robot: RobotSpec::File(path), .. } => {
                 let _ = write!(out, "robot {}", quote(&path.value));
             }
-            Item::Part {
-                name, type_name, ..
-            } => {
+            Item::Part { name, type_name, .. } => {
                 let _ = write!(out, "part {} : {}", name.text, type_name.text);
             }
             Item::Object { name, kind, .. } => {
@@ -52,19 +44,8 @@ fn print_step(out: &mut String, step: &Step) {
             let _ = write!(out, " {} rest {}", node.text, plane.text);
             print_keep(out, keep);
         }
-        StepOp::Insert {
-            inserted,
-            base,
-            result,
-            keep,
-        } => {
-            let _ = write!(
-                out,
-                " {} into {} -> {}",
-                reference(inserted),
-                reference(base),
-                result.text
-            );
+        StepOp::Insert { inserted, base, result, keep } => {
+            let _ = write!(out, " {} into {} -> {}", reference(inserted), reference(base), result.text);
             print_keep(out, keep);
         }
         StepOp::PickUnknown { object, lift } | StepOp::PickTracked { object, lift } => {

@@ -53,11 +53,8 @@ pub fn rotation_between(from: &Dir3, to: &Dir3) -> Rot3 {
 /// A unit vector perpendicular to `v`, chosen deterministically.
 pub fn perpendicular(v: &Dir3) -> Dir3 {
     let candidates = [Vec3::x(), Vec3::y(), Vec3::z()];
-    let least_aligned = candidates
-        .iter()
-        .min_by(|a, b| a.dot(v).abs().total_cmp(&b.dot(v).abs()))
-        .copied()
-        .unwrap_or_else(Vec3::x);
+    let least_aligned =
+        candidates.iter().min_by(|a, b| a.dot(v).abs().total_cmp(&b.dot(v).abs())).copied().unwrap_or_else(Vec3::x);
     Dir3::new_normalize(least_aligned - v.into_inner() * least_aligned.dot(v))
 }
 
@@ -75,11 +72,7 @@ mod tests {
 
     fn random_dir(rng: &mut StdRng) -> Dir3 {
         loop {
-            let v = Vec3::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
+            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
             if v.norm() > 1e-3 {
                 return Dir3::new_normalize(v);
             }

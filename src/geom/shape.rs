@@ -43,19 +43,13 @@ impl Shape {
                 let r = h.x * dir.x.abs() + h.y * dir.y.abs() + h.z * dir.z.abs();
                 (-r, r)
             }
-            Shape::Cylinder {
-                radius_m,
-                half_height_m,
-            } => {
+            Shape::Cylinder { radius_m, half_height_m } => {
                 let radial = (dir.x * dir.x + dir.y * dir.y).sqrt();
                 let r = radius_m * radial + half_height_m * dir.z.abs();
                 (-r, r)
             }
             Shape::Sphere { radius_m } => (-radius_m, *radius_m),
-            Shape::Capsule {
-                radius_m,
-                half_height_m,
-            } => {
+            Shape::Capsule { radius_m, half_height_m } => {
                 let r = radius_m + half_height_m * dir.z.abs();
                 (-r, r)
             }
@@ -63,18 +57,15 @@ impl Shape {
                 .vertices
                 .iter()
                 .map(|v| v.coords.dot(dir))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                    (lo.min(x), hi.max(x))
-                }),
-            Shape::Compound(children) => children.iter().fold(
-                (f64::INFINITY, f64::NEG_INFINITY),
-                |(lo, hi), (parent_from_child, child)| {
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x))),
+            Shape::Compound(children) => {
+                children.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (parent_from_child, child)| {
                     let local = parent_from_child.rotation.inverse() * *dir;
                     let offset = parent_from_child.translation.vector.dot(dir);
                     let (a, b) = child.support_interval(&local);
                     (lo.min(a + offset), hi.max(b + offset))
-                },
-            ),
+                })
+            }
         }
     }
 
@@ -90,11 +81,7 @@ impl Shape {
             let (lo, hi) = self.support_interval(&axis);
             0.5 * (lo + hi)
         };
-        Pt3::new(
-            mid(Vec3::x_axis()),
-            mid(Vec3::y_axis()),
-            mid(Vec3::z_axis()),
-        )
+        Pt3::new(mid(Vec3::x_axis()), mid(Vec3::y_axis()), mid(Vec3::z_axis()))
     }
 }
 
@@ -105,14 +92,9 @@ mod tests {
 
     #[test]
     fn widths_of_primitives_and_compounds() {
-        let b = Shape::Box {
-            half_extents_m: Vec3::new(0.1, 0.2, 0.3),
-        };
+        let b = Shape::Box { half_extents_m: Vec3::new(0.1, 0.2, 0.3) };
         assert!((b.width_along(&Vec3::y_axis()) - 0.4).abs() < 1e-12);
-        let c = Shape::Cylinder {
-            radius_m: 0.02,
-            half_height_m: 0.05,
-        };
+        let c = Shape::Cylinder { radius_m: 0.02, half_height_m: 0.05 };
         assert!((c.width_along(&Vec3::x_axis()) - 0.04).abs() < 1e-12);
         assert!((c.width_along(&Vec3::z_axis()) - 0.1).abs() < 1e-12);
         let turned = Iso3::from_parts(

@@ -56,14 +56,8 @@ impl Dimension {
 pub enum QuantityError {
     NotANumber,
     NotFinite,
-    UnknownUnit {
-        unit: String,
-    },
-    WrongDimension {
-        unit: String,
-        expected: Dimension,
-        found: Dimension,
-    },
+    UnknownUnit { unit: String },
+    WrongDimension { unit: String, expected: Dimension, found: Dimension },
 }
 
 impl fmt::Display for QuantityError {
@@ -72,17 +66,8 @@ impl fmt::Display for QuantityError {
             QuantityError::NotANumber => write!(f, "expected a number"),
             QuantityError::NotFinite => write!(f, "the number is not finite"),
             QuantityError::UnknownUnit { unit } => write!(f, "`{unit}` is not a unit"),
-            QuantityError::WrongDimension {
-                unit,
-                expected,
-                found,
-            } => {
-                write!(
-                    f,
-                    "`{unit}` is a unit of {}, but {} is expected here",
-                    found.name(),
-                    expected.noun()
-                )
+            QuantityError::WrongDimension { unit, expected, found } => {
+                write!(f, "`{unit}` is a unit of {}, but {} is expected here", found.name(), expected.noun())
             }
         }
     }
@@ -91,21 +76,11 @@ impl fmt::Display for QuantityError {
 impl QuantityError {
     /// A help line that proposes the fix.
     pub fn help(&self, expected: Dimension) -> String {
-        let units: Vec<String> = expected
-            .units()
-            .iter()
-            .map(|(u, _)| format!("`{u}`"))
-            .collect();
+        let units: Vec<String> = expected.units().iter().map(|(u, _)| format!("`{u}`")).collect();
         match self {
-            QuantityError::NotFinite => {
-                "write a finite number; NaN and infinity are not allowed".into()
-            }
+            QuantityError::NotFinite => "write a finite number; NaN and infinity are not allowed".into(),
             _ if units.is_empty() => "write a plain number without a unit".into(),
-            _ => format!(
-                "write {} like `0.5` or with one of the units {}",
-                expected.noun(),
-                units.join(", ")
-            ),
+            _ => format!("write {} like `0.5` or with one of the units {}", expected.noun(), units.join(", ")),
         }
     }
 }
@@ -123,9 +98,7 @@ pub fn parse_quantity(text: &str, dim: Dimension) -> Result<f64, QuantityError> 
     if split == 0 {
         return Err(QuantityError::NotANumber);
     }
-    let value: f64 = text[..split]
-        .parse()
-        .map_err(|_| QuantityError::NotANumber)?;
+    let value: f64 = text[..split].parse().map_err(|_| QuantityError::NotANumber)?;
     if !value.is_finite() {
         return Err(QuantityError::NotFinite);
     }
@@ -137,14 +110,10 @@ pub fn parse_quantity(text: &str, dim: Dimension) -> Result<f64, QuantityError> 
         return Ok(value * factor);
     }
     match Dimension::of_unit(unit) {
-        Some(found) => Err(QuantityError::WrongDimension {
-            unit: unit.to_string(),
-            expected: dim,
-            found,
-        }),
-        None if unit.chars().all(|c| c.is_ascii_alphabetic()) => Err(QuantityError::UnknownUnit {
-            unit: unit.to_string(),
-        }),
+        Some(found) => Err(QuantityError::WrongDimension { unit: unit.to_string(), expected: dim, found }),
+        None if unit.chars().all(|c| c.is_ascii_alphabetic()) => {
+            Err(QuantityError::UnknownUnit { unit: unit.to_string() })
+        }
         None => Err(QuantityError::NotANumber),
     }
 }
@@ -198,62 +167,23 @@ mod tests {
     #[test]
     fn converts_units_to_base() {
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
-        assert!(close(
-            parse_quantity("10cm", Dimension::Length).unwrap(),
-            0.1
-        ));
-        assert!(close(
-            parse_quantity("5 mm", Dimension::Length).unwrap(),
-            0.005
-        ));
-        assert!(close(
-            parse_quantity("0.1m", Dimension::Length).unwrap(),
-            0.1
-        ));
-        assert!(close(
-            parse_quantity("-2.5e-1", Dimension::Length).unwrap(),
-            -0.25
-        ));
-        assert!(close(
-            parse_quantity("180deg", Dimension::Angle).unwrap(),
-            std::f64::consts::PI
-        ));
+        assert!(close(parse_quantity("10cm", Dimension::Length).unwrap(), 0.1));
+        assert!(close(parse_quantity("5 mm", Dimension::Length).unwrap(), 0.005));
+        assert!(close(parse_quantity("0.1m", Dimension::Length).unwrap(), 0.1));
+        assert!(close(parse_quantity("-2.5e-1", Dimension::Length).unwrap(), -0.25));
+        assert!(close(parse_quantity("180deg", Dimension::Angle).unwrap(), std::f64::consts::PI));
         assert!(close(parse_quantity("50g", Dimension::Mass).unwrap(), 0.05));
-        assert!(close(
-            parse_quantity(".5", Dimension::Unitless).unwrap(),
-            0.5
-        ));
+        assert!(close(parse_quantity(".5", Dimension::Unitless).unwrap(), 0.5));
     }
 
     #[test]
     fn rejects_bad_quantities() {
-        assert_eq!(
-            parse_quantity(".nan", Dimension::Length),
-            Err(QuantityError::NotFinite)
-        );
-        assert_eq!(
-            parse_quantity("-.inf", Dimension::Length),
-            Err(QuantityError::NotFinite)
-        );
-        assert_eq!(
-            parse_quantity("1e999", Dimension::Length),
-            Err(QuantityError::NotFinite)
-        );
-        assert_eq!(
-            parse_quantity("abc", Dimension::Length),
-            Err(QuantityError::NotANumber)
-        );
-        assert_eq!(
-            parse_quantity("3in", Dimension::Length),
-            Err(QuantityError::UnknownUnit { unit: "in".into() })
-        );
-        assert!(matches!(
-            parse_quantity("30deg", Dimension::Length),
-            Err(QuantityError::WrongDimension { .. })
-        ));
-        assert!(matches!(
-            parse_quantity("1cm", Dimension::Unitless),
-            Err(QuantityError::WrongDimension { .. })
-        ));
+        assert_eq!(parse_quantity(".nan", Dimension::Length), Err(QuantityError::NotFinite));
+        assert_eq!(parse_quantity("-.inf", Dimension::Length), Err(QuantityError::NotFinite));
+        assert_eq!(parse_quantity("1e999", Dimension::Length), Err(QuantityError::NotFinite));
+        assert_eq!(parse_quantity("abc", Dimension::Length), Err(QuantityError::NotANumber));
+        assert_eq!(parse_quantity("3in", Dimension::Length), Err(QuantityError::UnknownUnit { unit: "in".into() }));
+        assert!(matches!(parse_quantity("30deg", Dimension::Length), Err(QuantityError::WrongDimension { .. })));
+        assert!(matches!(parse_quantity("1cm", Dimension::Unitless), Err(QuantityError::WrongDimension { .. })));
     }
 }

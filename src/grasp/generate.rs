@@ -39,16 +39,8 @@ impl Axis {
 /// it, and the approach turns about a in steps of `step_rad` over a full turn. `width_along`
 /// gives the object's extent along a direction (the opening the grasp needs). Each grasp
 /// comes with its axis and rotation angle, the coordinates of fig. 3.19.
-pub fn rotated_parallel(
-    center: Pt3,
-    width_along: impl Fn(&Dir3) -> f64,
-    step_rad: f64,
-) -> Vec<(Axis, f64, Grasp)> {
-    let step = if step_rad.is_finite() && step_rad > 1e-3 {
-        step_rad
-    } else {
-        TAU
-    };
+pub fn rotated_parallel(center: Pt3, width_along: impl Fn(&Dir3) -> f64, step_rad: f64) -> Vec<(Axis, f64, Grasp)> {
+    let step = if step_rad.is_finite() && step_rad > 1e-3 { step_rad } else { TAU };
     let count = ((TAU - 1e-9) / step).floor() as usize + 1;
     let mut grasps = Vec::with_capacity(3 * count);
     for axis in Axis::ALL {
@@ -57,16 +49,7 @@ pub fn rotated_parallel(
         for k in 0..count {
             let angle = k as f64 * step;
             let approach = Rot3::from_axis_angle(&closing, angle) * axis.initial_approach();
-            grasps.push((
-                axis,
-                angle,
-                Grasp {
-                    position: center,
-                    approach,
-                    closing,
-                    width_m,
-                },
-            ));
+            grasps.push((axis, angle, Grasp { position: center, approach, closing, width_m }));
         }
     }
     grasps
@@ -93,11 +76,7 @@ mod tests {
             };
             assert!((g.width_m - expected).abs() < 1e-12);
         }
-        let last = grasps
-            .iter()
-            .filter(|g| g.0 == Axis::X)
-            .map(|g| g.1)
-            .fold(0.0, f64::max);
+        let last = grasps.iter().filter(|g| g.0 == Axis::X).map(|g| g.1).fold(0.0, f64::max);
         assert!((last.to_degrees() - 345.0).abs() < 1e-9);
     }
 

@@ -42,15 +42,8 @@ pub struct TaskWeights {
 impl TaskWeights {
     /// Weights with ω1 = `closing` and ω2 = 1 - ω1 (eq. 3.8). `closing` is clamped to [0, 1].
     pub fn with_closing_weight(closing: f64) -> Self {
-        let closing = if closing.is_finite() {
-            closing.clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        TaskWeights {
-            closing,
-            approach: 1.0 - closing,
-        }
+        let closing = if closing.is_finite() { closing.clamp(0.0, 1.0) } else { 0.5 };
+        TaskWeights { closing, approach: 1.0 - closing }
     }
 
     pub fn closing(&self) -> f64 {
@@ -98,11 +91,7 @@ pub fn p_approach(plane_normal: &Dir3, approach: &Dir3) -> f64 {
 /// is no constraint to violate and the probability is one.
 pub fn score(closing: &Dir3, approach: &Dir3, planes: &[Dir3], weights: TaskWeights) -> TaskScore {
     if planes.is_empty() {
-        return TaskScore {
-            p: 1.0,
-            closing: 1.0,
-            approach: 1.0,
-        };
+        return TaskScore { p: 1.0, closing: 1.0, approach: 1.0 };
     }
     let n = planes.len() as f64;
     let closing_mean = planes.iter().map(|p| p_closing(p, closing)).sum::<f64>() / n;
@@ -142,11 +131,7 @@ pub fn best_possible(planes: &[Dir3], weights: TaskWeights) -> (Dir3, Dir3, Task
         Dir3::new_normalize(crate::geom::Vec3::new(r * phi.cos(), r * phi.sin(), z))
     });
     let mut best: Option<(Dir3, Dir3, TaskScore)> = None;
-    for (approach, margin) in round
-        .into_iter()
-        .map(|d| (d, 0.0))
-        .chain(lattice.map(|d| (d, 0.01)))
-    {
+    for (approach, margin) in round.into_iter().map(|d| (d, 0.0)).chain(lattice.map(|d| (d, 0.01))) {
         let u = crate::geom::perpendicular(&approach);
         let v = approach.cross(&u);
         for k in 0..CLOSINGS {
@@ -180,13 +165,7 @@ mod tests {
     fn best(planes: &[Dir3]) -> Vec<(Axis, f64, f64)> {
         let scored: Vec<(Axis, f64, f64)> = cube_grasps()
             .into_iter()
-            .map(|(axis, angle, g)| {
-                (
-                    axis,
-                    angle,
-                    score(&g.closing, &g.approach, planes, TaskWeights::default()).p,
-                )
-            })
+            .map(|(axis, angle, g)| (axis, angle, score(&g.closing, &g.approach, planes, TaskWeights::default()).p))
             .collect();
         let max = scored.iter().map(|s| s.2).fold(f64::MIN, f64::max);
         scored.into_iter().filter(|s| s.2 > max - 1e-9).collect()
@@ -208,10 +187,7 @@ mod tests {
     #[test]
     fn figure_3_19_case_1_top_grasps_win() {
         let winners = best(&[dir(0.0, 0.0, -1.0)]);
-        let mut found: Vec<(Axis, i64)> = winners
-            .iter()
-            .map(|w| (w.0, w.1.to_degrees().round() as i64))
-            .collect();
+        let mut found: Vec<(Axis, i64)> = winners.iter().map(|w| (w.0, w.1.to_degrees().round() as i64)).collect();
         found.sort();
         assert_eq!(found, vec![(Axis::X, 90), (Axis::Y, 0)]);
         assert!(winners.iter().all(|w| (w.2 - 1.0).abs() < 1e-9));
@@ -222,16 +198,9 @@ mod tests {
     fn figure_3_19_case_2_diagonal_grasps_win() {
         let winners = best(&[dir(0.0, 0.0, -1.0), dir(0.0, -1.0, 0.0)]);
         for (axis, angle, _) in &winners {
-            let g = cube_grasps()
-                .into_iter()
-                .find(|c| c.0 == *axis && (c.1 - angle).abs() < 1e-12)
-                .unwrap()
-                .2;
+            let g = cube_grasps().into_iter().find(|c| c.0 == *axis && (c.1 - angle).abs() < 1e-12).unwrap().2;
             let down = angle_between(&g.approach, &dir(0.0, 0.0, -1.0)).to_degrees();
-            assert!(
-                (down - 45.0).abs() < 1.0,
-                "{axis:?} {angle} approaches {down} deg from the vertical"
-            );
+            assert!((down - 45.0).abs() < 1.0, "{axis:?} {angle} approaches {down} deg from the vertical");
         }
         assert!(!winners.is_empty());
     }
@@ -244,11 +213,7 @@ mod tests {
         let cube = cube_grasps();
         assert!(!winners.is_empty());
         for (axis, angle, p) in &winners {
-            let g = &cube
-                .iter()
-                .find(|c| c.0 == *axis && (c.1 - angle).abs() < 1e-12)
-                .unwrap()
-                .2;
+            let g = &cube.iter().find(|c| c.0 == *axis && (c.1 - angle).abs() < 1e-12).unwrap().2;
             assert!(g.approach.x.abs() < 1e-6, "approach {:?}", g.approach);
             assert!(g.closing.x.abs() < 1e-6);
             assert!((p - 0.875).abs() < 1e-9);
@@ -261,16 +226,8 @@ mod tests {
         let winners = best(&[dir(0.0, 0.0, -1.0), dir(1.0, 0.0, 0.0), dir(-1.0, 0.0, 0.0)]);
         let cube = cube_grasps();
         for (axis, angle, _) in &winners {
-            let g = &cube
-                .iter()
-                .find(|c| c.0 == *axis && (c.1 - angle).abs() < 1e-12)
-                .unwrap()
-                .2;
-            assert!(
-                (g.approach.z + 1.0).abs() < 1e-6,
-                "approach {:?}",
-                g.approach
-            );
+            let g = &cube.iter().find(|c| c.0 == *axis && (c.1 - angle).abs() < 1e-12).unwrap().2;
+            assert!((g.approach.z + 1.0).abs() < 1e-6, "approach {:?}", g.approach);
         }
     }
 
@@ -283,11 +240,7 @@ mod tests {
             let t = threshold(planes.len(), weights);
             // Approach through the first plane, ideal for the others where possible.
             let through = score(
-                &dir(0.0, 1.0, 0.0)
-                    .cross(&dir(1.0, 0.0, 0.0))
-                    .try_normalize(1e-9)
-                    .map(Dir3::new_unchecked)
-                    .unwrap(),
+                &dir(0.0, 1.0, 0.0).cross(&dir(1.0, 0.0, 0.0)).try_normalize(1e-9).map(Dir3::new_unchecked).unwrap(),
                 &dir(0.0, 0.0, 1.0),
                 &planes,
                 weights,
@@ -313,10 +266,7 @@ mod tests {
     fn weights_sum_to_one_and_no_planes_is_certain() {
         let w = TaskWeights::with_closing_weight(0.3);
         assert!((w.closing() + w.approach() - 1.0).abs() < 1e-12);
-        assert_eq!(
-            TaskWeights::with_closing_weight(f64::NAN),
-            TaskWeights::default()
-        );
+        assert_eq!(TaskWeights::with_closing_weight(f64::NAN), TaskWeights::default());
         let s = score(&dir(1.0, 0.0, 0.0), &dir(0.0, 0.0, -1.0), &[], w);
         assert_eq!(s.p, 1.0);
     }

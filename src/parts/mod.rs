@@ -96,16 +96,10 @@ impl Library {
             );
             d = match did_you_mean(name, names.iter().map(String::as_str)) {
                 Some(hint) => d.help(hint),
-                None if names.is_empty() => {
-                    d.help("the library has no part files; add one YAML file per part type")
-                }
+                None if names.is_empty() => d.help("the library has no part files; add one YAML file per part type"),
                 None => d.help(format!(
                     "the library has {}",
-                    names
-                        .iter()
-                        .map(|n| format!("`{n}`"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
                 )),
             };
             diagnostics.push(d);
@@ -158,10 +152,7 @@ const SHAPE_KINDS: &[&str] = &["box", "cylinder", "mesh", "compound"];
 /// `{ mesh: FILE }` (relative to `dir`) or `{ compound: [ { shape, at, rpy } ] }`.
 pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path) -> Option<Shape> {
     let m = r.mapping(node, path, SHAPE_KINDS, &[])?;
-    let kinds: Vec<(&str, Span, &Node)> = m
-        .entries()
-        .filter(|(k, _, _)| SHAPE_KINDS.contains(k))
-        .collect();
+    let kinds: Vec<(&str, Span, &Node)> = m.entries().filter(|(k, _, _)| SHAPE_KINDS.contains(k)).collect();
     let [(kind, _, value)] = kinds[..] else {
         if kinds.is_empty() && !m.is_empty() {
             return None; // only unknown keys: reported by `mapping`, with the list of kinds
@@ -169,15 +160,15 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
         let found = if kinds.is_empty() {
             "none".to_string()
         } else {
-            kinds
-                .iter()
-                .map(|k| format!("`{}`", k.0))
-                .collect::<Vec<_>>()
-                .join(" and ")
+            kinds.iter().map(|k| format!("`{}`", k.0)).collect::<Vec<_>>().join(" and ")
         };
         r.push(
-            Diagnostic::new(Code::Schema, node.span, format!("`{path}` must have exactly one of `box`, `cylinder`, `mesh` or `compound`, found {found}"))
-                .help("write for example `{ box: [0.06, 0.06, 0.03] }`"),
+            Diagnostic::new(
+                Code::Schema,
+                node.span,
+                format!("`{path}` must have exactly one of `box`, `cylinder`, `mesh` or `compound`, found {found}"),
+            )
+            .help("write for example `{ box: [0.06, 0.06, 0.03] }`"),
         );
         return None;
     };
@@ -186,9 +177,7 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
         "box" => {
             let [x, y, z] = r.numbers::<3>(value, &inner, Dimension::Length)?;
             if x > 0.0 && y > 0.0 && z > 0.0 {
-                Some(Shape::Box {
-                    half_extents_m: Vec3::new(x, y, z) * 0.5,
-                })
+                Some(Shape::Box { half_extents_m: Vec3::new(x, y, z) * 0.5 })
             } else {
                 r.push(
                     Diagnostic::new(
@@ -203,16 +192,9 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
         }
         "cylinder" => {
             let c = r.mapping(value, &inner, &["radius", "height"], &["radius", "height"])?;
-            let radius = c
-                .get("radius")
-                .and_then(|n| r.positive(n, &inner.key("radius"), Dimension::Length));
-            let height = c
-                .get("height")
-                .and_then(|n| r.positive(n, &inner.key("height"), Dimension::Length));
-            Some(Shape::Cylinder {
-                radius_m: radius?,
-                half_height_m: height? * 0.5,
-            })
+            let radius = c.get("radius").and_then(|n| r.positive(n, &inner.key("radius"), Dimension::Length));
+            let height = c.get("height").and_then(|n| r.positive(n, &inner.key("height"), Dimension::Length));
+            Some(Shape::Cylinder { radius_m: radius?, half_height_m: height? * 0.5 })
         }
         "mesh" => {
             let file = r.string(value, &inner)?;
@@ -221,8 +203,12 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
                 Ok(mesh) => Some(Shape::Mesh(mesh)),
                 Err(why) => {
                     r.push(
-                        Diagnostic::new(Code::Mesh, value.span, format!("the mesh `{}` does not load: {why}", display_name(&mesh_path)))
-                            .help("mesh paths are relative to the file that names them; STL and OBJ files in metres load"),
+                        Diagnostic::new(
+                            Code::Mesh,
+                            value.span,
+                            format!("the mesh `{}` does not load: {why}", display_name(&mesh_path)),
+                        )
+                        .help("mesh paths are relative to the file that names them; STL and OBJ files in metres load"),
                     );
                     None
                 }
@@ -232,12 +218,8 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
             let items = r.list(value, &inner, "placed shapes")?;
             if items.is_empty() {
                 r.push(
-                    Diagnostic::new(
-                        Code::InvalidValue,
-                        value.span,
-                        format!("`{inner}` is empty"),
-                    )
-                    .help("a compound lists at least one `{ shape, at, rpy }`"),
+                    Diagnostic::new(Code::InvalidValue, value.span, format!("`{inner}` is empty"))
+                        .help("a compound lists at least one `{ shape, at, rpy }`"),
                 );
                 return None;
             }
@@ -249,9 +231,7 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
                     ok = false;
                     continue;
                 };
-                let shape = e
-                    .get("shape")
-                    .and_then(|n| read_shape(r, n, &p.key("shape"), dir));
+                let shape = e.get("shape").and_then(|n| read_shape(r, n, &p.key("shape"), dir));
                 let at = match e.get("at") {
                     Some(n) => r.numbers::<3>(n, &p.key("at"), Dimension::Length),
                     None => Some([0.0; 3]),
@@ -262,10 +242,7 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
                 };
                 match (shape, at, rpy) {
                     (Some(shape), Some([x, y, z]), Some([roll, pitch, yaw])) => children.push((
-                        Iso3::from_parts(
-                            Vec3::new(x, y, z).into(),
-                            Rot3::from_euler_angles(roll, pitch, yaw),
-                        ),
+                        Iso3::from_parts(Vec3::new(x, y, z).into(), Rot3::from_euler_angles(roll, pitch, yaw)),
                         shape,
                     )),
                     _ => ok = false,

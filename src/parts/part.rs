@@ -58,17 +58,11 @@ pub struct PartType {
 
 impl PartType {
     pub fn plane_id(&self, name: &str) -> Option<PlaneId> {
-        self.planes
-            .iter()
-            .position(|p| p.name == name)
-            .map(|i| PlaneId(i as u32))
+        self.planes.iter().position(|p| p.name == name).map(|i| PlaneId(i as u32))
     }
 
     pub fn feature_id(&self, name: &str) -> Option<FeatureId> {
-        self.features
-            .iter()
-            .position(|f| f.name == name)
-            .map(|i| FeatureId(i as u32))
+        self.features.iter().position(|f| f.name == name).map(|i| FeatureId(i as u32))
     }
 
     pub fn plane(&self, id: PlaneId) -> &Plane {
@@ -84,9 +78,7 @@ impl PartType {
     }
 }
 
-const PART_KEYS: &[&str] = &[
-    "name", "shape", "mass", "planes", "stable", "features", "grasps",
-];
+const PART_KEYS: &[&str] = &["name", "shape", "mass", "planes", "stable", "features", "grasps"];
 
 /// Reads a part type from its parsed file. `file_stem` is the type name the library file
 /// was found under; `dir` resolves mesh paths.
@@ -102,72 +94,43 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
                     n.span,
                     format!("the part type is named `{name}` but its file is `{file_stem}.yaml`"),
                 )
-                .help(format!(
-                    "rename the file to `{name}.yaml` or write `name: {file_stem}`"
-                )),
+                .help(format!("rename the file to `{name}.yaml` or write `name: {file_stem}`")),
             );
             return None;
         }
         Some(name)
     });
-    let shape = top
-        .get("shape")
-        .and_then(|n| read_shape(r, n, &file.key("shape"), dir));
-    let mass_kg = top
-        .get("mass")
-        .and_then(|n| r.positive(n, &file.key("mass"), Dimension::Mass));
+    let shape = top.get("shape").and_then(|n| read_shape(r, n, &file.key("shape"), dir));
+    let mass_kg = top.get("mass").and_then(|n| r.positive(n, &file.key("mass"), Dimension::Mass));
     // Names of planes written in the file, also those whose values were wrong (reported), so
     // that `stable` does not report them a second time.
     let mut declared_planes = Vec::new();
     let planes = top.get("planes").map_or_else(Vec::new, |n| {
         read_faces(r, n, &file.key("planes"), &mut declared_planes)
             .into_iter()
-            .map(|(name, normal, point)| Plane {
-                name,
-                normal,
-                point,
-            })
+            .map(|(name, normal, point)| Plane { name, normal, point })
             .collect()
     });
     let features = top.get("features").map_or_else(Vec::new, |n| {
         read_faces(r, n, &file.key("features"), &mut Vec::new())
             .into_iter()
-            .map(|(name, normal, point)| Feature {
-                name,
-                point,
-                normal,
-            })
+            .map(|(name, normal, point)| Feature { name, point, normal })
             .collect()
     });
-    let stable = top.get("stable").map_or_else(Vec::new, |n| {
-        read_stable(r, n, &file.key("stable"), &planes, &declared_planes)
-    });
+    let stable =
+        top.get("stable").map_or_else(Vec::new, |n| read_stable(r, n, &file.key("stable"), &planes, &declared_planes));
     let (grasps, grasp_source) = match (top.get("grasps"), &shape) {
         (Some(n), Some(shape)) => read_grasps(r, n, &file.key("grasps"), shape)?,
         (Some(_), None) => return None,
         (None, _) => (Vec::new(), GraspSource::Explicit),
     };
-    Some(PartType {
-        name: name?,
-        shape: shape?,
-        mass_kg,
-        planes,
-        stable,
-        features,
-        grasps,
-        grasp_source,
-    })
+    Some(PartType { name: name?, shape: shape?, mass_kg, planes, stable, features, grasps, grasp_source })
 }
 
 /// A mapping of named faces (planes or features: each an outward `normal` and a `point`).
 /// Names must be writable in a program. Every name is recorded in `declared`, also when its
 /// value is wrong.
-fn read_faces(
-    r: &mut Reader,
-    node: &Node,
-    path: &KeyPath,
-    declared: &mut Vec<String>,
-) -> Vec<(String, Dir3, Pt3)> {
+fn read_faces(r: &mut Reader, node: &Node, path: &KeyPath, declared: &mut Vec<String>) -> Vec<(String, Dir3, Pt3)> {
     let Some(m) = r.mapping(node, path, &[], &[]) else {
         return Vec::new();
     };
@@ -185,9 +148,7 @@ fn read_faces(
         let Some(m) = r.mapping(value, &face, &["normal", "point"], &["normal", "point"]) else {
             continue;
         };
-        let normal = m
-            .get("normal")
-            .and_then(|n| r.direction(n, &face.key("normal")));
+        let normal = m.get("normal").and_then(|n| r.direction(n, &face.key("normal")));
         let point = m.get("point").and_then(|n| r.point(n, &face.key("point")));
         if let (Some(normal), Some(point)) = (normal, point) {
             out.push((name.to_string(), normal, point));
@@ -196,13 +157,7 @@ fn read_faces(
     out
 }
 
-fn read_stable(
-    r: &mut Reader,
-    node: &Node,
-    path: &KeyPath,
-    planes: &[Plane],
-    declared: &[String],
-) -> Vec<PlaneId> {
+fn read_stable(r: &mut Reader, node: &Node, path: &KeyPath, planes: &[Plane], declared: &[String]) -> Vec<PlaneId> {
     let Some(items) = r.list(node, path, "plane names") else {
         return Vec::new();
     };
@@ -213,12 +168,8 @@ fn read_stable(
         };
         match planes.iter().position(|p| p.name == name) {
             Some(index) if stable.contains(&PlaneId(index as u32)) => r.push(
-                Diagnostic::new(
-                    Code::InvalidValue,
-                    item.span,
-                    format!("`stable` lists `{name}` twice"),
-                )
-                .help("list every resting plane once"),
+                Diagnostic::new(Code::InvalidValue, item.span, format!("`stable` lists `{name}` twice"))
+                    .help("list every resting plane once"),
             ),
             Some(index) => stable.push(PlaneId(index as u32)),
             None if declared.contains(&name) => {}
@@ -240,12 +191,7 @@ fn read_stable(
 }
 
 /// Grasps, explicit or generated (LANGUAGE.md: `grasps: { generate: { step: 15deg } }`).
-fn read_grasps(
-    r: &mut Reader,
-    node: &Node,
-    path: &KeyPath,
-    shape: &Shape,
-) -> Option<(Vec<Grasp>, GraspSource)> {
+fn read_grasps(r: &mut Reader, node: &Node, path: &KeyPath, shape: &Shape) -> Option<(Vec<Grasp>, GraspSource)> {
     if let crate::yaml::Value::Map(_) = node.value {
         let m = r.mapping(node, path, &["generate"], &["generate"])?;
         let generate = path.key("generate");
@@ -254,23 +200,15 @@ fn read_grasps(
         let step_rad = r.positive(step_node, &generate.key("step"), Dimension::Angle)?;
         if step_rad > std::f64::consts::PI + 1e-9 {
             r.push(
-                Diagnostic::new(
-                    Code::InvalidValue,
-                    step_node.span,
-                    "`grasps.generate.step` is more than half a turn",
-                )
-                .help("use a step between 1deg and 180deg, like `15deg`"),
+                Diagnostic::new(Code::InvalidValue, step_node.span, "`grasps.generate.step` is more than half a turn")
+                    .help("use a step between 1deg and 180deg, like `15deg`"),
             );
             return None;
         }
         if step_rad < 1f64.to_radians() - 1e-12 {
             r.push(
-                Diagnostic::new(
-                    Code::InvalidValue,
-                    step_node.span,
-                    "`grasps.generate.step` is below one degree",
-                )
-                .help("a step of 1deg already makes 1080 grasps; use something like `15deg`"),
+                Diagnostic::new(Code::InvalidValue, step_node.span, "`grasps.generate.step` is below one degree")
+                    .help("a step of 1deg already makes 1080 grasps; use something like `15deg`"),
             );
             return None;
         }
@@ -288,67 +226,43 @@ fn read_grasps(
         let Some(m) = r.mapping(item, &path, &keys, &keys) else {
             continue;
         };
-        let position = m
-            .get("position")
-            .and_then(|n| r.point(n, &path.key("position")));
-        let approach = m
-            .get("approach")
-            .and_then(|n| r.direction(n, &path.key("approach")));
-        let closing = m
-            .get("closing")
-            .and_then(|n| r.direction(n, &path.key("closing")));
-        let width = m
-            .get("width")
-            .and_then(|n| r.positive(n, &path.key("width"), Dimension::Length));
-        let (Some(position), Some(approach), Some(closing), Some(width_m)) =
-            (position, approach, closing, width)
+        let position = m.get("position").and_then(|n| r.point(n, &path.key("position")));
+        let approach = m.get("approach").and_then(|n| r.direction(n, &path.key("approach")));
+        let closing = m.get("closing").and_then(|n| r.direction(n, &path.key("closing")));
+        let width = m.get("width").and_then(|n| r.positive(n, &path.key("width"), Dimension::Length));
+        let (Some(position), Some(approach), Some(closing), Some(width_m)) = (position, approach, closing, width)
         else {
             continue;
         };
         let Some(closing) = perpendicular_closing(r, item, &path, approach, closing) else {
             continue;
         };
-        grasps.push(Grasp {
-            position,
-            approach,
-            closing,
-            width_m,
-        });
+        grasps.push(Grasp { position, approach, closing, width_m });
     }
     Some((grasps, GraspSource::Explicit))
 }
 
 /// An antipodal grasp closes across its approach. A closing direction a little off
 /// perpendicular is corrected with a warning; one along the approach is an error.
-fn perpendicular_closing(
-    r: &mut Reader,
-    item: &Node,
-    path: &KeyPath,
-    approach: Dir3,
-    closing: Dir3,
-) -> Option<Dir3> {
+fn perpendicular_closing(r: &mut Reader, item: &Node, path: &KeyPath, approach: Dir3, closing: Dir3) -> Option<Dir3> {
     let cos = approach.dot(&closing);
     if cos.abs() > (5f64).to_radians().cos() {
         r.push(
-            Diagnostic::new(
-                Code::Degenerate,
-                item.span,
-                format!("`{path}` closes along its approach direction"),
-            )
-            .help(
-                "the fingers close across the approach: make `closing` perpendicular to `approach`",
-            ),
+            Diagnostic::new(Code::Degenerate, item.span, format!("`{path}` closes along its approach direction"))
+                .help("the fingers close across the approach: make `closing` perpendicular to `approach`"),
         );
         return None;
     }
     if cos.abs() > 1e-6 {
         let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
         r.push(
-            Diagnostic::new(Code::Orthogonalized, item.span, format!("`{path}`: closing is {angle:.1} degrees from its approach, not 90; it was corrected"))
-                .help("make `closing` perpendicular to `approach` to silence this warning"),
+            Diagnostic::new(
+                Code::Orthogonalized,
+                item.span,
+                format!("`{path}`: closing is {angle:.1} degrees from its approach, not 90; it was corrected"),
+            )
+            .help("make `closing` perpendicular to `approach` to silence this warning"),
         );
     }
-    Some(Dir3::new_normalize(
-        closing.into_inner() - approach.into_inner() * cos,
-    ))
+    Some(Dir3::new_normalize(closing.into_inner() - approach.into_inner() * cos))
 }

@@ -80,118 +80,67 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
     let table = top.get("table").and_then(|n| {
         let path = file.key("table");
         let m = r.mapping(n, &path, &["size", "at"], &["size", "at"])?;
-        let size = m
-            .get("size")
-            .and_then(|n| positive3(r, n, &path.key("size")));
-        let at = m
-            .get("at")
-            .and_then(|n| r.numbers::<2>(n, &path.key("at"), Dimension::Length));
-        Some(Table {
-            size_m: size?,
-            center_xy_m: at?,
-        })
+        let size = m.get("size").and_then(|n| positive3(r, n, &path.key("size")));
+        let at = m.get("at").and_then(|n| r.numbers::<2>(n, &path.key("at"), Dimension::Length));
+        Some(Table { size_m: size?, center_xy_m: at? })
     });
     let robot_start = match top.get("robot") {
-        None => Some(PlanarPose {
-            xy_m: [0.0, 0.0],
-            yaw_rad: 0.0,
-        }),
+        None => Some(PlanarPose { xy_m: [0.0, 0.0], yaw_rad: 0.0 }),
         Some(n) => {
             let path = file.key("robot");
-            r.mapping(n, &path, &["at", "yaw"], &["at"])
-                .and_then(|m| planar(r, &m, &path))
+            r.mapping(n, &path, &["at", "yaw"], &["at"]).and_then(|m| planar(r, &m, &path))
         }
     };
     let mut parts = Vec::new();
     let parts_path = file.key("parts");
-    if let Some(m) = top
-        .get("parts")
-        .and_then(|n| r.mapping(n, &parts_path, &[], &[]))
-    {
+    if let Some(m) = top.get("parts").and_then(|n| r.mapping(n, &parts_path, &[], &[])) {
         for (name, name_span, value) in m.entries() {
             let path = parts_path.key(name);
             let Some(e) = r.mapping(value, &path, &["rest", "at", "yaw"], &["rest", "at"]) else {
                 continue;
             };
-            let rest = e
-                .get("rest")
-                .and_then(|n| Some((r.string(n, &path.key("rest"))?, n.span)));
+            let rest = e.get("rest").and_then(|n| Some((r.string(n, &path.key("rest"))?, n.span)));
             let pose = planar(r, &e, &path);
             let (Some((rest, rest_span)), Some(pose), Some(at)) = (rest, pose, e.get("at")) else {
                 continue;
             };
-            parts.push(PartPlacement {
-                name: name.to_string(),
-                name_span,
-                rest,
-                rest_span,
-                pose,
-                at_span: at.span,
-            });
+            parts.push(PartPlacement { name: name.to_string(), name_span, rest, rest_span, pose, at_span: at.span });
         }
     }
     let mut objects = Vec::new();
     let objects_path = file.key("objects");
-    if let Some(m) = top
-        .get("objects")
-        .and_then(|n| r.mapping(n, &objects_path, &[], &[]))
-    {
+    if let Some(m) = top.get("objects").and_then(|n| r.mapping(n, &objects_path, &[], &[])) {
         for (name, name_span, value) in m.entries() {
             let path = objects_path.key(name);
             let Some(e) = r.mapping(value, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
                 continue;
             };
-            let shape = e
-                .get("shape")
-                .and_then(|n| read_shape(r, n, &path.key("shape"), dir));
+            let shape = e.get("shape").and_then(|n| read_shape(r, n, &path.key("shape"), dir));
             let pose = planar(r, &e, &path);
             if let (Some(shape), Some(pose)) = (shape, pose) {
-                objects.push(ObjectTruth {
-                    name: name.to_string(),
-                    name_span,
-                    shape,
-                    pose,
-                });
+                objects.push(ObjectTruth { name: name.to_string(), name_span, shape, pose });
             }
         }
     }
     let mut obstacles = Vec::new();
     let obstacles_path = file.key("obstacles");
-    if let Some(items) = top
-        .get("obstacles")
-        .and_then(|n| r.list(n, &obstacles_path, "obstacles"))
-    {
+    if let Some(items) = top.get("obstacles").and_then(|n| r.list(n, &obstacles_path, "obstacles")) {
         for (i, item) in items.iter().enumerate() {
             let path = obstacles_path.index(i);
             let Some(e) = r.mapping(item, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
                 continue;
             };
-            let shape = e
-                .get("shape")
-                .and_then(|n| read_shape(r, n, &path.key("shape"), dir));
-            let at = e
-                .get("at")
-                .and_then(|n| r.numbers::<3>(n, &path.key("at"), Dimension::Length));
+            let shape = e.get("shape").and_then(|n| read_shape(r, n, &path.key("shape"), dir));
+            let at = e.get("at").and_then(|n| r.numbers::<3>(n, &path.key("at"), Dimension::Length));
             let yaw = yaw(r, &e, &path);
             if let (Some(shape), Some([x, y, z]), Some(yaw)) = (shape, at, yaw) {
-                let world_from_obstacle = Iso3::from_parts(
-                    Vec3::new(x, y, z).into(),
-                    Rot3::from_axis_angle(&Vec3::z_axis(), yaw),
-                );
-                obstacles.push(Obstacle {
-                    shape,
-                    world_from_obstacle,
-                });
+                let world_from_obstacle =
+                    Iso3::from_parts(Vec3::new(x, y, z).into(), Rot3::from_axis_angle(&Vec3::z_axis(), yaw));
+                obstacles.push(Obstacle { shape, world_from_obstacle });
             }
         }
     }
-    Some(World {
-        table: table?,
-        robot_start: robot_start?,
-        parts,
-        objects,
-        obstacles,
-    })
+    Some(World { table: table?, robot_start: robot_start?, parts, objects, obstacles })
 }
 
 fn positive3(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<Vec3> {
@@ -202,9 +151,7 @@ fn positive3(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<Vec3> {
     };
     let mut ok = true;
     for (i, item) in items.iter().enumerate() {
-        ok &= r
-            .positive(item, &path.index(i), Dimension::Length)
-            .is_some();
+        ok &= r.positive(item, &path.index(i), Dimension::Length).is_some();
     }
     ok.then(|| Vec3::new(x, y, z))
 }
@@ -217,12 +164,7 @@ fn yaw(r: &mut Reader, m: &crate::yaml::Mapping, path: &KeyPath) -> Option<f64> 
 }
 
 fn planar(r: &mut Reader, m: &crate::yaml::Mapping, path: &KeyPath) -> Option<PlanarPose> {
-    let at = m
-        .get("at")
-        .and_then(|n| r.numbers::<2>(n, &path.key("at"), Dimension::Length));
+    let at = m.get("at").and_then(|n| r.numbers::<2>(n, &path.key("at"), Dimension::Length));
     let yaw = yaw(r, m, path);
-    Some(PlanarPose {
-        xy_m: at?,
-        yaw_rad: yaw?,
-    })
+    Some(PlanarPose { xy_m: at?, yaw_rad: yaw? })
 }

@@ -1,0 +1,228 @@
+<?xml version="1.0"?>
+<!-- skillasm_mm_sdh: the built-in mobile manipulator of skillasm. An omnidirectional base (moved
+     through the virtual joints x, y, theta, not part of this file), a mast with a head depth
+     camera, and a 7-DOF arm with the KUKA LBR 4 geometry and joint limits on a pedestal.
+     Frames: base_link at the floor under the base centre, x forward, z up. Camera links are
+     optical frames: z forward, x right, y down. -->
+<robot name="skillasm_mm_sdh">
+  <link name="base_link">
+    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.6 0.5 0.3"/></geometry></collision>
+  </link>
+  <link name="mast_link">
+    <collision><origin xyz="0 0 0.55"/><geometry><box size="0.1 0.1 1.1"/></geometry></collision>
+  </link>
+  <joint name="mast_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="mast_link"/>
+    <origin xyz="-0.2 0 0.3" rpy="0 0 0"/>
+  </joint>
+  <link name="head_link">
+    <collision><origin xyz="0 0 0"/><geometry><box size="0.08 0.2 0.08"/></geometry></collision>
+  </link>
+  <joint name="head_joint" type="fixed">
+    <parent link="mast_link"/>
+    <child link="head_link"/>
+    <origin xyz="0 0 1.15" rpy="0 0 0"/>
+  </joint>
+  <link name="head_camera_link"/>
+  <joint name="head_camera_tilt_joint" type="fixed">
+    <parent link="head_link"/>
+    <child link="head_camera_link"/>
+    <origin xyz="0.05 0 0" rpy="0 0.6 0"/>
+  </joint>
+  <link name="head_camera"/>
+  <joint name="head_camera_optical_joint" type="fixed">
+    <parent link="head_camera_link"/>
+    <child link="head_camera"/>
+    <origin xyz="0 0 0" rpy="-1.570796 0 -1.570796"/>
+  </joint>
+  <link name="pedestal_link">
+    <collision><origin xyz="0 0 0.125"/><geometry><box size="0.15 0.15 0.25"/></geometry></collision>
+  </link>
+  <joint name="pedestal_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="pedestal_link"/>
+    <origin xyz="0.2 0 0.3" rpy="0 0 0"/>
+  </joint>
+  <link name="arm_base_link"/>
+  <joint name="arm_mount_joint" type="fixed">
+    <parent link="pedestal_link"/>
+    <child link="arm_base_link"/>
+    <origin xyz="0 0 0.25" rpy="0 0 0"/>
+  </joint>
+  <link name="link1">
+    <collision><origin xyz="0 0 0.1" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.2"/></geometry></collision>
+  </link>
+  <joint name="a1" type="revolute">
+    <parent link="arm_base_link"/>
+    <child link="link1"/>
+    <origin xyz="0 0 0.11" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.9671" upper="2.9671" effort="100" velocity="1.9199"/>
+  </joint>
+  <link name="link2">
+    <collision><origin xyz="0 0 0.1" rpy="0 0 0"/><geometry><cylinder radius="0.065" length="0.2"/></geometry></collision>
+  </link>
+  <joint name="a2" type="revolute">
+    <parent link="link1"/>
+    <child link="link2"/>
+    <origin xyz="0 0 0.2005" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.0944" upper="2.0944" effort="100" velocity="1.9199"/>
+  </joint>
+  <link name="link3">
+    <collision><origin xyz="0 0 0.1" rpy="0 0 0"/><geometry><cylinder radius="0.065" length="0.2"/></geometry></collision>
+  </link>
+  <joint name="a3" type="revolute">
+    <parent link="link2"/>
+    <child link="link3"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.9671" upper="2.9671" effort="100" velocity="2.2340"/>
+  </joint>
+  <link name="link4">
+    <collision><origin xyz="0 0 0.1" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.2"/></geometry></collision>
+  </link>
+  <joint name="a4" type="revolute">
+    <parent link="link3"/>
+    <child link="link4"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/>
+    <axis xyz="0 -1 0"/>
+    <limit lower="-2.0944" upper="2.0944" effort="100" velocity="2.2340"/>
+  </joint>
+  <link name="link5">
+    <collision><origin xyz="0 0 0.095" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.19"/></geometry></collision>
+  </link>
+  <joint name="a5" type="revolute">
+    <parent link="link4"/>
+    <child link="link5"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.9671" upper="2.9671" effort="100" velocity="3.5605"/>
+  </joint>
+  <link name="link6">
+    <collision><origin xyz="0 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
+  </link>
+  <joint name="a6" type="revolute">
+    <parent link="link5"/>
+    <child link="link6"/>
+    <origin xyz="0 0 0.19" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.0944" upper="2.0944" effort="100" velocity="3.2114"/>
+  </joint>
+  <link name="link7">
+    <collision><origin xyz="0 0 0.015" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.03"/></geometry></collision>
+  </link>
+  <joint name="a7" type="revolute">
+    <parent link="link6"/>
+    <child link="link7"/>
+    <origin xyz="0 0 0.078" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.9671" upper="2.9671" effort="100" velocity="3.2114"/>
+  </joint>
+  <link name="sdh_palm">
+    <collision><origin xyz="0 0 0.045" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.09"/></geometry></collision>
+  </link>
+  <joint name="sdh_mount_joint" type="fixed">
+    <parent link="link7"/>
+    <child link="sdh_palm"/>
+    <origin xyz="0 0 0.03" rpy="0 0 0"/>
+  </joint>
+  <link name="sdh_knuckle_left"/>
+  <link name="sdh_knuckle_right"/>
+  <joint name="sdh_knuckle_joint" type="revolute">
+    <parent link="sdh_palm"/>
+    <child link="sdh_knuckle_left"/>
+    <origin xyz="0.019 0.033 0.098" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="0.0000" upper="1.5708" effort="100" velocity="1.0000"/>
+  </joint>
+  <joint name="sdh_knuckle_mimic_joint" type="revolute">
+    <parent link="sdh_palm"/>
+    <child link="sdh_knuckle_right"/>
+    <origin xyz="0.019 -0.033 0.098" rpy="0 0 0"/>
+    <axis xyz="0 0 -1"/>
+    <limit lower="0.0000" upper="1.5708" effort="100" velocity="1.0000"/>
+    <mimic joint="sdh_knuckle_joint" multiplier="1" offset="0"/>
+  </joint>
+  <link name="sdh_finger1_proximal">
+    <collision><origin xyz="0 0 0.043"/><geometry><box size="0.025 0.025 0.086"/></geometry></collision>
+  </link>
+  <joint name="sdh_finger1_proximal_joint" type="revolute">
+    <parent link="sdh_knuckle_left"/>
+    <child link="sdh_finger1_proximal"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.5708" upper="1.5708" effort="100" velocity="1.0000"/>
+  </joint>
+  <link name="sdh_finger1_distal">
+    <collision><origin xyz="0 0 0.034"/><geometry><box size="0.022 0.022 0.068"/></geometry></collision>
+  </link>
+  <joint name="sdh_finger1_distal_joint" type="revolute">
+    <parent link="sdh_finger1_proximal"/>
+    <child link="sdh_finger1_distal"/>
+    <origin xyz="0 0 0.086" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.5708" upper="1.5708" effort="100" velocity="1.0000"/>
+  </joint>
+  <link name="sdh_finger2_proximal">
+    <collision><origin xyz="0 0 0.043"/><geometry><box size="0.025 0.025 0.086"/></geometry></collision>
+  </link>
+  <joint name="sdh_finger2_proximal_joint" type="revolute">
+    <parent link="sdh_knuckle_right"/>
+    <child link="sdh_finger2_proximal"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.5708" upper="1.5708" effort="100" velocity="1.0000"/>
+  </joint>
+  <link name="sdh_finger2_distal">
+    <collision><origin xyz="0 0 0.034"/><geometry><box size="0.022 0.022 0.068"/></geometry></collision>
+  </link>
+  <joint name="sdh_finger2_distal_joint" type="revolute">
+    <parent link="sdh_finger2_proximal"/>
+    <child link="sdh_finger2_distal"/>
+    <origin xyz="0 0 0.086" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.5708" upper="1.5708" effort="100" velocity="1.0000"/>
+  </joint>
+  <link name="sdh_thumb_base"/>
+  <joint name="sdh_thumb_base_joint" type="fixed">
+    <parent link="sdh_palm"/>
+    <child link="sdh_thumb_base"/>
+    <origin xyz="-0.038 0 0.098" rpy="0 0 3.141593"/>
+  </joint>
+  <link name="sdh_thumb_proximal">
+    <collision><origin xyz="0 0 0.043"/><geometry><box size="0.025 0.025 0.086"/></geometry></collision>
+  </link>
+  <joint name="sdh_thumb_proximal_joint" type="revolute">
+    <parent link="sdh_thumb_base"/>
+    <child link="sdh_thumb_proximal"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.5708" upper="1.5708" effort="100" velocity="1.0000"/>
+  </joint>
+  <link name="sdh_thumb_distal">
+    <collision><origin xyz="0 0 0.034"/><geometry><box size="0.022 0.022 0.068"/></geometry></collision>
+  </link>
+  <joint name="sdh_thumb_distal_joint" type="revolute">
+    <parent link="sdh_thumb_proximal"/>
+    <child link="sdh_thumb_distal"/>
+    <origin xyz="0 0 0.086" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.5708" upper="1.5708" effort="100" velocity="1.0000"/>
+  </joint>
+  <link name="tcp"/>
+  <joint name="tcp_joint" type="fixed">
+    <parent link="sdh_palm"/>
+    <child link="tcp"/>
+    <origin xyz="0 0 0.22" rpy="0 0 0"/>
+  </joint>
+  <link name="hand_camera">
+    <collision><origin xyz="0 0 0"/><geometry><box size="0.03 0.06 0.03"/></geometry></collision>
+  </link>
+  <joint name="hand_camera_joint" type="fixed">
+    <parent link="sdh_palm"/>
+    <child link="hand_camera"/>
+    <origin xyz="0.065 0 0.05" rpy="0 -0.26 0"/>
+  </joint>
+</robot>

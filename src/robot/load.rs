@@ -1,0 +1,603 @@
+//! Loading a robot: the sidecar YAML (DESIGN.md "Robot description"), the URDF it names, and
+//! the collision meshes. Every problem is a diagnostic: in the sidecar at its key, in the
+//! URDF at the element it is about.
+
+use super::chain::{SerialChain, WholeBodyChain};
+use super::urdf::{self, MeshPaths, ProblemKind};
+use super::{BaseLimits, Camera, GraspType, Gripper, JointId, LinkId, Robot, tree};
+use crate::diag::{Code, Diagnostic, FileId, SourceMap, Span, did_you_mean, display_name};
+use crate::geom::Iso3;
+use crate::geom::units::Dimension;
+use crate::yaml::{self, KeyPath, Mapping, Node, Reader};
+use std::path::{Path, PathBuf};
+
+/// The built-in robot's sidecar, as shipped in `robots/default/robot.yaml`.
+pub const BUILTIN_SIDECAR: &str = include_str!("../../robots/default/robot.yaml");
+const BUILTIN_URDF: &str = include_str!("../../robots/default/robot.urdf");
+/// How the built-in robot's files are named in messages.
+const BUILTIN_DIR: &str = "robots/default (built in)";
+
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// Folders in which `package://NAME/...` mesh paths are looked for (as NAME/...).
+    pub package_paths: Vec<PathBuf>,
+}
+
+/// Loads the robot described by the sidecar file at `path`.
+pub fn load(path: &Path, options: &LoadOptions, sources: &mut SourceMap) -> (Option<Robot>, Vec<Diagnostic>) {
+    load_named(path, None, options, sources)
+}
+
+/// Loads the robot described by the sidecar file at `path`, which a program names at
+/// `named_at` (where a missing file is reported).
+pub fn load_named(
+    path: &Path,
+    named_at: Option<Span>,
+    options: &LoadOptions,
+    sources: &mut SourceMap,
+) -> (Option<Robot>, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let Some(root) = yaml::read_file(path, named_at, "robot description", sources, &mut diagnostics) else {
+        return (None, diagnostics);
+    };
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let robot = Loader { sources, diagnostics: &mut diagnostics, options }.robot(&root, Some(dir));
+    (robot, diagnostics)
+}
+
+/// Loads the robot compiled into the binary (`robot default`).
+pub fn load_builtin(sources: &mut SourceMap) -> (Option<Robot>, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let file = sources.add(&Path::new(BUILTIN_DIR).join("robot.yaml"), BUILTIN_SIDECAR.to_string());
+    let (root, parse_diagnostics) = yaml::parse(file, sources.get(file));
+    diagnostics.extend(parse_diagnostics);
+    let Some(root) = root else {
+        return (None, diagnostics);
+    };
+    let options = LoadOptions::default();
+    let robot = Loader { sources, diagnostics: &mut diagnostics, options: &options }.robot(&root, None);
+    (robot, diagnostics)
+}
+
+struct Loader<'a> {
+    sources: &'a mut SourceMap,
+    diagnostics: &'a mut Vec<Diagnostic>,
+    options: &'a LoadOptions,
+}
+
+const SIDECAR_KEYS: &[&str] = &["urdf", "base", "arm", "gripper", "cameras"];
+
+impl Loader<'_> {
+    fn push(&mut self, d: Diagnostic) {
+        self.diagnostics.push(d);
+    }
+
+    /// `dir` is the sidecar's folder, `None` for the built-in robot.
+    fn robot(&mut self, root: &Node, dir: Option<&Path>) -> Option<Robot> {
+        let file = KeyPath::File("robot description");
+        let mut r = Reader { diagnostics: self.diagnostics };
+        let top = r.mapping(root, &file, SIDECAR_KEYS, &["urdf", "arm"])?;
+        let urdf_node = top.get("urdf")?;
+        let urdf_name = r.string(urdf_node, &file.key("urdf"))?;
+        // Every section is read before giving up, so that one run reports all its problems.
+        let base = match top.get("base") {
+            Some(n) => read_base(&mut r, n, &file.key("base")),
+            None => Some((["x".into(), "y".into(), "theta".into()], BaseLimits::default())),
+        };
+        let arm_path = file.key("arm");
+        let arm =
+            top.get("arm").and_then(|n| r.mapping(n, &arm_path, &["root", "tip", "acceleration"], &["root", "tip"]));
+        let acceleration = match arm.as_ref().and_then(|a| a.get("acceleration")) {
+            Some(n) => r.positive(n, &arm_path.key("acceleration"), Dimension::Unitless).map(Some),
+            None => Some(None),
+        };
+
+        let (urdf_file, urdf_text, urdf_dir) = self.urdf_text(dir, &urdf_name, urdf_node.span)?;
+        let description = match urdf::parse(&urdf_text) {
+            Ok(d) => d,
+            Err(why) => {
+                self.push(
+                    Diagnostic::new(
+                        Code::UrdfSyntax,
+                        Span::new(urdf_file, 0, 0),
+                        format!("the URDF does not parse: {why}"),
+                    )
+                    .help("check that it is well-formed XML with `<robot>`, `<link>` and `<joint>` elements"),
+                );
+                return None;
+            }
+        };
+        let paths = MeshPaths { urdf_dir: urdf_dir.as_deref(), package_paths: &self.options.package_paths };
+        let mut converted = urdf::convert(&description, &paths);
+        let mut failed = false;
+        for p in &converted.problems {
+            let code = match p.kind {
+                ProblemKind::Tree => Code::KinematicTree,
+                ProblemKind::Joint => Code::JointDefinition,
+                ProblemKind::Mesh => Code::Mesh,
+                ProblemKind::Assumed => Code::Assumed,
+            };
+            failed |= code.severity() == crate::diag::Severity::Error;
+            let span = element_span(&urdf_text, urdf_file, p.element.0, &p.element.1);
+            self.diagnostics.push(Diagnostic::new(code, span, p.message.clone()).help(p.help.clone()));
+        }
+        let tree = if failed { None } else { self.tree(&mut converted, &urdf_text, urdf_file) };
+        let names = Names { links: &converted.links, joints: &converted.joints };
+
+        // Gripper and cameras name links and joints: checked whenever the URDF converted.
+        let mut r = Reader { diagnostics: self.diagnostics };
+        let gripper = match top.get("gripper") {
+            Some(n) => read_gripper(&mut r, n, &file.key("gripper"), &names).map(Some),
+            None => Some(None),
+        };
+        let cameras = top
+            .get("cameras")
+            .map_or_else(|| Some(Vec::new()), |n| read_cameras(&mut r, n, &file.key("cameras"), &names));
+
+        // The arm chain.
+        let arm = arm?;
+        let find_link = |r: &mut Reader, key: &str| -> Option<LinkId> {
+            let node = arm.get(key)?;
+            let name = r.string(node, &arm_path.key(key))?;
+            names.link_id(&name).or_else(|| {
+                let help = did_you_mean(&name, names.links.iter().map(|l| l.name.as_str()))
+                    .unwrap_or_else(|| "name a link of the URDF".into());
+                r.push(
+                    Diagnostic::new(Code::UnknownName, node.span, format!("the URDF has no link `{name}`")).help(help),
+                );
+                None
+            })
+        };
+        let arm_root = find_link(&mut r, "root");
+        let arm_tip = find_link(&mut r, "tip");
+        let (root_link, topological) = tree?;
+        let (arm_root, arm_tip) = (arm_root?, arm_tip?);
+        let chain_problem = |e: String| {
+            Diagnostic::new(Code::Chain, arm.get("tip").map_or(arm.span, |n| n.span), e)
+                .help("`arm.root` and `arm.tip` name the ends of the serial chain used for IK; the tip must be a descendant of the root")
+        };
+        let serial = match SerialChain::try_new(&converted.links, &converted.joints, arm_root, arm_tip) {
+            Ok(c) if c.joints.is_empty() => {
+                self.push(chain_problem("the arm chain has no movable joint".into()));
+                return None;
+            }
+            Ok(c) => c,
+            Err(e) => {
+                self.push(chain_problem(e.to_string()));
+                return None;
+            }
+        };
+        let base_from_arm_root = self.base_to_arm_root(&converted, root_link, arm_root, &urdf_text, urdf_file)?;
+        let mut joints = converted.joints;
+        let acceleration = acceleration?;
+        let mut unlimited = Vec::new();
+        for cj in &serial.joints {
+            let joint = &mut joints[cj.joint.0 as usize];
+            match acceleration {
+                Some(a) if !joint.limits.acceleration.is_finite() => joint.limits.acceleration = a,
+                _ if !joint.limits.acceleration.is_finite() => unlimited.push(format!("`{}`", joint.name)),
+                _ => {}
+            }
+        }
+        if !unlimited.is_empty() {
+            self.push(
+                Diagnostic::new(Code::Assumed, arm.span, format!("arm joints {} have no acceleration limit", unlimited.join(", ")))
+                    .help("set `arm.acceleration` in the robot description, or `acceleration` in the joints' `<limit>` (URDF 1.2)"),
+            );
+        }
+        // The chain copies joint limits: make it again with the accelerations filled in.
+        let serial = SerialChain::try_new(&converted.links, &joints, arm_root, arm_tip).ok()?;
+        let (virtual_names, base) = base?;
+        let robot = Robot {
+            name: converted.name,
+            links: converted.links,
+            joints,
+            root: root_link,
+            topological,
+            chain: WholeBodyChain { virtual_names, base_from_arm_root, arm: serial },
+            base,
+            gripper: gripper?,
+            cameras: cameras?,
+        };
+        let errors = self.diagnostics.iter().any(|d| d.is_error());
+        (!errors).then_some(robot)
+    }
+
+    /// The URDF's file id, text and folder (`None` folder for the built-in robot).
+    fn urdf_text(
+        &mut self,
+        dir: Option<&Path>,
+        urdf_name: &str,
+        named_at: Span,
+    ) -> Option<(FileId, String, Option<PathBuf>)> {
+        match dir {
+            Some(dir) => {
+                let path = dir.join(urdf_name);
+                match std::fs::read_to_string(&path) {
+                    Ok(text) => {
+                        let file = self.sources.add(&path, text.clone());
+                        Some((file, text, Some(path.parent().unwrap_or(Path::new("")).to_path_buf())))
+                    }
+                    Err(e) => {
+                        self.push(
+                            Diagnostic::new(
+                                Code::ProgramStructure,
+                                named_at,
+                                format!(
+                                    "cannot read the URDF `{}`: {}",
+                                    display_name(&path),
+                                    crate::diag::io_reason(&e)
+                                ),
+                            )
+                            .help("the URDF path is relative to the robot description's folder"),
+                        );
+                        None
+                    }
+                }
+            }
+            None if urdf_name == "robot.urdf" => {
+                let file = self.sources.add(&Path::new(BUILTIN_DIR).join("robot.urdf"), BUILTIN_URDF.to_string());
+                Some((file, BUILTIN_URDF.to_string(), None))
+            }
+            None => {
+                self.push(
+                    Diagnostic::new(
+                        Code::ProgramStructure,
+                        named_at,
+                        format!("the built-in robot has no URDF `{urdf_name}`"),
+                    )
+                    .help("the built-in robot's URDF is `robot.urdf`"),
+                );
+                None
+            }
+        }
+    }
+
+    /// The kinematic tree, or its problems reported at the URDF elements.
+    fn tree(&mut self, converted: &mut urdf::Converted, text: &str, file: FileId) -> Option<(LinkId, Vec<JointId>)> {
+        match tree::build(&mut converted.links, &converted.joints) {
+            Ok(t) => Some(t),
+            Err(errors) => {
+                for e in errors {
+                    let (kind, name) = match &e {
+                        tree::TreeError::TwoParents { second, .. } => ("joint", second.clone()),
+                        tree::TreeError::Cycle { joints } => ("joint", joints[0].clone()),
+                        // The last root listed is usually the stray one.
+                        tree::TreeError::Roots { links } => ("link", links.last().cloned().unwrap_or_default()),
+                    };
+                    self.push(
+                        Diagnostic::new(Code::KinematicTree, element_span(text, file, kind, &name), e.to_string())
+                            .help("a robot's links form one tree: one root link, every other link the child of exactly one joint"),
+                    );
+                }
+                None
+            }
+        }
+    }
+
+    /// The arm root's pose in the base frame. Movable joints between the base and the arm root
+    /// are held at 0 (with a warning).
+    fn base_to_arm_root(
+        &mut self,
+        c: &urdf::Converted,
+        root: LinkId,
+        arm_root: LinkId,
+        text: &str,
+        file: FileId,
+    ) -> Option<Iso3> {
+        let mut pose = Iso3::identity();
+        let mut link = arm_root;
+        while link != root {
+            let j = &c.joints[c.links[link.0 as usize].parent_joint?.0 as usize];
+            if j.kind.is_movable() {
+                self.push(
+                    Diagnostic::new(
+                        Code::Assumed,
+                        element_span(text, file, "joint", &j.name),
+                        format!(
+                            "joint `{}` lies between the base and the arm root; the whole-body chain holds it at 0",
+                            j.name
+                        ),
+                    )
+                    .help("make `arm.root` a link below it to let IK use it"),
+                );
+            }
+            pose = j.parent_from_origin * j.motion(0.0) * pose;
+            link = j.parent;
+        }
+        Some(pose)
+    }
+}
+
+fn read_base(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<([String; 3], BaseLimits)> {
+    let m = r.mapping(node, path, &["type", "virtual_joints", "limits"], &[])?;
+    let mut ok = true;
+    if let Some(t) = m.get("type") {
+        let kind = r.string(t, &path.key("type"));
+        if kind.as_deref().is_some_and(|k| k != "omni") {
+            r.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    t.span,
+                    format!("base type `{}` is not supported", kind.as_deref().unwrap_or_default()),
+                )
+                .help("skillasm models omnidirectional bases (`type: omni`)"),
+            );
+        }
+        ok &= kind.as_deref() == Some("omni");
+    }
+    let mut names = ["x".to_string(), "y".to_string(), "theta".to_string()];
+    if let Some(n) = m.get("virtual_joints") {
+        let p = path.key("virtual_joints");
+        match r.list(n, &p, "three names") {
+            Some(items) if items.len() == 3 => {
+                for (i, item) in items.iter().enumerate() {
+                    match r.string(item, &p.index(i)) {
+                        Some(name) => names[i] = name,
+                        None => ok = false,
+                    }
+                }
+            }
+            Some(items) => {
+                r.push(
+                    Diagnostic::new(Code::Schema, n.span, format!("`{p}` must name 3 joints, found {}", items.len()))
+                        .help("write `[x, y, theta]`"),
+                );
+                ok = false;
+            }
+            None => ok = false,
+        }
+    }
+    let mut limits = BaseLimits::default();
+    if let Some(n) = m.get("limits") {
+        let p = path.key("limits");
+        match r.mapping(n, &p, &["v", "w", "a", "alpha"], &[]) {
+            Some(l) => {
+                for (key, slot) in [
+                    ("v", &mut limits.v_m_s),
+                    ("w", &mut limits.w_rad_s),
+                    ("a", &mut limits.a_m_s2),
+                    ("alpha", &mut limits.alpha_rad_s2),
+                ] {
+                    if let Some(v) = l.get(key) {
+                        match r.positive(v, &p.key(key), Dimension::Unitless) {
+                            Some(value) => *slot = value,
+                            None => ok = false,
+                        }
+                    }
+                }
+            }
+            None => ok = false,
+        }
+    }
+    ok.then_some((names, limits))
+}
+
+/// Link and joint lookup by name, before the robot is assembled.
+struct Names<'a> {
+    links: &'a [super::Link],
+    joints: &'a [super::Joint],
+}
+
+impl Names<'_> {
+    fn link_id(&self, name: &str) -> Option<LinkId> {
+        self.links.iter().position(|l| l.name == name).map(|i| LinkId(i as u32))
+    }
+
+    fn joint_id(&self, name: &str) -> Option<JointId> {
+        self.joints.iter().position(|j| j.name == name).map(|i| JointId(i as u32))
+    }
+
+    fn joint(&self, id: JointId) -> &super::Joint {
+        &self.joints[id.0 as usize]
+    }
+}
+
+fn joint_named(r: &mut Reader, robot: &Names, node: &Node, path: &KeyPath) -> Option<JointId> {
+    let name = r.string(node, path)?;
+    match robot.joint_id(&name) {
+        Some(j) if robot.joint(j).kind.is_movable() => Some(j),
+        Some(_) => {
+            r.push(
+                Diagnostic::new(Code::InvalidValue, node.span, format!("`{name}` is a fixed joint"))
+                    .help("gripper joints move"),
+            );
+            None
+        }
+        None => {
+            let help = did_you_mean(&name, robot.joints.iter().map(|j| j.name.as_str()))
+                .unwrap_or_else(|| "name a joint of the URDF".into());
+            r.push(Diagnostic::new(Code::UnknownName, node.span, format!("the URDF has no joint `{name}`")).help(help));
+            None
+        }
+    }
+}
+
+fn read_gripper(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> Option<Gripper> {
+    let m = r.mapping(node, path, &["joints", "groups", "types", "max_width"], &["joints", "max_width"])?;
+    let jp = path.key("joints");
+    let items = r.list(m.get("joints")?, &jp, "joint names")?;
+    let mut joints = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        joints.push(joint_named(r, robot, item, &jp.index(i))?);
+    }
+    let max_width_m = r.positive(m.get("max_width")?, &path.key("max_width"), Dimension::Length)?;
+    let mut groups = Vec::new();
+    if let Some(n) = m.get("groups") {
+        let gp = path.key("groups");
+        for (i, group) in r.list(n, &gp, "lists of joint names")?.iter().enumerate() {
+            let ip = gp.index(i);
+            let mut ids = Vec::new();
+            for (k, item) in r.list(group, &ip, "joint names")?.iter().enumerate() {
+                let id = joint_named(r, robot, item, &ip.index(k))?;
+                if !joints.contains(&id) {
+                    r.push(
+                        Diagnostic::new(
+                            Code::InvalidValue,
+                            item.span,
+                            format!("`{}` is in a group but not in `gripper.joints`", robot.joint(id).name),
+                        )
+                        .help("groups partition the gripper's actuated joints"),
+                    );
+                    return None;
+                }
+                ids.push(id);
+            }
+            groups.push(ids);
+        }
+    }
+    let mut types = Vec::new();
+    if let Some(n) = m.get("types") {
+        let tp = path.key("types");
+        let t = r.mapping(n, &tp, &[], &[])?;
+        for (name, _, value) in t.entries() {
+            let p = tp.key(name);
+            let e = r.mapping(value, &p, &["open", "close"], &["open", "close"])?;
+            let posture = |r: &mut Reader, key: &str| -> Option<Vec<f64>> {
+                let kp = p.key(key);
+                let node = e.get(key)?;
+                let values: Vec<f64> = r
+                    .list(node, &kp, "joint positions")?
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| r.number(v, &kp.index(i), Dimension::Unitless))
+                    .collect::<Option<_>>()?;
+                if values.len() != joints.len() {
+                    r.push(
+                        Diagnostic::new(
+                            Code::Schema,
+                            node.span,
+                            format!("`{kp}` has {} positions for {} gripper joints", values.len(), joints.len()),
+                        )
+                        .help("give one position per joint of `gripper.joints`, in that order"),
+                    );
+                    return None;
+                }
+                for (v, &j) in values.iter().zip(&joints) {
+                    if !robot.joint(j).limits.contains(*v) {
+                        r.push(
+                            Diagnostic::new(
+                                Code::InvalidValue,
+                                node.span,
+                                format!("`{kp}` puts `{}` at {v}, outside its limits", robot.joint(j).name),
+                            )
+                            .help("postures stay within the joints' URDF limits"),
+                        );
+                        return None;
+                    }
+                }
+                Some(values)
+            };
+            let open = posture(r, "open");
+            let close = posture(r, "close");
+            types.push(GraspType { name: name.to_string(), open: open?, close: close? });
+        }
+    }
+    Some(Gripper { joints, groups, types, max_width_m })
+}
+
+fn read_cameras(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> Option<Vec<Camera>> {
+    let m = r.mapping(node, path, &[], &[])?;
+    let cameras: Vec<Option<Camera>> =
+        m.entries().map(|(name, _, value)| read_camera(r, name, value, &path.key(name), robot)).collect();
+    cameras.into_iter().collect()
+}
+
+const CAMERA_KEYS: &[&str] = &["link", "fx", "fy", "cx", "cy", "width", "height", "range", "noise"];
+
+fn read_camera(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &Names) -> Option<Camera> {
+    let m: Mapping = r.mapping(node, path, CAMERA_KEYS, &["link", "fx", "fy", "width", "height", "range", "noise"])?;
+    let link_node = m.get("link")?;
+    let link_name = r.string(link_node, &path.key("link"))?;
+    let Some(link) = robot.link_id(&link_name) else {
+        let help = did_you_mean(&link_name, robot.links.iter().map(|l| l.name.as_str()))
+            .unwrap_or_else(|| "name a link of the URDF".into());
+        r.push(
+            Diagnostic::new(Code::UnknownName, link_node.span, format!("the URDF has no link `{link_name}`"))
+                .help(help),
+        );
+        return None;
+    };
+    let fx = r.positive(m.get("fx")?, &path.key("fx"), Dimension::Unitless);
+    let fy = r.positive(m.get("fy")?, &path.key("fy"), Dimension::Unitless);
+    let pixels = |r: &mut Reader, key: &str| -> Option<u32> {
+        let v = r.positive(m.get(key)?, &path.key(key), Dimension::Unitless)?;
+        if v.fract() != 0.0 || v > 100_000.0 {
+            r.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    m.get(key)?.span,
+                    format!("`{}` must be a whole number of pixels", path.key(key)),
+                )
+                .help("write it like `640`"),
+            );
+            return None;
+        }
+        Some(v as u32)
+    };
+    let width = pixels(r, "width");
+    let height = pixels(r, "height");
+    let range_node = m.get("range")?;
+    let range = r.numbers::<2>(range_node, &path.key("range"), Dimension::Length);
+    if let Some([near, far]) = range
+        && !(near >= 0.0 && far > near)
+    {
+        r.push(
+            Diagnostic::new(
+                Code::InvalidValue,
+                range_node.span,
+                format!("`{}` must be [near, far] with 0 <= near < far", path.key("range")),
+            )
+            .help("write it like `[0.3, 4.0]` (metres)"),
+        );
+        return None;
+    }
+    let noise_node = m.get("noise")?;
+    let noise = r.number(noise_node, &path.key("noise"), Dimension::Length);
+    if noise.is_some_and(|n| n < 0.0) {
+        r.push(
+            Diagnostic::new(Code::InvalidValue, noise_node.span, "`noise` must not be negative")
+                .help("the standard deviation of depth noise, in metres"),
+        );
+        return None;
+    }
+    let (width, height) = (width?, height?);
+    let centre = |r: &mut Reader, key: &str, default: f64| match m.get(key) {
+        Some(n) => r.number(n, &path.key(key), Dimension::Unitless),
+        None => Some(default),
+    };
+    let cx = centre(r, "cx", f64::from(width) / 2.0)?;
+    let cy = centre(r, "cy", f64::from(height) / 2.0)?;
+    let [near, far] = range?;
+    Some(Camera {
+        name: name.to_string(),
+        link,
+        fx: fx?,
+        fy: fy?,
+        cx,
+        cy,
+        width_px: width,
+        height_px: height,
+        range_m: (near, far),
+        noise_m: noise?,
+    })
+}
+
+/// Where a `<joint name="...">` or `<link name="...">` stands in the URDF text (its name), or
+/// the start of the file if it cannot be found.
+fn element_span(text: &str, file: FileId, tag: &str, name: &str) -> Span {
+    for quote in ['"', '\''] {
+        let needle = format!("name={quote}{name}{quote}");
+        for (at, _) in text.match_indices(&needle) {
+            let open = text[..at].rfind('<');
+            if let Some(open) = open
+                && text[open + 1..].starts_with(tag)
+                && !text[open..at].contains('>')
+            {
+                let start = at + 6;
+                return Span::new(file, start, start + name.len());
+            }
+        }
+    }
+    Span::new(file, 0, 0)
+}

@@ -1,0 +1,28 @@
+<?xml version="1.0"?>
+<robot name="bad">
+  <link name="base"><collision><geometry><mesh filename="meshes/missing.stl"/></geometry></collision></link>
+  <link name="l1"><collision><geometry><mesh filename="package://nowhere/meshes/arm.stl"/></geometry></collision></link>
+  <link name="l2"><collision><geometry><mesh filename="arm.dae"/></geometry></collision></link>
+  <link name="l3"><collision><geometry><box size="0.1 0 0.1"/></geometry></collision></link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="l1"/>
+    <origin xyz="0 0 0.2"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/>
+    <child link="l2"/>
+    <origin xyz="0 0 0.2"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j3" type="revolute">
+    <parent link="l2"/>
+    <child link="l3"/>
+    <origin xyz="0 0 0.2"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>

@@ -1,0 +1,4 @@
+<robot name="bad">
+  <link name="base">
+  <joint name="j1" type="revolute">
+</robot>

@@ -1,0 +1,4 @@
+# a URDF that is not well-formed XML
+urdf: "not_xml.urdf"
+arm: { root: base, tip: l3 }
+

@@ -1,0 +1,333 @@
+//! The robot model and IK: kinematics properties, robots the project did not write for
+//! itself, broken robot descriptions (golden diagnostics), and IK that fails cleanly.
+
+use rand::{Rng, SeedableRng, rngs::StdRng};
+use skillasm::diag::{Code, SourceMap, render_text};
+use skillasm::kinematics::bench::{random_config, random_rotation};
+use skillasm::kinematics::{
+    Budget, CameraAxis, Cost, IkDatabase, IkOptions, JointLimitAvoidance, Mode, Solver, Tolerance, pose_error,
+};
+use skillasm::robot::{self, LoadOptions, Robot, base_command, manipulability, virtual_velocity};
+use std::path::{Path, PathBuf};
+
+fn builtin() -> Robot {
+    let mut sources = SourceMap::new();
+    let (robot, diagnostics) = robot::load_builtin(&mut sources);
+    assert!(diagnostics.is_empty(), "{}", render_text(&diagnostics, &sources));
+    robot.expect("the built-in robot loads")
+}
+
+fn load(path: &str, package_paths: &[&str]) -> Robot {
+    let mut sources = SourceMap::new();
+    let options = LoadOptions { package_paths: package_paths.iter().map(PathBuf::from).collect() };
+    let (robot, diagnostics) = robot::load(Path::new(path), &options, &mut sources);
+    let errors: Vec<_> = diagnostics.iter().filter(|d| d.is_error()).cloned().collect();
+    assert!(errors.is_empty(), "{}", render_text(&errors, &sources));
+    robot.unwrap_or_else(|| panic!("{path} loads"))
+}
+
+/// The robots of the tests: the built-in one, its SDH variant, and three written in other
+/// conventions (a six-axis arm with rpy origins, skewed axes with a prismatic and a
+/// continuous joint, collision meshes through package://).
+fn robots() -> Vec<(&'static str, Robot)> {
+    vec![
+        ("built-in", builtin()),
+        ("sdh", load("robots/default/robot_sdh.yaml", &[])),
+        ("six_axis", load("tests/data/robot/ok/six_axis.yaml", &[])),
+        ("skewed", load("tests/data/robot/ok/skewed.yaml", &[])),
+        ("demo_arm", load("tests/data/robot/pkg/demo_arm/robot.yaml", &["tests/data/robot/packages"])),
+    ]
+}
+
+const ATTEMPTS: Budget = Budget::Attempts(60);
+
+#[test]
+fn fk_of_ik_lands_on_the_target() {
+    for (name, robot) in robots() {
+        let chain = &robot.chain;
+        let mut solver = Solver::new(chain);
+        let mut rng = StdRng::seed_from_u64(11);
+        let start: Vec<f64> = vec![0.0; chain.dof()];
+        for mode in [Mode::ArmOnly, Mode::WholeBody] {
+            let options = IkOptions { mode, budget: ATTEMPTS, ..IkOptions::default() };
+            let mut solved = 0;
+            let trials = 60;
+            for _ in 0..trials {
+                let truth = random_config(chain, mode, &start, &mut rng);
+                let target = chain.tip(&truth);
+                match solver.solve(&target, &start, &options, &[], &mut rng) {
+                    Ok(s) => {
+                        let (dp, dr) = pose_error(&target, &chain.tip(&s.q));
+                        assert!(
+                            dp.norm() <= 1e-5 && dr.norm() <= 1e-4,
+                            "{name}: reported converged but misses by {dp:?} {dr:?}"
+                        );
+                        for (i, v) in s.q.iter().enumerate() {
+                            assert!(v.is_finite());
+                            assert!(
+                                chain.wraps(i) || chain.limits(i).contains(*v),
+                                "{name}: coordinate {i} at {v} is outside its limits"
+                            );
+                            if !mode.moves(i) {
+                                assert_eq!(*v, start[i], "{name}: {mode:?} moved coordinate {i}");
+                            }
+                        }
+                        solved += 1;
+                    }
+                    Err(f) => assert!(f.best.iter().all(|v| v.is_finite())),
+                }
+            }
+            let needed = if chain.arm.joints.len() >= 6 { trials } else { trials * 9 / 10 };
+            assert!(solved >= needed, "{name} {mode:?}: {solved} of {trials} reachable targets solved");
+        }
+    }
+}
+
+#[test]
+fn jacobian_matches_finite_differences() {
+    for (name, robot) in robots() {
+        let chain = &robot.chain;
+        let mut rng = StdRng::seed_from_u64(3);
+        for _ in 0..20 {
+            let q = random_config(chain, Mode::WholeBody, &vec![0.0; chain.dof()], &mut rng);
+            let j = chain.jacobian(&q);
+            let h = 1e-6;
+            for i in 0..chain.dof() {
+                let (mut plus, mut minus) = (q.clone(), q.clone());
+                plus[i] += h;
+                minus[i] -= h;
+                let (a, b) = (chain.tip(&plus), chain.tip(&minus));
+                let dv = (a.translation.vector - b.translation.vector) / (2.0 * h);
+                let dw = (a.rotation * b.rotation.inverse()).scaled_axis() / (2.0 * h);
+                for r in 0..3 {
+                    assert!((j[(r, i)] - dv[r]).abs() < 1e-5, "{name}: dv/dq{i} row {r}: {} vs {}", j[(r, i)], dv[r]);
+                    assert!(
+                        (j[(r + 3, i)] - dw[r]).abs() < 1e-5,
+                        "{name}: dw/dq{i} row {r}: {} vs {}",
+                        j[(r + 3, i)],
+                        dw[r]
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn manipulability_vanishes_at_a_singularity() {
+    let robot = builtin();
+    let chain = &robot.chain;
+    // The arm stretched straight up: joints 1, 3, 5 and 7 share one axis.
+    let stretched = vec![0.0; chain.dof()];
+    let arm_jacobian = |q: &[f64]| chain.jacobian(q).columns(3, chain.dof() - 3).into_owned();
+    assert!(manipulability(&arm_jacobian(&stretched)) < 1e-9);
+    let bent: Vec<f64> = [0.0, 0.0, 0.0, 0.3, 0.8, -0.2, -1.2, 0.4, 0.9, 0.1].to_vec();
+    assert!(manipulability(&arm_jacobian(&bent)) > 1e-3);
+    // The base cannot lift the tip: stretched straight up, the whole body is singular too.
+    assert!(manipulability(&chain.jacobian(&stretched)) < 1e-9);
+}
+
+#[test]
+fn base_velocity_map_round_trips() {
+    let mut rng = StdRng::seed_from_u64(5);
+    for _ in 0..1000 {
+        let theta = rng.random_range(-10.0..10.0);
+        let qdot = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+        let back = virtual_velocity(theta, base_command(theta, qdot));
+        for k in 0..3 {
+            assert!((back[k] - qdot[k]).abs() < 1e-12);
+        }
+    }
+    // Heading along world y: world x motion is a sideways (negative y) command.
+    let c = base_command(std::f64::consts::FRAC_PI_2, [1.0, 0.0, 0.5]);
+    assert!((c[0]).abs() < 1e-12 && (c[1] + 1.0).abs() < 1e-12 && (c[2] - 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn one_forward_kinematics_for_links_chain_and_attachments() {
+    for (name, robot) in robots() {
+        let chain = &robot.chain;
+        let mut rng = StdRng::seed_from_u64(9);
+        for _ in 0..20 {
+            let q = random_config(chain, Mode::WholeBody, &vec![0.0; chain.dof()], &mut rng);
+            let mut values = robot.zero_values();
+            robot.set_chain_config(&mut values, &q);
+            assert_eq!(robot.chain_config(&values), q);
+            let poses = robot.link_poses(&values);
+            let frames = chain.frames(&q);
+            let close = |a: &skillasm::geom::Iso3, b: &skillasm::geom::Iso3| {
+                (a.translation.vector - b.translation.vector).norm() < 1e-9 && a.rotation.angle_to(&b.rotation) < 1e-9
+            };
+            assert!(close(&poses[chain.arm.tip.0 as usize], &frames.world_from_tip), "{name}: tip");
+            for (link, pose) in poses.iter().enumerate() {
+                let id = robot::LinkId(link as u32);
+                if let Some(a) = chain.attachment(&robot, id) {
+                    // Links off the chain behind movable joints are held at 0; compare only
+                    // those whose path to the chain is fixed (or whose joints are at 0).
+                    let attached = chain.attached_pose(&frames, &a);
+                    let off_chain_moving = {
+                        let mut l = id;
+                        let mut moving = false;
+                        while let Some(j) = robot.link(l).parent_joint {
+                            let joint = robot.joint(j);
+                            if chain.arm.joints.iter().any(|c| c.joint == j) {
+                                break;
+                            }
+                            moving |= joint.kind.is_movable() && values.joints[j.0 as usize] != 0.0;
+                            l = joint.parent;
+                        }
+                        moving
+                    };
+                    if !off_chain_moving {
+                        assert!(close(&attached, pose), "{name}: attachment of {}", robot.links[link].name);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn unreachable_and_invalid_targets_fail_cleanly() {
+    let robot = builtin();
+    let chain = &robot.chain;
+    let mut solver = Solver::new(chain);
+    let mut rng = StdRng::seed_from_u64(1);
+    let start = vec![0.0; chain.dof()];
+    let options = IkOptions { mode: Mode::ArmOnly, budget: Budget::Attempts(5), ..IkOptions::default() };
+    let far = skillasm::geom::Iso3::translation(10.0, 0.0, 1.0);
+    let failure = solver.solve(&far, &start, &options, &[], &mut rng).expect_err("10 m is out of reach");
+    assert!(failure.position_error_m > 8.0 && failure.position_error_m.is_finite());
+    assert!(failure.best.iter().all(|v| v.is_finite()));
+    assert!(!failure.invalid_input);
+    assert!(failure.to_string().contains("misses by"));
+    let nan = skillasm::geom::Iso3::translation(f64::NAN, 0.0, 1.0);
+    let failure = solver.solve(&nan, &start, &options, &[], &mut rng).expect_err("NaN target");
+    assert!(failure.invalid_input);
+    assert!(failure.best.iter().all(|v| v.is_finite()));
+    let failure =
+        solver.solve(&chain.tip(&start), &[f64::INFINITY; 10], &options, &[], &mut rng).expect_err("bad seed");
+    assert!(failure.invalid_input);
+    let failure = solver.solve(&chain.tip(&start), &[0.0; 4], &options, &[], &mut rng).expect_err("short seed");
+    assert!(failure.invalid_input);
+}
+
+#[test]
+fn null_space_costs_are_lowered_without_leaving_the_target() {
+    let robot = builtin();
+    let chain = &robot.chain;
+    let mut solver = Solver::new(chain);
+    let mut rng = StdRng::seed_from_u64(21);
+    let head = robot.cameras.iter().find(|c| c.name == "head").expect("head camera");
+    let attachment = chain.attachment(&robot, head.link).expect("the head camera rides on the base");
+    let start = vec![0.0; chain.dof()];
+    let options = IkOptions { mode: Mode::WholeBody, budget: Budget::Attempts(40), ..IkOptions::default() };
+    let mut better = 0;
+    for _ in 0..10 {
+        let target = skillasm::geom::Iso3::from_parts(
+            skillasm::geom::Vec3::new(rng.random_range(0.8..1.2), rng.random_range(-0.3..0.3), 0.85).into(),
+            skillasm::geom::Rot3::from_axis_angle(&skillasm::geom::Vec3::y_axis(), std::f64::consts::PI),
+        );
+        let part = skillasm::geom::Pt3::from(target.translation.vector);
+        let camera = CameraAxis { attachment, point: part, weight: 1.0 };
+        let plain = solver.solve(&target, &start, &options, &[], &mut StdRng::seed_from_u64(1)).expect("reachable");
+        let steered = solver
+            .solve(&target, &start, &options, &[&camera], &mut StdRng::seed_from_u64(1))
+            .expect("reachable with the camera cost");
+        let (dp, dr) = pose_error(&target, &chain.tip(&steered.q));
+        assert!(dp.norm() <= 1e-5 && dr.norm() <= 1e-4);
+        let cost = |q: &[f64]| camera.value(chain, q, &chain.frames(q));
+        if cost(&steered.q) < cost(&plain.q) {
+            better += 1;
+        }
+    }
+    assert!(better >= 8, "the camera cost was lowered in only {better} of 10 solves");
+
+    // Eq. 5.10 near a limit: positive inside the soft band, zero in the middle, gradient away
+    // from the limit.
+    let limits = JointLimitAvoidance { alpha: 1.0, soft_fraction: 0.1 };
+    let mut q = vec![0.0; chain.dof()];
+    assert_eq!(limits.value(chain, &q, &chain.frames(&q)), 0.0);
+    q[4] = chain.limits(4).upper - 0.01;
+    let mut grad = vec![0.0; chain.dof()];
+    limits.gradient(chain, &q, &chain.frames(&q), &mut grad);
+    assert!(limits.value(chain, &q, &chain.frames(&q)) > 0.0 && grad[4] > 0.0);
+}
+
+#[test]
+fn ik_database_returns_the_nearest_solution() {
+    let robot = builtin();
+    let chain = &robot.chain;
+    let mut db = IkDatabase::new(0.1);
+    let mut rng = StdRng::seed_from_u64(4);
+    let mut stored = Vec::new();
+    for _ in 0..300 {
+        let q = random_config(chain, Mode::WholeBody, &vec![0.0; chain.dof()], &mut rng);
+        let pose = chain.tip(&q);
+        db.insert(pose, q.clone());
+        stored.push((pose, q));
+    }
+    for (pose, q) in stored.iter().take(50) {
+        assert_eq!(db.nearest(pose), Some(q.as_slice()));
+    }
+    let far =
+        skillasm::geom::Iso3::from_parts(skillasm::geom::Vec3::new(50.0, 0.0, 0.0).into(), random_rotation(&mut rng));
+    assert!(db.nearest(&far).is_none());
+    assert!(db.random(&mut rng).is_some());
+    let _ = Tolerance::default();
+}
+
+/// Broken robot descriptions: every problem is a diagnostic naming the joint or link, at its
+/// place in the URDF or the sidecar, and the robot does not load.
+#[test]
+fn broken_robots_golden() {
+    let mut failures = Vec::new();
+    let mut files: Vec<PathBuf> = std::fs::read_dir("tests/data/robot/err")
+        .expect("test data")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10);
+    let mut seen = std::collections::HashSet::new();
+    for file in files {
+        let mut sources = SourceMap::new();
+        let (robot, diagnostics) = robot::load(&file, &LoadOptions::default(), &mut sources);
+        assert!(robot.is_none(), "{} should not load", file.display());
+        assert!(diagnostics.iter().any(|d| d.is_error()));
+        seen.extend(diagnostics.iter().map(|d| d.code));
+        let rendered = render_text(&diagnostics, &sources);
+        let expected = file.with_extension("stderr");
+        if std::env::var_os("UPDATE_EXPECT").is_some() {
+            std::fs::write(&expected, &rendered).expect("write expected");
+            continue;
+        }
+        let want = std::fs::read_to_string(&expected).unwrap_or_default();
+        if want != rendered {
+            failures.push(format!("--- {} (expected)\n{want}\n+++ actual\n{rendered}", expected.display()));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    for code in
+        [Code::UrdfSyntax, Code::KinematicTree, Code::Chain, Code::JointDefinition, Code::Mesh, Code::UnknownName]
+    {
+        assert!(seen.contains(&code), "no broken robot produces {}", code.as_str());
+    }
+}
+
+#[test]
+fn package_paths_are_resolved() {
+    let mut sources = SourceMap::new();
+    let (without, diagnostics) =
+        robot::load(Path::new("tests/data/robot/pkg/demo_arm/robot.yaml"), &LoadOptions::default(), &mut sources);
+    assert!(without.is_none());
+    let text = render_text(&diagnostics, &sources);
+    assert!(text.contains("package `shared_meshes` was not found") && text.contains("link `tool`"), "{text}");
+    let robot = load("tests/data/robot/pkg/demo_arm/robot.yaml", &["tests/data/robot/packages"]);
+    let base = robot.link(robot.root);
+    assert!(matches!(base.collisions[0].shape, skillasm::geom::shape::Shape::Mesh(_)));
+    // The scale attribute shrinks the 30 cm link mesh to 24 cm.
+    let upper = robot.link(robot.link_id("upper").unwrap());
+    let height = upper.collisions[0].shape.width_along(&skillasm::geom::Vec3::z_axis());
+    assert!((height - 0.24).abs() < 1e-6, "{height}");
+}
