@@ -15,7 +15,7 @@ use k::InverseKinematicsSolver;
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use skillasm::geom::Iso3;
 use skillasm::kinematics::bench::{Benchmark, percentile, random_config};
-use skillasm::kinematics::{Budget, IkDatabase, IkOptions, Mode, Solver, Tolerance, pose_error};
+use skillasm::kinematics::{Budget, IkDatabase, IkOptions, Mode, Solver, pose_error};
 use std::time::{Duration, Instant};
 
 const BUDGET: Duration = Duration::from_millis(5);
@@ -36,7 +36,6 @@ fn main() {
     let (robot, _) = skillasm::robot::load_builtin(&mut sources);
     let robot = robot.expect("the built-in robot loads");
     let chain = &robot.chain;
-    let tolerance = Tolerance::default();
 
     // Whole body, and the IK database.
     let whole = Benchmark::new(chain, Mode::WholeBody, samples, seed);
@@ -74,7 +73,6 @@ fn main() {
     }
     let peer = best_peer.expect("k ran").1;
     let (ours_median, peer_median) = (ours.percentile_us(50.0), percentile(&peer.times_us, 50.0));
-    let _ = tolerance;
     println!(
         "ik_arm: ours {:.1}% {:.1} | peer {:.1}% {:.1} | ratio {:.2}",
         ours.success_percent(),
@@ -85,18 +83,23 @@ fn main() {
     );
 }
 
-/// What the IK database buys on whole-body queries: solve `samples` targets after storing
-/// the solutions of as many other targets, starting each from the fixed start (no database),
-/// from a random stored solution (the thesis), or from the nearest stored target.
+/// What the IK database buys on whole-body queries: reachable targets (tip poses of random
+/// whole-body configurations, the base within a metre of the origin) solved after storing
+/// the solutions of as many other such targets, each started from the fixed start (no
+/// database), from a random stored solution (the thesis), or from the nearest stored target.
 fn ik_database(chain: &skillasm::robot::WholeBodyChain, samples: usize, seed: u64) {
     let options = IkOptions { mode: Mode::WholeBody, budget: Budget::Time(BUDGET), ..IkOptions::default() };
-    let fill = Benchmark::new(chain, Mode::WholeBody, samples, seed.wrapping_add(1000));
-    let queries = Benchmark::new(chain, Mode::WholeBody, samples, seed.wrapping_add(2000));
+    let start = Benchmark::new(chain, Mode::ArmOnly, 0, seed).start;
+    let mut rng = StdRng::seed_from_u64(seed.wrapping_add(1000));
+    let mut reachable = |n: usize| -> Vec<Iso3> {
+        (0..n).map(|_| chain.tip(&random_config(chain, Mode::WholeBody, &start, &mut rng))).collect()
+    };
+    let (fill, queries) = (reachable(samples), reachable(samples));
     let mut solver = Solver::new(chain);
     let mut rng = StdRng::seed_from_u64(seed);
     let mut db = IkDatabase::new(0.15);
-    for t in &fill.targets {
-        if let Ok(s) = solver.solve(t, &fill.start, &options, &[], &mut rng) {
+    for t in &fill {
+        if let Ok(s) = solver.solve(t, &start, &options, &[], &mut rng) {
             db.insert(*t, s.q);
         }
     }
@@ -104,15 +107,15 @@ fn ik_database(chain: &skillasm::robot::WholeBodyChain, samples: usize, seed: u6
         let mut times = Vec::new();
         let mut solved = 0;
         let mut iterations = 0;
-        for t in &queries.targets {
-            let start = match pick {
+        for t in &queries {
+            let seed_q = match pick {
                 1 => db.random(&mut rng).map(<[f64]>::to_vec),
                 2 => db.nearest(t).map(<[f64]>::to_vec),
                 _ => None,
             }
-            .unwrap_or_else(|| queries.start.clone());
+            .unwrap_or_else(|| start.clone());
             let began = Instant::now();
-            let result = solver.solve(t, &start, &options, &[], &mut rng);
+            let result = solver.solve(t, &seed_q, &options, &[], &mut rng);
             times.push(began.elapsed().as_secs_f64() * 1e6);
             match result {
                 Ok(s) => {
@@ -123,7 +126,7 @@ fn ik_database(chain: &skillasm::robot::WholeBodyChain, samples: usize, seed: u6
             }
         }
         println!(
-            "IK database ({} stored), {label}: success {:.1} %, p50 {:.0} us, p90 {:.0} us, mean {:.0} us, {:.1} iterations per query",
+            "IK database ({} stored), whole body, {label}: success {:.1} %, p50 {:.1} us, p90 {:.1} us, mean {:.1} us, {:.1} iterations per query",
             db.len(),
             100.0 * solved as f64 / samples as f64,
             percentile(&times, 50.0),
