@@ -48,7 +48,7 @@ fn fk_of_ik_lands_on_the_target() {
         let mut solver = Solver::new(chain);
         let mut rng = StdRng::seed_from_u64(11);
         let start: Vec<f64> = vec![0.0; chain.dof()];
-        for mode in [Mode::ArmOnly, Mode::WholeBody] {
+        for mode in [Mode::ArmOnly, Mode::BaseOnly, Mode::WholeBody] {
             let options = IkOptions { mode, budget: ATTEMPTS, ..IkOptions::default() };
             let mut solved = 0;
             let trials = 60;
@@ -77,7 +77,8 @@ fn fk_of_ik_lands_on_the_target() {
                     Err(f) => assert!(f.best.iter().all(|v| v.is_finite())),
                 }
             }
-            let needed = if chain.arm.joints.len() >= 6 { trials } else { trials * 9 / 10 };
+            // Six joints reach any reachable pose; fewer (the five-joint demo arm) most.
+            let needed = if chain.arm.joints.len() >= 6 || mode == Mode::BaseOnly { trials } else { trials * 9 / 10 };
             assert!(solved >= needed, "{name} {mode:?}: {solved} of {trials} reachable targets solved");
         }
     }
@@ -330,4 +331,21 @@ fn package_paths_are_resolved() {
     let upper = robot.link(robot.link_id("upper").unwrap());
     let height = upper.collisions[0].shape.width_along(&skillasm::geom::Vec3::z_axis());
     assert!((height - 0.24).abs() < 1e-6, "{height}");
+}
+
+#[test]
+fn cameras_project_points_in_their_optical_frame() {
+    let robot = builtin();
+    let head = robot.cameras.iter().find(|c| c.name == "head").expect("head camera");
+    let centre = head.project(&skillasm::geom::Pt3::new(0.0, 0.0, 2.0)).expect("in front");
+    assert_eq!(centre, (320.0, 240.0));
+    assert!(head.sees(&skillasm::geom::Pt3::new(0.1, -0.1, 1.0)));
+    assert!(!head.sees(&skillasm::geom::Pt3::new(0.0, 0.0, -1.0)), "behind");
+    assert!(!head.sees(&skillasm::geom::Pt3::new(0.0, 0.0, 0.1)), "nearer than the range");
+    assert!(!head.sees(&skillasm::geom::Pt3::new(5.0, 0.0, 1.0)), "outside the image");
+    // The head camera looks forward and down: a point on the floor in front is in view.
+    let poses = robot.link_poses(&robot.zero_values());
+    let world_from_camera = poses[head.link.0 as usize];
+    let floor_point = world_from_camera.inverse_transform_point(&skillasm::geom::Pt3::new(1.5, 0.0, 0.0));
+    assert!(head.sees(&floor_point), "{floor_point:?}");
 }
