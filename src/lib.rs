@@ -13,5 +13,6 @@ pub mod kinematics;
 pub mod mesh;
 pub mod parts;
 pub mod pipeline;
+pub mod planning;
 pub mod robot;
 pub mod yaml;

@@ -91,7 +91,7 @@
     <limit lower="-2.0944" upper="2.0944" effort="100" velocity="2.2340"/>
   </joint>
   <link name="link5">
-    <collision><origin xyz="0 0 0.095" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.19"/></geometry></collision>
+    <collision><origin xyz="0 0 0.06" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.12"/></geometry></collision>
   </link>
   <joint name="a5" type="revolute">
     <parent link="link4"/>

@@ -46,6 +46,18 @@ pub struct PartPlacement {
     pub at_span: Span,
 }
 
+/// The world pose of a body of `shape` resting on its face with outward normal
+/// `rest_normal` (body frame) on the table top at `pose`: the face points straight down, the
+/// body turned by the yaw about the vertical, its lowest point on the table top.
+pub fn resting_pose(shape: &Shape, rest_normal: &crate::geom::Dir3, pose: &PlanarPose, table: &Table) -> Iso3 {
+    let rotation = Rot3::from_axis_angle(&Vec3::z_axis(), pose.yaw_rad) * crate::geom::resting_rotation(rest_normal);
+    // The lowest point: the minimum of world z over the body is its support along R^T z.
+    let down_in_body = crate::geom::Dir3::new_normalize(rotation.inverse() * Vec3::z());
+    let (lowest, _) = shape.support_interval(&down_in_body);
+    let z = table.top_z_m() - lowest;
+    Iso3::from_parts(Vec3::new(pose.xy_m[0], pose.xy_m[1], z).into(), rotation)
+}
+
 /// The true shape and place of an `object`, known to the simulator only.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectTruth {

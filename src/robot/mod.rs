@@ -259,14 +259,45 @@ impl Robot {
 
     /// Forward kinematics of every link: `world_from_link` by `LinkId`.
     pub fn link_poses(&self, values: &JointValues) -> Vec<Iso3> {
-        let mut poses = vec![Iso3::identity(); self.links.len()];
+        let mut poses = Vec::new();
+        self.link_poses_into(values, &mut poses);
+        poses
+    }
+
+    /// [`Robot::link_poses`] into a reused buffer.
+    pub fn link_poses_into(&self, values: &JointValues, poses: &mut Vec<Iso3>) {
+        poses.clear();
+        poses.resize(self.links.len(), Iso3::identity());
         poses[self.root.0 as usize] = base_pose(values.base);
         for &id in &self.topological {
             let j = self.joint(id);
             let q = self.position_of(values, id);
             poses[j.child.0 as usize] = poses[j.parent.0 as usize] * j.parent_from_origin * j.motion(q);
         }
-        poses
+    }
+
+    /// The links of the rigid body `link` belongs to: it and every link joined to it by fixed
+    /// joints, up and down.
+    pub fn rigid_group(&self, link: LinkId) -> Vec<LinkId> {
+        let mut top = link;
+        while let Some(j) = self.link(top).parent_joint {
+            if self.joint(j).kind.is_movable() {
+                break;
+            }
+            top = self.joint(j).parent;
+        }
+        let mut group = vec![top];
+        let mut i = 0;
+        while i < group.len() {
+            let l = group[i];
+            for j in &self.joints {
+                if j.parent == l && !j.kind.is_movable() {
+                    group.push(j.child);
+                }
+            }
+            i += 1;
+        }
+        group
     }
 
     /// The whole-body chain configuration [x, y, theta, arm joints...] held in `values`.

@@ -1,0 +1,187 @@
+//! RRT-Connect (Kuffner and LaValle): two trees grown from the start and the goal toward
+//! random samples and toward each other, every edge checked at the validator's resolution,
+//! then the path shortcut. The planner the thesis uses for its integrated motion planning
+//! (section 3.8) and the one of its comparison (tables 3.1 and 3.2).
+
+use super::space::Validator;
+use rand::{Rng, SeedableRng, rngs::StdRng};
+use std::time::{Duration, Instant};
+
+/// A joint-space path: waypoints of the whole-body chain, joined by straight edges.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Path {
+    pub waypoints: Vec<Vec<f64>>,
+}
+
+/// Planner settings.
+#[derive(Clone, Copy, Debug)]
+pub struct RrtOptions {
+    /// Longest edge a tree grows in one extension, in the space's metric.
+    pub step: f64,
+    pub budget: Duration,
+    pub seed: u64,
+    /// Where the base may go: [x_min, y_min, x_max, y_max]. `None`: a box around the start
+    /// and the goal, a metre wider on each side.
+    pub base_bounds: Option<[f64; 4]>,
+    /// Shortcut attempts after a path is found (within the budget).
+    pub shortcuts: usize,
+}
+
+impl Default for RrtOptions {
+    fn default() -> Self {
+        RrtOptions { step: 0.3, budget: Duration::from_secs(1), seed: 1, base_bounds: None, shortcuts: 100 }
+    }
+}
+
+/// How a search ended without a path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Exhausted {
+    pub nodes: usize,
+    pub elapsed: Duration,
+}
+
+struct Tree {
+    nodes: Vec<Vec<f64>>,
+    parents: Vec<usize>,
+}
+
+impl Tree {
+    fn new(root: Vec<f64>) -> Tree {
+        Tree { nodes: vec![root], parents: vec![usize::MAX] }
+    }
+
+    fn branch(&self, mut i: usize) -> Vec<Vec<f64>> {
+        let mut out = Vec::new();
+        while i != usize::MAX {
+            out.push(self.nodes[i].clone());
+            i = self.parents[i];
+        }
+        out
+    }
+}
+
+enum Extend {
+    Trapped,
+    Advanced(usize),
+    Reached(usize),
+}
+
+/// Searches a path from `start` to `goal` (both already checked free); coordinates outside
+/// the validator's group stay at the start's values.
+pub fn rrt_connect(v: &mut Validator, start: &[f64], goal: &[f64], options: &RrtOptions) -> Result<Path, Exhausted> {
+    let began = Instant::now();
+    let deadline = began + options.budget;
+    let mut rng = StdRng::seed_from_u64(options.seed);
+    let bounds = options.base_bounds.unwrap_or([
+        start[0].min(goal[0]) - 1.0,
+        start[1].min(goal[1]) - 1.0,
+        start[0].max(goal[0]) + 1.0,
+        start[1].max(goal[1]) + 1.0,
+    ]);
+    if v.edge_free(start, goal) {
+        return Ok(Path { waypoints: vec![start.to_vec(), goal.to_vec()] });
+    }
+    let mut a = Tree::new(start.to_vec());
+    let mut b = Tree::new(goal.to_vec());
+    let mut a_is_start = true;
+    let mut sample = start.to_vec();
+    while Instant::now() < deadline {
+        random_config(v, start, &bounds, &mut rng, &mut sample);
+        if let Extend::Advanced(new) | Extend::Reached(new) = extend(v, &mut a, &sample, options.step) {
+            let target = a.nodes[new].clone();
+            let mut reached = None;
+            loop {
+                match extend(v, &mut b, &target, options.step) {
+                    Extend::Advanced(_) if Instant::now() < deadline => continue,
+                    Extend::Reached(n) => reached = Some(n),
+                    _ => {}
+                }
+                break;
+            }
+            if let Some(joint) = reached {
+                let (start_tree, start_node, goal_tree, goal_node) =
+                    if a_is_start { (&a, new, &b, joint) } else { (&b, joint, &a, new) };
+                let mut waypoints = start_tree.branch(start_node);
+                waypoints.reverse();
+                let mut tail = goal_tree.branch(goal_node);
+                tail.remove(0);
+                waypoints.extend(tail);
+                *waypoints.last_mut().expect("goal") = goal.to_vec();
+                waypoints[0] = start.to_vec();
+                let mut path = Path { waypoints };
+                shortcut(v, &mut path, options.shortcuts, deadline, &mut rng);
+                return Ok(path);
+            }
+        }
+        std::mem::swap(&mut a, &mut b);
+        a_is_start = !a_is_start;
+    }
+    Err(Exhausted { nodes: a.nodes.len() + b.nodes.len(), elapsed: began.elapsed() })
+}
+
+fn random_config(v: &Validator, start: &[f64], bounds: &[f64; 4], rng: &mut impl Rng, out: &mut [f64]) {
+    out.copy_from_slice(start);
+    let chain = v.space.chain;
+    for &i in v.space.group.coordinates() {
+        out[i] = match i {
+            0 => rng.random_range(bounds[0]..=bounds[2]),
+            1 => rng.random_range(bounds[1]..=bounds[3]),
+            _ => {
+                let l = chain.limits(i);
+                if l.lower.is_finite() && l.upper.is_finite() {
+                    rng.random_range(l.lower..=l.upper)
+                } else {
+                    rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+                }
+            }
+        };
+    }
+}
+
+fn extend(v: &mut Validator, tree: &mut Tree, target: &[f64], step: f64) -> Extend {
+    let (near, distance) = tree
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(i, q)| (i, v.space.distance(q, target)))
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+        .expect("trees are never empty");
+    let reaches = distance <= step;
+    let from = tree.nodes[near].clone();
+    let mut new = target.to_vec();
+    if !reaches {
+        v.space.interpolate(&from, target, step / distance, &mut new);
+    }
+    if !v.edge_free(&from, &new) {
+        return Extend::Trapped;
+    }
+    tree.nodes.push(new);
+    tree.parents.push(near);
+    let id = tree.nodes.len() - 1;
+    if reaches { Extend::Reached(id) } else { Extend::Advanced(id) }
+}
+
+/// Shortens a path by joining random pairs of waypoints whose straight edge is free, then
+/// dropping every waypoint its neighbours can do without.
+pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: Instant, rng: &mut impl Rng) {
+    for _ in 0..attempts {
+        if path.waypoints.len() < 3 || Instant::now() >= deadline {
+            break;
+        }
+        let i = rng.random_range(0..path.waypoints.len() - 2);
+        let j = rng.random_range(i + 2..path.waypoints.len());
+        let (a, b) = (path.waypoints[i].clone(), path.waypoints[j].clone());
+        if v.edge_free(&a, &b) {
+            path.waypoints.drain(i + 1..j);
+        }
+    }
+    let mut k = 1;
+    while k + 1 < path.waypoints.len() && Instant::now() < deadline {
+        let (a, b) = (path.waypoints[k - 1].clone(), path.waypoints[k + 1].clone());
+        if v.edge_free(&a, &b) {
+            path.waypoints.remove(k);
+        } else {
+            k += 1;
+        }
+    }
+}
