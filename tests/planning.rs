@@ -75,6 +75,31 @@ fn the_robot_is_free_at_home_and_hits_the_table_when_reaching_into_it() {
 }
 
 #[test]
+fn clearance_is_the_distance_to_the_nearest_object() {
+    let robot = robot();
+    let mut scene = Scene::new(&robot);
+    let at_home = values(&robot, &home(&robot));
+    assert_eq!(scene.checker(&robot).clearance(&at_home), f64::INFINITY, "nothing to be near");
+    // A ball behind the base, level with the middle of its box (0.6 x 0.5 x 0.3 m, centred
+    // on the base frame): nothing of the robot reaches further back than the box's back face.
+    let ball = Shape::Sphere { radius_m: 0.1 };
+    let id = scene.add("ball", ObjectKind::Obstacle, &ball, Iso3::translation(-1.0, 0.0, 0.15)).unwrap();
+    let clearance = scene.checker(&robot).clearance(&at_home);
+    assert!((clearance - 0.6).abs() < 1e-9, "{clearance}");
+    // Backing up 20 cm, or turning half round (the box is symmetric, the arm high), too.
+    let mut back = home(&robot);
+    back[0] = -0.2;
+    let nearer = scene.checker(&robot).clearance(&values(&robot, &back));
+    assert!((nearer - 0.4).abs() < 1e-9, "{nearer}");
+    let mut turned = home(&robot);
+    turned[2] = std::f64::consts::PI;
+    let turned = scene.checker(&robot).clearance(&values(&robot, &turned));
+    assert!((turned - 0.6).abs() < 1e-9, "{turned}");
+    scene.set_pose(id, Iso3::translation(-0.35, 0.0, 0.15));
+    assert_eq!(scene.checker(&robot).clearance(&at_home), 0.0, "the ball touches the base");
+}
+
+#[test]
 fn attach_detach_and_merge_change_what_collides() {
     let robot = robot();
     let mut scene = Scene::new(&robot);
@@ -324,6 +349,7 @@ fn an_enclosed_goal_exhausts_the_budget_with_a_reason() {
         rrt: RrtOptions { budget: Duration::from_millis(300), ..RrtOptions::default() },
         ..PlanOptions::default()
     };
+    let began = std::time::Instant::now();
     let err = planning::plan(
         &robot,
         &scene,
@@ -335,6 +361,9 @@ fn an_enclosed_goal_exhausts_the_budget_with_a_reason() {
     )
     .unwrap_err();
     assert!(matches!(err, PlanError::Exhausted { nodes, .. } if nodes > 1), "{err}");
+    // Not a speed test: a planner that ignored its budget would search for ever. The bound is
+    // ten times the budget, for a loaded machine.
+    assert!(began.elapsed() < 10 * options.rrt.budget, "{:?}", began.elapsed());
     assert!(err.to_string().contains("no collision-free path"));
 }
 
