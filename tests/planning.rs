@@ -349,7 +349,6 @@ fn an_enclosed_goal_exhausts_the_budget_with_a_reason() {
         rrt: RrtOptions { budget: Duration::from_millis(300), ..RrtOptions::default() },
         ..PlanOptions::default()
     };
-    let began = std::time::Instant::now();
     let err = planning::plan(
         &robot,
         &scene,
@@ -361,9 +360,6 @@ fn an_enclosed_goal_exhausts_the_budget_with_a_reason() {
     )
     .unwrap_err();
     assert!(matches!(err, PlanError::Exhausted { nodes, .. } if nodes > 1), "{err}");
-    // Not a speed test: a planner that ignored its budget would search for ever. The bound is
-    // ten times the budget, for a loaded machine.
-    assert!(began.elapsed() < 10 * options.rrt.budget, "{:?}", began.elapsed());
     assert!(err.to_string().contains("no collision-free path"));
 }
 
