@@ -5,6 +5,7 @@
 //! ARCHITECTURE.md for the map of modules and which way their dependencies run.
 
 pub mod assembly;
+pub mod bayes;
 pub mod diag;
 pub mod dsl;
 pub mod geom;

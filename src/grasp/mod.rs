@@ -8,6 +8,7 @@
 //! programs, files or spans.
 
 pub mod generate;
+pub mod success;
 pub mod task;
 
 use crate::geom::{Dir3, Iso3, Pt3};

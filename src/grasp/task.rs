@@ -220,15 +220,47 @@ mod tests {
         }
     }
 
-    /// Case 4: the planes of case 3 plus the table. The top grasp wins again.
+    /// Case 4: "an additional plane is added" to case 3, and the text says the top grasp wins;
+    /// it does not say which plane. We take case 3's planes as two vertical faces (±x) and add
+    /// the table (-z): the model as printed then puts the top grasp first (P = 0.917), as the
+    /// thesis says.
     #[test]
-    fn figure_3_19_case_4_top_grasp_wins_again() {
+    fn figure_3_19_case_4_with_the_table_added_the_top_grasp_wins() {
         let winners = best(&[dir(0.0, 0.0, -1.0), dir(1.0, 0.0, 0.0), dir(-1.0, 0.0, 0.0)]);
         let cube = cube_grasps();
-        for (axis, angle, _) in &winners {
+        assert_eq!(winners.len(), 1);
+        for (axis, angle, p) in &winners {
             let g = &cube.iter().find(|c| c.0 == *axis && (c.1 - angle).abs() < 1e-12).unwrap().2;
             assert!((g.approach.z + 1.0).abs() < 1e-6, "approach {:?}", g.approach);
+            assert!((p - 11.0 / 12.0).abs() < 1e-9, "{p}");
         }
+    }
+
+    /// The other reading of cases 3 and 4, and a discrepancy with the text. If case 3's
+    /// parallel planes are the top and bottom faces (±z), the best grasps approach
+    /// horizontally, "from the left or from the right" as printed. Adding a side face (+y) to
+    /// them, the model of eq. 3.7-3.10 as printed does not favour the top (the top face is a
+    /// task plane, and approaching through it scores P2 = 0 on it): the single best grasp
+    /// approaches along the added plane's outward normal, moving away from that face (θ_ap = 0
+    /// to it). The text's "approaching from the top" holds only for the first reading. We
+    /// keep the model as printed.
+    #[test]
+    fn figure_3_19_case_4_with_a_side_plane_added_the_model_approaches_along_it() {
+        let horizontal = best(&[dir(0.0, 0.0, 1.0), dir(0.0, 0.0, -1.0)]);
+        let cube = cube_grasps();
+        let grasp =
+            |axis: Axis, angle: f64| &cube.iter().find(|c| c.0 == axis && (c.1 - angle).abs() < 1e-12).unwrap().2;
+        assert_eq!(horizontal.len(), 4);
+        for (axis, angle, p) in &horizontal {
+            assert!(grasp(*axis, *angle).approach.z.abs() < 1e-6);
+            assert!((p - 0.875).abs() < 1e-9);
+        }
+        let winners = best(&[dir(0.0, 0.0, 1.0), dir(0.0, 0.0, -1.0), dir(0.0, 1.0, 0.0)]);
+        assert_eq!(winners.len(), 1);
+        let (axis, angle, p) = winners[0];
+        let g = grasp(axis, angle);
+        assert!((g.approach.y - 1.0).abs() < 1e-6, "approach {:?}", g.approach);
+        assert!((p - 11.0 / 12.0).abs() < 1e-9, "{p}");
     }
 
     /// A grasp that blocks one plane outright never passes, however good it is elsewhere.
