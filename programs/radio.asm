@@ -15,5 +15,5 @@ assembly radio {
     P.R body rest Bottom                                // 3. upright again: the top slot faces up
     P.I knob_l.shaft  into front.hole_l        -> front_l
     P.I knob_r.shaft  into front_l.hole_r      -> panel
-    P.I panel.back    into body.top_slot       -> radio keep panel.Front
+    P.I panel.back    into body.top_slot       -> radio
 }

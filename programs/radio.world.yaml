@@ -1,11 +1,14 @@
-# The radio's parts spread on the table in mixed orientations (thesis fig. 3.24a-like).
+# The radio's parts spread on the table in mixed orientations (thesis fig. 3.24a-like). No flat
+# part lies upside down: its mating face would then face up, only side grasps would keep it
+# free, and a parallel gripper cannot take a 2 or 3 cm tall part from the side on a table
+# (the palm would hit the table top); `skillasm grasps` shows it.
 table: { size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }   # box, top surface at z = 0.75
 robot: { at: [0.0, 0.0], yaw: 0deg }
 parts:
   case:    { rest: Bottom, at: [1.00, 0.25],  yaw: 0deg }
-  speaker: { rest: Top,    at: [1.20, -0.20], yaw: 30deg }    # upside down
+  speaker: { rest: Bottom, at: [1.20, -0.20], yaw: 30deg }
   front:   { rest: Back,   at: [1.35, 0.10],  yaw: -45deg }   # holes up
   knob_l:  { rest: Bottom, at: [1.05, -0.25], yaw: 0deg }
-  knob_r:  { rest: Top,    at: [1.50, -0.10], yaw: 90deg }    # upside down
+  knob_r:  { rest: Bottom, at: [1.50, -0.10], yaw: 90deg }
 obstacles:
   - { shape: { box: [0.3, 0.3, 1.0] }, at: [1.6, 0.8, 0.5] }  # a cabinet beside the table

@@ -13,7 +13,7 @@ assembly radio {
 
     1. P.I knob_l.shaft  into front.hole_l     -> front_l
     2. P.I knob_r.shaft  into front_l.hole_r   -> panel
-    3. P.I panel.back    into case.top_slot    -> body keep panel.Front
+    3. P.I panel.back    into case.top_slot    -> body
     4. P.R body rest Back
     5. P.I speaker.base  into body.speaker_slot -> radio
 }

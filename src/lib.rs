@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod mesh;
 pub mod parts;
 pub mod pipeline;
+pub mod placement;
 pub mod planning;
 pub mod robot;
 pub mod yaml;

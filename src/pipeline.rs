@@ -3,9 +3,10 @@
 
 use crate::assembly::{self, Assembly};
 use crate::diag::{self, Code, Diagnostic, SourceMap, Span, display_name};
+use crate::dsl;
 use crate::dsl::ast::{Item, Program, RobotSpec};
 use crate::parts::{self, Inputs, Library};
-use crate::{dsl, robot};
+use crate::robot::{self, Robot};
 use std::path::Path;
 
 /// Everything a check found, with the files it read (for rendering) and the assembly when it
@@ -14,6 +15,9 @@ pub struct Checked {
     pub sources: SourceMap,
     pub diagnostics: Vec<Diagnostic>,
     pub assembly: Option<Assembly>,
+    /// The robot the program's `robot "FILE"` names, loaded while checking; `None` for
+    /// `robot default` (or no `robot` statement), which [`Checked::robot`] loads on demand.
+    pub robot_file: Option<Robot>,
 }
 
 impl Checked {
@@ -24,6 +28,18 @@ impl Checked {
     /// The assembly, if the program has no errors.
     pub fn checked(&self) -> Option<&Assembly> {
         if self.has_errors() { None } else { self.assembly.as_ref() }
+    }
+
+    /// The program's robot: the file it names, or the built-in robot.
+    pub fn robot(&mut self) -> Option<Robot> {
+        match &self.robot_file {
+            Some(robot) => Some(robot.clone()),
+            None => {
+                let (robot, diagnostics) = robot::load_builtin(&mut self.sources);
+                self.diagnostics.extend(diagnostics);
+                robot
+            }
+        }
     }
 }
 
@@ -41,6 +57,7 @@ pub fn check_file(path: &Path) -> Checked {
                 .help("give the path of a `.asm` program"),
             ],
             assembly: None,
+            robot_file: None,
         },
     }
 }
@@ -58,30 +75,34 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
                 Diagnostic::new(Code::Syntax, Span::new(file, at, at + 1), "the program is not valid UTF-8 text")
                     .help("save the file as UTF-8; programs are plain text"),
             );
-            return Checked { sources, diagnostics, assembly: None };
+            return Checked { sources, diagnostics, assembly: None, robot_file: None };
         }
     };
     let file = sources.add(path, text);
     let program = match dsl::parse(file, &sources.get(file).text) {
         Ok(program) => program,
         Err(errors) => {
-            return Checked { sources, diagnostics: errors, assembly: None };
+            return Checked { sources, diagnostics: errors, assembly: None, robot_file: None };
         }
     };
-    let (inputs, load_diagnostics) = load_inputs(&program, path, &mut sources);
+    let (inputs, robot_file, load_diagnostics) = load_inputs(&program, path, &mut sources);
     diagnostics.extend(load_diagnostics);
     let (assembly, build_diagnostics) = assembly::build(&program, inputs, &sources);
     diagnostics.extend(build_diagnostics);
     diagnostics.extend(assembly::check(&assembly));
     diag::sort(&mut diagnostics);
-    Checked { sources, diagnostics, assembly: Some(assembly) }
+    Checked { sources, diagnostics, assembly: Some(assembly), robot_file }
 }
 
 /// Loads what the program's statements name: the part types of its `part` statements from
 /// its library, and its world file. Paths are relative to the program's folder. The first
 /// `library` and `world` statements count; repeated or missing ones are the checker's to
 /// report.
-fn load_inputs(program: &Program, program_path: &Path, sources: &mut SourceMap) -> (Inputs, Vec<Diagnostic>) {
+fn load_inputs(
+    program: &Program,
+    program_path: &Path,
+    sources: &mut SourceMap,
+) -> (Inputs, Option<Robot>, Vec<Diagnostic>) {
     let base = program_path.parent().unwrap_or(Path::new(""));
     let mut inputs = Inputs::default();
     let mut diagnostics = Vec::new();
@@ -126,10 +147,13 @@ fn load_inputs(program: &Program, program_path: &Path, sources: &mut SourceMap) 
         Item::Robot { robot: RobotSpec::File(lit), .. } => Some(lit),
         _ => None,
     });
+    let mut robot = None;
     if let Some(lit) = robot_file {
         let path = base.join(&lit.value);
-        let (_, robot_diagnostics) = robot::load_named(&path, Some(lit.span), &robot::LoadOptions::default(), sources);
+        let (loaded, robot_diagnostics) =
+            robot::load_named(&path, Some(lit.span), &robot::LoadOptions::default(), sources);
         diagnostics.extend(robot_diagnostics);
+        robot = loaded;
     }
-    (inputs, diagnostics)
+    (inputs, robot, diagnostics)
 }

@@ -129,7 +129,7 @@
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
   </joint>
   <link name="finger_left">
-    <collision><origin xyz="0 0.0075 0.045"/><geometry><box size="0.02 0.015 0.09"/></geometry></collision>
+    <collision><origin xyz="0 0.0075 0.039"/><geometry><box size="0.02 0.015 0.078"/></geometry></collision>
   </link>
   <joint name="finger_joint" type="prismatic">
     <parent link="gripper_palm"/>
@@ -139,7 +139,7 @@
     <limit lower="0.0000" upper="0.0500" effort="100" velocity="0.1000"/>
   </joint>
   <link name="finger_right">
-    <collision><origin xyz="0 -0.0075 0.045"/><geometry><box size="0.02 0.015 0.09"/></geometry></collision>
+    <collision><origin xyz="0 -0.0075 0.039"/><geometry><box size="0.02 0.015 0.078"/></geometry></collision>
   </link>
   <joint name="finger_right_joint" type="prismatic">
     <parent link="gripper_palm"/>

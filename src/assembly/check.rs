@@ -2,6 +2,7 @@
 //! tracking the plane every node rests on (LANGUAGE.md rules 5, 6 and 7, and the world file
 //! against the program).
 
+use super::tasks::{PlaneRole, TaskPlane, push_keeps, push_plane};
 use super::*;
 use crate::diag::{Code, Diagnostic, did_you_mean};
 use crate::geom::{angle_between, resting_rotation, up};
@@ -28,27 +29,10 @@ pub fn check(asm: &Assembly) -> Vec<Diagnostic> {
     c.diagnostics
 }
 
-/// One task-constraint plane of a step: its normal in the picked node's frame, its name and
-/// why it is there (for the notes of rule 7).
-struct TaskPlane {
-    normal: crate::geom::Dir3,
-    name: String,
-    why: &'static str,
-}
-
-const KEEP: &str = "to keep free";
-
 /// Adds a plane of the node `node` (one of its frame-owning part's) to the task planes.
-fn push_plane_of(planes: &mut Vec<TaskPlane>, ty: &PartType, node: &str, plane: PlaneId, why: &'static str) {
+fn push_plane_of(planes: &mut Vec<TaskPlane>, ty: &PartType, node: &str, plane: PlaneId, role: PlaneRole) {
     let p = ty.plane(plane);
-    push_derived(planes, p.normal, format!("{node}.{}", p.name), why);
-}
-
-/// Adds a plane the skill derives itself, unless one facing the same way is there already.
-fn push_derived(planes: &mut Vec<TaskPlane>, normal: crate::geom::Dir3, name: String, why: &'static str) {
-    if !planes.iter().any(|p| p.normal.dot(&normal) > 1.0 - 1e-9) {
-        planes.push(TaskPlane { normal, name, why });
-    }
+    push_plane(planes, p.normal, format!("{node}.{}", p.name), role);
 }
 
 struct Checker<'a> {
@@ -208,9 +192,9 @@ impl<'a> Checker<'a> {
         }
         let mut planes = Vec::new();
         if let Some(current) = current {
-            push_plane_of(&mut planes, ty, &name, current, "the plane it rests on now");
+            push_plane_of(&mut planes, ty, &name, current, PlaneRole::RestsOnNow);
         }
-        push_plane_of(&mut planes, ty, &name, plane.plane, "the plane it will rest on");
+        push_plane_of(&mut planes, ty, &name, plane.plane, PlaneRole::WillRestOn);
         self.add_keep(node.node, keep, &mut planes);
         if current.is_some() {
             self.grasp_rule(node, &planes);
@@ -277,8 +261,8 @@ impl<'a> Checker<'a> {
         {
             let name = self.asm.node_name(inserted.node).to_string();
             let mut planes = Vec::new();
-            push_plane_of(&mut planes, ty, &name, rest, "the plane it rests on now");
-            push_derived(&mut planes, normal, inserted_feature.written.clone(), "its mating face");
+            push_plane_of(&mut planes, ty, &name, rest, PlaneRole::RestsOnNow);
+            push_plane(&mut planes, normal, inserted_feature.written.clone(), PlaneRole::MatingFace);
             self.add_keep(inserted.node, keep, &mut planes);
             self.grasp_rule(inserted, &planes);
         }
@@ -288,28 +272,18 @@ impl<'a> Checker<'a> {
     /// Adds the `keep` planes to a step's task planes. T is a set of normals (eq. 3.6), so a
     /// keep plane facing the same way as one already there adds nothing: W0002.
     fn add_keep(&mut self, node: NodeId, keep: &[PlaneRef], planes: &mut Vec<TaskPlane>) {
-        for k in keep {
-            let Some((normal, _)) = self.asm.plane_in(node, k) else {
-                continue;
+        for (k, existing) in push_keeps(self.asm, node, keep, planes) {
+            let message = if existing.name != k.written {
+                format!("`keep {}` faces the same way as `{}`, which is already a task plane", k.written, existing.name)
+            } else if existing.role == PlaneRole::Keep {
+                format!("`keep {}` is listed twice", k.written)
+            } else {
+                format!("`keep {}` is already a task plane of this step: {}", k.written, existing.role.describe())
             };
-            if let Some(existing) = planes.iter().find(|p| p.normal.dot(&normal) > 1.0 - 1e-9) {
-                let message = if existing.name != k.written {
-                    format!(
-                        "`keep {}` faces the same way as `{}`, which is already a task plane",
-                        k.written, existing.name
-                    )
-                } else if existing.why == KEEP {
-                    format!("`keep {}` is listed twice", k.written)
-                } else {
-                    format!("`keep {}` is already a task plane of this step: {}", k.written, existing.why)
-                };
-                self.diagnostics.push(
-                    Diagnostic::new(Code::RedundantKeep, k.span, message)
-                        .help("remove it from the `keep` list; it changes nothing"),
-                );
-                continue;
-            }
-            planes.push(TaskPlane { normal, name: k.written.clone(), why: KEEP });
+            self.diagnostics.push(
+                Diagnostic::new(Code::RedundantKeep, k.span, message)
+                    .help("remove it from the `keep` list; it changes nothing"),
+            );
         }
     }
 
@@ -368,7 +342,7 @@ impl<'a> Checker<'a> {
             ))
         };
         for p in planes {
-            d = d.note(format!("task plane `{}`: {}", p.name, p.why));
+            d = d.note(format!("task plane `{}`: {}", p.name, p.role.describe()));
         }
         d = d.note(format!(
             "with {} task planes the threshold is {threshold:.2}: a grasp that blocks any one of them scores at most that",

@@ -13,6 +13,7 @@ mod build;
 mod check;
 mod dot;
 mod frames;
+pub mod tasks;
 
 pub use build::build;
 pub use check::check;

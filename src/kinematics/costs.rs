@@ -100,6 +100,34 @@ impl Cost for CameraAxis {
     }
 }
 
+/// Draws the base toward a pose (x, y, theta): weight * |h(q) - base|^2, the square of eq.
+/// 3.1's objective, theta wrapped. Used to find the place configuration nearest a pick
+/// configuration.
+pub struct BaseNear {
+    pub base: [f64; 3],
+    pub weight: f64,
+}
+
+impl BaseNear {
+    fn delta(&self, q: &[f64]) -> [f64; 3] {
+        use std::f64::consts::{PI, TAU};
+        let dtheta = (q[2] - self.base[2] + PI).rem_euclid(TAU) - PI;
+        [q[0] - self.base[0], q[1] - self.base[1], dtheta]
+    }
+}
+
+impl Cost for BaseNear {
+    fn value(&self, _: &WholeBodyChain, q: &[f64], _: &ChainFrames) -> f64 {
+        self.weight * self.delta(q).iter().map(|d| d * d).sum::<f64>()
+    }
+
+    fn gradient(&self, _: &WholeBodyChain, q: &[f64], _: &ChainFrames, grad: &mut [f64]) {
+        for (g, d) in grad.iter_mut().zip(self.delta(q)) {
+            *g += 2.0 * self.weight * d;
+        }
+    }
+}
+
 /// Keeps the base within `radius_m` of `center_xy` (a cost that grows quadratically outside).
 pub struct BaseRegion {
     pub center_xy: [f64; 2],

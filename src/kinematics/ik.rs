@@ -323,9 +323,11 @@ impl<'c> Solver<'c> {
         }
     }
 
-    /// A random configuration for a new attempt: moved coordinates drawn within their limits;
-    /// the base (when it moves) placed at arm's reach from the target, facing it.
-    fn restart(&self, q: &mut [f64], seed: &[f64], target: &Iso3, mode: Mode, rng: &mut impl Rng) {
+    /// A random restart of a search for `target` into `q`: the coordinates `mode` moves drawn
+    /// at random (arm joints within limits; the base, when it moves, facing the target from a
+    /// random fraction of the arm's reach, its heading within a radian of the line from the
+    /// seed's base to the target), the others from `seed`.
+    pub fn restart(&self, q: &mut [f64], seed: &[f64], target: &Iso3, mode: Mode, rng: &mut impl Rng) {
         q.copy_from_slice(seed);
         for (i, v) in q.iter_mut().enumerate().skip(3) {
             if mode.moves(i) {
@@ -340,14 +342,19 @@ impl<'c> Solver<'c> {
         if mode.moves(0) {
             let t = target.translation.vector;
             let heading = (t.y - seed[1]).atan2(t.x - seed[0]) + rng.random_range(-1.0..1.0);
-            let distance = rng.random_range(0.2..0.8) * self.reach_m;
-            let mount = self.chain.base_from_arm_root.translation.vector;
-            let (s, c) = heading.sin_cos();
-            let mount_world = Vec3::new(c * mount.x - s * mount.y, s * mount.x + c * mount.y, 0.0);
-            q[0] = t.x - distance * c - mount_world.x;
-            q[1] = t.y - distance * s - mount_world.y;
-            q[2] = wrap(heading);
+            q[..3].copy_from_slice(&self.base_facing(target, heading, rng.random_range(0.2..0.8)));
         }
+    }
+
+    /// A base pose (x, y, theta) heading along `heading` toward `target`, with the arm's
+    /// mount `fraction` of the arm's reach short of the target (horizontally).
+    pub fn base_facing(&self, target: &Iso3, heading: f64, fraction: f64) -> [f64; 3] {
+        let t = target.translation.vector;
+        let distance = fraction * self.reach_m;
+        let mount = self.chain.base_from_arm_root.translation.vector;
+        let (s, c) = heading.sin_cos();
+        let mount_world = Vec3::new(c * mount.x - s * mount.y, s * mount.x + c * mount.y, 0.0);
+        [t.x - distance * c - mount_world.x, t.y - distance * s - mount_world.y, wrap(heading)]
     }
 }
 

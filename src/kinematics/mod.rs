@@ -11,6 +11,6 @@ mod costs;
 mod db;
 mod ik;
 
-pub use costs::{BaseRegion, CameraAxis, Cost, JointLimitAvoidance, Manipulability};
+pub use costs::{BaseNear, BaseRegion, CameraAxis, Cost, JointLimitAvoidance, Manipulability};
 pub use db::IkDatabase;
 pub use ik::{Budget, IkFailure, IkOptions, IkSolution, Mode, Solver, Tolerance, pose_error};

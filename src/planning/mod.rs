@@ -197,11 +197,22 @@ pub fn world_scene<'p>(
     world: &crate::parts::World,
     parts: impl IntoIterator<Item = (&'p str, &'p crate::geom::shape::Shape, crate::geom::Dir3, crate::parts::PlanarPose)>,
 ) -> Result<(Scene, Vec<ObjectId>), SceneError> {
+    let (mut scene, _) = fixtures_scene(robot, world)?;
+    let mut ids = Vec::new();
+    for (name, shape, rest, pose) in parts {
+        let world_from_part = crate::parts::world::resting_pose(shape, &rest, &pose, &world.table);
+        ids.push(scene.add(name, ObjectKind::Part, shape, lifted(world_from_part))?);
+    }
+    Ok((scene, ids))
+}
+
+/// A scene with the world's table and obstacles only; returns the table's id too.
+pub fn fixtures_scene(robot: &Robot, world: &crate::parts::World) -> Result<(Scene, ObjectId), SceneError> {
     use crate::geom::{Iso3, shape::Shape};
     let mut scene = Scene::new(robot);
     let t = &world.table;
     let table = Shape::Box { half_extents_m: t.size_m * 0.5 };
-    scene.add(
+    let table = scene.add(
         "table",
         ObjectKind::Table,
         &table,
@@ -210,13 +221,11 @@ pub fn world_scene<'p>(
     for (i, o) in world.obstacles.iter().enumerate() {
         scene.add(&format!("obstacle {}", i + 1), ObjectKind::Obstacle, &o.shape, o.world_from_obstacle)?;
     }
-    let mut ids = Vec::new();
-    for (name, shape, rest, pose) in parts {
-        let world_from_part = crate::parts::world::resting_pose(shape, &rest, &pose, t);
-        // Resting exactly on the table top touches it; lift by a hair so that a part on the
-        // table is not a collision of the part with the table.
-        let lifted = Iso3::translation(0.0, 0.0, 1e-4) * world_from_part;
-        ids.push(scene.add(name, ObjectKind::Part, shape, lifted)?);
-    }
-    Ok((scene, ids))
+    Ok((scene, table))
+}
+
+/// Resting exactly on the table top touches it: a part on the table goes into the scene a
+/// hair (0.1 mm) higher, so that lying there is not a collision with the table.
+pub fn lifted(world_from_part: crate::geom::Iso3) -> crate::geom::Iso3 {
+    crate::geom::Iso3::translation(0.0, 0.0, 1e-4) * world_from_part
 }

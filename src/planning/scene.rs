@@ -39,6 +39,7 @@ pub struct Contact {
     pub b: Entity,
 }
 
+#[derive(Clone)]
 struct Object {
     name: String,
     kind: ObjectKind,
@@ -76,6 +77,7 @@ impl std::fmt::Display for SceneError {
 /// robot, not avoidable, so not checked).
 const ALWAYS_SAMPLES: usize = 200;
 
+#[derive(Clone)]
 pub struct Scene {
     link_shapes: Vec<Option<SharedShape>>,
     /// Links that may touch what the robot holds (the hand: the tip's rigid body and what
@@ -299,11 +301,18 @@ impl Scene {
     /// `values`: from now on it moves with the link, may touch the hand, and counts against
     /// everything else.
     pub fn attach(&mut self, id: ObjectId, link: LinkId, robot: &Robot, values: &JointValues) {
-        let poses = robot.link_poses(values);
-        let world_from_link = poses[link.0 as usize];
+        let world_from_link = robot.link_poses(values)[link.0 as usize];
+        if let Some(world_from_object) = self.pose(id) {
+            self.attach_at(id, link, world_from_link.inverse() * world_from_object);
+        }
+    }
+
+    /// [`Scene::attach`] with the object's pose on the link given: for a grasp planned before
+    /// the robot gets there.
+    pub fn attach_at(&mut self, id: ObjectId, link: LinkId, link_from_object: Iso3) {
         let hand = self.hand.clone();
         if let Some(o) = self.object_mut(id) {
-            o.held = Some(Held { link, link_from_object: world_from_link.inverse() * o.world_from_object });
+            o.held = Some(Held { link, link_from_object });
             for l in hand {
                 self.allowed.insert(key(Entity::Object(id), Entity::Link(l)));
             }
@@ -441,6 +450,22 @@ impl Checker<'_> {
                 {
                     return Some(Contact { a: me, b: other_entity });
                 }
+            }
+        }
+        None
+    }
+
+    /// The first object the mobile base touches (the root link and everything fixed to it,
+    /// the arm left out) with the base at `values.base`: a cheap test of where the base can
+    /// stand before any arm is solved for.
+    pub fn base_contact(&mut self, values: &JointValues) -> Option<Contact> {
+        let scene = self.scene;
+        self.robot.link_poses_into(values, &mut self.poses);
+        for link in self.robot.rigid_group(self.robot.root) {
+            let Some(shape) = &scene.link_shapes[link.0 as usize] else { continue };
+            let me = Entity::Link(link);
+            if let Some(hit) = self.against_world(me, shape, &self.poses[link.0 as usize]) {
+                return Some(Contact { a: me, b: hit });
             }
         }
         None
