@@ -16,5 +16,6 @@ pub mod parts;
 pub mod pipeline;
 pub mod placement;
 pub mod planning;
+pub mod reach;
 pub mod robot;
 pub mod yaml;

@@ -41,6 +41,34 @@ enum Command {
         #[arg(long, value_enum, default_value_t = GraphFormat::Dot)]
         format: GraphFormat,
     },
+    /// Explain the grasp and platform decisions of the pick steps (thesis sections 3.6, 3.7).
+    ///
+    /// For each P.R and P.I step (or only --step N): the task-constraint planes the step
+    /// derives (eq. 3.6), every grasp of the picked part ranked by P(C=1|u,t) with its closing
+    /// and approach terms (eq. 3.7-3.10), which of the top candidates have a valid robot
+    /// configuration at both the pick and the place or insert pose (whole-body IK, the part in
+    /// view of the head camera, manipulability at least --epsilon, no collision; eq. 3.1) and
+    /// why the others fail, and the platform locations chosen by Alg. 2 with their cost.
+    /// Exit codes: 0 every step has a grasp, 1 the program is wrong, 2 some step has none.
+    Grasps {
+        /// The `.asm` program.
+        file: PathBuf,
+        /// Only this step (numbered from 1 in program order).
+        #[arg(long)]
+        step: Option<usize>,
+        /// n of Alg. 2: configurations drawn per platform search.
+        #[arg(long, default_value_t = skillasm::placement::PlacementOptions::default().samples)]
+        samples: usize,
+        /// The least manipulability sqrt(det(J J^T)) of the arm (epsilon of eq. 3.1).
+        #[arg(long, default_value_t = skillasm::placement::PlacementOptions::default().min_manipulability)]
+        epsilon: f64,
+        /// How many ranked candidates to check at least (checking goes on until one works).
+        #[arg(long, default_value_t = skillasm::placement::PlacementOptions::default().report_top)]
+        top: usize,
+        /// Seed of the IK restarts; the same seed gives the same decisions.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Dry-run every step against the robot model (not available in this version).
     Plan {
         /// The `.asm` program.
@@ -89,6 +117,49 @@ enum RobotCommand {
         #[arg(long, default_value_t = 5.0)]
         budget_ms: f64,
     },
+    /// Compute the arm's capability map (thesis section 3.9.2) and print where it reaches best.
+    ///
+    /// The space around the robot, 2 m x 2 m x 2.6 m as in thesis fig. 3.29 (x and y within 1 m
+    /// of the base, z from the floor up to 2.6 m), is cut into cubic voxels with a sphere
+    /// inscribed in each. Poses are spread evenly over every sphere (a Fibonacci lattice), the
+    /// tool's approach axis pointing at the centre. Each pose gets arm-only IK, the base
+    /// frozen; it is reachable when IK converges and the robot is free of self-collisions and,
+    /// with --world, of the world's table and obstacles. A voxel's reachability index is
+    /// reachable / total poses (eq. 3.13). Voxels beyond the arm's reach count as 0 without
+    /// IK. The summary names the best voxel; --csv writes every voxel, --svg a top view of the
+    /// layer at --height. The same seed gives the same map on any number of threads.
+    Reach(ReachArgs),
+}
+
+#[derive(clap::Args)]
+struct ReachArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// A world file: its table and obstacles are collision objects (its parts are left
+    /// out), and the robot stands at the world's start pose.
+    #[arg(long)]
+    world: Option<PathBuf>,
+    /// Edge of a voxel, in metres (the spheres' diameter).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    voxel: f64,
+    /// Poses per sphere.
+    #[arg(long, default_value_t = 200)]
+    poses: usize,
+    /// Seed of the IK restarts; the same seed gives the same map.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// IK attempts per pose (the first from the voxel's latest solution, then restarts).
+    #[arg(long, default_value_t = skillasm::reach::DEFAULT_IK_ATTEMPTS)]
+    attempts: usize,
+    /// Height of the layer --svg draws, in metres (thesis fig. 3.31 shows 0.75 m).
+    #[arg(long, default_value_t = 0.75, allow_negative_numbers = true)]
+    height: f64,
+    /// Write every voxel (centre, reachable and total poses, index) as CSV to this file.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Draw the layer at --height as SVG to this file.
+    #[arg(long)]
+    svg: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -118,6 +189,16 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check { file, format } => check(&file, format),
         Command::Graph { file, format } => graph(&file, format),
+        Command::Grasps { file, step, samples, epsilon, top, seed } => {
+            let options = skillasm::placement::PlacementOptions {
+                samples,
+                min_manipulability: epsilon,
+                report_top: top,
+                seed,
+                ..Default::default()
+            };
+            grasps(&file, step, &options)
+        }
         Command::Plan { file } => {
             not_available(&file, "plan", "dry-running steps needs the robot model and motion planner")
         }
@@ -126,6 +207,7 @@ fn main() -> ExitCode {
         Command::Robot { command: RobotCommand::Ik { robot, samples, seed, arm_only, budget_ms } } => {
             robot_ik(&robot, samples, seed, arm_only, budget_ms)
         }
+        Command::Robot { command: RobotCommand::Reach(args) } => robot_reach(&args),
     }
 }
 
@@ -179,6 +261,86 @@ fn not_available(file: &Path, command: &str, why: &str) -> ExitCode {
         "error: `skillasm {command}` is not available in this version of skillasm: {why}, which is not built yet"
     );
     eprintln!("  = help: `skillasm check` and `skillasm graph` work on this program today");
+    ExitCode::from(2)
+}
+
+fn grasps(file: &Path, only: Option<usize>, options: &skillasm::placement::PlacementOptions) -> ExitCode {
+    use skillasm::placement::{explain, sample::Sampler, select};
+    if !(options.min_manipulability.is_finite() && options.min_manipulability >= 0.0) {
+        eprintln!("error: `--epsilon` must be a manipulability of 0 or more, not {}", options.min_manipulability);
+        eprintln!("  = help: the default is {}", skillasm::placement::PlacementOptions::default().min_manipulability);
+        return ExitCode::from(1);
+    }
+    let mut result = pipeline::check_file(file);
+    report(&result, file);
+    let Some(asm) = result.checked().cloned() else { return ExitCode::from(1) };
+    let Some(robot) = result.robot() else {
+        eprint!("{}", render_text(&result.diagnostics, &result.sources));
+        return ExitCode::from(1);
+    };
+    let tasks = match skillasm::assembly::tasks::replay(&asm) {
+        Ok(tasks) => tasks,
+        Err(e) => {
+            eprintln!("error: cannot replay the steps of `{}`: {e}", diag::display_name(file));
+            return ExitCode::from(1);
+        }
+    };
+    if let Some(n) = only {
+        if n == 0 || n > asm.steps.len() {
+            eprintln!("error: `--step {n}`: `{}` has steps 1 to {}", diag::display_name(file), asm.steps.len());
+            eprintln!("  = help: steps are numbered from 1 in program order");
+            return ExitCode::from(1);
+        }
+        if !tasks.iter().any(|t| t.step.number() == n) {
+            eprintln!(
+                "error: step {n} is a `{}`, which picks an object with no part model: its grasp is found while it runs",
+                asm.steps[n - 1].keyword
+            );
+            eprintln!("  = help: `skillasm grasps` explains P.R and P.I steps");
+            return ExitCode::from(1);
+        }
+    }
+    let mut sampler = match Sampler::new(&robot, options) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let mut start = robot.chain_config(&robot.zero_values());
+    if let Some(w) = &asm.world {
+        start[..3].copy_from_slice(&[w.robot_start.xy_m[0], w.robot_start.xy_m[1], w.robot_start.yaw_rad]);
+    }
+    let mut failed = Vec::new();
+    let mut first = true;
+    for task in tasks.iter().filter(|t| only.is_none_or(|n| t.step.number() == n)) {
+        let step = &asm.steps[task.step.0 as usize];
+        let text = &result.sources.get(step.span.file).text[step.span.range()];
+        let text = text.split("//").next().unwrap_or(text);
+        let selection = match select::select(&mut sampler, &asm, task, &start) {
+            Ok(selection) => selection,
+            Err(e) => {
+                eprintln!("error: step {}: {e}", task.step.number());
+                return ExitCode::from(2);
+            }
+        };
+        let cx =
+            explain::Context { robot: &robot, asm: &asm, task, step_text: text, camera: sampler.camera(), options };
+        if !first {
+            println!();
+        }
+        first = false;
+        print!("{}", explain::explain(&cx, &selection));
+        if selection.chosen.is_none() {
+            failed.push(task.step.number());
+        }
+    }
+    if failed.is_empty() {
+        return ExitCode::SUCCESS;
+    }
+    let list: Vec<String> = failed.iter().map(|n| n.to_string()).collect();
+    eprintln!("error: no grasp works for step {} of `{}`", list.join(", "), diag::display_name(file));
+    eprintln!("  = help: the lines above say what blocks each candidate; add grasps to the part file or move the part");
     ExitCode::from(2)
 }
 
@@ -376,6 +538,190 @@ fn robot_ik(args: &RobotArgs, samples: usize, seed: u64, arm_only: bool, budget_
             if mode == Mode::ArmOnly { ", base frozen" } else { "" }
         );
         println!("  {}", report.summary());
+    }
+    ExitCode::SUCCESS
+}
+
+/// `robot reach`: checks every flag and the output paths before the map is computed, so a
+/// mistake costs no IK time; writes only the files the user named.
+#[allow(clippy::too_many_arguments)] // one per flag of `robot reach`
+fn robot_reach(args: &ReachArgs) -> ExitCode {
+    use skillasm::reach::{self, ReachOptions, Region};
+    use std::io::Write;
+    let ReachArgs { robot: robot_args, world, voxel: voxel_m, poses, seed, attempts, height: height_m, csv, svg } =
+        args;
+    let (voxel_m, poses, seed, attempts, height_m) = (*voxel_m, *poses, *seed, *attempts, *height_m);
+    let (world, csv, svg) = (world.as_deref(), csv.as_deref(), svg.as_deref());
+    fn fail(message: impl std::fmt::Display, help: &str) -> ExitCode {
+        eprintln!("error: {message}");
+        eprintln!("  = help: {help}");
+        ExitCode::from(1)
+    }
+    if !(voxel_m.is_finite() && voxel_m > 0.0) {
+        return fail(format!("`--voxel` must be a positive length in metres, not {voxel_m}"), "the thesis uses 0.1");
+    }
+    if poses == 0 || poses > reach::MAX_POSES {
+        return fail(format!("`--poses` must be 1 to {}, not {poses}", reach::MAX_POSES), "the thesis uses 200");
+    }
+    if attempts == 0 {
+        return fail("`--attempts` must be at least 1", &format!("the default is {}", reach::DEFAULT_IK_ATTEMPTS));
+    }
+    if !height_m.is_finite() {
+        return fail(format!("`--height` must be a height in metres, not {height_m}"), "thesis fig. 3.31 shows 0.75");
+    }
+    let (robot, mut sources, diagnostics) = load_robot(robot_args);
+    let errors = diagnostics.iter().any(|d| d.is_error());
+    let Some(robot) = robot.filter(|_| !errors) else {
+        eprint!("{}", render_text(&diagnostics, &sources));
+        eprintln!("\nerror: the robot does not load");
+        return ExitCode::from(1);
+    };
+    let (scene, base) = match world {
+        None => (skillasm::planning::Scene::new(&robot), [0.0; 3]),
+        Some(path) => {
+            if let Err(e) = std::fs::metadata(path) {
+                return fail(
+                    format!("cannot read the world file `{}`: {}", path.display(), diag::io_reason(&e)),
+                    "the path is relative to the current folder",
+                );
+            }
+            // Problems inside the file point into it; a file that cannot be read after all
+            // is reported at the flag.
+            let named = format!("--world {}", path.display());
+            let cli = sources.add(Path::new("<command line>"), named.clone());
+            let mut diagnostics = Vec::new();
+            let span = diag::Span::new(cli, "--world ".len(), named.len());
+            let loaded = skillasm::parts::read_world_file(path, span, &mut sources, &mut diagnostics);
+            diag::sort(&mut diagnostics);
+            let errors = diagnostics.iter().any(|d| d.is_error());
+            let Some(w) = loaded.filter(|_| !errors) else {
+                eprint!("{}", render_text(&diagnostics, &sources));
+                eprintln!("\nerror: the world file does not load");
+                return ExitCode::from(1);
+            };
+            match skillasm::planning::world_scene(&robot, &w, std::iter::empty()) {
+                Ok((scene, _)) => (scene, [w.robot_start.xy_m[0], w.robot_start.xy_m[1], w.robot_start.yaw_rad]),
+                Err(e) => {
+                    return fail(format!("the world has no collision model: {e}"), "fix the shape in the world file");
+                }
+            }
+        }
+    };
+    // Never write over a file this run read (the robot, its URDF, the world): every file
+    // the run read is in `sources`.
+    let same_file = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
+    };
+    let outputs: Vec<(&str, &Path)> =
+        [("--csv", csv), ("--svg", svg)].into_iter().filter_map(|(flag, path)| Some((flag, path?))).collect();
+    for &(flag, out) in &outputs {
+        let input = sources.names().map(PathBuf::from).find(|input| input.exists() && same_file(out, input));
+        if let Some(input) = input {
+            return fail(
+                format!(
+                    "`{flag} {}` would write over `{}`, an input of this run",
+                    out.display(),
+                    diag::display_name(&input)
+                ),
+                "name another file for the map",
+            );
+        }
+    }
+    if let [(_, a), (_, b)] = outputs[..]
+        && same_file(a, b)
+    {
+        return fail(format!("`--csv` and `--svg` both name `{}`", a.display()), "name two different files");
+    }
+    let options = ReachOptions {
+        voxel_m,
+        poses_per_sphere: poses,
+        region: Region::around_base(base),
+        base,
+        seed,
+        ik_attempts: attempts,
+        ..ReachOptions::default()
+    };
+    let grid = match reach::Grid::new(&options.region, voxel_m) {
+        Ok(grid) => grid,
+        Err(e) => return fail(e, "choose a larger `--voxel`"),
+    };
+    let layer = match grid.layer_at(height_m) {
+        Ok(layer) => layer,
+        Err(e) => return fail(e, "choose a `--height` within the map"),
+    };
+    // Open the outputs now, so that an unwritable path fails before the IK time is spent.
+    let mut files = Vec::new();
+    for &(flag, path) in &outputs {
+        match std::fs::File::create(path) {
+            Ok(f) => files.push((flag, path, std::io::BufWriter::new(f))),
+            Err(e) => {
+                return fail(
+                    format!("cannot write `{}` ({flag}): {}", path.display(), diag::io_reason(&e)),
+                    "check that the folder exists and is writable",
+                );
+            }
+        }
+    }
+    let bar = indicatif::ProgressBar::new(grid.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} voxels, {elapsed} elapsed, ~{eta} left")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    bar.set_message("capability map");
+    let started = std::time::Instant::now();
+    let map = match reach::compute(&robot, &scene, &options, || bar.inc(1)) {
+        Ok(map) => map,
+        Err(e) => return fail(e, "see `skillasm robot reach --help`"),
+    };
+    let wall_s = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let [nx, ny, nz] = grid.counts();
+    println!(
+        "capability map of `{}` (thesis section 3.9.2): {nx} x {ny} x {nz} = {} voxels of {voxel_m} m, {poses} poses per sphere",
+        robot.name,
+        grid.len(),
+    );
+    println!(
+        "  base frozen at x {:.2} m, y {:.2} m, theta {:.1} deg{}",
+        base[0],
+        base[1],
+        base[2].to_degrees(),
+        if world.is_some() { "; the world's table and obstacles collide" } else { "" }
+    );
+    println!(
+        "  IK on {} of {} poses (up to {attempts} attempts each); the others lie beyond the arm's reach \
+         ({} voxels wholly) and count as unreachable without IK",
+        map.poses_tried(),
+        grid.len() * poses,
+        grid.len() - map.voxels_tried()
+    );
+    match map.best().filter(|v| v.reachable > 0) {
+        Some(v) => println!(
+            "  max index {:.1} % at ({:.2}, {:.2}, {:.2}) m",
+            100.0 * v.index(),
+            v.centre_m.x,
+            v.centre_m.y,
+            v.centre_m.z
+        ),
+        None => println!("  no pose is reachable"),
+    }
+    println!("  {} above 50 %", plural(map.count_above(0.5), "voxel"));
+    println!("  wall time {wall_s:.1} s on {}", plural(rayon::current_num_threads(), "thread"));
+    for (flag, path, mut out) in files {
+        let written = match flag {
+            "--csv" => map.write_csv(&mut out),
+            _ => map.write_svg(&mut out, layer),
+        };
+        if let Err(e) = written.and_then(|()| out.flush()) {
+            return fail(format!("cannot write `{}`: {}", path.display(), diag::io_reason(&e)), "check the disk");
+        }
+        let (bottom, top) = grid.layer_span_m(layer);
+        match flag {
+            "--csv" => println!("  wrote {} (one line per voxel)", path.display()),
+            _ => println!("  wrote {} (the layer z = {bottom:.2} to {top:.2} m)", path.display()),
+        }
     }
     ExitCode::SUCCESS
 }

@@ -157,3 +157,147 @@ fn robot_ik_reports_success_and_times() {
     let bad = skillasm(&["robot", "ik", "--budget-ms=0"]);
     assert_eq!(bad.status.code(), Some(1));
 }
+
+/// A folder of its own under cargo's scratch space for a test's files.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+#[test]
+fn robot_reach_maps_the_space_around_the_robot() {
+    let dir = scratch("robot_reach");
+    let (csv, svg) = (dir.join("map.csv"), dir.join("map.svg"));
+    let out = skillasm(&[
+        "robot",
+        "reach",
+        "--voxel",
+        "0.4",
+        "--poses",
+        "20",
+        "--seed",
+        "1",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    for part in ["5 x 5 x 7 = 175 voxels of 0.4 m, 20 poses per sphere", "max index", "above 50 %", "wall time"] {
+        assert!(stdout.contains(part), "{stdout}");
+    }
+    let table = std::fs::read_to_string(&csv).expect("the CSV is written");
+    let mut lines = table.lines();
+    assert_eq!(lines.next(), Some("x_m,y_m,z_m,reachable,total,index,beyond_reach"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|f| f.parse().expect("a number")).collect()).collect();
+    assert_eq!(rows.len(), 175);
+    let at = |x: f64, y: f64, z: f64| {
+        rows.iter()
+            .find(|r| (r[0] - x).abs() < 1e-6 && (r[1] - y).abs() < 1e-6 && (r[2] - z).abs() < 1e-6)
+            .unwrap_or_else(|| panic!("no voxel at ({x}, {y}, {z})"))
+    };
+    // Beside the shoulder (0.2, 0, 0.86): reachable. Over 2 m from it: not, and skipped.
+    let near = at(0.4, 0.0, 1.0);
+    assert!(near[3] > 0.0 && near[4] == 20.0 && near[5] > 0.0, "{near:?}");
+    let far = at(-0.8, -0.8, 2.6);
+    assert_eq!((far[3], far[5], far[6]), (0.0, 0.0, 1.0));
+    assert!(rows.iter().all(|r| (0.0..=1.0).contains(&r[5]) && (r[5] - r[3] / r[4]).abs() < 1e-4));
+    let drawing = std::fs::read_to_string(&svg).expect("the SVG is written");
+    assert!(drawing.starts_with("<svg ") && drawing.trim_end().ends_with("</svg>"));
+}
+
+#[test]
+fn robot_reach_refuses_bad_values_and_its_own_inputs() {
+    for (args, message) in [
+        (&["--voxel", "0"][..], "`--voxel` must be a positive length"),
+        (&["--voxel", "NaN"], "`--voxel` must be a positive length"),
+        (&["--voxel", "-0.1"], "`--voxel` must be a positive length"),
+        (&["--poses", "0"], "`--poses` must be 1 to"),
+        (&["--attempts", "0"], "`--attempts` must be at least 1"),
+        (&["--height", "inf"], "`--height` must be a height"),
+        (&["--height", "3.1", "--voxel", "0.5"], "the height 3.1 m is outside the map"),
+        (&["--world", "no/such/world.yaml"], "cannot read the world file"),
+    ] {
+        let out = skillasm(&[&["robot", "reach"][..], args].concat());
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let stderr = text(&out.stderr);
+        assert!(stderr.starts_with("error: ") && stderr.contains(message), "{args:?}: {stderr}");
+        assert!(out.stdout.is_empty() && !stderr.contains("panicked"));
+    }
+    // Copies, so that a broken check could only clobber scratch files.
+    let dir = scratch("robot_reach_inputs");
+    for file in ["six_axis.yaml", "six_axis.urdf"] {
+        std::fs::copy(Path::new("tests/data/robot/ok").join(file), dir.join(file)).expect("copy");
+    }
+    std::fs::copy("programs/radio.world.yaml", dir.join("world.yaml")).expect("copy");
+    let robot = dir.join("six_axis.yaml");
+    for (flag, target) in [("--csv", "six_axis.yaml"), ("--svg", "six_axis.urdf"), ("--csv", "world.yaml")] {
+        let target = dir.join(target);
+        let before = std::fs::read(&target).unwrap();
+        let out = skillasm(&[
+            "robot",
+            "reach",
+            "--robot",
+            robot.to_str().unwrap(),
+            "--world",
+            dir.join("world.yaml").to_str().unwrap(),
+            flag,
+            target.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(1), "{flag} {}", target.display());
+        assert!(text(&out.stderr).contains("an input of this run"), "{}", text(&out.stderr));
+        assert_eq!(std::fs::read(&target).unwrap(), before, "{} was written over", target.display());
+    }
+    let same = dir.join("map.out");
+    let out = skillasm(&["robot", "reach", "--csv", same.to_str().unwrap(), "--svg", same.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("both name"), "{}", text(&out.stderr));
+    assert!(!same.exists());
+}
+
+#[test]
+fn grasps_explains_a_step_and_matches_its_golden_file() {
+    let out = skillasm(&["grasps", "programs/radio.asm", "--step", "2"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    for expected in [
+        "task-constraint planes T",
+        "speaker.Bottom",
+        "grasps ranked by P(C=1|u,t)",
+        "chosen: grasp 5",
+        "platform locations (Alg. 2",
+    ] {
+        assert!(stdout.contains(expected), "no `{expected}` in\n{stdout}");
+    }
+    golden("tests/data/grasp/radio_step2.txt", &stdout);
+}
+
+#[test]
+fn grasps_fails_with_the_reasons_when_no_grasp_works() {
+    let out = skillasm(&["grasps", "tests/data/grasp/upside_down.asm", "--step", "2"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("no grasp has valid configurations at both poses"), "{stdout}");
+    assert_eq!(stdout.matches("no valid configuration at the pick pose").count(), 4, "{stdout}");
+    assert!(text(&out.stderr).contains("error: no grasp works for step 2 of `tests/data/grasp/upside_down.asm`"));
+    golden("tests/data/grasp/upside_down_step2.txt", &stdout);
+}
+
+#[test]
+fn grasps_refuses_bad_steps_and_wrong_programs() {
+    let out = skillasm(&["grasps", "programs/radio.asm", "--step", "9"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("`programs/radio.asm` has steps 1 to 6"), "{}", text(&out.stderr));
+    let out = skillasm(&["grasps", "programs/radio.asm", "--epsilon", "NaN"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("`--epsilon` must be"));
+    // A step whose part has no grasps: the checker's error names the step and the part file.
+    let out = skillasm(&["grasps", "tests/data/check/err/r7_no_grasps.asm"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("error[E0007]") && stderr.contains("slab.yaml"), "{stderr}");
+    assert!(out.stdout.is_empty());
+}

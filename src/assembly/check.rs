@@ -299,7 +299,8 @@ impl<'a> Checker<'a> {
             self.diagnostics.push(
                 Diagnostic::new(Code::NoTaskGrasp, picked.span, format!("`{name}` has no grasps to pick it with"))
                     .help(format!(
-                        "add `grasps:` to part type `{owner_type}`, listed or as `{{ generate: {{ step: 15deg }} }}`"
+                        "add `grasps:` to part type `{owner_type}` ({}), listed or as `{{ generate: {{ step: 15deg }} }}`",
+                        ty.file
                     )),
             );
             return;
@@ -329,7 +330,8 @@ impl<'a> Checker<'a> {
         let (closing, approach, ideal) = task::best_possible(&normals, TaskWeights::default());
         d = if ideal.p > threshold {
             d.help(format!(
-                "add a grasp to `{owner_type}` that approaches along {} and closes along {} in its frame: it would score {:.2}",
+                "add a grasp to `{owner_type}` ({}) that approaches along {} and closes along {} in its frame: it would score {:.2}",
+                ty.file,
                 show(&approach),
                 show(&closing),
                 ideal.p

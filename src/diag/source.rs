@@ -102,6 +102,11 @@ impl SourceMap {
     pub fn get(&self, id: FileId) -> &SourceFile {
         &self.files[id.0 as usize]
     }
+
+    /// The names of every file read so far, in the order they were added.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.files.iter().map(|f| f.name.as_str())
+    }
 }
 
 /// The path as users should read it: `.` dropped and `dir/..` folded, without touching the

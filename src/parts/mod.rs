@@ -108,7 +108,8 @@ impl Library {
         let root = yaml::read_file(&path, Some(named_at), "part file", sources, diagnostics)?;
         let errors_before = diagnostics.iter().filter(|d| d.is_error()).count();
         let mut r = Reader { diagnostics };
-        let part = part::read_part(&mut r, &root, name, &self.dir)?;
+        let mut part = part::read_part(&mut r, &root, name, &self.dir)?;
+        part.file = crate::diag::display_name(&path);
         if diagnostics.iter().filter(|d| d.is_error()).count() > errors_before {
             return None;
         }

@@ -46,6 +46,8 @@ pub enum GraspSource {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PartType {
     pub name: String,
+    /// The part file's name as users read it (for messages about the type).
+    pub file: String,
     pub shape: Shape,
     pub mass_kg: Option<f64>,
     pub planes: Vec<Plane>,
@@ -124,7 +126,17 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
         (Some(_), None) => return None,
         (None, _) => (Vec::new(), GraspSource::Explicit),
     };
-    Some(PartType { name: name?, shape: shape?, mass_kg, planes, stable, features, grasps, grasp_source })
+    Some(PartType {
+        name: name?,
+        file: String::new(),
+        shape: shape?,
+        mass_kg,
+        planes,
+        stable,
+        features,
+        grasps,
+        grasp_source,
+    })
 }
 
 /// A mapping of named faces (planes or features: each an outward `normal` and a `point`).

@@ -12,6 +12,7 @@
 //! **Invariant:** every configuration this module returns satisfies every constraint it was
 //! drawn under; `tests/grasp.rs` checks them independently.
 
+pub mod explain;
 pub mod platform;
 pub mod sample;
 pub mod select;

@@ -39,21 +39,33 @@ pub struct Rejections {
     pub attempts: usize,
     pub no_ik: usize,
     pub collision: usize,
-    /// The last contact seen: (robot or held part, what it touched).
-    pub last_contact: Option<(String, String)>,
+    /// The contacts seen, (robot link or held part, what it touched) with how often.
+    pub contacts: Vec<((String, String), usize)>,
     pub low_manipulability: usize,
     pub out_of_view: usize,
 }
 
 impl Rejections {
+    fn count_contact(&mut self, pair: (String, String), n: usize) {
+        match self.contacts.iter_mut().find(|(p, _)| *p == pair) {
+            Some((_, count)) => *count += n,
+            None => self.contacts.push((pair, n)),
+        }
+    }
+
+    /// The contact seen most often.
+    pub fn commonest_contact(&self) -> Option<&(String, String)> {
+        self.contacts.iter().max_by_key(|(_, n)| *n).map(|(p, _)| p)
+    }
+
     pub fn absorb(&mut self, other: &Rejections) {
         self.attempts += other.attempts;
         self.no_ik += other.no_ik;
         self.collision += other.collision;
         self.low_manipulability += other.low_manipulability;
         self.out_of_view += other.out_of_view;
-        if other.last_contact.is_some() {
-            self.last_contact.clone_from(&other.last_contact);
+        for (pair, n) in &other.contacts {
+            self.count_contact(pair.clone(), *n);
         }
     }
 }
@@ -65,8 +77,8 @@ impl std::fmt::Display for Rejections {
             parts.push(format!("no IK solution {}x", self.no_ik));
         }
         if self.collision > 0 {
-            let with = match &self.last_contact {
-                Some((a, b)) => format!(" ({a} touches {b})"),
+            let with = match self.commonest_contact() {
+                Some((a, b)) => format!(", most often {a} with {b}"),
                 None => String::new(),
             };
             parts.push(format!("in collision {}x{with}", self.collision));
@@ -240,7 +252,7 @@ impl<'r> Sampler<'r> {
             robot.set_chain_config(&mut values, &q);
             if let Some(contact) = checker.first_contact(&values) {
                 rejections.collision += 1;
-                rejections.last_contact = Some(checker.describe(&contact));
+                rejections.count_contact(checker.describe(&contact), 1);
                 continue;
             }
             if self.options.use_database {
