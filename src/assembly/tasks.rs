@@ -191,14 +191,7 @@ pub fn replay(asm: &Assembly) -> Result<Vec<StepTask>, ReplayError> {
                 let (Some(before), Some(current)) = (pose[i], rest[i]) else {
                     return Err(ReplayError::UnknownRest(name));
                 };
-                let ty = asm.part_type(asm.owner(node.node)).ok_or_else(|| ReplayError::Unplaced(name.clone()))?;
-                let mut planes = Vec::new();
-                push_plane(
-                    &mut planes,
-                    ty.plane(current).normal,
-                    format!("{name}.{}", ty.plane(current).name),
-                    PlaneRole::RestsOnNow,
-                );
+                let (ty, mut planes) = resting_now(asm, node.node, current)?;
                 let (new_normal, _) =
                     asm.plane_in(node.node, plane).ok_or_else(|| ReplayError::Unplaced(name.clone()))?;
                 push_plane(
@@ -231,14 +224,7 @@ pub fn replay(asm: &Assembly) -> Result<Vec<StepTask>, ReplayError> {
                 let (Some(before), Some(current), Some(world_from_base)) = (pose[a], rest[a], pose[b]) else {
                     return Err(ReplayError::UnknownRest(name));
                 };
-                let ty = asm.part_type(asm.owner(inserted.node)).ok_or_else(|| ReplayError::Unplaced(name.clone()))?;
-                let mut planes = Vec::new();
-                push_plane(
-                    &mut planes,
-                    ty.plane(current).normal,
-                    format!("{name}.{}", ty.plane(current).name),
-                    PlaneRole::RestsOnNow,
-                );
+                let (_, mut planes) = resting_now(asm, inserted.node, current)?;
                 let (mating, _) = asm
                     .feature_in(inserted.node, inserted_feature)
                     .ok_or_else(|| ReplayError::Unplaced(name.clone()))?;
@@ -274,6 +260,17 @@ pub fn replay(asm: &Assembly) -> Result<Vec<StepTask>, ReplayError> {
         }
     }
     Ok(tasks)
+}
+
+/// The picked node's part type and the first task plane of every step: the plane it rests
+/// on now.
+fn resting_now(asm: &Assembly, node: NodeId, current: PlaneId) -> Result<(&PartType, Vec<TaskPlane>), ReplayError> {
+    let name = asm.node_name(node);
+    let ty = asm.part_type(asm.owner(node)).ok_or_else(|| ReplayError::Unplaced(name.to_string()))?;
+    let plane = ty.plane(current);
+    let mut planes = Vec::new();
+    push_plane(&mut planes, plane.normal, format!("{name}.{}", plane.name), PlaneRole::RestsOnNow);
+    Ok((ty, planes))
 }
 
 fn others(standing: &[NodeId], picked: NodeId, pose: &[Option<Iso3>]) -> Vec<Standing> {

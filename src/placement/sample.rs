@@ -203,7 +203,10 @@ impl<'r> Sampler<'r> {
         let mut values = self.template.clone();
         let mut attempt_seed = start.clone();
         let arm_only = IkOptions { mode: Mode::ArmOnly, ..ik };
-        for attempt in 0..self.options.attempts.max(1) {
+        // Directed samples are probes near a known good base: a few restarts tell whether
+        // anything is valid there.
+        let attempts = if near.is_some() { (self.options.attempts / 4).max(1) } else { self.options.attempts.max(1) };
+        for attempt in 0..attempts {
             if attempt > 0 {
                 // Restarts put the base where it stands clear of everything (a few tries).
                 for _ in 0..BASE_TRIES {
