@@ -5,9 +5,11 @@
 //! ARCHITECTURE.md for the map of modules and which way their dependencies run.
 
 pub mod assembly;
+pub mod backend;
 pub mod bayes;
 pub mod diag;
 pub mod dsl;
+pub mod exec;
 pub mod geom;
 pub mod grasp;
 pub mod kinematics;
@@ -17,5 +19,7 @@ pub mod pipeline;
 pub mod placement;
 pub mod planning;
 pub mod reach;
+pub mod report;
 pub mod robot;
+pub mod skills;
 pub mod yaml;

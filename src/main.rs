@@ -69,15 +69,49 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
-    /// Dry-run every step against the robot model (not available in this version).
+    /// Dry-run every step against the robot model: is the program feasible?
+    ///
+    /// Each step's state machine runs against the dry-run robot (every motion exact, every
+    /// detection true). Per step it prints feasible or the failing state path with its reason,
+    /// the chosen grasp and its P(C), the platform locations and the estimated time.
+    /// Exit codes: 0 every step is feasible, 1 the program is wrong, 2 a step is not.
     Plan {
         /// The `.asm` program.
         file: PathBuf,
+        /// Move the base, then the arm (thesis section 3.9.1), instead of both together.
+        #[arg(long)]
+        sequential: bool,
+        /// Seed of the skills' sampling (IK restarts, planners).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
-    /// Execute a program on the simulated robot (not available in this version).
+    /// Execute a program on the simulated robot.
+    ///
+    /// The simulated robot has odometry and actuation error, noisy detections, a gripper that
+    /// closes only on what is between its fingers and inserts that jam off the chamfer; the
+    /// skills recover where the thesis implies. A progress line shows the state running; the
+    /// end prints the total simulated time, the platform traverse, every step's time and where
+    /// every part is. The same seed gives the same run. Ctrl-C stops the robot and writes the
+    /// trace so far. Exit codes: 0 done, 1 the program is wrong, 2 a step failed, 130 stopped.
     Run {
         /// The `.asm` program.
         file: PathBuf,
+        /// Seed of the simulation and of the skills' sampling.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Move the base, then the arm (thesis section 3.9.1), instead of both together.
+        #[arg(long)]
+        sequential: bool,
+        /// Injected faults, e.g. `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`
+        /// (probabilities per grasp and per detection; heading drift in rad per sqrt(m)).
+        #[arg(long, default_value = "")]
+        faults: String,
+        /// Write the trace (JSON lines: every state entered and left, base path, parts).
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Write a one-page HTML report (pictures of every step, timeline, tables).
+        #[arg(long)]
+        report: Option<PathBuf>,
     },
     /// Load, inspect and benchmark a robot description.
     Robot {
@@ -199,10 +233,10 @@ fn main() -> ExitCode {
             };
             grasps(&file, step, &options)
         }
-        Command::Plan { file } => {
-            not_available(&file, "plan", "dry-running steps needs the robot model and motion planner")
+        Command::Plan { file, sequential, seed } => plan(&file, sequential, seed),
+        Command::Run { file, seed, sequential, faults, trace, report } => {
+            run(&file, seed, sequential, &faults, trace.as_deref(), report.as_deref())
         }
-        Command::Run { file } => not_available(&file, "run", "executing steps needs the simulated robot"),
         Command::Robot { command: RobotCommand::Check { robot } } => robot_check(&robot),
         Command::Robot { command: RobotCommand::Ik { robot, samples, seed, arm_only, budget_ms } } => {
             robot_ik(&robot, samples, seed, arm_only, budget_ms)
@@ -251,17 +285,281 @@ fn graph(file: &Path, format: GraphFormat) -> ExitCode {
 
 /// Commands of later versions: the program is still checked (so the same diagnostics come
 /// first), then the missing capability is named plainly.
-fn not_available(file: &Path, command: &str, why: &str) -> ExitCode {
-    let result = pipeline::check_file(file);
+/// A checked program with its robot and step texts, or the exit code after its diagnostics.
+struct Loaded {
+    asm: skillasm::assembly::Assembly,
+    robot: skillasm::robot::Robot,
+    texts: Vec<String>,
+    sources: diag::SourceMap,
+}
+
+fn load_program(file: &Path) -> Result<Loaded, ExitCode> {
+    let mut result = pipeline::check_file(file);
     report(&result, file);
-    if result.has_errors() {
+    let Some(asm) = result.checked().cloned() else { return Err(ExitCode::from(1)) };
+    let Some(robot) = result.robot() else {
+        eprint!("{}", render_text(&result.diagnostics, &result.sources));
+        return Err(ExitCode::from(1));
+    };
+    let texts = asm
+        .steps
+        .iter()
+        .map(|step| {
+            let text = &result.sources.get(step.span.file).text[step.span.range()];
+            text.split("//").next().unwrap_or(text).split_whitespace().collect::<Vec<_>>().join(" ")
+        })
+        .collect();
+    Ok(Loaded { asm, robot, texts, sources: result.sources })
+}
+
+fn exec_options(sequential: bool, seed: u64, mode: &str, faults: &str) -> skillasm::exec::ExecOptions {
+    use skillasm::skills::Coordination;
+    skillasm::exec::ExecOptions {
+        coordination: if sequential { Coordination::Sequential } else { Coordination::Coordinated },
+        placement: skillasm::placement::PlacementOptions { report_top: 1, seed, ..Default::default() },
+        seed,
+        mode_name: mode.to_string(),
+        faults: faults.to_string(),
+    }
+}
+
+/// The arm's start: every joint at its range's middle (zero where that is within limits).
+fn arm_start(robot: &skillasm::robot::Robot) -> Vec<f64> {
+    robot.chain_config(&robot.zero_values())[3..].to_vec()
+}
+
+fn plan(file: &Path, sequential: bool, seed: u64) -> ExitCode {
+    let loaded = match load_program(file) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    let (asm, robot) = (&loaded.asm, &loaded.robot);
+    let mut dry = match skillasm::backend::sim::SimRobot::dry(robot, asm, &arm_start(robot)) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: cannot set up the dry run: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let options = exec_options(sequential, seed, "dry", "");
+    let interrupt = std::sync::atomic::AtomicBool::new(false);
+    let started = std::time::Instant::now();
+    let result = skillasm::exec::execute(robot, asm, &loaded.texts, &mut dry, &options, &interrupt, &mut |_| {});
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => return exec_failed(&e),
+    };
+    let name = diag::display_name(file);
+    for s in &report.steps {
+        match &s.outcome {
+            Ok(()) => println!("step {} {}: feasible, {:.1} s", s.number, s.text, s.duration_s),
+            Err(f) => println!("step {} {}: not feasible\n  {f}", s.number, s.text),
+        }
+        if let Some(g) = &s.grasp
+            && let Some(ty) = asm.steps[s.number - 1].picked().and_then(|n| asm.part_type(asm.owner(n)))
+        {
+            println!("  grasp {} of {} of `{}`, P(C) = {:.2}", g.index + 1, ty.grasps.len(), ty.name, g.p_task);
+        }
+        if let Some(p) = &s.platform {
+            println!(
+                "  platform: pick from (x {:.2} m, y {:.2} m, θ {:.0}°), place from (x {:.2} m, y {:.2} m, θ {:.0}°), cost {:.3}",
+                p.pick[0],
+                p.pick[1],
+                p.pick[2].to_degrees(),
+                p.place[0],
+                p.place[1],
+                p.place[2].to_degrees(),
+                p.cost
+            );
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+    match report.failure() {
+        None => {
+            println!(
+                "{name}: all {} steps feasible; estimated {:.1} s on the robot ({}; planned in {wall:.1} s)",
+                report.steps.len(),
+                report.total_s,
+                if sequential { "base, then arm" } else { "base and arm together" }
+            );
+            ExitCode::SUCCESS
+        }
+        Some(f) => {
+            let step = report.steps.last().map_or(0, |s| s.number);
+            eprintln!("error: step {step} of `{name}` is not feasible: {}", f.reason);
+            eprintln!("  = help: `skillasm grasps {name} --step {step}` explains the grasp and platform decisions");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(
+    file: &Path,
+    seed: u64,
+    sequential: bool,
+    faults: &str,
+    trace: Option<&Path>,
+    report_path: Option<&Path>,
+) -> ExitCode {
+    use skillasm::backend::sim::{Faults, SimOptions, SimRobot};
+    use std::io::Write;
+    let parsed = match Faults::parse(faults) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: `--faults {faults}`: {e}");
+            eprintln!("  = help: for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`");
+            return ExitCode::from(1);
+        }
+    };
+    let loaded = match load_program(file) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    let outputs: Vec<(&str, &Path)> =
+        [("--trace", trace), ("--report", report_path)].into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
+    if let Err(message) = refuse_overwrite(&outputs, &loaded.sources, file) {
+        eprintln!("error: {message}");
+        eprintln!("  = help: name another file");
         return ExitCode::from(1);
     }
-    eprintln!(
-        "error: `skillasm {command}` is not available in this version of skillasm: {why}, which is not built yet"
-    );
-    eprintln!("  = help: `skillasm check` and `skillasm graph` work on this program today");
-    ExitCode::from(2)
+    let (asm, robot) = (&loaded.asm, &loaded.robot);
+    let options = SimOptions { seed, faults: parsed, ..SimOptions::default() };
+    let mut sim = match SimRobot::new(robot, asm, &arm_start(robot), options) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: cannot set up the simulation: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let mut trace_file = match trace.map(std::fs::File::create).transpose() {
+        Ok(f) => f.map(std::io::BufWriter::new),
+        Err(e) => {
+            eprintln!("error: cannot write the trace: {}", diag::io_reason(&e));
+            return ExitCode::from(1);
+        }
+    };
+    let interrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    }
+    let mode = if sequential { "sequential" } else { "coordinated" };
+    let exec = exec_options(sequential, seed, mode, faults);
+    let steps = asm.steps.len();
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg}").expect("template"));
+    let mut events = Vec::new();
+    let mut write_failed = None;
+    let result = skillasm::exec::execute(robot, asm, &loaded.texts, &mut sim, &exec, &interrupt, &mut |event| {
+        if let skillasm::report::trace::Event::Enter { t_s, path } = event {
+            let (step, rest) = path.split_first().map_or(("", &[][..]), |(s, r)| (s.as_str(), r));
+            let number = step.split_whitespace().nth(1).unwrap_or("?");
+            let label = step.splitn(3, ' ').nth(2).unwrap_or(step);
+            let mut line = format!("step {number}/{steps} {label}");
+            for s in rest {
+                line.push_str(" > ");
+                line.push_str(s);
+            }
+            bar.set_message(format!("{line}  ({t_s:.1} s)"));
+            bar.tick();
+        }
+        if let Some(out) = trace_file.as_mut()
+            && let Err(e) = writeln!(out, "{}", skillasm::report::trace::to_line(event))
+        {
+            write_failed.get_or_insert(e);
+        }
+        events.push(event.clone());
+    });
+    bar.finish_and_clear();
+    if let Some(mut out) = trace_file
+        && let Err(e) = out.flush()
+    {
+        write_failed.get_or_insert(e);
+    }
+    let run_report = match result {
+        Ok(r) => r,
+        Err(e) => return exec_failed(&e),
+    };
+    print!("{}", summary_text(&events, &run_report));
+    if let Some(e) = write_failed {
+        eprintln!("error: cannot write the trace: {}", diag::io_reason(&e));
+        return ExitCode::from(2);
+    }
+    if let Some(path) = report_path {
+        match skillasm::report::summary::Summary::from_events(&events) {
+            Ok(summary) => {
+                let html = skillasm::report::html::render_html(&events, &summary);
+                if let Err(e) = std::fs::write(path, html) {
+                    eprintln!("error: cannot write the report `{}`: {}", path.display(), diag::io_reason(&e));
+                    return ExitCode::from(2);
+                }
+                println!("report: {}", path.display());
+            }
+            Err(e) => eprintln!("error: no report: {e}"),
+        }
+    }
+    if let Some(path) = trace {
+        println!("trace: {}", path.display());
+    }
+    if run_report.interrupted {
+        eprintln!("stopped: the robot was halted; the trace holds everything up to here");
+        return ExitCode::from(130);
+    }
+    match run_report.failure() {
+        None => ExitCode::SUCCESS,
+        Some(f) => {
+            eprintln!("error: the run failed at {f}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// A program that cannot run at all: a step of a kind not built yet (exit 2), or a broken
+/// setup (exit 1).
+fn exec_failed(e: &skillasm::exec::ExecError) -> ExitCode {
+    use skillasm::exec::ExecError;
+    use skillasm::skills::compile::CompileError;
+    eprintln!("error: {e}");
+    eprintln!("  = help: `skillasm check` and `skillasm grasps` work on this program");
+    match e {
+        ExecError::Compile(CompileError::NotAvailable { .. }) => ExitCode::from(2),
+        _ => ExitCode::from(1),
+    }
+}
+
+/// What `run` prints at the end: the report's summary of the trace.
+fn summary_text(events: &[skillasm::report::trace::Event], run: &skillasm::exec::RunReport) -> String {
+    match skillasm::report::summary::Summary::from_events(events) {
+        Ok(summary) => summary.render_text(),
+        Err(e) => format!("(no summary: {e}); total {:.1} s\n", run.total_s),
+    }
+}
+
+/// Refuses outputs that would write over a file this run read (the program, its parts, world
+/// and robot) or over each other.
+fn refuse_overwrite(outputs: &[(&str, &Path)], sources: &diag::SourceMap, program: &Path) -> Result<(), String> {
+    let same_file = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
+    };
+    let inputs: Vec<PathBuf> = sources.names().map(PathBuf::from).chain([program.to_path_buf()]).collect();
+    for &(flag, out) in outputs {
+        if let Some(input) = inputs.iter().find(|input| input.exists() && same_file(out, input)) {
+            return Err(format!(
+                "`{flag} {}` would write over `{}`, an input of this run",
+                out.display(),
+                diag::display_name(input)
+            ));
+        }
+    }
+    for (i, &(fa, a)) in outputs.iter().enumerate() {
+        for &(fb, b) in &outputs[i + 1..] {
+            if same_file(a, b) {
+                return Err(format!("`{fa}` and `{fb}` both name `{}`", a.display()));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn grasps(file: &Path, only: Option<usize>, options: &skillasm::placement::PlacementOptions) -> ExitCode {

@@ -81,7 +81,7 @@ fn graph_of_a_wrong_program_prints_diagnostics_only() {
 }
 
 #[test]
-fn missing_files_and_unbuilt_commands_say_so() {
+fn missing_files_and_unbuilt_skills_say_so() {
     let out = skillasm(&["check", "no/such/program.asm"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
@@ -90,9 +90,14 @@ fn missing_files_and_unbuilt_commands_say_so() {
         text(&out.stderr)
     );
     for command in ["run", "plan"] {
-        let out = skillasm(&[command, "programs/radio.asm"]);
+        // P.U and P.T steps arrive with their issues.
+        let out = skillasm(&[command, "tests/data/check/ok/warnings.asm"]);
         assert_eq!(out.status.code(), Some(2));
-        assert!(text(&out.stderr).contains("is not available in this version"), "{}", text(&out.stderr));
+        assert!(
+            text(&out.stderr).contains("step 8 is a `P.U`, which this version of skillasm cannot run yet"),
+            "{}",
+            text(&out.stderr)
+        );
         let wrong = skillasm(&[command, "tests/data/check/err/r6_sideways.asm"]);
         assert_eq!(wrong.status.code(), Some(1), "{command} refuses a wrong program with its diagnostics");
         assert!(text(&wrong.stderr).contains("error[E0006]"));

@@ -25,7 +25,7 @@ mod radio {
     use skillasm::assembly::tasks::{StepTask, replay};
     use skillasm::geom::{Iso3, Pt3};
     use skillasm::placement::platform::base_distance;
-    use skillasm::placement::sample::{Constraints, Sampler};
+    use skillasm::placement::sample::Sampler;
     use skillasm::placement::select::{Poses, Verdict, select};
     use skillasm::placement::{PlacementOptions, StepScene, open_hand_values};
     use skillasm::robot::Robot;
@@ -160,9 +160,7 @@ mod radio {
             let step_scene = StepScene::new(&robot, &asm, task).unwrap();
             let (pick_scene, place_scene) =
                 (step_scene.at_pick(&robot), step_scene.at_place(&robot, &grasp.object_from_tcp(flipped)));
-            let pick = Constraints { world_from_tcp: poses.world_from_tcp_pick, look_at: poses.p3, scene: &pick_scene };
-            let place =
-                Constraints { world_from_tcp: poses.world_from_tcp_place, look_at: poses.p4, scene: &place_scene };
+            let (pick, place) = poses.constraints(&pick_scene, &place_scene);
             let mut blind = Sampler::new(&robot, &PlacementOptions { use_database: false, ..options.clone() }).unwrap();
             let mut rng = StdRng::seed_from_u64(99 + u64::from(task.step.0));
             let draws = 10 * options.samples / 2;

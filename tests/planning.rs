@@ -430,3 +430,42 @@ fn the_sequential_mode_moves_the_base_then_the_arm() {
         assert_eq!(q[..3], goal[..3], "the base waits while the arm moves");
     }
 }
+
+#[test]
+fn dense_paths_run_on_one_profile_within_the_limits() {
+    let robot = robot();
+    let limits = MotionLimits::of(&robot, 0.5).unwrap();
+    let space = Space::new(&robot.chain, Group::of_mode(&robot.chain, Mode::ArmOnly), planning::Metric::default());
+    // A smooth arc in joint space, sampled densely.
+    let start = home(&robot);
+    let waypoints: Vec<Vec<f64>> = (0..=60)
+        .map(|i| {
+            let s = i as f64 / 60.0;
+            let mut q = start.clone();
+            q[3] += 0.6 * s;
+            q[4] += 0.3 * (std::f64::consts::PI * s).sin();
+            q[8] -= 0.4 * s * s;
+            q
+        })
+        .collect();
+    let path = planning::Path { waypoints: waypoints.clone() };
+    let along = Trajectory::along(&space, &path, &limits);
+    let stopping = Trajectory::from_path(&space, &path, &limits);
+    assert!(along.duration_s() < 0.25 * stopping.duration_s(), "{} vs {}", along.duration_s(), stopping.duration_s());
+    assert_eq!(along.sample(0.0).q, waypoints[0]);
+    assert_eq!(along.sample(along.duration_s()).q, *waypoints.last().unwrap());
+    let times: Vec<f64> = along.waypoints().iter().map(|w| w.0).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    let dt = along.duration_s() / 5000.0;
+    let mut previous = along.sample(0.0);
+    for i in 1..=5000 {
+        let s = along.sample(i as f64 * dt);
+        for k in 3..s.q.len() {
+            assert!(s.velocity[k].abs() <= limits.velocity[k - 3] * (1.0 + 1e-9), "joint {k} at {}", s.velocity[k]);
+            assert!(s.acceleration[k].abs() <= limits.acceleration[k - 3] * (1.0 + 1e-9));
+            let numeric = (s.q[k] - previous.q[k]) / dt;
+            assert!(numeric.abs() <= limits.velocity[k - 3] * 1.001 + 1e-6, "joint {k}: {numeric}");
+        }
+        previous = s;
+    }
+}

@@ -160,6 +160,18 @@ pub struct Step {
     pub op: StepOp,
 }
 
+impl Step {
+    /// The node a `P.R` or `P.I` picks up.
+    pub fn picked(&self) -> Option<NodeId> {
+        match &self.op {
+            StepOp::Reconfigure { node, .. } => Some(node.node),
+            StepOp::Insert { inserted, .. } => Some(inserted.node),
+            StepOp::Unresolved { picked } => *picked,
+            StepOp::PickUnknown { .. } | StepOp::PickTracked { .. } => None,
+        }
+    }
+}
+
 /// Default height a `P.U` or `P.T` lifts the object to (LANGUAGE.md).
 pub const DEFAULT_LIFT_M: f64 = 0.10;
 

@@ -201,11 +201,8 @@ pub fn replay(asm: &Assembly) -> Result<Vec<StepTask>, ReplayError> {
                     PlaneRole::WillRestOn,
                 );
                 push_keeps(asm, node.node, keep, &mut planes);
-                let shape = node_shape(asm, node.node).ok_or_else(|| ReplayError::Unplaced(name.clone()))?;
-                let upright = crate::geom::resting_rotation(&new_normal);
-                let yaw = nearest_yaw(&(before.rotation * upright.inverse()));
-                let at = PlanarPose { xy_m: [before.translation.x, before.translation.y], yaw_rad: yaw };
-                let after = resting_pose(&shape, &new_normal, &at, &world.table);
+                let after = reconfigured_pose(asm, node.node, &before, plane, &world.table)
+                    .ok_or_else(|| ReplayError::Unplaced(name.clone()))?;
                 tasks.push(StepTask {
                     step: step.id,
                     picked: node.node,
@@ -260,6 +257,24 @@ pub fn replay(asm: &Assembly) -> Result<Vec<StepTask>, ReplayError> {
         }
     }
     Ok(tasks)
+}
+
+/// Where a `P.R` puts `node`, which stands at `before`: back at the same spot of the table
+/// (the x and y of its frame), resting on `plane`, turned about the vertical as little as
+/// the new orientation allows.
+pub fn reconfigured_pose(
+    asm: &Assembly,
+    node: NodeId,
+    before: &Iso3,
+    plane: &PlaneRef,
+    table: &crate::parts::Table,
+) -> Option<Iso3> {
+    let (normal, _) = asm.plane_in(node, plane)?;
+    let shape = node_shape(asm, node)?;
+    let upright = crate::geom::resting_rotation(&normal);
+    let yaw = nearest_yaw(&(before.rotation * upright.inverse()));
+    let at = PlanarPose { xy_m: [before.translation.x, before.translation.y], yaw_rad: yaw };
+    Some(resting_pose(&shape, &normal, &at, table))
 }
 
 /// The picked node's part type and the first task plane of every step: the plane it rests

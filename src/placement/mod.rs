@@ -23,6 +23,14 @@ use crate::geom::Iso3;
 use crate::planning::{self, Entity, ObjectId, ObjectKind, Scene, SceneError};
 use crate::robot::{JointValues, LinkId, Robot};
 
+/// The approach motions the skills make (thesis 3.6: the pre-grasp pose is 10 cm back from
+/// the grasp along the approach; 3.5.2: the pre-insert pose 5 cm out along the base feature's
+/// normal; a part is put down from, and lifted to, 10 cm above). Platform locations are only
+/// valid if the arm reaches these too.
+pub const PRE_GRASP_M: f64 = 0.10;
+pub const PRE_INSERT_M: f64 = 0.05;
+pub const LIFT_M: f64 = 0.10;
+
 /// Settings of platform placement and grasp selection.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlacementOptions {
@@ -47,7 +55,7 @@ pub struct PlacementOptions {
 impl Default for PlacementOptions {
     fn default() -> Self {
         PlacementOptions {
-            min_manipulability: 0.02,
+            min_manipulability: 0.05,
             samples: 20,
             attempts: 60,
             camera: None,

@@ -31,6 +31,9 @@ pub struct Constraints<'a> {
     /// The point the camera must see (p_3 or p_4 of eq. 3.1), world frame.
     pub look_at: Pt3,
     pub scene: &'a Scene,
+    /// A tool pose the arm alone must also reach, collision-free, from the sample's base: the
+    /// pre-grasp, pre-place or pre-insert pose the skill approaches from.
+    pub approach: Option<Iso3>,
 }
 
 /// Why samples were rejected, counted over the attempts of one search.
@@ -43,6 +46,8 @@ pub struct Rejections {
     pub contacts: Vec<((String, String), usize)>,
     pub low_manipulability: usize,
     pub out_of_view: usize,
+    /// Valid, but the approach pose was out of the arm's reach from there.
+    pub no_approach: usize,
 }
 
 impl Rejections {
@@ -64,6 +69,7 @@ impl Rejections {
         self.collision += other.collision;
         self.low_manipulability += other.low_manipulability;
         self.out_of_view += other.out_of_view;
+        self.no_approach += other.no_approach;
         for (pair, n) in &other.contacts {
             self.count_contact(pair.clone(), *n);
         }
@@ -88,6 +94,9 @@ impl std::fmt::Display for Rejections {
         }
         if self.out_of_view > 0 {
             parts.push(format!("part out of the camera's view {}x", self.out_of_view));
+        }
+        if self.no_approach > 0 {
+            parts.push(format!("approach pose out of reach {}x", self.no_approach));
         }
         if parts.is_empty() {
             return write!(f, "no attempt made");
@@ -133,6 +142,11 @@ impl<'r> Sampler<'r> {
 
     pub fn options(&self) -> &PlacementOptions {
         &self.options
+    }
+
+    /// Draws further samples from `seed` (selection seeds its generator from the options).
+    pub fn reseed(&mut self, seed: u64) {
+        self.options.seed = seed;
     }
 
     /// A configuration satisfying `c`, searched from `seed` (whole body) and then from random
@@ -258,6 +272,12 @@ impl<'r> Sampler<'r> {
                 rejections.count_contact(checker.describe(&contact), 1);
                 continue;
             }
+            if let Some(approach) = &c.approach
+                && !self.reaches(approach, &q, &mut checker, &mut values, rng)
+            {
+                rejections.no_approach += 1;
+                continue;
+            }
             if self.options.use_database {
                 self.database.insert(c.world_from_tcp, q.clone());
             }
@@ -266,6 +286,27 @@ impl<'r> Sampler<'r> {
         Err(rejections)
     }
 }
+
+impl Sampler<'_> {
+    /// Whether the arm alone, from `q`, reaches `target` without collision.
+    fn reaches(
+        &mut self,
+        target: &Iso3,
+        q: &[f64],
+        checker: &mut crate::planning::Checker,
+        values: &mut JointValues,
+        rng: &mut impl Rng,
+    ) -> bool {
+        let options =
+            IkOptions { mode: Mode::ArmOnly, budget: Budget::Attempts(APPROACH_ATTEMPTS), ..IkOptions::default() };
+        let Ok(solution) = self.solver.solve(target, q, &options, &[], rng) else { return false };
+        self.robot.set_chain_config(values, &solution.q);
+        checker.first_contact(values).is_none()
+    }
+}
+
+/// IK attempts for an approach pose (the first from the sample itself, which is close).
+const APPROACH_ATTEMPTS: usize = 4;
 
 /// The camera named `name`, or the first camera fixed to the base; `None` when the robot has
 /// no camera on its base and none was named.

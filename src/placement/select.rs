@@ -8,13 +8,15 @@
 
 use super::platform::{NoPlatform, PlatformPlan, plan_platform_locations};
 use super::sample::{Constraints, Rejections, Sampler};
-use super::{PlacementError, StepScene};
+use super::{LIFT_M, PRE_GRASP_M, PRE_INSERT_M, PlacementError, StepScene};
 use crate::assembly::Assembly;
+use crate::assembly::tasks::Placing;
 use crate::assembly::tasks::StepTask;
 use crate::geom::{Iso3, Pt3};
 use crate::grasp::Grasp;
 use crate::grasp::rank::{Ranked, rank};
 use crate::grasp::task::TaskWeights;
+use crate::planning::Scene;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 
@@ -52,6 +54,10 @@ pub struct Selection {
 pub struct Poses {
     pub world_from_tcp_pick: Iso3,
     pub world_from_tcp_place: Iso3,
+    /// Where the tool approaches them from: the pre-grasp and the pre-place or pre-insert
+    /// pose.
+    pub pre_pick: Iso3,
+    pub pre_place: Iso3,
     /// p3 and p4 of eq. 3.1: where the part is at the pick and at the place or insert.
     pub p3: Pt3,
     pub p4: Pt3,
@@ -60,12 +66,43 @@ pub struct Poses {
 impl Poses {
     pub fn of(task: &StepTask, grasp: &Grasp, flipped: bool) -> Poses {
         let object_from_tcp = grasp.object_from_tcp(flipped);
+        let pick = task.world_from_picked * object_from_tcp;
+        let place = task.world_from_placed * object_from_tcp;
+        let pre_place = match &task.placing {
+            Placing::Reconfigure { .. } => Iso3::translation(0.0, 0.0, LIFT_M) * place,
+            Placing::Insert { direction, .. } => {
+                let out = direction.into_inner() * PRE_INSERT_M;
+                Iso3::translation(out.x, out.y, out.z) * place
+            }
+        };
         Poses {
-            world_from_tcp_pick: task.world_from_picked * object_from_tcp,
-            world_from_tcp_place: task.world_from_placed * object_from_tcp,
+            world_from_tcp_pick: pick,
+            world_from_tcp_place: place,
+            pre_pick: pick * Iso3::translation(0.0, 0.0, -PRE_GRASP_M),
+            pre_place,
             p3: task.world_from_picked.translation.vector.into(),
             p4: task.world_from_placed.translation.vector.into(),
         }
+    }
+}
+
+impl Poses {
+    /// The constraints of eq. 3.1 at the pick and at the place or insert pose.
+    pub fn constraints<'s>(&self, pick_scene: &'s Scene, place_scene: &'s Scene) -> (Constraints<'s>, Constraints<'s>) {
+        (
+            Constraints {
+                world_from_tcp: self.world_from_tcp_pick,
+                look_at: self.p3,
+                scene: pick_scene,
+                approach: Some(self.pre_pick),
+            },
+            Constraints {
+                world_from_tcp: self.world_from_tcp_place,
+                look_at: self.p4,
+                scene: place_scene,
+                approach: Some(self.pre_place),
+            },
+        )
     }
 }
 
@@ -105,9 +142,7 @@ pub fn select(
         for flipped in [false, true] {
             let poses = Poses::of(task, grasp, flipped);
             let place_scene = step_scene.at_place(robot, &grasp.object_from_tcp(flipped));
-            let pick = Constraints { world_from_tcp: poses.world_from_tcp_pick, look_at: poses.p3, scene: &pick_scene };
-            let place =
-                Constraints { world_from_tcp: poses.world_from_tcp_place, look_at: poses.p4, scene: &place_scene };
+            let (pick, place) = poses.constraints(&pick_scene, &place_scene);
             let c1 = match sampler.sample(&pick, start, &mut rng) {
                 Ok(c1) => c1,
                 Err(r) => {
@@ -128,16 +163,7 @@ pub fn select(
                 if chosen.is_none() {
                     let poses = Poses::of(task, grasp, flipped);
                     let place_scene = step_scene.at_place(robot, &grasp.object_from_tcp(flipped));
-                    let pick_c = Constraints {
-                        world_from_tcp: poses.world_from_tcp_pick,
-                        look_at: poses.p3,
-                        scene: &pick_scene,
-                    };
-                    let place_c = Constraints {
-                        world_from_tcp: poses.world_from_tcp_place,
-                        look_at: poses.p4,
-                        scene: &place_scene,
-                    };
+                    let (pick_c, place_c) = poses.constraints(&pick_scene, &place_scene);
                     // Alg. 2 line 2 is done: c1 is the pick configuration just found.
                     if let Ok(plan) = plan_platform_locations(
                         sampler,

@@ -336,6 +336,20 @@ impl Scene {
         self.rebuild_bvh();
     }
 
+    /// [`Scene::detach`] with the object's pose given: where the hand is believed to have
+    /// left it.
+    pub fn release_at(&mut self, id: ObjectId, world_from_object: Iso3) {
+        let hand = self.hand.clone();
+        if let Some(o) = self.object_mut(id) {
+            o.held = None;
+            o.world_from_object = world_from_object;
+            for l in hand {
+                self.allowed.remove(&key(Entity::Object(id), Entity::Link(l)));
+            }
+        }
+        self.rebuild_bvh();
+    }
+
     pub fn is_held(&self, id: ObjectId) -> bool {
         self.object(id).is_some_and(|o| o.held.is_some())
     }

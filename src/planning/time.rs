@@ -1,11 +1,19 @@
 //! Time parameterization: a path becomes a trajectory that respects every coordinate's
 //! velocity and acceleration limits, with all coordinates synchronized.
 //!
-//! Each edge is run on one trapezoidal profile s(t) from 0 to 1 (accelerate, coast,
-//! decelerate), scaled to the slowest coordinate, and the motion stops at every waypoint. After
-//! shortcutting a path has few waypoints, so stopping costs little, and every limit holds by
-//! construction: |dq_i/dt| = |Δq_i| s' and |d²q_i/dt²| = |Δq_i| s''. The base's x and y share
-//! one translational speed limit (the norm of the two), its yaw has its own.
+//! [`Trajectory::from_path`] runs each edge on one trapezoidal profile s(t) from 0 to 1
+//! (accelerate, coast, decelerate), scaled to the slowest coordinate, and stops at every
+//! waypoint. After shortcutting a path has few waypoints, so stopping costs little, and every
+//! limit holds by construction: |dq_i/dt| = |Δq_i| s' and |d²q_i/dt²| = |Δq_i| s''.
+//!
+//! [`Trajectory::along`] is for dense paths (a straight tool line sampled every few
+//! millimetres), where stopping at every waypoint would crawl: one profile over the whole
+//! path, its parameter spread over the edges in proportion to the time each needs at full
+//! speed. Velocity limits hold everywhere and acceleration limits within every edge; at a
+//! waypoint the direction turns by the path's small kink.
+//!
+//! The base's x and y share one translational speed limit (the norm of the two), its yaw has
+//! its own.
 
 use super::rrt::Path;
 use super::space::Space;
@@ -67,13 +75,10 @@ impl MotionLimits {
     }
 }
 
-/// One edge on its trapezoidal profile.
-#[derive(Clone, Debug, PartialEq)]
-struct Segment {
-    t0: f64,
+/// A trapezoidal profile s(t) from 0 to 1: accelerate, coast, decelerate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Profile {
     duration: f64,
-    from: Vec<f64>,
-    delta: Vec<f64>,
     /// Peak of s' and the magnitude of s''.
     speed: f64,
     accel: f64,
@@ -81,9 +86,24 @@ struct Segment {
     ramp: f64,
 }
 
-impl Segment {
-    /// s, s' and s'' at time `t` into the segment.
-    fn profile(&self, t: f64) -> (f64, f64, f64) {
+impl Profile {
+    /// The fastest profile with s' <= `speed` and |s''| <= `accel` (either may be infinite,
+    /// not both).
+    fn new(speed: f64, accel: f64) -> Profile {
+        if !accel.is_finite() {
+            return Profile { duration: 1.0 / speed, speed, accel: 0.0, ramp: 0.0 };
+        }
+        if speed * speed / accel >= 1.0 || !speed.is_finite() {
+            // Never reaches full speed: accelerate half way, decelerate the other half.
+            let ramp = (1.0 / accel).sqrt();
+            return Profile { duration: 2.0 * ramp, speed: accel * ramp, accel, ramp };
+        }
+        let ramp = speed / accel;
+        Profile { duration: 2.0 * ramp + (1.0 - speed * ramp) / speed, speed, accel, ramp }
+    }
+
+    /// s, s' and s'' at time `t`.
+    fn at(&self, t: f64) -> (f64, f64, f64) {
         let t = t.clamp(0.0, self.duration);
         let (a, v, r, d) = (self.accel, self.speed, self.ramp, self.duration);
         if t < r {
@@ -97,10 +117,35 @@ impl Segment {
     }
 }
 
+/// One edge from `from` by `delta`, starting at `t0`.
+#[derive(Clone, Debug, PartialEq)]
+struct Segment {
+    t0: f64,
+    from: Vec<f64>,
+    delta: Vec<f64>,
+    profile: Profile,
+}
+
+/// A dense path on one profile: edge k covers the parameter from `breaks[k]` to
+/// `breaks[k + 1]`.
+#[derive(Clone, Debug, PartialEq)]
+struct Along {
+    profile: Profile,
+    breaks: Vec<f64>,
+    waypoints: Vec<Vec<f64>>,
+    deltas: Vec<Vec<f64>>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Timing {
+    Edges(Vec<Segment>),
+    Along(Along),
+}
+
 /// A timed trajectory of the whole-body chain.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
-    segments: Vec<Segment>,
+    timing: Timing,
     end: Vec<f64>,
 }
 
@@ -112,8 +157,27 @@ pub struct State {
     pub acceleration: Vec<f64>,
 }
 
+/// The largest s' and s'' that `delta` allows under `limits` (infinite when it moves
+/// nothing).
+fn rates(delta: &[f64], limits: &MotionLimits) -> (f64, f64) {
+    let mut speed = f64::INFINITY;
+    let mut accel = f64::INFINITY;
+    let mut bound = |span: f64, v: f64, a: f64| {
+        if span > 1e-15 {
+            speed = speed.min(v / span);
+            accel = accel.min(a / span);
+        }
+    };
+    bound(delta[0].hypot(delta[1]), limits.base_speed.0, limits.base_acceleration.0);
+    bound(delta[2].abs(), limits.base_speed.1, limits.base_acceleration.1);
+    for (k, d) in delta.iter().enumerate().skip(3) {
+        bound(d.abs(), limits.velocity[k - 3], limits.acceleration[k - 3]);
+    }
+    (speed, accel)
+}
+
 impl Trajectory {
-    /// Times `path` under `limits`.
+    /// Times `path` under `limits`, stopping at every waypoint.
     pub fn from_path(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
         let n = space.dof();
         let mut segments = Vec::new();
@@ -121,75 +185,126 @@ impl Trajectory {
         for pair in path.waypoints.windows(2) {
             let mut delta = vec![0.0; n];
             space.difference(&pair[0], &pair[1], &mut delta);
-            // The largest s' and s'' every coordinate allows.
-            let mut speed = f64::INFINITY;
-            let mut accel = f64::INFINITY;
-            let mut bound = |span: f64, v: f64, a: f64| {
-                if span > 1e-15 {
-                    speed = speed.min(v / span);
-                    accel = accel.min(a / span);
-                }
-            };
-            bound(delta[0].hypot(delta[1]), limits.base_speed.0, limits.base_acceleration.0);
-            bound(delta[2].abs(), limits.base_speed.1, limits.base_acceleration.1);
-            for (k, d) in delta.iter().enumerate().skip(3) {
-                bound(d.abs(), limits.velocity[k - 3], limits.acceleration[k - 3]);
-            }
+            let (speed, accel) = rates(&delta, limits);
             if !speed.is_finite() {
                 continue; // A zero-length edge takes no time.
             }
-            let (ramp, duration, speed) = if !accel.is_finite() {
-                (0.0, 1.0 / speed, speed)
-            } else if speed * speed / accel >= 1.0 {
-                // Never reaches full speed: accelerate half way, decelerate the other half.
-                let ramp = (1.0 / accel).sqrt();
-                (ramp, 2.0 * ramp, accel * ramp)
-            } else {
-                let ramp = speed / accel;
-                (ramp, 2.0 * ramp + (1.0 - speed * ramp) / speed, speed)
-            };
-            segments.push(Segment {
-                t0: t,
-                duration,
-                from: pair[0].clone(),
-                delta,
-                speed,
-                accel: if accel.is_finite() { accel } else { 0.0 },
-                ramp,
-            });
-            t += duration;
+            let profile = Profile::new(speed, accel);
+            segments.push(Segment { t0: t, from: pair[0].clone(), delta, profile });
+            t += profile.duration;
         }
         let end = path.waypoints.last().cloned().unwrap_or_default();
-        Trajectory { segments, end }
+        Trajectory { timing: Timing::Edges(segments), end }
+    }
+
+    /// Times a dense `path` under `limits` on one profile, without stopping at waypoints.
+    pub fn along(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
+        let n = space.dof();
+        let mut waypoints = Vec::new();
+        let mut deltas = Vec::new();
+        let mut times = Vec::new();
+        for pair in path.waypoints.windows(2) {
+            let mut delta = vec![0.0; n];
+            space.difference(&pair[0], &pair[1], &mut delta);
+            let (speed, _) = rates(&delta, limits);
+            if !speed.is_finite() {
+                continue;
+            }
+            waypoints.push(pair[0].clone());
+            deltas.push(delta);
+            times.push(1.0 / speed);
+        }
+        let end = path.waypoints.last().cloned().unwrap_or_default();
+        let total: f64 = times.iter().sum();
+        if times.is_empty() || total.is_nan() || total <= 0.0 {
+            return Trajectory { timing: Timing::Edges(Vec::new()), end };
+        }
+        let mut breaks = vec![0.0];
+        for t in &times {
+            breaks.push(breaks.last().copied().unwrap_or(0.0) + t / total);
+        }
+        // dq/dσ on edge k is delta_k / (times_k / total): at σ' = 1 / total every edge runs at
+        // its full speed; accelerations bound σ'' edge by edge.
+        let mut accel = f64::INFINITY;
+        for (delta, t) in deltas.iter().zip(&times) {
+            let per_sigma: Vec<f64> = delta.iter().map(|d| d * total / t).collect();
+            accel = accel.min(rates(&per_sigma, limits).1);
+        }
+        let profile = Profile::new(1.0 / total, accel);
+        Trajectory { timing: Timing::Along(Along { profile, breaks, waypoints, deltas }), end }
     }
 
     pub fn duration_s(&self) -> f64 {
-        self.segments.last().map_or(0.0, |s| s.t0 + s.duration)
+        match &self.timing {
+            Timing::Edges(segments) => segments.last().map_or(0.0, |s| s.t0 + s.profile.duration),
+            Timing::Along(a) => a.profile.duration,
+        }
     }
 
     /// The state at time `t` (clamped to the trajectory).
     pub fn sample(&self, t: f64) -> State {
         let n = self.end.len();
-        let Some(index) = self.segments.iter().rposition(|s| s.t0 <= t) else {
-            let q = self.segments.first().map_or_else(|| self.end.clone(), |s| s.from.clone());
-            return State { q, velocity: vec![0.0; n], acceleration: vec![0.0; n] };
-        };
-        let seg = &self.segments[index];
-        if t >= seg.t0 + seg.duration && index + 1 == self.segments.len() {
-            return State { q: self.end.clone(), velocity: vec![0.0; n], acceleration: vec![0.0; n] };
-        }
-        let (s, ds, dds) = seg.profile(t - seg.t0);
-        State {
-            q: seg.from.iter().zip(&seg.delta).map(|(a, d)| a + s * d).collect(),
-            velocity: seg.delta.iter().map(|d| ds * d).collect(),
-            acceleration: seg.delta.iter().map(|d| dds * d).collect(),
+        let rest = |q: Vec<f64>| State { q, velocity: vec![0.0; n], acceleration: vec![0.0; n] };
+        match &self.timing {
+            Timing::Edges(segments) => {
+                let Some(index) = segments.iter().rposition(|s| s.t0 <= t) else {
+                    return rest(segments.first().map_or_else(|| self.end.clone(), |s| s.from.clone()));
+                };
+                let seg = &segments[index];
+                if t >= seg.t0 + seg.profile.duration && index + 1 == segments.len() {
+                    return rest(self.end.clone());
+                }
+                let (s, ds, dds) = seg.profile.at(t - seg.t0);
+                State {
+                    q: seg.from.iter().zip(&seg.delta).map(|(a, d)| a + s * d).collect(),
+                    velocity: seg.delta.iter().map(|d| ds * d).collect(),
+                    acceleration: seg.delta.iter().map(|d| dds * d).collect(),
+                }
+            }
+            Timing::Along(a) => {
+                if t <= 0.0 {
+                    return rest(a.waypoints[0].clone());
+                }
+                if t >= a.profile.duration {
+                    return rest(self.end.clone());
+                }
+                let (sigma, ds, dds) = a.profile.at(t);
+                let k = a.breaks.partition_point(|b| *b <= sigma).saturating_sub(1).min(a.deltas.len() - 1);
+                let width = a.breaks[k + 1] - a.breaks[k];
+                let u = ((sigma - a.breaks[k]) / width).clamp(0.0, 1.0);
+                let delta = &a.deltas[k];
+                State {
+                    q: a.waypoints[k].iter().zip(delta).map(|(q, d)| q + u * d).collect(),
+                    velocity: delta.iter().map(|d| d / width * ds).collect(),
+                    acceleration: delta.iter().map(|d| d / width * dds).collect(),
+                }
+            }
         }
     }
 
     /// The waypoints with the times the trajectory passes them.
     pub fn waypoints(&self) -> Vec<(f64, Vec<f64>)> {
-        let mut out: Vec<(f64, Vec<f64>)> = self.segments.iter().map(|s| (s.t0, s.from.clone())).collect();
+        let mut out: Vec<(f64, Vec<f64>)> = match &self.timing {
+            Timing::Edges(segments) => segments.iter().map(|s| (s.t0, s.from.clone())).collect(),
+            Timing::Along(a) => {
+                a.waypoints.iter().zip(&a.breaks).map(|(q, b)| (time_of(&a.profile, *b), q.clone())).collect()
+            }
+        };
         out.push((self.duration_s(), self.end.clone()));
         out
     }
+}
+
+/// The time at which `profile` reaches `sigma` (bisection; s is monotone).
+fn time_of(profile: &Profile, sigma: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, profile.duration);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if profile.at(mid).0 < sigma {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }

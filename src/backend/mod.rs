@@ -1,0 +1,97 @@
+//! The robot the skills command, as a trait: follow a trajectory, open and close the gripper,
+//! detect a part, read the configuration and the clock. Two implementations ship: the
+//! simulated robot ([`sim::SimRobot`], with noise and faults) and the dry-run robot
+//! ([`sim::SimRobot::dry`]: every motion exact, every detection true, no faults), which `plan`
+//! uses to check feasibility. A real robot is a third implementation of the same trait.
+//!
+//! **Invariant:** skills see only this trait; nothing above it knows whether the robot is
+//! simulated. Ground truth ([`Robot::truth`]) is for traces and tests, never for decisions.
+
+pub mod sim;
+
+use crate::assembly::PartId;
+use crate::geom::Iso3;
+use crate::planning::Trajectory;
+
+/// Why a command did not do what was asked.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Fault {
+    /// The held part's feature met the hole off its chamfer: the insert stopped and the arm
+    /// backed off to where the insert began.
+    #[error("the insert jammed: the part was {lateral_mm:.1} mm and {angle_deg:.1} deg off the hole")]
+    Jammed { lateral_mm: f64, angle_deg: f64 },
+    /// Nothing was between the fingers when they closed, or the part slipped out.
+    #[error("the gripper closed on nothing{}", if *.slipped { " (the part slipped)" } else { "" })]
+    Empty { slipped: bool },
+    /// The camera saw no such part.
+    #[error("the camera did not detect `{part}`{}", if *.in_view { "" } else { " (not in its view)" })]
+    NotDetected { part: String, in_view: bool },
+    #[error("the trajectory is for {found} coordinates; the robot has {expected}")]
+    BadTrajectory { expected: usize, found: usize },
+}
+
+/// A gripper command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Grip {
+    /// Open to the gripper's open posture.
+    Open,
+    /// Close on whatever is between the fingers.
+    Close,
+}
+
+/// What an insert must achieve: the held part (`held`, its frame) mated to `base` at
+/// `base_from_held`, the motion running along `axis_in_base` (the base feature's outward
+/// normal, in `base`'s frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mate {
+    pub held: PartId,
+    pub base: PartId,
+    pub base_from_held: Iso3,
+    pub axis_in_base: crate::geom::Dir3,
+}
+
+/// What the robot reports after closing the gripper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grasped {
+    pub part: PartId,
+}
+
+/// Ground truth of a simulated robot: the true base pose and every part's true pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Truth {
+    pub base: [f64; 3],
+    /// (part, world pose, held by the gripper).
+    pub parts: Vec<(PartId, Iso3, bool)>,
+    /// Which parts are rigidly joined: one entry per group, the parts in it.
+    pub bodies: Vec<Vec<PartId>>,
+}
+
+pub trait Robot {
+    /// Seconds since the robot started (simulated time for the simulated robot).
+    fn now_s(&self) -> f64;
+
+    /// The whole-body configuration [x, y, theta, arm joints...] as the robot measures it:
+    /// the base from odometry, the arm from its encoders.
+    fn configuration(&self) -> Vec<f64>;
+
+    /// Follows a timed whole-body trajectory to its end.
+    fn follow(&mut self, trajectory: &Trajectory) -> Result<(), Fault>;
+
+    /// Follows an insertion motion; the part goes home only if it meets the hole within the
+    /// chamfer, else the insert jams.
+    fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault>;
+
+    /// Opens or closes the gripper. Closing reports the part now held.
+    fn grip(&mut self, command: Grip) -> Result<Option<Grasped>, Fault>;
+
+    /// A part's pose in the frame of camera `camera` (by index in the robot model), as the
+    /// camera measures it.
+    fn detect(&mut self, part: PartId, camera: usize) -> Result<Iso3, Fault>;
+
+    /// Poses of the base since the last call, with their times: the true poses for a
+    /// simulated robot, odometry for a real one. For traces.
+    fn base_samples(&mut self) -> Vec<(f64, [f64; 3])>;
+
+    /// Ground truth, for traces and tests; `None` on a real robot.
+    fn truth(&self) -> Option<Truth>;
+}

@@ -1,0 +1,513 @@
+//! The simulated robot: kinematic, on a simulated clock, seeded.
+//!
+//! - The arm follows trajectories exactly; the base drifts: every motion's displacement is
+//!   scaled by a per-run error and its heading disturbed in proportion to the distance, while
+//!   odometry reports the commanded motion. So what the robot believes and where it is part
+//!   ways as it drives, as on a real mobile base.
+//! - Cameras detect a part only when its origin projects into the image within range, with
+//!   Gaussian pose noise.
+//! - The gripper closes on a part only if the part is really between the fingers (it fits the
+//!   opening and the tool centre lies within it); closing centres it between the fingers. A
+//!   held part moves with the gripper; released, it drops onto the table.
+//! - An insert goes home only when the held part arrives within the chamfer of its mated pose
+//!   (across the insertion axis, and in angle); otherwise it jams and the arm backs off.
+//! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
+//!   view is not detected) and `base_drift` (extra heading drift per metre driven).
+//!
+//! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
+
+use super::{Fault, Grasped, Grip, Mate, Robot as RobotTrait, Truth};
+use crate::assembly::{Assembly, PartId};
+use crate::geom::shape::Shape;
+use crate::geom::{Dir3, Iso3, Rot3, Vec3};
+use crate::parts::Table;
+use crate::planning::Trajectory;
+use crate::robot::Robot;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+
+/// Probabilities and rates of injected faults.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Faults {
+    /// Chance that a part slips out as the gripper closes on it.
+    pub grasp_slip: f64,
+    /// Chance that a detection of a part in view fails.
+    pub detect_fail: f64,
+    /// Extra heading drift of the base, radians per square root of a metre driven (a
+    /// random walk's standard deviation).
+    pub base_drift: f64,
+}
+
+impl Faults {
+    /// Parses `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`; the error names the entry.
+    pub fn parse(spec: &str) -> Result<Faults, String> {
+        let mut faults = Faults::default();
+        for entry in spec.split(',').map(str::trim).filter(|e| !e.is_empty()) {
+            let (key, value) = entry.split_once('=').ok_or_else(|| format!("`{entry}` is not KEY=VALUE"))?;
+            let v: f64 = value.trim().parse().map_err(|_| format!("`{value}` in `{entry}` is not a number"))?;
+            let slot = match key.trim() {
+                "grasp_slip" => &mut faults.grasp_slip,
+                "detect_fail" => &mut faults.detect_fail,
+                "base_drift" => &mut faults.base_drift,
+                other => {
+                    return Err(format!(
+                        "unknown fault `{other}`; the faults are grasp_slip, detect_fail and base_drift"
+                    ));
+                }
+            };
+            let probability = key.trim() != "base_drift";
+            if !v.is_finite() || v < 0.0 || (probability && v > 1.0) {
+                return Err(format!(
+                    "`{entry}`: {} must be {}",
+                    key.trim(),
+                    if probability { "a probability from 0 to 1" } else { "0 or more (radians per metre)" }
+                ));
+            }
+            *slot = v;
+        }
+        Ok(faults)
+    }
+}
+
+/// Sensor and actuator noise (standard deviations).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Noise {
+    /// Scale error of base displacements (drawn once per run).
+    pub base_scale: f64,
+    /// Heading random walk of the base, radians per square root of a metre driven.
+    pub base_heading_per_m: f64,
+    /// Detection error of a part's position (each axis) and orientation.
+    pub detect_m: f64,
+    pub detect_rad: f64,
+}
+
+impl Noise {
+    pub const NONE: Noise = Noise { base_scale: 0.0, base_heading_per_m: 0.0, detect_m: 0.0, detect_rad: 0.0 };
+}
+
+impl Default for Noise {
+    fn default() -> Self {
+        Noise { base_scale: 0.01, base_heading_per_m: 0.005, detect_m: 0.001, detect_rad: 0.005 }
+    }
+}
+
+/// Everything that makes one simulated run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimOptions {
+    pub seed: u64,
+    pub noise: Noise,
+    pub faults: Faults,
+    /// How far across the insertion axis, and in angle, a part may arrive and still slide in.
+    pub chamfer_m: f64,
+    pub chamfer_rad: f64,
+    /// Time to open or close the gripper, and to take a detection.
+    pub grip_s: f64,
+    pub detect_s: f64,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            seed: 1,
+            noise: Noise::default(),
+            faults: Faults::default(),
+            chamfer_m: 0.003,
+            chamfer_rad: 0.05,
+            grip_s: 0.8,
+            detect_s: 0.5,
+        }
+    }
+}
+
+/// Rigidly joined parts: one part at first, more after inserts.
+#[derive(Clone, Debug)]
+struct Body {
+    parts: Vec<(PartId, Iso3)>,
+    world_from_body: Iso3,
+}
+
+/// A simulated mobile manipulator in a world of parts on a table.
+pub struct SimRobot {
+    model: Robot,
+    options: SimOptions,
+    rng: StdRng,
+    clock_s: f64,
+    /// Arm joints as commanded (exact); base as it truly is, and as odometry reports it.
+    arm: Vec<f64>,
+    true_base: [f64; 3],
+    odometry: [f64; 3],
+    /// Per-run scale error of base displacements.
+    base_scale_error: f64,
+    bodies: Vec<Body>,
+    shapes: Vec<Shape>,
+    names: Vec<String>,
+    /// The held body and its pose in the tool frame.
+    held: Option<(usize, Iso3)>,
+    table: Table,
+    samples: Vec<(f64, [f64; 3])>,
+}
+
+/// The time step trajectories are followed at.
+const STEP_S: f64 = 0.02;
+/// How often the true base pose is recorded for traces.
+const SAMPLE_S: f64 = 0.2;
+
+impl SimRobot {
+    /// A simulated robot at the world's start pose, the arm at `arm`, the parts where the world
+    /// file puts them.
+    pub fn new(model: &Robot, asm: &Assembly, arm: &[f64], options: SimOptions) -> Result<SimRobot, String> {
+        let world = asm.world.as_ref().ok_or("the program has no world")?;
+        let mut rng = StdRng::seed_from_u64(options.seed);
+        let base_scale_error = gaussian(&mut rng, options.noise.base_scale);
+        let mut bodies = Vec::new();
+        let mut shapes = Vec::new();
+        let mut names = Vec::new();
+        for (i, part) in asm.parts.iter().enumerate() {
+            let ty = asm.part_type(PartId(i as u32)).ok_or_else(|| format!("`{}` has no part type", part.name))?;
+            let placement = world
+                .parts
+                .iter()
+                .find(|w| w.name == part.name)
+                .ok_or_else(|| format!("`{}` has no place in the world file", part.name))?;
+            let plane = ty.plane_id(&placement.rest).ok_or_else(|| format!("`{}` rests on no plane", part.name))?;
+            let pose =
+                crate::parts::world::resting_pose(&ty.shape, &ty.plane(plane).normal, &placement.pose, &world.table);
+            bodies.push(Body { parts: vec![(PartId(i as u32), Iso3::identity())], world_from_body: pose });
+            shapes.push(ty.shape.clone());
+            names.push(part.name.clone());
+        }
+        let start = [world.robot_start.xy_m[0], world.robot_start.xy_m[1], world.robot_start.yaw_rad];
+        let n_arm = model.chain.dof() - 3;
+        if arm.len() != n_arm {
+            return Err(format!("the arm has {n_arm} joints; {} were given", arm.len()));
+        }
+        Ok(SimRobot {
+            model: model.clone(),
+            options,
+            rng,
+            clock_s: 0.0,
+            arm: arm.to_vec(),
+            true_base: start,
+            odometry: start,
+            base_scale_error,
+            bodies,
+            shapes,
+            names,
+            held: None,
+            table: world.table.clone(),
+            samples: vec![(0.0, start)],
+        })
+    }
+
+    /// The dry-run robot: the same world, no noise, no faults.
+    pub fn dry(model: &Robot, asm: &Assembly, arm: &[f64]) -> Result<SimRobot, String> {
+        let options = SimOptions { noise: Noise::NONE, faults: Faults::default(), ..SimOptions::default() };
+        SimRobot::new(model, asm, arm, options)
+    }
+
+    fn true_config(&self) -> Vec<f64> {
+        let mut q = self.true_base.to_vec();
+        q.extend_from_slice(&self.arm);
+        q
+    }
+
+    fn world_from_tcp(&self) -> Iso3 {
+        self.model.chain.tip(&self.true_config())
+    }
+
+    fn body_of(&self, part: PartId) -> Option<usize> {
+        self.bodies.iter().position(|b| b.parts.iter().any(|(p, _)| *p == part))
+    }
+
+    fn world_from_part(&self, part: PartId) -> Option<Iso3> {
+        let b = &self.bodies[self.body_of(part)?];
+        let (_, body_from_part) = b.parts.iter().find(|(p, _)| *p == part)?;
+        Some(b.world_from_body * body_from_part)
+    }
+
+    /// Moves the base by the commanded odometry change from `from` to `to`, with the run's
+    /// actuation error.
+    fn drive(&mut self, from: [f64; 3], to: [f64; 3]) {
+        let (s, c) = from[2].sin_cos();
+        let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
+        // The displacement in the base frame, as the wheels see it.
+        let (fx, fy) = (c * dx + s * dy, -s * dx + c * dy);
+        let dtheta = wrap(to[2] - from[2]);
+        let distance = (dx * dx + dy * dy).sqrt();
+        let scale = 1.0 + self.base_scale_error;
+        let heading_sigma = self.options.noise.base_heading_per_m + self.options.faults.base_drift;
+        // A random walk: over a drive of d metres the heading wanders by sigma * sqrt(d).
+        let heading_error = gaussian(&mut self.rng, heading_sigma * distance.sqrt());
+        let (ts, tc) = self.true_base[2].sin_cos();
+        self.true_base[0] += scale * (tc * fx - ts * fy);
+        self.true_base[1] += scale * (ts * fx + tc * fy);
+        self.true_base[2] = wrap(self.true_base[2] + scale * dtheta + heading_error);
+        self.odometry = to;
+    }
+
+    /// Follows `trajectory` from its start to `until_s`.
+    fn run(&mut self, trajectory: &Trajectory, until_s: f64) -> Result<(), Fault> {
+        let n = self.model.chain.dof();
+        let first = trajectory.sample(0.0);
+        if first.q.len() != n {
+            return Err(Fault::BadTrajectory { expected: n, found: first.q.len() });
+        }
+        let mut previous = self.odometry;
+        let mut t = 0.0;
+        let mut since_sample = 0.0;
+        loop {
+            let last = t >= until_s;
+            let state = trajectory.sample(t.min(until_s));
+            let commanded = [state.q[0], state.q[1], state.q[2]];
+            self.drive(previous, commanded);
+            previous = commanded;
+            self.arm.copy_from_slice(&state.q[3..]);
+            self.carry_held();
+            if since_sample >= SAMPLE_S || last {
+                self.samples.push((self.clock_s + t.min(until_s), self.true_base));
+                since_sample = 0.0;
+            }
+            if last {
+                break;
+            }
+            t += STEP_S;
+            since_sample += STEP_S;
+        }
+        self.clock_s += until_s;
+        Ok(())
+    }
+
+    /// Puts the held body where the tool holds it.
+    fn carry_held(&mut self) {
+        if let Some((b, tcp_from_body)) = self.held {
+            self.bodies[b].world_from_body = self.world_from_tcp() * tcp_from_body;
+        }
+    }
+
+    /// Whether part `p`'s shape lies between the open fingers at the tool's true pose: it
+    /// fits the opening along the closing axis (y), and the tool centre lies within it along
+    /// the other two axes (with a small margin). Returns the part's extent along y.
+    fn between_fingers(&self, p: PartId, opening_m: f64) -> Option<(f64, f64)> {
+        let world_from_tcp = self.world_from_tcp();
+        let tcp_from_part = world_from_tcp.inverse() * self.world_from_part(p)?;
+        let shape = &self.shapes[p.0 as usize];
+        let interval = |axis: Vec3| {
+            let in_part = Dir3::new_normalize(tcp_from_part.rotation.inverse() * axis);
+            let (lo, hi) = shape.support_interval(&in_part);
+            let offset = tcp_from_part.translation.vector.dot(&axis);
+            (lo + offset, hi + offset)
+        };
+        const MARGIN_M: f64 = 0.005;
+        let (ylo, yhi) = interval(Vec3::y());
+        let (xlo, xhi) = interval(Vec3::x());
+        let (zlo, zhi) = interval(Vec3::z());
+        let fits = ylo >= -0.5 * opening_m && yhi <= 0.5 * opening_m;
+        let overlaps = xlo <= MARGIN_M && xhi >= -MARGIN_M && zlo <= MARGIN_M && zhi >= -MARGIN_M;
+        (fits && overlaps).then_some((ylo, yhi))
+    }
+
+    /// Lowers a released body onto the table (or the floor beside it), keeping its
+    /// orientation.
+    fn settle(&mut self, b: usize) {
+        let body = &self.bodies[b];
+        let mut lowest = f64::INFINITY;
+        let mut centre = Vec3::zeros();
+        for (p, body_from_part) in &body.parts {
+            let world_from_part = body.world_from_body * body_from_part;
+            let down = Dir3::new_normalize(world_from_part.rotation.inverse() * Vec3::z());
+            let (lo, _) = self.shapes[p.0 as usize].support_interval(&down);
+            lowest = lowest.min(lo + world_from_part.translation.z);
+            centre += world_from_part.translation.vector;
+        }
+        centre /= body.parts.len() as f64;
+        let t = &self.table;
+        let on_table = (centre.x - t.center_xy_m[0]).abs() <= 0.5 * t.size_m.x
+            && (centre.y - t.center_xy_m[1]).abs() <= 0.5 * t.size_m.y;
+        let floor = if on_table { t.top_z_m() } else { 0.0 };
+        if lowest > floor {
+            self.bodies[b].world_from_body =
+                Iso3::translation(0.0, 0.0, floor - lowest) * self.bodies[b].world_from_body;
+        }
+    }
+}
+
+impl RobotTrait for SimRobot {
+    fn now_s(&self) -> f64 {
+        self.clock_s
+    }
+
+    fn configuration(&self) -> Vec<f64> {
+        let mut q = self.odometry.to_vec();
+        q.extend_from_slice(&self.arm);
+        q
+    }
+
+    fn follow(&mut self, trajectory: &Trajectory) -> Result<(), Fault> {
+        self.run(trajectory, trajectory.duration_s())
+    }
+
+    fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault> {
+        let n = self.model.chain.dof();
+        let end = trajectory.sample(trajectory.duration_s());
+        if end.q.len() != n {
+            return Err(Fault::BadTrajectory { expected: n, found: end.q.len() });
+        }
+        let (Some(world_from_base), Some(world_from_held_now)) =
+            (self.world_from_part(mate.base), self.world_from_part(mate.held))
+        else {
+            return Err(Fault::Jammed { lateral_mm: f64::INFINITY, angle_deg: f64::INFINITY });
+        };
+        // Where the held part arrives: it rides with the tool from here to the end pose.
+        let world_from_tcp_now = self.world_from_tcp();
+        let mut q_end = self.true_config();
+        q_end[3..].copy_from_slice(&end.q[3..]);
+        let world_from_tcp_end = self.model.chain.tip(&q_end);
+        let arrives = world_from_tcp_end * world_from_tcp_now.inverse() * world_from_held_now;
+        let target = world_from_base * mate.base_from_held;
+        let axis = world_from_base.rotation * mate.axis_in_base;
+        let error = arrives.translation.vector - target.translation.vector;
+        let lateral = (error - axis.into_inner() * error.dot(&axis)).norm();
+        let angle = arrives.rotation.angle_to(&target.rotation);
+        if lateral > self.options.chamfer_m || angle > self.options.chamfer_rad {
+            // Down to contact and back: the arm ends where the insert began.
+            self.clock_s += trajectory.duration_s();
+            self.samples.push((self.clock_s, self.true_base));
+            return Err(Fault::Jammed { lateral_mm: lateral * 1e3, angle_deg: angle.to_degrees() });
+        }
+        self.run(trajectory, trajectory.duration_s())?;
+        // Home: the held body joins the base's, at the mated pose.
+        if let (Some(hb), Some(bb)) = (self.body_of(mate.held), self.body_of(mate.base))
+            && hb != bb
+        {
+            let held_body = self.bodies[hb].clone();
+            let world_from_held_part = target;
+            let (_, body_from_held_part) =
+                held_body.parts.iter().find(|(p, _)| *p == mate.held).copied().expect("the held part is in its body");
+            let world_from_held_body = world_from_held_part * body_from_held_part.inverse();
+            let base_body_from_world = self.bodies[bb].world_from_body.inverse();
+            for (p, body_from_part) in held_body.parts {
+                self.bodies[bb].parts.push((p, base_body_from_world * world_from_held_body * body_from_part));
+            }
+            self.bodies.remove(hb);
+            // The fingers still close on the part, which now sits in the product.
+            self.held = None;
+        }
+        Ok(())
+    }
+
+    fn grip(&mut self, command: Grip) -> Result<Option<Grasped>, Fault> {
+        self.clock_s += self.options.grip_s;
+        match command {
+            Grip::Open => {
+                if let Some((b, _)) = self.held.take() {
+                    self.settle(b);
+                }
+                Ok(None)
+            }
+            Grip::Close => {
+                let opening = self.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
+                let candidate = (0..self.shapes.len() as u32)
+                    .map(PartId)
+                    .find_map(|p| self.between_fingers(p, opening).map(|y| (p, y)));
+                let Some((part, (ylo, yhi))) = candidate else {
+                    return Err(Fault::Empty { slipped: false });
+                };
+                if self.rng.random::<f64>() < self.options.faults.grasp_slip {
+                    return Err(Fault::Empty { slipped: true });
+                }
+                let b = self.body_of(part).expect("every part is in a body");
+                // Closing centres the part between the fingers.
+                let world_from_tcp = self.world_from_tcp();
+                let shift = world_from_tcp.rotation * Vec3::new(0.0, -0.5 * (ylo + yhi), 0.0);
+                self.bodies[b].world_from_body =
+                    Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
+                self.held = Some((b, world_from_tcp.inverse() * self.bodies[b].world_from_body));
+                Ok(Some(Grasped { part }))
+            }
+        }
+    }
+
+    fn detect(&mut self, part: PartId, camera: usize) -> Result<Iso3, Fault> {
+        self.clock_s += self.options.detect_s;
+        let name = self.names.get(part.0 as usize).cloned().unwrap_or_default();
+        let Some(cam) = self.model.cameras.get(camera) else {
+            return Err(Fault::NotDetected { part: name, in_view: false });
+        };
+        let mut values = self.model.zero_values();
+        self.model.set_chain_config(&mut values, &self.true_config());
+        let world_from_camera = self.model.link_poses(&values)[cam.link.0 as usize];
+        let Some(world_from_part) = self.world_from_part(part) else {
+            return Err(Fault::NotDetected { part: name, in_view: false });
+        };
+        let camera_from_part = world_from_camera.inverse() * world_from_part;
+        if !cam.sees(&camera_from_part.translation.vector.into()) {
+            return Err(Fault::NotDetected { part: name, in_view: false });
+        }
+        if self.rng.random::<f64>() < self.options.faults.detect_fail {
+            return Err(Fault::NotDetected { part: name, in_view: true });
+        }
+        let noise = self.options.noise;
+        let dp = Vec3::new(
+            gaussian(&mut self.rng, noise.detect_m),
+            gaussian(&mut self.rng, noise.detect_m),
+            gaussian(&mut self.rng, noise.detect_m),
+        );
+        let dr = Vec3::new(
+            gaussian(&mut self.rng, noise.detect_rad),
+            gaussian(&mut self.rng, noise.detect_rad),
+            gaussian(&mut self.rng, noise.detect_rad),
+        );
+        Ok(Iso3::from_parts(
+            (camera_from_part.translation.vector + dp).into(),
+            Rot3::from_scaled_axis(dr) * camera_from_part.rotation,
+        ))
+    }
+
+    fn base_samples(&mut self) -> Vec<(f64, [f64; 3])> {
+        std::mem::take(&mut self.samples)
+    }
+
+    fn truth(&self) -> Option<Truth> {
+        let held = self.held.map(|(b, _)| b);
+        let mut parts = Vec::new();
+        for (b, body) in self.bodies.iter().enumerate() {
+            for (p, body_from_part) in &body.parts {
+                parts.push((*p, body.world_from_body * body_from_part, held == Some(b)));
+            }
+        }
+        parts.sort_by_key(|(p, _, _)| *p);
+        let bodies = self.bodies.iter().map(|b| b.parts.iter().map(|(p, _)| *p).collect()).collect();
+        Some(Truth { base: self.true_base, parts, bodies })
+    }
+}
+
+fn gaussian(rng: &mut StdRng, sigma: f64) -> f64 {
+    if sigma.is_nan() || sigma <= 0.0 {
+        return 0.0;
+    }
+    Normal::new(0.0, sigma).map(|n| n.sample(rng)).unwrap_or(0.0)
+}
+
+fn wrap(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let a = (angle + PI).rem_euclid(TAU) - PI;
+    if a <= -PI { a + TAU } else { a }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn faults_parse_and_reject_bad_entries() {
+        let f = Faults::parse("grasp_slip=0.1, detect_fail=0.2,base_drift=0.01").unwrap();
+        assert_eq!(f, Faults { grasp_slip: 0.1, detect_fail: 0.2, base_drift: 0.01 });
+        assert_eq!(Faults::parse("").unwrap(), Faults::default());
+        assert!(Faults::parse("grasp_slip").unwrap_err().contains("KEY=VALUE"));
+        assert!(Faults::parse("slip=0.1").unwrap_err().contains("unknown fault `slip`"));
+        assert!(Faults::parse("grasp_slip=1.5").unwrap_err().contains("probability"));
+        assert!(Faults::parse("detect_fail=x").unwrap_err().contains("not a number"));
+        assert!(Faults::parse("base_drift=NaN").is_err());
+    }
+}

@@ -1,0 +1,321 @@
+//! Runs a compiled program: each step's machine in program order against a robot, with the
+//! trace of every state entered and left, the base's path and where the parts are after every
+//! step. `plan` runs it on the dry-run robot, `run` on the simulated one.
+
+use crate::assembly::tasks::{StepTask, replay};
+use crate::assembly::{Assembly, PartId};
+use crate::backend::Robot as Backend;
+use crate::geom::shape::Shape;
+use crate::geom::{Dir3, Iso3, Vec3};
+use crate::kinematics::Solver;
+use crate::placement::PlacementOptions;
+use crate::placement::platform::PlatformPlan;
+use crate::placement::sample::Sampler;
+use crate::planning::MotionLimits;
+use crate::report::trace::{self, Event, PartState, Rect, StepInfo};
+use crate::robot::Robot;
+use crate::skills::hsm::{self, Failure, FailureKind};
+use crate::skills::{Belief, Chosen, Coordination, Env, StepContext, StepRunner, compile};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use std::sync::atomic::AtomicBool;
+
+/// What a run is asked to do.
+#[derive(Clone, Debug)]
+pub struct ExecOptions {
+    pub coordination: Coordination,
+    pub placement: PlacementOptions,
+    /// Seeds the skills' own sampling (IK restarts, planners).
+    pub seed: u64,
+    /// Written into the trace: `coordinated`, `sequential` or `dry`, and the faults.
+    pub mode_name: String,
+    pub faults: String,
+}
+
+/// How one step went.
+#[derive(Clone, Debug)]
+pub struct StepReport {
+    pub number: usize,
+    pub text: String,
+    pub outcome: Result<(), Failure>,
+    pub grasp: Option<Chosen>,
+    pub platform: Option<PlatformPlan>,
+    pub duration_s: f64,
+}
+
+/// How the run went.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    pub steps: Vec<StepReport>,
+    pub total_s: f64,
+    pub interrupted: bool,
+}
+
+impl RunReport {
+    pub fn failure(&self) -> Option<&Failure> {
+        self.steps.iter().find_map(|s| s.outcome.as_ref().err())
+    }
+}
+
+/// Why a program cannot run at all.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ExecError {
+    #[error(transparent)]
+    Compile(#[from] crate::skills::compile::CompileError),
+    #[error("cannot replay the steps: {0}")]
+    Replay(String),
+    #[error("cannot set up the run: {0}")]
+    Setup(String),
+}
+
+/// Runs every step of `asm` (whose step texts are `texts`) on `robot`; `sink` hears every
+/// trace event as it happens.
+pub fn execute(
+    model: &Robot,
+    asm: &Assembly,
+    texts: &[String],
+    robot: &mut dyn Backend,
+    options: &ExecOptions,
+    interrupt: &AtomicBool,
+    sink: &mut dyn FnMut(&Event),
+) -> Result<RunReport, ExecError> {
+    let machines = compile(asm)?;
+    let tasks = replay(asm).map_err(|e| ExecError::Replay(e.to_string()))?;
+    let sampler = Sampler::new(model, &options.placement).map_err(|e| ExecError::Setup(e.to_string()))?;
+    let belief = Belief::new(model, asm).map_err(ExecError::Setup)?;
+    let limits = MotionLimits::of(model, 1.0).map_err(|e| ExecError::Setup(e.to_string()))?;
+    let arm_camera = (0..model.cameras.len())
+        .find(|&i| model.chain.attachment(model, model.cameras[i].link).is_some_and(|a| a.after > 3));
+    let mut env = Env {
+        model,
+        asm,
+        robot,
+        belief,
+        sampler,
+        solver: Solver::new(&model.chain),
+        limits,
+        coordination: options.coordination,
+        rng: StdRng::seed_from_u64(options.seed),
+        arm_camera,
+    };
+    sink(&start_event(model, asm, texts, options));
+    sink(&parts_event(&env, None));
+    let mut steps = Vec::new();
+    let mut interrupted = false;
+    for (k, machine) in machines.iter().enumerate() {
+        let number = k + 1;
+        let Some(task) = tasks.iter().find(|t| t.step.number() == number).cloned() else { continue };
+        let began = env.robot.now_s();
+        let (outcome, cx) = run_step(&mut env, machine, task, interrupt, sink);
+        interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
+        sink(&parts_event(&env, Some(number)));
+        steps.push(StepReport {
+            number,
+            text: texts.get(k).cloned().unwrap_or_default(),
+            duration_s: env.robot.now_s() - began,
+            grasp: cx.grasp,
+            platform: cx.platform,
+            outcome,
+        });
+        if steps.last().is_some_and(|s| s.outcome.is_err()) {
+            break;
+        }
+    }
+    let report = RunReport { total_s: env.robot.now_s(), steps, interrupted };
+    let outcome = match report.failure() {
+        None => trace::Outcome::Succeeded,
+        Some(f) => trace::Outcome::Failed { reason: f.to_string() },
+    };
+    for (t_s, pose) in env.robot.base_samples() {
+        sink(&Event::Base { t_s, pose });
+    }
+    sink(&Event::End { t_s: report.total_s, outcome, interrupted });
+    Ok(report)
+}
+
+fn run_step(
+    env: &mut Env,
+    machine: &hsm::Machine<crate::skills::Skill>,
+    task: StepTask,
+    interrupt: &AtomicBool,
+    sink: &mut dyn FnMut(&Event),
+) -> (Result<(), Failure>, StepContext) {
+    let top = vec![machine.name.clone()];
+    emit_base(env, sink);
+    sink(&Event::Enter { t_s: env.robot.now_s(), path: top.clone() });
+    let listen = |env: &mut Env, path: &[String], outcome: Option<&hsm::Outcome>| {
+        emit_base(env, sink);
+        let t_s = env.robot.now_s();
+        sink(&match outcome {
+            None => Event::Enter { t_s, path: path.to_vec() },
+            Some(o) => Event::Leave { t_s, path: path.to_vec(), outcome: traced(o) },
+        });
+    };
+    let mut runner = StepRunner { env, cx: StepContext::new(task), listen, interrupt };
+    let mut path = top.clone();
+    let outcome = hsm::run(machine, &mut path, &mut runner);
+    let cx = runner.cx;
+    emit_base(env, sink);
+    sink(&Event::Leave { t_s: env.robot.now_s(), path: top, outcome: traced(&outcome) });
+    (outcome, cx)
+}
+
+fn traced(outcome: &hsm::Outcome) -> trace::Outcome {
+    match outcome {
+        Ok(()) => trace::Outcome::Succeeded,
+        Err(f) => trace::Outcome::Failed { reason: f.reason.clone() },
+    }
+}
+
+fn emit_base(env: &mut Env, sink: &mut dyn FnMut(&Event)) {
+    for (t_s, pose) in env.robot.base_samples() {
+        sink(&Event::Base { t_s, pose });
+    }
+}
+
+fn start_event(model: &Robot, asm: &Assembly, texts: &[String], options: &ExecOptions) -> Event {
+    let (table, obstacles) = match &asm.world {
+        Some(w) => {
+            let t = &w.table;
+            let half = [0.5 * t.size_m.x, 0.5 * t.size_m.y];
+            (
+                Rect {
+                    min: [t.center_xy_m[0] - half[0], t.center_xy_m[1] - half[1]],
+                    max: [t.center_xy_m[0] + half[0], t.center_xy_m[1] + half[1]],
+                    top_z: t.top_z_m(),
+                },
+                w.obstacles.iter().map(|o| footprint(&o.shape, &o.world_from_obstacle)).collect(),
+            )
+        }
+        None => (Rect { min: [0.0; 2], max: [0.0; 2], top_z: 0.0 }, Vec::new()),
+    };
+    let base = model.link(model.root);
+    let mut corners = Vec::new();
+    for c in &base.collisions {
+        corners.extend(footprint(&c.shape, &c.link_from_shape));
+    }
+    Event::Start {
+        program: asm.name.clone(),
+        seed: options.seed,
+        mode: options.mode_name.clone(),
+        faults: options.faults.clone(),
+        steps: texts.iter().enumerate().map(|(i, t)| StepInfo { number: i + 1, text: t.clone() }).collect(),
+        table,
+        obstacles,
+        base_footprint: convex_hull(corners),
+    }
+}
+
+/// Where the parts are: the robot's ground truth when it has one, else the belief.
+fn parts_event(env: &Env, after_step: Option<usize>) -> Event {
+    let asm = env.asm;
+    let truth = env.robot.truth();
+    let node_of_part = |p: PartId| -> String {
+        // The topmost node standing that contains the part.
+        let mut node = asm.part(p).leaf;
+        while let Some(parent) = asm.tree.neighbors_directed(node.0, petgraph::Direction::Incoming).next() {
+            let parent = crate::assembly::NodeId(parent);
+            if env.belief.object(parent).is_none() && env.belief.pose(parent).is_none() {
+                break;
+            }
+            node = parent;
+        }
+        asm.node_name(node).to_string()
+    };
+    let mut parts = Vec::new();
+    for (i, part) in asm.parts.iter().enumerate() {
+        let id = PartId(i as u32);
+        let Some(ty) = asm.part_type(id) else { continue };
+        let (pose, held) = match &truth {
+            Some(t) => match t.parts.iter().find(|(p, _, _)| *p == id) {
+                Some((_, pose, held)) => (*pose, *held),
+                None => continue,
+            },
+            None => {
+                let leaf = part.leaf;
+                match env.belief.pose(leaf) {
+                    Some(p) => (p, env.belief.held.is_some_and(|(h, _)| h == leaf)),
+                    None => continue,
+                }
+            }
+        };
+        let q = pose.rotation.coords;
+        parts.push(PartState {
+            name: part.name.clone(),
+            pose: [pose.translation.x, pose.translation.y, pose.translation.z, q.x, q.y, q.z, q.w],
+            footprint: footprint(&ty.shape, &pose),
+            node: node_of_part(id),
+            held,
+        });
+    }
+    Event::Parts { t_s: env.robot.now_s(), after_step, parts }
+}
+
+/// A shape's outline seen from above: the convex hull of its bounding box's corners (in its
+/// own frame) placed at `world_from_shape`.
+pub fn footprint(shape: &Shape, world_from_shape: &Iso3) -> Vec<[f64; 2]> {
+    let axes = [Vec3::x_axis(), Vec3::y_axis(), Vec3::z_axis()];
+    let spans: Vec<(f64, f64)> =
+        axes.iter().map(|a| shape.support_interval(&Dir3::new_unchecked(a.into_inner()))).collect();
+    let mut corners = Vec::with_capacity(8);
+    for &x in &[spans[0].0, spans[0].1] {
+        for &y in &[spans[1].0, spans[1].1] {
+            for &z in &[spans[2].0, spans[2].1] {
+                let p = world_from_shape * crate::geom::Pt3::new(x, y, z);
+                corners.push([p.x, p.y]);
+            }
+        }
+    }
+    convex_hull(corners)
+}
+
+/// Convex hull (counter-clockwise) by Andrew's monotone chain.
+fn convex_hull(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    points.retain(|p| p[0].is_finite() && p[1].is_finite());
+    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    points.dedup_by(|a, b| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12);
+    if points.len() < 3 {
+        return points;
+    }
+    let cross =
+        |o: &[f64; 2], a: &[f64; 2], b: &[f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(points.len() * 2);
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
+            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
+        for p in iter {
+            while hull.len() >= start + 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(*p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_hull_of_a_square_and_its_centre_is_the_square() {
+        let hull = convex_hull(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]);
+        assert_eq!(hull.len(), 4);
+        assert!(!hull.contains(&[0.5, 0.5]));
+    }
+
+    #[test]
+    fn a_box_turned_45_degrees_has_a_diamond_footprint() {
+        let shape = Shape::Box { half_extents_m: Vec3::new(0.1, 0.1, 0.1) };
+        let pose = Iso3::from_parts(
+            Vec3::zeros().into(),
+            crate::geom::Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::FRAC_PI_4),
+        );
+        let f = footprint(&shape, &pose);
+        assert_eq!(f.len(), 4);
+        let reach = f.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max);
+        assert!((reach - 0.1 * 2f64.sqrt()).abs() < 1e-9);
+    }
+}

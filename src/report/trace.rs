@@ -1,0 +1,99 @@
+//! The trace of a run: one JSON object per line, in time order. `skillasm run --trace FILE`
+//! writes it; the report is computed from it alone, so a trace written by an interrupted run,
+//! or by another tool, gives a report too.
+//!
+//! Times are simulated seconds since the run began. Poses are in the world frame: a base pose
+//! is [x, y, theta]; a part pose is [x, y, z, qx, qy, qz, qw] (unit quaternion).
+
+use serde::{Deserialize, Serialize};
+
+/// One line of a trace.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Event {
+    /// The first line: what runs, and the fixed world for drawing.
+    Start {
+        program: String,
+        seed: u64,
+        /// `coordinated`, `sequential` or `dry`.
+        mode: String,
+        /// The faults as given (`grasp_slip=0.1,...`), empty when none.
+        faults: String,
+        steps: Vec<StepInfo>,
+        table: Rect,
+        /// Footprints (convex polygons, top view) of the obstacles.
+        obstacles: Vec<Vec<[f64; 2]>>,
+        /// The robot base's footprint in its own frame (a polygon, top view).
+        base_footprint: Vec<[f64; 2]>,
+    },
+    /// A state is entered. `path` runs from the step's machine down to the state, e.g.
+    /// `["step 3 P.R body", "GraspObject", "MoveJointGoal"]`.
+    Enter { t_s: f64, path: Vec<String> },
+    /// A state is left with its outcome.
+    Leave { t_s: f64, path: Vec<String>, outcome: Outcome },
+    /// Where the base truly is (sampled during motions, and at every state change).
+    Base { t_s: f64, pose: [f64; 3] },
+    /// Where every part truly is: at the start and after every step.
+    Parts { t_s: f64, after_step: Option<usize>, parts: Vec<PartState> },
+    /// The last line.
+    End { t_s: f64, outcome: Outcome, interrupted: bool },
+}
+
+/// A step of the program.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepInfo {
+    /// From 1, in program order.
+    pub number: usize,
+    /// As written, e.g. `P.R case rest Back`.
+    pub text: String,
+}
+
+/// An axis-aligned rectangle, top view: the table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Rect {
+    pub min: [f64; 2],
+    pub max: [f64; 2],
+    /// Height of the top surface.
+    pub top_z: f64,
+}
+
+/// A part at one moment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PartState {
+    pub name: String,
+    pub pose: [f64; 7],
+    /// Its outline seen from above (a convex polygon in world x, y).
+    pub footprint: Vec<[f64; 2]>,
+    /// The node it belongs to (the part itself, or the subproduct it was inserted into).
+    pub node: String,
+    /// Whether the gripper holds it.
+    pub held: bool,
+}
+
+/// How a state, a step or the run ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    Succeeded,
+    Failed { reason: String },
+}
+
+impl Outcome {
+    pub fn is_success(&self) -> bool {
+        matches!(self, Outcome::Succeeded)
+    }
+}
+
+/// Parses a trace, line by line; the error names the line.
+pub fn parse(text: &str) -> Result<Vec<Event>, String> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("line {}: {e}", i + 1)))
+        .collect()
+}
+
+/// One event as a line of JSON (no newline).
+pub fn to_line(event: &Event) -> String {
+    serde_json::to_string(event).expect("trace events serialize")
+}

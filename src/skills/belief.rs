@@ -1,0 +1,153 @@
+//! What the skills believe about the world: where every node stands (from the world file,
+//! then from detections and from where the robot put things), what the gripper holds, and
+//! the planning scene that goes with it (thesis: Detach object, Merge assembly parts, Remove
+//! part, Update object act on it).
+
+use crate::assembly::tasks::{StepTask, node_shape};
+use crate::assembly::{Assembly, NodeId, StepOp, TreeNode};
+use crate::geom::Iso3;
+use crate::planning::{self, ObjectId, ObjectKind, Scene};
+use crate::robot::Robot;
+
+#[derive(Clone)]
+pub struct Belief {
+    pub scene: Scene,
+    pub table: ObjectId,
+    /// By node index: the node's object in the scene while it stands on its own.
+    objects: Vec<Option<ObjectId>>,
+    /// By node index: where the node's frame is believed to be.
+    poses: Vec<Option<Iso3>>,
+    /// The node the gripper holds and its pose in the tool frame.
+    pub held: Option<(NodeId, Iso3)>,
+}
+
+impl Belief {
+    /// The world file's scene: every part on the table where the file puts it.
+    pub fn new(model: &Robot, asm: &Assembly) -> Result<Belief, String> {
+        let world = asm.world.as_ref().ok_or("the program has no world file")?;
+        let (mut scene, table) = planning::fixtures_scene(model, world).map_err(|e| e.to_string())?;
+        let n = asm.tree.node_count();
+        let mut objects = vec![None; n];
+        let mut poses = vec![None; n];
+        for part in &asm.parts {
+            let ty =
+                part.type_id.map(|t| &asm.types[t.0 as usize]).ok_or_else(|| format!("`{}` has no type", part.name))?;
+            let placement = world
+                .parts
+                .iter()
+                .find(|w| w.name == part.name)
+                .ok_or_else(|| format!("`{}` is not placed", part.name))?;
+            let plane = ty.plane_id(&placement.rest).ok_or_else(|| format!("`{}` rests on no plane", part.name))?;
+            let pose =
+                crate::parts::world::resting_pose(&ty.shape, &ty.plane(plane).normal, &placement.pose, &world.table);
+            let id = scene
+                .add(&part.name, ObjectKind::Part, &ty.shape, planning::lifted(pose))
+                .map_err(|e| e.to_string())?;
+            objects[part.leaf.0.index()] = Some(id);
+            poses[part.leaf.0.index()] = Some(pose);
+        }
+        Ok(Belief { scene, table, objects, poses, held: None })
+    }
+
+    pub fn pose(&self, node: NodeId) -> Option<Iso3> {
+        self.poses[node.0.index()]
+    }
+
+    pub fn object(&self, node: NodeId) -> Option<ObjectId> {
+        self.objects[node.0.index()]
+    }
+
+    /// Update object: the node is believed at `world_from_node` (on the table: lifted by a
+    /// hair in the scene, as parts at rest are).
+    pub fn set_pose(&mut self, node: NodeId, world_from_node: Iso3) {
+        self.poses[node.0.index()] = Some(world_from_node);
+        if let Some(id) = self.object(node)
+            && !self.scene.is_held(id)
+        {
+            self.scene.set_pose(id, planning::lifted(world_from_node));
+        }
+    }
+
+    /// The gripper takes hold of `node` with the tool at `tcp_from_node`.
+    pub fn attach(&mut self, model: &Robot, node: NodeId, tcp_from_node: Iso3) {
+        if let Some(id) = self.object(node) {
+            self.scene.attach_at(id, model.chain.arm.tip, tcp_from_node);
+        }
+        self.held = Some((node, tcp_from_node));
+    }
+
+    /// Detach object: the node stays where the tool let it go, `world_from_node`.
+    pub fn detach(&mut self, node: NodeId, world_from_node: Iso3) {
+        if let Some(id) = self.object(node) {
+            self.scene.release_at(id, planning::lifted(world_from_node));
+        }
+        self.poses[node.0.index()] = Some(world_from_node);
+        self.held = None;
+    }
+
+    /// Remove part: the node's own object leaves the scene (it is now part of another).
+    pub fn remove(&mut self, node: NodeId) {
+        if let Some(id) = self.objects[node.0.index()].take() {
+            self.scene.remove(id);
+        }
+        if self.held.is_some_and(|(h, _)| h == node) {
+            self.held = None;
+        }
+    }
+
+    /// Merge assembly parts: after the insert of step `result`'s `P.I`, the base node's
+    /// object becomes the new node's, its shape the union of both.
+    pub fn merge(&mut self, asm: &Assembly, result: NodeId, base: NodeId) -> Result<(), String> {
+        let pose = self.pose(base).ok_or("the base node has no believed pose")?;
+        if let Some(id) = self.objects[base.0.index()].take() {
+            self.scene.remove(id);
+        }
+        let shape = node_shape(asm, result).ok_or("the new node has no shape")?;
+        let id = self
+            .scene
+            .add(asm.node_name(result), ObjectKind::Part, &shape, planning::lifted(pose))
+            .map_err(|e| e.to_string())?;
+        self.objects[result.0.index()] = Some(id);
+        self.poses[result.0.index()] = Some(pose);
+        Ok(())
+    }
+
+    /// The step as it stands now: `planned` (from replaying the program) with the poses the
+    /// belief holds.
+    pub fn current_task(&self, asm: &Assembly, planned: &StepTask) -> Result<StepTask, String> {
+        let world = asm.world.as_ref().ok_or("no world")?;
+        let mut task = planned.clone();
+        task.world_from_picked = self
+            .pose(planned.picked)
+            .ok_or_else(|| format!("`{}` has no believed pose", asm.node_name(planned.picked)))?;
+        match &mut task.placing {
+            crate::assembly::tasks::Placing::Reconfigure { plane } => {
+                task.world_from_placed = crate::assembly::tasks::reconfigured_pose(
+                    asm,
+                    planned.picked,
+                    &task.world_from_picked,
+                    plane,
+                    &world.table,
+                )
+                .ok_or("cannot compute where the node comes to rest")?;
+            }
+            crate::assembly::tasks::Placing::Insert { base, world_from_base, direction } => {
+                let base_pose =
+                    self.pose(*base).ok_or_else(|| format!("`{}` has no believed pose", asm.node_name(*base)))?;
+                let step = asm.steps.iter().find(|s| s.id == planned.step).ok_or("unknown step")?;
+                let StepOp::Insert { result, base_feature, .. } = &step.op else { return Err("not an insert".into()) };
+                let TreeNode::Subproduct { mate, .. } = &asm.tree[result.0] else { return Err("no mate".into()) };
+                let (normal, _) = asm.feature_in(*base, base_feature).ok_or("no base feature")?;
+                *world_from_base = base_pose;
+                *direction = base_pose.rotation * normal;
+                task.world_from_placed = base_pose * mate.base_from_inserted;
+            }
+        }
+        for other in &mut task.others {
+            if let Some(p) = self.pose(other.node) {
+                other.world_from_node = p;
+            }
+        }
+        Ok(task)
+    }
+}

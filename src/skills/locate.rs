@@ -1,0 +1,119 @@
+//! Move and locate (thesis fig. 3.14): Get initial location, Plan camera pose, Move joint
+//! goal, Locate object. A camera on the arm looks at the part from above, the base at the
+//! planned platform location; without one, the base camera looks from the platform location
+//! itself (which Plan platform locations chose so that it sees the part).
+
+use super::hsm::{Failure, FailureKind, Outcome};
+use super::motion::{fault, solve};
+use super::{Env, StepContext, Target, infeasible};
+use crate::assembly::NodeId;
+use crate::assembly::tasks::Placing;
+use crate::geom::{Iso3, Rot3, Vec3};
+use crate::kinematics::Mode;
+use crate::placement::open_hand_values;
+
+fn node_of(cx: &StepContext, target: Target) -> Result<NodeId, Failure> {
+    match (target, &cx.task.placing) {
+        (Target::Picked, _) => Ok(cx.picked()),
+        (Target::Base, Placing::Insert { base, .. }) => Ok(*base),
+        (Target::Base, Placing::Reconfigure { .. }) => Err(infeasible("a P.R has no base part")),
+    }
+}
+
+/// Get initial location: where the belief has the part before looking.
+pub fn get_initial_location(env: &mut Env, cx: &mut StepContext, target: Target) -> Outcome {
+    let node = node_of(cx, target)?;
+    cx.view_tries = 0;
+    env.belief.pose(node).map(|_| ()).ok_or_else(|| {
+        Failure::new(FailureKind::Unsupported, format!("`{}` has no known location", env.asm.node_name(node)))
+    })
+}
+
+/// Heights and turns of the viewing poses, tried in this order.
+const VIEW_HEIGHTS_M: [f64; 3] = [0.30, 0.24, 0.36];
+const VIEW_TURNS_RAD: [f64; 4] = [0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2, std::f64::consts::PI];
+
+/// Plan camera pose: a configuration from which the camera sees the part; each try takes
+/// another viewing pose.
+pub fn plan_camera_pose(env: &mut Env, cx: &mut StepContext, target: Target) -> Outcome {
+    let node = node_of(cx, target)?;
+    let world_from_node = env.belief.pose(node).ok_or_else(|| infeasible("the part has no believed pose"))?;
+    let platform = cx.platform.as_ref().ok_or_else(|| infeasible("no platform locations were planned"))?;
+    let at = match target {
+        Target::Picked => platform.pick.clone(),
+        Target::Base => platform.place.clone(),
+    };
+    let tries = cx.view_tries;
+    cx.view_tries += 1;
+    let Some(camera) = env.arm_camera else {
+        // The base camera sees the part from the platform location by construction.
+        if tries > 0 {
+            return Err(infeasible("the base camera has only the platform location to look from"));
+        }
+        cx.goal = Some(at);
+        return Ok(());
+    };
+    let model = env.model;
+    let link = model.cameras[camera].link;
+    let poses = model.link_poses(&open_hand_values(model));
+    let tcp_from_camera = poses[model.chain.arm.tip.0 as usize].inverse() * poses[link.0 as usize];
+    let scene = env.belief.scene.clone();
+    let mut tried = 0;
+    for k in tries as usize..tries as usize + VIEW_HEIGHTS_M.len() * VIEW_TURNS_RAD.len() {
+        let height = VIEW_HEIGHTS_M[k % VIEW_HEIGHTS_M.len()];
+        let turn = VIEW_TURNS_RAD[(k / VIEW_HEIGHTS_M.len()) % VIEW_TURNS_RAD.len()];
+        tried += 1;
+        // The optical axis straight down at the part, turned about the vertical.
+        let p = world_from_node.translation.vector + Vec3::new(0.0, 0.0, height);
+        let down = Rot3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI);
+        let heading = (world_from_node.translation.y - at[1]).atan2(world_from_node.translation.x - at[0]);
+        let world_from_camera =
+            Iso3::from_parts(p.into(), Rot3::from_axis_angle(&Vec3::z_axis(), heading + turn) * down);
+        let tool = world_from_camera * tcp_from_camera.inverse();
+        let q =
+            solve(env, &tool, &at, Mode::ArmOnly, &scene).or_else(|| solve(env, &tool, &at, Mode::WholeBody, &scene));
+        if let Some(q) = q {
+            cx.view_tries = k as u32 + 1;
+            cx.goal = Some(q);
+            return Ok(());
+        }
+    }
+    Err(infeasible(format!("no viewing pose of `{}` is reachable ({tried} tried)", env.asm.node_name(node))))
+}
+
+/// Locate object: a detection, turned into the part's world pose through where the robot
+/// believes its camera is. The part rests on the table, so only its position on the table and
+/// its heading are taken from the detection.
+pub fn locate_object(env: &mut Env, cx: &mut StepContext, target: Target) -> Outcome {
+    let node = node_of(cx, target)?;
+    let camera = env
+        .arm_camera
+        .or_else(|| env.sampler.camera().map(|c| c.index))
+        .ok_or_else(|| Failure::new(FailureKind::Unsupported, "the robot has no camera to locate parts with"))?;
+    let part = env.asm.owner(node);
+    let camera_from_part = env.robot.detect(part, camera).map_err(fault)?;
+    let mut values = open_hand_values(env.model);
+    env.model.set_chain_config(&mut values, &env.robot.configuration());
+    let world_from_camera = env.model.link_poses(&values)[env.model.cameras[camera].link.0 as usize];
+    let seen = world_from_camera * camera_from_part;
+    // A part at rest on the table can only slide and turn on it: keep its height and tilt,
+    // take the seen position and heading.
+    let pose = match env.belief.pose(node) {
+        Some(before) => {
+            let turn = yaw_of(&(seen.rotation * before.rotation.inverse()));
+            Iso3::from_parts(
+                Vec3::new(seen.translation.x, seen.translation.y, before.translation.z).into(),
+                Rot3::from_axis_angle(&Vec3::z_axis(), turn) * before.rotation,
+            )
+        }
+        None => seen,
+    };
+    env.belief.set_pose(node, pose);
+    Ok(())
+}
+
+/// The turn about the vertical in a rotation (its twist about z).
+fn yaw_of(r: &Rot3) -> f64 {
+    let q = r.quaternion();
+    2.0 * q.k.atan2(q.w)
+}

@@ -1,0 +1,195 @@
+//! Move joint goal, Move cartesian goal and Plan IK: the low-level motion skills every other
+//! skill uses. Joint motions are planned with RRT-Connect on the belief's scene, for the arm
+//! alone when the base stays, else for base and arm together (coordinated) or base first and
+//! then arm (sequential); a motion whose planning runs out of budget is planned once more
+//! with a longer budget and another seed. Cartesian motions run the tool along a straight
+//! line through the IK.
+
+use super::hsm::{Failure, FailureKind, Outcome};
+use super::{Coordination, Env, StepContext, infeasible};
+use crate::backend::Fault;
+use crate::geom::Iso3;
+use crate::kinematics::{Budget, IkOptions, Mode};
+use crate::placement::open_hand_values;
+use crate::planning::{
+    self, CartesianOptions, Entity, Group, PlanError, PlanOptions, RrtOptions, Scene, Space, Trajectory,
+};
+use rand::Rng;
+use std::time::Duration;
+
+/// Base coordinates closer than this count as the same place.
+const SAME_BASE: f64 = 1e-3;
+
+/// Move joint goal: from where the robot is to the context's goal.
+pub fn move_joint_goal(env: &mut Env, cx: &mut StepContext) -> Outcome {
+    let goal = cx.goal.clone().ok_or_else(|| infeasible("no joint goal was planned"))?;
+    move_to(env, &goal)
+}
+
+/// Plans and executes a joint motion to `goal`.
+pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
+    let start = env.robot.configuration();
+    let base_moves = (0..3).any(|i| (goal[i] - start[i]).abs() > SAME_BASE);
+    let template = open_hand_values(env.model);
+    let mut failure = None;
+    for (attempt, budget_s) in [(0u64, 1.0), (1, 3.0)] {
+        let options = PlanOptions {
+            rrt: RrtOptions {
+                budget: Duration::from_secs_f64(budget_s),
+                seed: env.rng.random::<u64>() ^ attempt,
+                ..RrtOptions::default()
+            },
+            ..PlanOptions::default()
+        };
+        let planned = if !base_moves {
+            planning::plan(env.model, &env.belief.scene, &template, &start, goal, arm_group(env), &options)
+                .map(|p| vec![(arm_group(env), p)])
+        } else {
+            match env.coordination {
+                Coordination::Coordinated => planning::plan(
+                    env.model,
+                    &env.belief.scene,
+                    &template,
+                    &start,
+                    goal,
+                    Group::of_mode(&env.model.chain, Mode::WholeBody),
+                    &options,
+                )
+                .map(|p| vec![(Group::of_mode(&env.model.chain, Mode::WholeBody), p)]),
+                Coordination::Sequential => {
+                    planning::plan_sequential(env.model, &env.belief.scene, &template, &start, goal, &options).map(
+                        |(base, arm)| {
+                            vec![(Group::of_mode(&env.model.chain, Mode::BaseOnly), base), (arm_group(env), arm)]
+                        },
+                    )
+                }
+            }
+        };
+        match planned {
+            Ok(paths) => {
+                for (group, path) in paths {
+                    let space = Space::new(&env.model.chain, group, planning::Metric::default());
+                    let trajectory = Trajectory::from_path(&space, &path, &env.limits);
+                    follow(env, &trajectory)?;
+                }
+                return Ok(());
+            }
+            Err(e @ PlanError::Exhausted { .. }) => failure = Some(Failure::new(FailureKind::NoPath, e.to_string())),
+            Err(e) => return Err(Failure::new(FailureKind::Infeasible, e.to_string())),
+        }
+    }
+    Err(failure.unwrap_or_else(|| Failure::new(FailureKind::NoPath, "no path")))
+}
+
+fn arm_group(env: &Env) -> Group {
+    Group::of_mode(&env.model.chain, Mode::ArmOnly)
+}
+
+pub fn follow(env: &mut Env, trajectory: &Trajectory) -> Outcome {
+    env.robot.follow(trajectory).map_err(fault)
+}
+
+/// A backend fault as a failure of the skill that met it.
+pub fn fault(f: Fault) -> Failure {
+    let kind = match f {
+        Fault::Jammed { .. } => FailureKind::Jammed,
+        Fault::Empty { .. } => FailureKind::Slipped,
+        Fault::NotDetected { .. } => FailureKind::NotDetected,
+        Fault::BadTrajectory { .. } => FailureKind::Unsupported,
+    };
+    Failure::new(kind, f.to_string())
+}
+
+/// Speed scale of motions in contact or near it (approach, insert, lift).
+pub const SLOW: f64 = 0.5;
+
+/// Move cartesian goal: the tool from where it is to `target` on a straight line, the arm
+/// alone, with `allow` added to the scene's allowed contacts. Returns the timed trajectory
+/// without running it.
+pub fn line(env: &mut Env, target: &Iso3, allow: &[(Entity, Entity)]) -> Result<Trajectory, Failure> {
+    let start = env.robot.configuration();
+    let mut scene: Scene = env.belief.scene.clone();
+    for &(a, b) in allow {
+        scene.allow(a, b, env.model);
+    }
+    let template = open_hand_values(env.model);
+    let group = arm_group(env);
+    let mut v = planning::validator(env.model, &scene, &template, group.clone(), &PlanOptions::default())
+        .map_err(|e| infeasible(e.to_string()))?;
+    let path = planning::straight_line(&mut v, &mut env.solver, &start, target, &CartesianOptions::default())
+        .map_err(|e| infeasible(format!("the tool cannot move straight there: {e}")))?;
+    let limits = planning::MotionLimits::of(env.model, SLOW).map_err(|e| infeasible(e.to_string()))?;
+    let space = Space::new(&env.model.chain, group, planning::Metric::default());
+    Ok(Trajectory::along(&space, &path, &limits))
+}
+
+/// Plan IK: a collision-free configuration with the tool at `target`, from `seed` and then
+/// from random restarts, moving what `mode` moves. In whole-body mode the base is drawn
+/// toward the seed's base (the platform location) with weight `pull`, and the arm away from
+/// singularities, in the IK's null space.
+pub fn solve(env: &mut Env, target: &Iso3, seed: &[f64], mode: Mode, scene: &Scene) -> Option<Vec<f64>> {
+    solve_pulled(env, target, seed, mode, scene, 2.0)
+}
+
+fn solve_pulled(env: &mut Env, target: &Iso3, seed: &[f64], mode: Mode, scene: &Scene, pull: f64) -> Option<Vec<f64>> {
+    let model = env.model;
+    let mut checker = scene.checker(model);
+    let mut values = open_hand_values(model);
+    let near = crate::kinematics::BaseNear { base: [seed[0], seed[1], seed[2]], weight: pull };
+    let comfort = crate::kinematics::Manipulability { weight: 0.5 };
+    let costs: Vec<&dyn crate::kinematics::Cost> =
+        if mode == Mode::WholeBody { vec![&near, &comfort] } else { Vec::new() };
+    let options = IkOptions { mode, budget: Budget::Attempts(1), ..IkOptions::default() };
+    let mut attempt_seed = seed.to_vec();
+    for attempt in 0..IK_ATTEMPTS {
+        if attempt > 0 {
+            env.solver.restart(&mut attempt_seed, seed, target, Mode::ArmOnly, &mut env.rng);
+        }
+        let Ok(solution) = env.solver.solve(target, &attempt_seed, &options, &costs, &mut env.rng) else { continue };
+        model.set_chain_config(&mut values, &solution.q);
+        if checker.first_contact(&values).is_none() {
+            return Some(solution.q);
+        }
+    }
+    None
+}
+
+const IK_ATTEMPTS: usize = 30;
+
+/// A configuration at the pose an approach starts from (`pre`), chosen so that the arm alone
+/// also reaches the pose it ends at (`end`): the end pose is solved first (the arm from
+/// `seed`'s base, else the base moving near it, less and less tightly held to it), then the
+/// start pose from there. The straight line between them then runs with the base still.
+pub fn approach_config(
+    env: &mut Env,
+    end: &Iso3,
+    pre: &Iso3,
+    seed: &[f64],
+    end_scene: &Scene,
+    pre_scene: &Scene,
+) -> Option<Vec<f64>> {
+    for attempt in 0..APPROACH_TRIES {
+        let at_end = match attempt {
+            0 => solve(env, end, seed, Mode::ArmOnly, end_scene),
+            k => solve_pulled(env, end, seed, Mode::WholeBody, end_scene, 2.0 / k as f64),
+        };
+        if let Some(at_end) = at_end
+            && let Some(q) = solve(env, pre, &at_end, Mode::ArmOnly, pre_scene)
+        {
+            return Some(q);
+        }
+    }
+    None
+}
+
+const APPROACH_TRIES: usize = 4;
+
+/// The tool's pose at the configuration the robot reports.
+pub fn tool_pose(env: &Env) -> Iso3 {
+    env.model.chain.tip(&env.robot.configuration())
+}
+
+/// The tool moved by `dz` along world z.
+pub fn raised(pose: &Iso3, dz: f64) -> Iso3 {
+    Iso3::translation(0.0, 0.0, dz) * pose
+}
