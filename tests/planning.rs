@@ -469,3 +469,36 @@ fn dense_paths_run_on_one_profile_within_the_limits() {
         previous = s;
     }
 }
+
+#[test]
+fn blended_paths_keep_the_limits_and_the_ends_and_only_cut_corners() {
+    let robot = robot();
+    let limits = MotionLimits::of(&robot, 1.0).unwrap();
+    let space = Space::new(&robot.chain, Group::of_mode(&robot.chain, Mode::WholeBody), planning::Metric::default());
+    let a = home(&robot);
+    let mut b = a.clone();
+    b[0] += 0.8;
+    b[2] += 1.0;
+    b[4] += 0.5;
+    let mut c = b.clone();
+    c[1] -= 0.6;
+    c[5] -= 0.7;
+    let mut d = c.clone();
+    d[3] += 0.9;
+    d[2] -= 0.4;
+    let path = planning::Path { waypoints: vec![a.clone(), b.clone(), c.clone(), d.clone()] };
+    let blended = Trajectory::blended(&space, &path, &limits);
+    let stopping = Trajectory::from_path(&space, &path, &limits);
+    assert!(blended.duration_s() < stopping.duration_s(), "{} vs {}", blended.duration_s(), stopping.duration_s());
+    assert_eq!(blended.sample(0.0).q, a);
+    assert_eq!(blended.sample(blended.duration_s()).q, d);
+    check_limits(&blended, &limits);
+    // Away from the corners it runs on the path's lines; near them it passes close by.
+    let nearest = |q: &[f64]| {
+        [&b, &c].iter().map(|w| (0..q.len()).map(|i| (q[i] - w[i]).abs()).fold(0.0, f64::max)).fold(f64::MAX, f64::min)
+    };
+    let times = blended.check_times(&limits, 0.01);
+    let closest = times.iter().map(|t| nearest(&blended.sample(*t).q)).fold(f64::MAX, f64::min);
+    assert!(closest < 0.5, "passes within {closest} of a corner");
+    assert!(times.windows(2).all(|w| w[1] >= w[0]) && *times.last().unwrap() == blended.duration_s());
+}

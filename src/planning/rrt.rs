@@ -161,18 +161,26 @@ fn extend(v: &mut Validator, tree: &mut Tree, target: &[f64], step: f64) -> Exte
     if reaches { Extend::Reached(id) } else { Extend::Advanced(id) }
 }
 
-/// Shortens a path by joining random pairs of waypoints whose straight edge is free, then
-/// dropping every waypoint its neighbours can do without.
+/// Shortens a path: joins random pairs of points anywhere on it (not only waypoints, so
+/// that the detours RRT leaves inside long edges are cut too) whose straight edge is free,
+/// then drops every waypoint its neighbours can do without.
 pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: Instant, rng: &mut impl Rng) {
+    let mut a = vec![0.0; path.waypoints.first().map_or(0, Vec::len)];
+    let mut b = a.clone();
     for _ in 0..attempts {
-        if path.waypoints.len() < 3 || Instant::now() >= deadline {
+        let edges = path.waypoints.len().saturating_sub(1);
+        if edges < 2 || Instant::now() >= deadline {
             break;
         }
-        let i = rng.random_range(0..path.waypoints.len() - 2);
-        let j = rng.random_range(i + 2..path.waypoints.len());
-        let (a, b) = (path.waypoints[i].clone(), path.waypoints[j].clone());
+        // Two points on different edges i < j, at fractions s and t along them.
+        let i = rng.random_range(0..edges - 1);
+        let j = rng.random_range(i + 1..edges);
+        let (s, t) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
+        v.space.interpolate(&path.waypoints[i], &path.waypoints[i + 1], s, &mut a);
+        v.space.interpolate(&path.waypoints[j], &path.waypoints[j + 1], t, &mut b);
         if v.edge_free(&a, &b) {
-            path.waypoints.drain(i + 1..j);
+            // waypoints 0..=i, a, b, j+1..: the section between a and b becomes one edge.
+            path.waypoints.splice(i + 1..=j, [a.clone(), b.clone()]);
         }
     }
     let mut k = 1;

@@ -12,6 +12,11 @@
 //! speed. Velocity limits hold everywhere and acceleration limits within every edge; at a
 //! waypoint the direction turns by the path's small kink.
 //!
+//! [`Trajectory::blended`] runs the edges of a planned path at full speed and rounds the
+//! corners with parabolic blends, so the motion deviates from the path near its waypoints;
+//! the skills check the timed motion against the scene and fall back to stopping when a
+//! rounded corner would touch something.
+//!
 //! The base's x and y share one translational speed limit (the norm of the two), its yaw has
 //! its own.
 
@@ -136,10 +141,23 @@ struct Along {
     deltas: Vec<Vec<f64>>,
 }
 
+/// Linear segments joined by parabolic blends (LSPB through via points): edge k runs at
+/// `velocities[k]` and its line passes waypoint k at `crossings[k]`; around waypoint j the
+/// velocity changes from that of edge j - 1 to that of edge j over `blends[j]` seconds (from
+/// and to rest at the ends).
+#[derive(Clone, Debug, PartialEq)]
+struct Blended {
+    waypoints: Vec<Vec<f64>>,
+    velocities: Vec<Vec<f64>>,
+    crossings: Vec<f64>,
+    blends: Vec<f64>,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 enum Timing {
     Edges(Vec<Segment>),
     Along(Along),
+    Blended(Blended),
 }
 
 /// A timed trajectory of the whole-body chain.
@@ -234,10 +252,88 @@ impl Trajectory {
         Trajectory { timing: Timing::Along(Along { profile, breaks, waypoints, deltas }), end }
     }
 
+    /// Times `path` without stopping at its waypoints: each edge at the fastest speed the
+    /// limits allow, the corners rounded by parabolic blends as long as the accelerations
+    /// need (edges too short for their blends are slowed until the blends fit). Velocity and
+    /// acceleration limits hold everywhere and the ends are exact, but near a waypoint the
+    /// motion cuts the corner: callers check the timed motion, not just the path, against the
+    /// scene (see [`Trajectory::check_times`]).
+    pub fn blended(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
+        let n = space.dof();
+        let end = path.waypoints.last().cloned().unwrap_or_default();
+        let mut waypoints = Vec::new();
+        let mut deltas = Vec::new();
+        let mut durations = Vec::new();
+        for pair in path.waypoints.windows(2) {
+            let mut delta = vec![0.0; n];
+            space.difference(&pair[0], &pair[1], &mut delta);
+            let (speed, _) = rates(&delta, limits);
+            if !speed.is_finite() {
+                continue;
+            }
+            waypoints.push(pair[0].clone());
+            deltas.push(delta);
+            durations.push(1.0 / speed);
+        }
+        if deltas.is_empty() {
+            return Trajectory { timing: Timing::Edges(Vec::new()), end };
+        }
+        waypoints.push(end.clone());
+        let m = deltas.len();
+        let zero = vec![0.0; n];
+        let mut velocities: Vec<Vec<f64>> = Vec::new();
+        let mut blends = vec![0.0; m + 1];
+        for _ in 0..200 {
+            velocities = deltas.iter().zip(&durations).map(|(d, t)| d.iter().map(|x| x / t).collect()).collect();
+            for (j, blend) in blends.iter_mut().enumerate() {
+                let before = if j == 0 { &zero } else { &velocities[j - 1] };
+                let after = if j == m { &zero } else { &velocities[j] };
+                let change: Vec<f64> = after.iter().zip(before).map(|(a, b)| a - b).collect();
+                *blend = blend_time(&change, limits);
+            }
+            let mut fits = true;
+            for k in 0..m {
+                let needed = 0.5 * (blends[k] + blends[k + 1]);
+                if needed > durations[k] * (1.0 + 1e-12) {
+                    // Slow the edge: its blends shrink (at most) in proportion.
+                    durations[k] *= (needed / durations[k]).sqrt().max(1.01);
+                    fits = false;
+                }
+            }
+            if fits {
+                break;
+            }
+        }
+        let mut crossings = vec![0.5 * blends[0]];
+        for k in 0..m {
+            crossings.push(crossings[k] + durations[k]);
+        }
+        Trajectory { timing: Timing::Blended(Blended { waypoints, velocities, crossings, blends }), end }
+    }
+
+    /// Times at which to check a trajectory so that no coordinate moves more than
+    /// `resolution` (metres or radians) between two of them.
+    pub fn check_times(&self, limits: &MotionLimits, resolution: f64) -> Vec<f64> {
+        let fastest = limits
+            .velocity
+            .iter()
+            .copied()
+            .chain([limits.base_speed.0, limits.base_speed.1])
+            .fold(0.0f64, f64::max)
+            .max(1e-9);
+        let dt = (resolution / fastest).max(1e-4);
+        let duration = self.duration_s();
+        let count = (duration / dt).ceil() as usize;
+        (0..=count).map(|i| (i as f64 * dt).min(duration)).collect()
+    }
+
     pub fn duration_s(&self) -> f64 {
         match &self.timing {
             Timing::Edges(segments) => segments.last().map_or(0.0, |s| s.t0 + s.profile.duration),
             Timing::Along(a) => a.profile.duration,
+            Timing::Blended(b) => {
+                b.crossings.last().copied().unwrap_or(0.0) + 0.5 * b.blends.last().copied().unwrap_or(0.0)
+            }
         }
     }
 
@@ -259,6 +355,40 @@ impl Trajectory {
                     q: seg.from.iter().zip(&seg.delta).map(|(a, d)| a + s * d).collect(),
                     velocity: seg.delta.iter().map(|d| ds * d).collect(),
                     acceleration: seg.delta.iter().map(|d| dds * d).collect(),
+                }
+            }
+            Timing::Blended(b) => {
+                if t <= 0.0 {
+                    return rest(b.waypoints[0].clone());
+                }
+                if t >= self.duration_s() {
+                    return rest(self.end.clone());
+                }
+                let m = b.velocities.len();
+                let zero = vec![0.0; n];
+                for j in 0..=m {
+                    let half = 0.5 * b.blends[j];
+                    if half > 0.0 && (t - b.crossings[j]).abs() < half {
+                        let before = if j == 0 { &zero } else { &b.velocities[j - 1] };
+                        let after = if j == m { &zero } else { &b.velocities[j] };
+                        let (dt, u, width) = (t - b.crossings[j], t - b.crossings[j] + half, b.blends[j]);
+                        return State {
+                            q: (0..n)
+                                .map(|i| {
+                                    b.waypoints[j][i] + before[i] * dt + (after[i] - before[i]) * u * u / (2.0 * width)
+                                })
+                                .collect(),
+                            velocity: (0..n).map(|i| before[i] + (after[i] - before[i]) * u / width).collect(),
+                            acceleration: (0..n).map(|i| (after[i] - before[i]) / width).collect(),
+                        };
+                    }
+                }
+                let k = b.crossings.partition_point(|c| *c <= t).saturating_sub(1).min(m - 1);
+                let dt = t - b.crossings[k];
+                State {
+                    q: (0..n).map(|i| b.waypoints[k][i] + b.velocities[k][i] * dt).collect(),
+                    velocity: b.velocities[k].clone(),
+                    acceleration: zero,
                 }
             }
             Timing::Along(a) => {
@@ -289,10 +419,22 @@ impl Trajectory {
             Timing::Along(a) => {
                 a.waypoints.iter().zip(&a.breaks).map(|(q, b)| (time_of(&a.profile, *b), q.clone())).collect()
             }
+            // The motion passes near, not through, the inner waypoints.
+            Timing::Blended(b) => vec![(0.0, b.waypoints[0].clone())],
         };
         out.push((self.duration_s(), self.end.clone()));
         out
     }
+}
+
+/// How long a blend that changes the velocity by `change` must last under `limits`.
+fn blend_time(change: &[f64], limits: &MotionLimits) -> f64 {
+    let mut t = change[0].hypot(change[1]) / limits.base_acceleration.0;
+    t = t.max(change[2].abs() / limits.base_acceleration.1);
+    for (k, c) in change.iter().enumerate().skip(3) {
+        t = t.max(c.abs() / limits.acceleration[k - 3]);
+    }
+    if t.is_finite() { t } else { 0.0 }
 }
 
 /// The time at which `profile` reaches `sigma` (bisection; s is monotone).

@@ -68,8 +68,7 @@ pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
         match planned {
             Ok(paths) => {
                 for (group, path) in paths {
-                    let space = Space::new(&env.model.chain, group, planning::Metric::default());
-                    let trajectory = Trajectory::from_path(&space, &path, &env.limits);
+                    let trajectory = timed(env, group, &path, &template);
                     follow(env, &trajectory)?;
                 }
                 return Ok(());
@@ -79,6 +78,21 @@ pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
         }
     }
     Err(failure.unwrap_or_else(|| Failure::new(FailureKind::NoPath, "no path")))
+}
+
+/// The path timed with rounded corners when the rounded motion touches nothing (checked at
+/// the planner's resolution), else stopping at every waypoint.
+fn timed(env: &Env, group: Group, path: &planning::Path, template: &crate::robot::JointValues) -> Trajectory {
+    let space = Space::new(&env.model.chain, group.clone(), planning::Metric::default());
+    let blended = Trajectory::blended(&space, path, &env.limits);
+    let options = PlanOptions::default();
+    if let Ok(mut v) = planning::validator(env.model, &env.belief.scene, template, group, &options) {
+        let resolution = options.resolution.translation_m.min(options.resolution.rotation_rad);
+        if blended.check_times(&env.limits, resolution).iter().all(|t| v.contact(&blended.sample(*t).q).is_none()) {
+            return blended;
+        }
+    }
+    Trajectory::from_path(&space, path, &env.limits)
 }
 
 fn arm_group(env: &Env) -> Group {
