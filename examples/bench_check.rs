@@ -66,11 +66,12 @@ fn write_program(dir: &Path, steps: usize) -> PathBuf {
     let mut program = String::with_capacity(steps * 64);
     let mut world = String::with_capacity(steps * 48);
     let _ = writeln!(program, "assembly tower {{\n    library \"parts\"\n    world \"tower_{steps}.world.yaml\"");
-    let _ = writeln!(world, "table: {{ size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }}\nparts:");
+    // A table big enough for 100k blocks on a 6 cm grid: parts may not overlap.
+    let _ = writeln!(world, "table: {{ size: [20.0, 20.0, 0.75], at: [10.6, 0.0] }}\nparts:");
     for k in 0..=steps {
         let _ = writeln!(program, "    part b{k} : block_{}", k % TYPES);
-        let x = 0.7 + 1.0 * ((k * 7919) % 1000) as f64 / 1000.0;
-        let y = -0.35 + 0.7 * ((k * 104_729) % 1000) as f64 / 1000.0;
+        let x = 0.7 + 0.06 * (k % 317) as f64;
+        let y = -9.5 + 0.06 * (k / 317) as f64;
         let _ = writeln!(world, "  b{k}: {{ rest: Bottom, at: [{x:.3}, {y:.3}], yaw: {}deg }}", (k * 37) % 360);
     }
     let _ = writeln!(program, "    P.I b1.pin into b0.hole -> n1");

@@ -187,8 +187,14 @@ fn random_mutations_never_panic() {
     let mut seeds: Vec<PathBuf> = vec!["programs/radio.asm".into(), "programs/radio_seq2.asm".into()];
     seeds.extend(programs("ok"));
     seeds.extend(
-        ["err/r6_sideways.asm", "err/k01_pick_kinds.asm", "err/r7_reconfigure.asm", "err/y10_world.asm"]
-            .map(|p| Path::new(DATA).join(p)),
+        [
+            "err/r6_sideways.asm",
+            "err/k01_pick_kinds.asm",
+            "err/r7_reconfigure.asm",
+            "err/y10_world.asm",
+            "err/w02_world_overlaps.asm",
+        ]
+        .map(|p| Path::new(DATA).join(p)),
     );
     let pool: Vec<&[u8]> = vec![
         b"P.R",

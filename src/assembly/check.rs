@@ -5,13 +5,19 @@
 use super::tasks::{PlaneRole, TaskPlane, push_keeps, push_plane};
 use super::*;
 use crate::diag::{Code, Diagnostic, did_you_mean};
-use crate::geom::{angle_between, resting_rotation, up};
+use crate::geom::shape::Shape;
+use crate::geom::{Iso3, angle_between, resting_rotation, up};
 use crate::grasp::task::{self, TaskWeights};
-use crate::parts::PartPlacement;
+use crate::parts::world::resting_pose;
+use crate::parts::{PartPlacement, World};
 use std::collections::{HashMap, HashSet};
 
 /// How far from straight up a base feature may point for an insert from above.
 pub const UPWARD_TOLERANCE_DEG: f64 = 10.0;
+
+/// How deep two things in the world file may interpenetrate before they overlap: parts laid
+/// side by side by hand touch, or miss by a rounding of their positions.
+pub const OVERLAP_TOLERANCE_M: f64 = 1e-3;
 
 pub fn check(asm: &Assembly) -> Vec<Diagnostic> {
     let mut c = Checker { asm, rest: vec![None; asm.tree.node_count()], diagnostics: Vec::new() };
@@ -119,6 +125,7 @@ impl<'a> Checker<'a> {
                 Some(plane) => self.rest[part.leaf.0.index()] = Some(plane),
             }
         }
+        self.overlaps(world, world_name, &placements);
         let truths: HashSet<&str> = world.objects.iter().map(|o| o.name.as_str()).collect();
         for object in &asm.objects {
             if !truths.contains(object.name.as_str()) {
@@ -155,6 +162,72 @@ impl<'a> Checker<'a> {
                     .help("remove the entry or declare it with `object NAME : unknown`"),
                 );
             }
+        }
+    }
+
+    /// Nothing in the world file may start inside anything else: every pair of parts, and
+    /// parts and objects against objects and obstacles, as they rest at the start. Parts whose
+    /// resting pose is unknown or off the table (already reported) take no part. An object
+    /// stands upright, its frame's z axis up and its lowest point on the table, as
+    /// `object NAME : cylinder` reads. Obstacles against each other are the scene's business.
+    /// Of two parts, the one written later in the world file is reported: it was put down
+    /// where the other already lay.
+    fn overlaps(&mut self, world: &World, world_name: &str, placements: &HashMap<&str, &PartPlacement>) {
+        let asm = self.asm;
+        let mut solids: Vec<(Iso3, &Shape)> = Vec::new();
+        let mut who: Vec<Placed> = Vec::new();
+        for part in &asm.parts {
+            let (Some(placement), Some(plane), Some(ty)) = (
+                placements.get(part.name.as_str()),
+                self.rest[part.leaf.0.index()],
+                part.type_id.map(|t| &asm.types[t.0 as usize]),
+            ) else {
+                continue;
+            };
+            if world.table.covers(placement.pose.xy_m) {
+                let world_from_part = resting_pose(&ty.shape, &ty.plane(plane).normal, &placement.pose, &world.table);
+                solids.push((world_from_part, &ty.shape));
+                who.push(Placed::Part(placement));
+            }
+        }
+        let declared: HashSet<&str> = asm.objects.iter().map(|o| o.name.as_str()).collect();
+        for truth in world.objects.iter().filter(|o| declared.contains(o.name.as_str())) {
+            solids.push((resting_pose(&truth.shape, &-up(), &truth.pose, &world.table), &truth.shape));
+            who.push(Placed::Object(truth));
+        }
+        for (i, obstacle) in world.obstacles.iter().enumerate() {
+            solids.push((obstacle.world_from_obstacle, &obstacle.shape));
+            who.push(Placed::Obstacle(i + 1, obstacle));
+        }
+        for overlap in crate::planning::overlapping_pairs(&solids, OVERLAP_TOLERANCE_M) {
+            let (a, b) = match (&who[overlap.a], &who[overlap.b]) {
+                (Placed::Part(p), Placed::Part(q)) if p.at_span.start < q.at_span.start => {
+                    (&who[overlap.b], &who[overlap.a])
+                }
+                pair => pair,
+            };
+            let span = match a {
+                Placed::Part(p) => p.at_span,
+                Placed::Object(o) => o.name_span,
+                Placed::Obstacle(..) => continue,
+            };
+            let depth = match overlap.depth_m {
+                Some(d) => format!("they interpenetrate by {:.1} mm", d * 1e3),
+                None => "they intersect, by a depth skillasm cannot measure".to_string(),
+            };
+            let fix = match b {
+                Placed::Obstacle(..) => format!("change `at:` of {} so that it stands clear of {}", a.name(), b.name()),
+                _ => format!("change `at:` of {} or {} so that they stand apart", a.name(), b.name()),
+            };
+            self.diagnostics.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    span,
+                    format!("{} {} overlaps {} in {world_name}", a.kind(), a.name(), b.qualified()),
+                )
+                .help(format!("{depth}; {fix}"))
+                .note(b.at()),
+            );
         }
     }
 
@@ -351,6 +424,52 @@ impl<'a> Checker<'a> {
             planes.len()
         ));
         self.diagnostics.push(d);
+    }
+}
+
+/// Something placed by the world file, for the overlap messages.
+enum Placed<'w> {
+    Part(&'w PartPlacement),
+    Object(&'w crate::parts::ObjectTruth),
+    /// The n-th entry under `obstacles:`, from 1 (as the planning scene names it).
+    Obstacle(usize, &'w crate::parts::Obstacle),
+}
+
+impl Placed<'_> {
+    fn kind(&self) -> &'static str {
+        match self {
+            Placed::Part(_) => "part",
+            Placed::Object(_) => "object",
+            Placed::Obstacle(..) => "obstacle",
+        }
+    }
+
+    fn name(&self) -> String {
+        match self {
+            Placed::Part(p) => format!("`{}`", p.name),
+            Placed::Object(o) => format!("`{}`", o.name),
+            Placed::Obstacle(n, _) => format!("obstacle {n}"),
+        }
+    }
+
+    /// The name, with its kind unless it is a part: "`speaker`", "object `duck`".
+    fn qualified(&self) -> String {
+        match self {
+            Placed::Part(_) | Placed::Obstacle(..) => self.name(),
+            Placed::Object(_) => format!("object {}", self.name()),
+        }
+    }
+
+    /// Where it stands, as written, for a note: the diagnostic points at the other one.
+    fn at(&self) -> String {
+        match self {
+            Placed::Part(p) => format!("{} is at [{}, {}]", self.name(), p.pose.xy_m[0], p.pose.xy_m[1]),
+            Placed::Object(o) => format!("{} is at [{}, {}]", self.qualified(), o.pose.xy_m[0], o.pose.xy_m[1]),
+            Placed::Obstacle(n, o) => {
+                let t = o.world_from_obstacle.translation.vector;
+                format!("obstacle {n}, entry {n} under `obstacles:`, is at [{}, {}, {}]", t.x, t.y, t.z)
+            }
+        }
     }
 }
 

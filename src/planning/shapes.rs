@@ -3,9 +3,13 @@
 //! Meshes become their convex hull (DESIGN.md: a parry `TriMesh` is only a surface, so a link
 //! or part fully inside another would be missed); a mesh too flat for a hull becomes the box
 //! of its bounds. Nested compounds are flattened, since parry compounds hold primitives.
+//! [`overlapping_pairs`] measures how far placed solids interpenetrate, for callers outside
+//! `planning` that must not see parry.
 
 use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Rot3, Vec3};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 
 /// The collision shape of `shape`, or `None` when it has no volume at all.
@@ -29,6 +33,81 @@ pub fn placed_to_parry<'a>(placed: impl IntoIterator<Item = (&'a Iso3, &'a Shape
         0 => None,
         1 if pieces[0].0 == Iso3::identity() => pieces.pop().map(|p| p.1),
         _ => Some(SharedShape::compound(pieces)),
+    }
+}
+
+/// Two of the solids given to [`overlapping_pairs`] that interpenetrate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overlap {
+    /// Indices into the solids, `a < b`.
+    pub a: usize,
+    pub b: usize,
+    /// How deep they interpenetrate: the deepest penetration between a primitive of one and
+    /// a primitive of the other (parry's contact distance, negated). `None` when parry could
+    /// not measure it: the pair is of shapes it cannot test, or intersects without a depth
+    /// (EPA failed). Such a pair counts as overlapping, never as free.
+    pub depth_m: Option<f64>,
+}
+
+/// Every pair of `solids` (world pose, shape) that interpenetrates by more than
+/// `tolerance_m`, ordered by `(a, b)`, each pair once. Solids that touch, or overlap by less
+/// than the tolerance, are not reported; a solid with no volume overlaps nothing.
+///
+/// Meshes are their convex hulls here as everywhere in `planning`, so a solid in the hollow of
+/// a mesh overlaps it; compounds keep their hollows. A BVH over the primitives' bounding boxes
+/// keeps this near-linear in the number of solids.
+pub fn overlapping_pairs(solids: &[(Iso3, &Shape)], tolerance_m: f64) -> Vec<Overlap> {
+    // The primitives of every solid, in the world, with the solid they belong to.
+    let mut owners = Vec::new();
+    let mut pieces = Vec::new();
+    for (i, (world_from_solid, shape)) in solids.iter().enumerate() {
+        flatten(shape, world_from_solid, &mut pieces);
+        owners.resize(pieces.len(), i);
+    }
+    let aabbs: Vec<_> = pieces.iter().map(|(pose, shape)| shape.compute_aabb(pose)).collect();
+    let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &aabbs);
+    // Deepest penetration per pair of solids; `None` once any of their primitives could not
+    // be measured.
+    let mut deepest = std::collections::BTreeMap::<(usize, usize), Option<f64>>::new();
+    for (p, aabb) in aabbs.iter().enumerate() {
+        for q in bvh.intersect_aabb(aabb) {
+            let q = q as usize;
+            let (a, b) = (owners[p], owners[q]);
+            // Each pair of primitives once, from its lower index; none within one solid.
+            if q <= p || a == b {
+                continue;
+            }
+            let Some(depth) = penetration(&pieces[p], &pieces[q]) else {
+                continue;
+            };
+            deepest
+                .entry((a.min(b), a.max(b)))
+                .and_modify(|d| *d = d.zip(depth).map(|(x, y)| x.max(y)))
+                .or_insert(depth);
+        }
+    }
+    deepest
+        .into_iter()
+        .filter(|(_, depth_m)| depth_m.is_none_or(|d| d > tolerance_m))
+        .map(|((a, b), depth_m)| Overlap { a, b, depth_m })
+        .collect()
+}
+
+/// Apart (`None`), interpenetrating by a depth (`Some(Some(d))`, zero when touching), or
+/// intersecting by an amount parry cannot measure (`Some(None)`).
+fn penetration((pose1, shape1): &(Iso3, SharedShape), (pose2, shape2): &(Iso3, SharedShape)) -> Option<Option<f64>> {
+    // A small prediction makes touching primitives report a contact at distance about zero
+    // instead of falling on either side of GJK's epsilon; `None` then means apart or EPA
+    // failing, told apart by the intersection test.
+    const PREDICTION_M: f64 = 1e-4;
+    match query::contact(pose1, shape1.as_ref(), pose2, shape2.as_ref(), PREDICTION_M) {
+        Ok(Some(contact)) if contact.dist < 0.0 => Some(Some(-contact.dist)),
+        Ok(Some(_)) => None,
+        Ok(None) => match query::intersection_test(pose1, shape1.as_ref(), pose2, shape2.as_ref()) {
+            Ok(false) => None,
+            Ok(true) | Err(_) => Some(None),
+        },
+        Err(_) => Some(None),
     }
 }
 
@@ -67,5 +146,64 @@ fn flatten(shape: &Shape, pose: &Iso3, out: &mut Vec<(Iso3, SharedShape)>) {
                 flatten(child, &(pose * child_pose), out);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube(half_m: f64) -> Shape {
+        Shape::Box { half_extents_m: Vec3::repeat(half_m) }
+    }
+
+    fn at(x: f64, y: f64, z: f64) -> Iso3 {
+        Iso3::translation(x, y, z)
+    }
+
+    #[test]
+    fn depths_of_overlapping_pairs_each_once() {
+        let c = cube(0.05);
+        let ball = Shape::Sphere { radius_m: 0.02 };
+        // 0 and 1 interpenetrate by 5 mm; 1 and 2 touch; 3 is far; 4 (the ball) sinks 5 mm into 0.
+        let solids = [
+            (at(0.0, 0.0, 0.0), &c),
+            (at(0.095, 0.0, 0.0), &c),
+            (at(0.195, 0.0, 0.0), &c),
+            (at(1.0, 0.0, 0.0), &c),
+            (at(0.0, 0.0, 0.065), &ball),
+        ];
+        let found = overlapping_pairs(&solids, 1e-3);
+        assert_eq!(found.iter().map(|o| (o.a, o.b)).collect::<Vec<_>>(), [(0, 1), (0, 4)], "{found:?}");
+        assert!((found[0].depth_m.unwrap() - 0.005).abs() < 1e-6, "{found:?}");
+        assert!((found[1].depth_m.unwrap() - 0.005).abs() < 1e-6, "{found:?}");
+        // Within the tolerance is not an overlap.
+        assert!(overlapping_pairs(&solids[..2], 0.006).is_empty());
+    }
+
+    #[test]
+    fn compounds_keep_their_hollows_and_meshes_do_not() {
+        // A U of three boxes, open upward, 10 cm wide inside; a ball of 2 cm radius in the gap.
+        let wall = cube(0.01);
+        let u = Shape::Compound(vec![
+            (at(-0.06, 0.0, 0.0), wall.clone()),
+            (at(0.06, 0.0, 0.0), wall.clone()),
+            (at(0.0, 0.0, -0.06), Shape::Box { half_extents_m: Vec3::new(0.07, 0.01, 0.01) }),
+        ]);
+        let ball = Shape::Sphere { radius_m: 0.02 };
+        assert!(overlapping_pairs(&[(Iso3::identity(), &u), (Iso3::identity(), &ball)], 1e-3).is_empty());
+        // The same U as a mesh of its corners is its convex hull: the ball is inside it.
+        let corners = [-0.07, 0.07]
+            .iter()
+            .flat_map(|&x| [-0.01, 0.01].map(move |y| (x, y)))
+            .flat_map(|(x, y)| [-0.07, 0.01].map(move |z| Pt3::new(x, y, z)))
+            .collect();
+        let hull = Shape::Mesh(crate::geom::shape::Mesh { vertices: corners, triangles: vec![[0, 1, 2]] });
+        let found = overlapping_pairs(&[(Iso3::identity(), &hull), (Iso3::identity(), &ball)], 1e-3);
+        assert_eq!(found.len(), 1);
+        assert!(found[0].depth_m.is_some_and(|d| d > 0.01), "{found:?}");
+        // Nothing overlaps a shape without volume.
+        let empty = Shape::Compound(Vec::new());
+        assert!(overlapping_pairs(&[(Iso3::identity(), &empty), (Iso3::identity(), &ball)], 1e-3).is_empty());
     }
 }
