@@ -6,6 +6,36 @@ use skillasm::pipeline::{self, Checked};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+// Standard output that may be closed early (`skillasm run ... | head`): a closed pipe ends the
+// process quietly, as for any command-line tool, instead of panicking in `println!`.
+macro_rules! print {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = write!(std::io::stdout(), $($arg)*) {
+            stdout_failed(e);
+        }
+    }};
+}
+
+macro_rules! println {
+    () => { print!("\n") };
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($arg)*) {
+            stdout_failed(e);
+        }
+    }};
+}
+
+/// Ends the process when standard output cannot take more: silently (exit 141, as a shell
+/// reports SIGPIPE) when the reader went away, else with the reason.
+fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() != std::io::ErrorKind::BrokenPipe {
+        eprintln!("error: cannot write to standard output: {e}");
+    }
+    std::process::exit(if e.kind() == std::io::ErrorKind::BrokenPipe { 141 } else { 1 })
+}
+
 /// Assembly skill programs for mobile manipulators.
 ///
 /// A `.asm` program names the parts of a product and the steps that assemble it (P.R: pick
@@ -33,13 +63,18 @@ enum Command {
         #[arg(long, value_enum, default_value_t = CheckFormat::Text)]
         format: CheckFormat,
     },
-    /// Print the assembly tree: leaves are parts, inner nodes subproducts, edges the mates.
+    /// Print the assembly tree (leaves are parts, inner nodes subproducts, edges the mates), or
+    /// with --hsm the state machines the steps compile to.
     Graph {
         /// The `.asm` program.
         file: PathBuf,
         /// `dot` for Graphviz (`skillasm graph p.asm | dot -Tsvg > tree.svg`), `text` for an outline.
         #[arg(long, value_enum, default_value_t = GraphFormat::Dot)]
         format: GraphFormat,
+        /// Draw the state machines the steps compile to instead (thesis figures 3.10-3.15):
+        /// one per step, sub-machines nested, recovery transitions dashed with their limits.
+        #[arg(long)]
+        hsm: bool,
     },
     /// Explain the grasp and platform decisions of the pick steps (thesis sections 3.6, 3.7).
     ///
@@ -222,7 +257,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { file, format } => check(&file, format),
-        Command::Graph { file, format } => graph(&file, format),
+        Command::Graph { file, format, hsm } => graph(&file, format, hsm),
         Command::Grasps { file, step, samples, epsilon, top, seed } => {
             let options = skillasm::placement::PlacementOptions {
                 samples,
@@ -271,13 +306,24 @@ fn check(file: &Path, format: CheckFormat) -> ExitCode {
     exit_code(&result)
 }
 
-fn graph(file: &Path, format: GraphFormat) -> ExitCode {
+fn graph(file: &Path, format: GraphFormat, hsm: bool) -> ExitCode {
     let result = pipeline::check_file(file);
     report(&result, file);
     if let Some(asm) = result.checked() {
-        match format {
-            GraphFormat::Dot => print!("{}", skillasm::assembly::to_dot(asm)),
-            GraphFormat::Text => print!("{}", skillasm::assembly::to_text(asm)),
+        if hsm {
+            let machines = match skillasm::skills::compile::compile(asm) {
+                Ok(m) => m,
+                Err(e) => return exec_failed(&skillasm::exec::ExecError::Compile(e)),
+            };
+            match format {
+                GraphFormat::Dot => print!("{}", skillasm::skills::hsm::to_dot(&machines)),
+                GraphFormat::Text => print!("{}", skillasm::skills::hsm::to_text(&machines)),
+            }
+        } else {
+            match format {
+                GraphFormat::Dot => print!("{}", skillasm::assembly::to_dot(asm)),
+                GraphFormat::Text => print!("{}", skillasm::assembly::to_text(asm)),
+            }
         }
     }
     exit_code(&result)
@@ -301,31 +347,14 @@ fn load_program(file: &Path) -> Result<Loaded, ExitCode> {
         eprint!("{}", render_text(&result.diagnostics, &result.sources));
         return Err(ExitCode::from(1));
     };
-    let texts = asm
-        .steps
-        .iter()
-        .map(|step| {
-            let text = &result.sources.get(step.span.file).text[step.span.range()];
-            text.split("//").next().unwrap_or(text).split_whitespace().collect::<Vec<_>>().join(" ")
-        })
-        .collect();
+    let texts = result.step_texts();
     Ok(Loaded { asm, robot, texts, sources: result.sources })
 }
 
 fn exec_options(sequential: bool, seed: u64, mode: &str, faults: &str) -> skillasm::exec::ExecOptions {
     use skillasm::skills::Coordination;
-    skillasm::exec::ExecOptions {
-        coordination: if sequential { Coordination::Sequential } else { Coordination::Coordinated },
-        placement: skillasm::placement::PlacementOptions { report_top: 1, seed, ..Default::default() },
-        seed,
-        mode_name: mode.to_string(),
-        faults: faults.to_string(),
-    }
-}
-
-/// The arm's start: every joint at its range's middle (zero where that is within limits).
-fn arm_start(robot: &skillasm::robot::Robot) -> Vec<f64> {
-    robot.chain_config(&robot.zero_values())[3..].to_vec()
+    let coordination = if sequential { Coordination::Sequential } else { Coordination::Coordinated };
+    skillasm::exec::ExecOptions::new(coordination, seed, mode, faults)
 }
 
 fn plan(file: &Path, sequential: bool, seed: u64) -> ExitCode {
@@ -334,7 +363,7 @@ fn plan(file: &Path, sequential: bool, seed: u64) -> ExitCode {
         Err(code) => return code,
     };
     let (asm, robot) = (&loaded.asm, &loaded.robot);
-    let mut dry = match skillasm::backend::sim::SimRobot::dry(robot, asm, &arm_start(robot)) {
+    let mut dry = match skillasm::backend::sim::SimRobot::dry(robot, asm, &skillasm::exec::arm_start(robot)) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: cannot set up the dry run: {e}");
@@ -424,7 +453,7 @@ fn run(
     }
     let (asm, robot) = (&loaded.asm, &loaded.robot);
     let options = SimOptions { seed, faults: parsed, ..SimOptions::default() };
-    let mut sim = match SimRobot::new(robot, asm, &arm_start(robot), options) {
+    let mut sim = match SimRobot::new(robot, asm, &skillasm::exec::arm_start(robot), options) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: cannot set up the simulation: {e}");

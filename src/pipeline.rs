@@ -41,6 +41,19 @@ impl Checked {
             }
         }
     }
+
+    /// The text of every step of the checked program, as written but on one line and without
+    /// its comment (`P.R case rest Back`): how traces and reports name steps.
+    pub fn step_texts(&self) -> Vec<String> {
+        let Some(asm) = &self.assembly else { return Vec::new() };
+        asm.steps
+            .iter()
+            .map(|step| {
+                let text = &self.sources.get(step.span.file).text[step.span.range()];
+                text.split("//").next().unwrap_or(text).split_whitespace().collect::<Vec<_>>().join(" ")
+            })
+            .collect()
+    }
 }
 
 /// Reads and checks a program file.

@@ -306,3 +306,128 @@ fn grasps_refuses_bad_steps_and_wrong_programs() {
     assert!(stderr.contains("error[E0007]") && stderr.contains("slab.yaml"), "{stderr}");
     assert!(out.stdout.is_empty());
 }
+
+#[test]
+fn graph_hsm_draws_the_compiled_machines() {
+    let out = skillasm(&["graph", "programs/radio.asm", "--hsm", "--format", "text"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    golden("tests/data/graph/radio_hsm.txt", &text(&out.stdout));
+    let dot = skillasm(&["graph", "programs/radio.asm", "--hsm"]);
+    assert_eq!(dot.status.code(), Some(0));
+    let dot = text(&dot.stdout);
+    assert!(dot.starts_with("digraph hsm {") && dot.trim_end().ends_with('}'), "{dot}");
+    assert_eq!(dot.matches("label=\"step ").count(), 6, "one cluster per step: {dot}");
+    assert!(dot.contains("style=dashed"), "recoveries are drawn: {dot}");
+}
+
+#[test]
+fn plan_finds_every_step_of_the_radio_feasible() {
+    let out = skillasm(&["plan", "programs/radio.asm"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert_eq!(stdout.matches(": feasible, ").count(), 6, "{stdout}");
+    assert_eq!(stdout.matches("P(C) = ").count(), 6, "a grasp per step: {stdout}");
+    assert_eq!(stdout.matches("  platform: pick from (x ").count(), 6, "{stdout}");
+    assert!(stdout.contains("programs/radio.asm: all 6 steps feasible; estimated "), "{stdout}");
+}
+
+#[test]
+fn plan_of_an_infeasible_variant_names_the_failing_state_and_exits_2() {
+    // knob_l lies 1.2 m from every edge of a deep table.
+    let out = skillasm(&["plan", "tests/data/plan/out_of_reach.asm"]);
+    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
+    assert_eq!(out.status.code(), Some(2), "{stdout}{stderr}");
+    assert_eq!(stdout.matches(": feasible, ").count(), 3, "steps 1 to 3 still are: {stdout}");
+    assert!(stdout.contains("step 4 P.I knob_l.shaft into front.hole_l -> front_l: not feasible"), "{stdout}");
+    assert!(stdout.contains("step 4 P.I knob_l > PlanPlatformLocations: no grasp of `knob_l`"), "{stdout}");
+    assert!(stdout.contains("no IK solution"), "{stdout}");
+    assert!(stderr.contains("error: step 4 of `tests/data/plan/out_of_reach.asm` is not feasible"), "{stderr}");
+    assert!(stderr.contains("skillasm grasps tests/data/plan/out_of_reach.asm --step 4"), "{stderr}");
+    // A hood 1 cm over the speaker: the fingers hit it, and the message says so.
+    let out = skillasm(&["plan", "tests/data/plan/covered.asm"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(2), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("step 2 P.I speaker > PlanPlatformLocations: no grasp of `speaker`"), "{stdout}");
+    assert!(stdout.contains("with `obstacle 1`"), "the hood is named: {stdout}");
+}
+
+#[test]
+fn run_completes_the_radio_and_writes_its_trace_and_report_where_asked() {
+    let dir = scratch("run_radio");
+    let trace = dir.join("run.jsonl");
+    let report = dir.join("run.html");
+    let out = skillasm(&[
+        "run",
+        "programs/radio.asm",
+        "--seed",
+        "1",
+        "--trace",
+        trace.to_str().expect("utf-8"),
+        "--report",
+        report.to_str().expect("utf-8"),
+    ]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.starts_with("run of radio: succeeded\n  seed 1, mode coordinated, faults none\n"), "{stdout}");
+    assert!(stdout.contains(" s moving), platform traverse "), "{stdout}");
+    for step in ["1  P.R case rest Back", "6  P.I panel.back into body.top_slot -> radio"] {
+        assert!(stdout.contains(step), "{stdout}");
+    }
+    for part in ["case ", "speaker ", "front ", "knob_l ", "knob_r "] {
+        assert!(stdout.lines().any(|l| l.starts_with(part) && l.contains("radio")), "{part} is in the radio: {stdout}");
+    }
+    let lines = std::fs::read_to_string(&trace).expect("the trace is written");
+    assert!(lines.lines().next().is_some_and(|l| l.contains("\"kind\":\"start\"")));
+    assert!(lines.lines().last().is_some_and(|l| l.contains("\"kind\":\"end\"") && l.contains("succeeded")));
+    let html = std::fs::read_to_string(&report).expect("the report is written");
+    assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"), "a page with drawings");
+    // The same seed gives the same run.
+    let again = skillasm(&["run", "programs/radio.asm", "--seed", "1"]);
+    assert_eq!(
+        text(&again.stdout),
+        stdout
+            .replace(&format!("trace: {}\n", trace.display()), "")
+            .replace(&format!("report: {}\n", report.display()), "")
+    );
+}
+
+#[test]
+fn run_refuses_to_write_over_its_inputs_and_bad_faults() {
+    let out = skillasm(&["run", "programs/radio.asm", "--trace", "programs/radio.world.yaml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("would write over `programs/radio.world.yaml`, an input of this run"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = skillasm(&["run", "programs/radio.asm", "--faults", "grasp_slip=2"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("error: `--faults grasp_slip=2`"), "{}", text(&out.stderr));
+}
+
+#[test]
+fn ctrl_c_stops_the_run_and_keeps_the_trace_so_far() {
+    let dir = scratch("run_interrupted");
+    let trace = dir.join("cut.jsonl");
+    let child = Command::new(env!("CARGO_BIN_EXE_skillasm"))
+        .args(["run", "programs/radio.asm", "--trace", trace.to_str().expect("utf-8")])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start skillasm");
+    // Wait until the run is under way (its trace has begun), then interrupt it.
+    let began = std::time::Instant::now();
+    while std::fs::metadata(&trace).map_or(true, |m| m.len() == 0) {
+        assert!(began.elapsed() < std::time::Duration::from_secs(60), "the trace never started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
+    assert!(killed.success());
+    let out = child.wait_with_output().expect("skillasm ends");
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{}{stderr}", text(&out.stdout));
+    assert!(stderr.contains("stopped: the robot was halted; the trace holds everything up to here"), "{stderr}");
+    let lines = std::fs::read_to_string(&trace).expect("the trace is kept");
+    let last = lines.lines().last().expect("a line");
+    assert!(last.contains("\"kind\":\"end\"") && last.contains("\"interrupted\":true"), "{last}");
+}

@@ -5,7 +5,8 @@ use rand::{Rng, SeedableRng, rngs::StdRng};
 use skillasm::diag::{Code, SourceMap, render_text};
 use skillasm::kinematics::bench::{random_config, random_rotation};
 use skillasm::kinematics::{
-    Budget, CameraAxis, Cost, IkDatabase, IkOptions, JointLimitAvoidance, Mode, Solver, Tolerance, pose_error,
+    Budget, CameraAxis, Cost, IkDatabase, IkOptions, JointLimitAvoidance, Manipulability, Mode, Solver, Tolerance,
+    pose_error,
 };
 use skillasm::robot::{self, LoadOptions, Robot, base_command, manipulability, virtual_velocity};
 use std::path::{Path, PathBuf};
@@ -126,6 +127,37 @@ fn manipulability_vanishes_at_a_singularity() {
     assert!(manipulability(&arm_jacobian(&bent)) > 1e-3);
     // The base cannot lift the tip: stretched straight up, the whole body is singular too.
     assert!(manipulability(&chain.jacobian(&stretched)) < 1e-9);
+}
+
+#[test]
+fn manipulability_gradient_matches_central_differences_and_ignores_the_base() {
+    let robot = builtin();
+    let chain = &robot.chain;
+    let cost = Manipulability { weight: 1.0 };
+    let mut rng = StdRng::seed_from_u64(11);
+    for _ in 0..50 {
+        let mut q = random_config(chain, Mode::ArmOnly, &vec![0.0; chain.dof()], &mut rng);
+        q[0] = rng.random_range(-3.0..3.0);
+        q[1] = rng.random_range(-3.0..3.0);
+        q[2] = rng.random_range(-3.0..3.0);
+        let frames = chain.frames(&q);
+        let mut grad = vec![0.0; q.len()];
+        cost.gradient(chain, &q, &frames, &mut grad);
+        let h = 1e-5;
+        for i in 0..q.len() {
+            let (mut plus, mut minus) = (q.clone(), q.clone());
+            plus[i] += h;
+            minus[i] -= h;
+            let central = (cost.value(chain, &plus, &chain.frames(&plus))
+                - cost.value(chain, &minus, &chain.frames(&minus)))
+                / (2.0 * h);
+            let scale = 1.0 + central.abs();
+            assert!((grad[i] - central).abs() < 1e-3 * scale, "coordinate {i}: {} against {central}", grad[i]);
+            if i < 3 {
+                assert!(grad[i] == 0.0 && central.abs() < 1e-6, "the base changes manipulability: {central}");
+            }
+        }
+    }
 }
 
 #[test]

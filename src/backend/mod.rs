@@ -70,6 +70,10 @@ pub trait Robot {
     /// Seconds since the robot started (simulated time for the simulated robot).
     fn now_s(&self) -> f64;
 
+    /// Seconds spent following trajectories so far: the measure thesis section 3.9.1 totals
+    /// to compare coordinated with sequential motion (gripping and looking not counted).
+    fn moving_s(&self) -> f64;
+
     /// The whole-body configuration [x, y, theta, arm joints...] as the robot measures it:
     /// the base from odometry, the arm from its encoders.
     fn configuration(&self) -> Vec<f64>;

@@ -133,6 +133,8 @@ pub struct SimRobot {
     options: SimOptions,
     rng: StdRng,
     clock_s: f64,
+    /// Of `clock_s`, the time spent following trajectories.
+    moving_s: f64,
     /// Arm joints as commanded (exact); base as it truly is, and as odometry reports it.
     arm: Vec<f64>,
     true_base: [f64; 3],
@@ -187,6 +189,7 @@ impl SimRobot {
             options,
             rng,
             clock_s: 0.0,
+            moving_s: 0.0,
             arm: arm.to_vec(),
             true_base: start,
             odometry: start,
@@ -275,6 +278,7 @@ impl SimRobot {
             since_sample += STEP_S;
         }
         self.clock_s += until_s;
+        self.moving_s += until_s;
         Ok(())
     }
 
@@ -337,6 +341,10 @@ impl RobotTrait for SimRobot {
         self.clock_s
     }
 
+    fn moving_s(&self) -> f64 {
+        self.moving_s
+    }
+
     fn configuration(&self) -> Vec<f64> {
         let mut q = self.odometry.to_vec();
         q.extend_from_slice(&self.arm);
@@ -372,6 +380,7 @@ impl RobotTrait for SimRobot {
         if lateral > self.options.chamfer_m || angle > self.options.chamfer_rad {
             // Down to contact and back: the arm ends where the insert began.
             self.clock_s += trajectory.duration_s();
+            self.moving_s += trajectory.duration_s();
             self.samples.push((self.clock_s, self.true_base));
             return Err(Fault::Jammed { lateral_mm: lateral * 1e3, angle_deg: angle.to_degrees() });
         }

@@ -32,6 +32,26 @@ pub struct ExecOptions {
     pub faults: String,
 }
 
+impl ExecOptions {
+    /// Options of a run with `coordination`, its sampling seeded with `seed`; `mode_name` and
+    /// `faults` only label the trace.
+    pub fn new(coordination: Coordination, seed: u64, mode_name: &str, faults: &str) -> ExecOptions {
+        ExecOptions {
+            coordination,
+            placement: PlacementOptions { report_top: 1, seed, ..PlacementOptions::default() },
+            seed,
+            mode_name: mode_name.to_string(),
+            faults: faults.to_string(),
+        }
+    }
+}
+
+/// Where the arm starts a run: the robot's zero configuration, each joint clamped into its
+/// limits.
+pub fn arm_start(model: &Robot) -> Vec<f64> {
+    model.chain_config(&model.zero_values())[3..].to_vec()
+}
+
 /// How one step went.
 #[derive(Clone, Debug)]
 pub struct StepReport {
@@ -48,6 +68,8 @@ pub struct StepReport {
 pub struct RunReport {
     pub steps: Vec<StepReport>,
     pub total_s: f64,
+    /// Of `total_s`, the time spent following trajectories (thesis section 3.9.1).
+    pub moving_s: f64,
     pub interrupted: bool,
 }
 
@@ -121,7 +143,7 @@ pub fn execute(
             break;
         }
     }
-    let report = RunReport { total_s: env.robot.now_s(), steps, interrupted };
+    let report = RunReport { total_s: env.robot.now_s(), moving_s: env.robot.moving_s(), steps, interrupted };
     let outcome = match report.failure() {
         None => trace::Outcome::Succeeded,
         Some(f) => trace::Outcome::Failed { reason: f.to_string() },
@@ -129,7 +151,7 @@ pub fn execute(
     for (t_s, pose) in env.robot.base_samples() {
         sink(&Event::Base { t_s, pose });
     }
-    sink(&Event::End { t_s: report.total_s, outcome, interrupted });
+    sink(&Event::End { t_s: report.total_s, moving_s: Some(report.moving_s), outcome, interrupted });
     Ok(report)
 }
 

@@ -78,6 +78,21 @@ impl Cost for Manipulability {
         let j = chain.jacobian(q);
         -self.weight * manipulability(&j.columns(3, chain.dof() - 3).into_owned())
     }
+
+    /// Forward differences over the arm joints only: the base moves the arm's Jacobian
+    /// columns rigidly (a translation and a turn about the vertical), which leaves
+    /// det(J J^T) unchanged, so its derivatives along x, y and theta are zero. A null-space
+    /// step needs a direction, not the last digit, so one-sided differences do.
+    fn gradient(&self, chain: &WholeBodyChain, q: &[f64], frames: &ChainFrames, grad: &mut [f64]) {
+        let h = 1e-6;
+        let here = self.value(chain, q, frames);
+        let mut probe = q.to_vec();
+        for i in 3..q.len() {
+            probe[i] = q[i] + h;
+            grad[i] += (self.value(chain, &probe, frames) - here) / h;
+            probe[i] = q[i];
+        }
+    }
 }
 
 /// Section 3.6: the squared distance of a world point from a camera's optical axis (the z

@@ -58,11 +58,6 @@ impl Rejections {
         }
     }
 
-    /// The contact seen most often.
-    pub fn commonest_contact(&self) -> Option<&(String, String)> {
-        self.contacts.iter().max_by_key(|(_, n)| *n).map(|(p, _)| p)
-    }
-
     pub fn absorb(&mut self, other: &Rejections) {
         self.attempts += other.attempts;
         self.no_ik += other.no_ik;
@@ -83,10 +78,12 @@ impl std::fmt::Display for Rejections {
             parts.push(format!("no IK solution {}x", self.no_ik));
         }
         if self.collision > 0 {
-            let with = match self.commonest_contact() {
-                Some((a, b)) => format!(", most often {a} with {b}"),
-                None => String::new(),
-            };
+            // The three commonest contacts: the one that matters (a part under a hood, say)
+            // is often not the first, which random base samples hitting the table take.
+            let mut contacts: Vec<_> = self.contacts.iter().collect();
+            contacts.sort_by(|x, y| y.1.cmp(&x.1).then_with(|| x.0.cmp(&y.0)));
+            let with: Vec<String> = contacts.iter().take(3).map(|((a, b), n)| format!("{a} with {b} {n}x")).collect();
+            let with = if with.is_empty() { String::new() } else { format!(" ({})", with.join(", ")) };
             parts.push(format!("in collision {}x{with}", self.collision));
         }
         if self.low_manipulability > 0 {

@@ -21,6 +21,8 @@ pub struct Summary {
     pub faults: String,
     /// Simulated seconds from the start to the last event (`End`, or the last line of a cut trace).
     pub total_s: f64,
+    /// Of `total_s`, the time spent following trajectories, when the `End` event says.
+    pub moving_s: Option<f64>,
     /// How far the base travelled over the whole run.
     pub traverse: Traverse,
     /// The steps the `Start` event lists, in program order, then any other top-level state
@@ -160,6 +162,7 @@ impl Summary {
             mode: mode.clone(),
             faults: faults.clone(),
             total_s: scan.last_t,
+            moving_s: scan.moving_s,
             traverse: traverse(&scan.base, |_| true),
             steps: summarize_steps(steps, &scan.intervals, &scan.base, interrupted),
             states: summarize_states(&scan.intervals),
@@ -198,8 +201,13 @@ impl Summary {
         let faults = if self.faults.is_empty() { "none" } else { &self.faults };
         let _ = writeln!(out, "run of {}: {}", self.program, self.outcome_text());
         let _ = writeln!(out, "  seed {}, mode {}, faults {}", self.seed, self.mode, faults);
-        let _ =
-            writeln!(out, "  total time {:.1} s, platform traverse {}", self.total_s, traverse_text(&self.traverse));
+        let moving = self.moving_s.map(|m| format!(" ({m:.1} s moving)")).unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "  total time {:.1} s{moving}, platform traverse {}",
+            self.total_s,
+            traverse_text(&self.traverse)
+        );
         if let Some(f) = &self.failure {
             let _ = writeln!(out, "  failed in {}: {}", f.path.join(" > "), f.reason);
         } else if let RunOutcome::Failed { reason } = &self.outcome {
@@ -322,6 +330,7 @@ struct Scan<'a> {
     parts: Option<&'a [PartState]>,
     /// Outcome and `interrupted` of the `End` event.
     end: Option<(&'a Outcome, bool)>,
+    moving_s: Option<f64>,
     last_t: f64,
     failure: Option<Failure>,
 }
@@ -329,7 +338,15 @@ struct Scan<'a> {
 /// Pairs every `Enter` with its `Leave` and checks the trace as it goes; `events` follow the
 /// `Start` (so event `i` is line `i + 2` of a trace without blank lines).
 fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
-    let mut s = Scan { intervals: Vec::new(), base: Vec::new(), parts: None, end: None, last_t: 0.0, failure: None };
+    let mut s = Scan {
+        intervals: Vec::new(),
+        base: Vec::new(),
+        parts: None,
+        end: None,
+        moving_s: None,
+        last_t: 0.0,
+        failure: None,
+    };
     // Indices into `s.intervals` of the states active now, outermost first.
     let mut open: Vec<usize> = Vec::new();
     for (i, event) in events.iter().enumerate() {
@@ -388,8 +405,9 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
                 }
                 s.parts = Some(parts);
             }
-            Event::End { outcome, interrupted, .. } => {
+            Event::End { outcome, interrupted, moving_s, .. } => {
                 s.end = Some((outcome, *interrupted));
+                s.moving_s = moving_s.filter(|m| m.is_finite());
             }
         }
     }
@@ -621,7 +639,7 @@ pub(crate) mod tests {
             ok(10.0, &[S2, "MoveJointGoal"]),
             ok(10.0, &[S2]),
             Event::Parts { t_s: 10.0, after_step: Some(2), parts: parts2 },
-            Event::End { t_s: 10.5, outcome: Outcome::Succeeded, interrupted: false },
+            Event::End { t_s: 10.5, moving_s: None, outcome: Outcome::Succeeded, interrupted: false },
         ]
     }
 
@@ -724,6 +742,7 @@ pub(crate) mod tests {
         events.truncate(cut + 1);
         events.push(Event::End {
             t_s: 8.5,
+            moving_s: None,
             outcome: Outcome::Failed { reason: "interrupted".into() },
             interrupted: true,
         });
@@ -747,6 +766,7 @@ pub(crate) mod tests {
         events.push(failed(10.0, &[S2], "MoveJointGoal failed"));
         events.push(Event::End {
             t_s: 10.0,
+            moving_s: None,
             outcome: Outcome::Failed { reason: "step 2 failed".into() },
             interrupted: false,
         });
@@ -771,7 +791,12 @@ pub(crate) mod tests {
             failed(1.0, &[S1, "GraspObject", "MoveJointGoal"], "no path"),
             ok(2.0, &[S1, "GraspObject"]),
             failed(3.0, &[S1], "timed out"),
-            Event::End { t_s: 3.0, outcome: Outcome::Failed { reason: "step 1 failed".into() }, interrupted: false },
+            Event::End {
+                t_s: 3.0,
+                moving_s: None,
+                outcome: Outcome::Failed { reason: "step 1 failed".into() },
+                interrupted: false,
+            },
         ];
         let s = Summary::from_events(&events).expect("summary");
         assert_eq!(s.failure.map(|f| f.path), Some(path(&[S1])));
@@ -798,7 +823,7 @@ pub(crate) mod tests {
 
         let after_end = vec![
             start(),
-            Event::End { t_s: 1.0, outcome: Outcome::Succeeded, interrupted: false },
+            Event::End { t_s: 1.0, moving_s: None, outcome: Outcome::Succeeded, interrupted: false },
             base(1.0, 0.0, 0.0, 0.0),
         ];
         assert_eq!(Summary::from_events(&after_end).expect_err("after end"), "event 3: an event after the `end` event");

@@ -35,8 +35,15 @@ pub enum Event {
     Base { t_s: f64, pose: [f64; 3] },
     /// Where every part truly is: at the start and after every step.
     Parts { t_s: f64, after_step: Option<usize>, parts: Vec<PartState> },
-    /// The last line.
-    End { t_s: f64, outcome: Outcome, interrupted: bool },
+    /// The last line. `moving_s`: the seconds spent following trajectories (absent in traces
+    /// of older versions).
+    End {
+        t_s: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        moving_s: Option<f64>,
+        outcome: Outcome,
+        interrupted: bool,
+    },
 }
 
 /// A step of the program.

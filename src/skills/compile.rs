@@ -64,6 +64,7 @@ pub fn grasp_object(candidates: u32) -> Machine<Skill> {
     .recover("ComputePickCondition", On::Failure(FailureKind::Infeasible), "ComputePickCondition", candidates)
     .recover("MoveJointGoal", On::AnyFailure, "ComputePickCondition", 2)
     .recover("GraspStrategy", On::Failure(FailureKind::Slipped), "LocateObject", 3)
+    .recover("GraspStrategy", On::Failure(FailureKind::Infeasible), "ComputePickCondition", 2)
 }
 
 /// Fall-backs to the next-ranked grasp allowed in one Grasp object.

@@ -190,6 +190,40 @@ pub fn run<S>(machine: &Machine<S>, path: &mut Vec<String>, exec: &mut impl Exec
     }
 }
 
+/// An indented outline of machines: a line per state, nested states indented under their
+/// machine, each recovery under the state it leaves (`on Jammed -> LocateObjectB, at most 3`).
+pub fn to_text<S>(machines: &[Machine<S>]) -> String {
+    let mut out = String::new();
+    for m in machines {
+        out.push_str(&m.name);
+        out.push('\n');
+        outline(m, 1, &mut out);
+    }
+    return out;
+
+    fn outline<S>(m: &Machine<S>, depth: usize, out: &mut String) {
+        let pad = "  ".repeat(depth);
+        for node in &m.nodes {
+            out.push_str(&format!("{pad}{}\n", node.name));
+            for r in &node.recoveries {
+                let to = match r.to {
+                    Next::State(j) => m.nodes[j].name.as_str(),
+                    Next::Succeed => "success",
+                    Next::Fail => "failure",
+                };
+                let on = match r.on {
+                    On::AnyFailure => "any failure".to_string(),
+                    On::Failure(kind) => format!("{kind:?}"),
+                };
+                out.push_str(&format!("{pad}  on {on} -> {to}, at most {}\n", r.limit));
+            }
+            if let State::Machine(sub) = &node.state {
+                outline(sub, depth + 1, out);
+            }
+        }
+    }
+}
+
 /// Graphviz DOT of machines: one cluster per machine, nested for sub-machines; solid edges
 /// for success, dashed red ones for recoveries (labelled with the failure and the limit).
 pub fn to_dot<S>(machines: &[Machine<S>]) -> String {

@@ -126,15 +126,19 @@ pub fn line(env: &mut Env, target: &Iso3, allow: &[(Entity, Entity)]) -> Result<
     for &(a, b) in allow {
         scene.allow(a, b, env.model);
     }
-    let template = open_hand_values(env.model);
-    let group = arm_group(env);
-    let mut v = planning::validator(env.model, &scene, &template, group.clone(), &PlanOptions::default())
-        .map_err(|e| infeasible(e.to_string()))?;
-    let path = planning::straight_line(&mut v, &mut env.solver, &start, target, &CartesianOptions::default())
-        .map_err(|e| infeasible(format!("the tool cannot move straight there: {e}")))?;
+    let path = line_path(env, &start, target, &scene)?;
     let limits = planning::MotionLimits::of(env.model, SLOW).map_err(|e| infeasible(e.to_string()))?;
-    let space = Space::new(&env.model.chain, group, planning::Metric::default());
+    let space = Space::new(&env.model.chain, arm_group(env), planning::Metric::default());
     Ok(Trajectory::along(&space, &path, &limits))
+}
+
+/// The arm-only straight tool line from `start` to `target` in `scene`.
+fn line_path(env: &mut Env, start: &[f64], target: &Iso3, scene: &Scene) -> Result<planning::Path, Failure> {
+    let template = open_hand_values(env.model);
+    let mut v = planning::validator(env.model, scene, &template, arm_group(env), &PlanOptions::default())
+        .map_err(|e| infeasible(e.to_string()))?;
+    planning::straight_line(&mut v, &mut env.solver, start, target, &CartesianOptions::default())
+        .map_err(|e| infeasible(format!("the tool cannot move straight there: {e}")))
 }
 
 /// Plan IK: a collision-free configuration with the tool at `target`, from `seed` and then
@@ -173,7 +177,8 @@ const IK_ATTEMPTS: usize = 30;
 /// A configuration at the pose an approach starts from (`pre`), chosen so that the arm alone
 /// also reaches the pose it ends at (`end`): the end pose is solved first (the arm from
 /// `seed`'s base, else the base moving near it, less and less tightly held to it), then the
-/// start pose from there. The straight line between them then runs with the base still.
+/// start pose from there, and kept only if the straight tool line from it to the end pose is
+/// free in `end_scene`: that line then runs with the base still.
 pub fn approach_config(
     env: &mut Env,
     end: &Iso3,
@@ -189,6 +194,7 @@ pub fn approach_config(
         };
         if let Some(at_end) = at_end
             && let Some(q) = solve(env, pre, &at_end, Mode::ArmOnly, pre_scene)
+            && line_path(env, &q, end, end_scene).is_ok()
         {
             return Some(q);
         }

@@ -1,0 +1,161 @@
+//! Skills, the simulated robot and execution: whole programs run on the simulator over many
+//! seeds, with faults, and refused or stopped cleanly when they cannot run.
+
+use rayon::prelude::*;
+use skillasm::assembly::{Assembly, PartId};
+use skillasm::backend::Robot as _;
+use skillasm::backend::sim::{Faults, SimOptions, SimRobot};
+use skillasm::exec::{ExecOptions, RunReport, arm_start, execute};
+use skillasm::robot::Robot;
+use skillasm::skills::Coordination;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+struct Program {
+    asm: Assembly,
+    robot: Robot,
+    texts: Vec<String>,
+}
+
+fn load(path: &str) -> Program {
+    let mut checked = skillasm::pipeline::check_file(Path::new(path));
+    let robot = checked.robot().expect("the robot loads");
+    let asm = checked.checked().cloned().unwrap_or_else(|| {
+        panic!("{path} checks:\n{}", skillasm::diag::render_text(&checked.diagnostics, &checked.sources))
+    });
+    let texts = checked.step_texts();
+    Program { asm, robot, texts }
+}
+
+/// Runs `program` on the simulator; returns the report and the simulator (for its truth).
+fn simulate(program: &Program, seed: u64, faults: &str) -> (RunReport, SimRobot) {
+    let options = SimOptions { seed, faults: Faults::parse(faults).expect("faults parse"), ..SimOptions::default() };
+    let mut sim = SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), options).expect("sim");
+    let exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", faults);
+    let report =
+        execute(&program.robot, &program.asm, &program.texts, &mut sim, &exec, &AtomicBool::new(false), &mut |_| {})
+            .expect("the program runs");
+    (report, sim)
+}
+
+/// How far every part is from where the assembly tree mates it relative to `base`: the worst
+/// distance in metres and angle in radians.
+fn worst_mate_error(program: &Program, sim: &SimRobot, base: &str) -> (f64, f64) {
+    let truth = sim.truth().expect("the simulator knows the truth");
+    let id = |name: &str| PartId(program.asm.parts.iter().position(|p| p.name == name).expect("part") as u32);
+    let world_from = |p: PartId| truth.parts.iter().find(|(q, _, _)| *q == p).expect("every part is somewhere").1;
+    let base = id(base);
+    let mut worst = (0.0f64, 0.0f64);
+    for (i, _) in program.asm.parts.iter().enumerate() {
+        let part = PartId(i as u32);
+        let actual = world_from(base).inverse() * world_from(part);
+        let mated = program.asm.owner_from_part(base, part);
+        let error = mated.inverse() * actual;
+        worst.0 = worst.0.max(error.translation.vector.norm());
+        worst.1 = worst.1.max(error.rotation.angle());
+    }
+    worst
+}
+
+#[test]
+fn the_radio_is_assembled_within_2_mm_and_2_degrees_on_seeds_1_to_20() {
+    let program = load("programs/radio.asm");
+    let failures: Vec<String> = (1..=20u64)
+        .into_par_iter()
+        .filter_map(|seed| {
+            let (report, sim) = simulate(&program, seed, "");
+            if let Some(f) = report.failure() {
+                return Some(format!("seed {seed}: {f}"));
+            }
+            let truth = sim.truth().expect("truth");
+            if truth.bodies.len() != 1 {
+                return Some(format!("seed {seed}: {} products remain, not one", truth.bodies.len()));
+            }
+            if truth.parts.iter().any(|(_, _, held)| *held) {
+                return Some(format!("seed {seed}: a part is still in the gripper"));
+            }
+            let (distance, angle) = worst_mate_error(&program, &sim, "case");
+            (distance > 0.002 || angle > 2f64.to_radians()).then(|| {
+                format!(
+                    "seed {seed}: a part is {:.2} mm and {:.2} deg off its mate",
+                    distance * 1e3,
+                    angle.to_degrees()
+                )
+            })
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn with_slips_and_missed_detections_recovery_completes_at_least_18_of_20_runs_and_no_part_is_lost() {
+    use skillasm::report::trace::Event;
+    let program = load("programs/radio.asm");
+    let faults = "grasp_slip=0.2,detect_fail=0.2";
+    let runs: Vec<(u64, bool, Vec<String>, usize)> = (1..=20u64)
+        .into_par_iter()
+        .map(|seed| {
+            let options =
+                SimOptions { seed, faults: Faults::parse(faults).expect("faults parse"), ..SimOptions::default() };
+            let mut sim =
+                SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), options).expect("sim");
+            let exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", faults);
+            let mut last_parts = None;
+            let mut recovered = 0;
+            let mut sink = |e: &Event| match e {
+                Event::Parts { parts, .. } => last_parts = Some(parts.clone()),
+                Event::Leave { outcome: skillasm::report::trace::Outcome::Failed { .. }, .. } => recovered += 1,
+                _ => {}
+            };
+            let report = execute(
+                &program.robot,
+                &program.asm,
+                &program.texts,
+                &mut sim,
+                &exec,
+                &AtomicBool::new(false),
+                &mut sink,
+            )
+            .expect("the program runs");
+            let mut problems = Vec::new();
+            let truth = sim.truth().expect("truth");
+            let parts = last_parts.unwrap_or_default();
+            for (i, part) in program.asm.parts.iter().enumerate() {
+                let Some(recorded) = parts.iter().find(|p| p.name == part.name) else {
+                    problems.push(format!("seed {seed}: `{}` is missing from the last parts record", part.name));
+                    continue;
+                };
+                let (_, pose, held) = truth.parts.iter().find(|(p, _, _)| p.0 as usize == i).expect("every part");
+                let where_now = pose.translation.vector;
+                let recorded_at = nalgebra::Vector3::new(recorded.pose[0], recorded.pose[1], recorded.pose[2]);
+                if !recorded.pose.iter().all(|v| v.is_finite()) || (where_now - recorded_at).norm() > 1e-9 {
+                    problems.push(format!("seed {seed}: `{}` is not where the record says", part.name));
+                }
+                if *held != recorded.held {
+                    problems
+                        .push(format!("seed {seed}: `{}` held {held} but recorded held {}", part.name, recorded.held));
+                }
+            }
+            if report.failure().is_none() && truth.parts.iter().any(|(_, _, held)| *held) {
+                problems.push(format!("seed {seed}: completed with a part in the gripper"));
+            }
+            if let Some(f) = report.failure() {
+                // A failed run names the state it stopped in.
+                if !f.to_string().contains('>') {
+                    problems.push(format!("seed {seed}: the failure names no state path: {f}"));
+                }
+            }
+            (seed, report.failure().is_none(), problems, recovered)
+        })
+        .collect();
+    let problems: Vec<&String> = runs.iter().flat_map(|r| &r.2).collect();
+    assert!(problems.is_empty(), "{problems:#?}");
+    let failed_states: usize = runs.iter().map(|r| r.3).sum();
+    assert!(failed_states >= 20, "only {failed_states} failed states over 20 runs: are the faults injected?");
+    let completed = runs.iter().filter(|r| r.1).count();
+    assert!(
+        completed >= 18,
+        "only {completed} of 20 runs completed: {:?}",
+        runs.iter().filter(|r| !r.1).map(|r| r.0).collect::<Vec<_>>()
+    );
+}
