@@ -3,8 +3,11 @@
 //! the arm (sequential, the traditional approach, the peer), same planners and same limits.
 //!
 //! The thesis compares "the duration of all the trajectories" accumulated over the task (85 s
-//! against 108 s, medians over 10 runs); that is the `moving` column and the last line. The
-//! `total` column adds gripping and looking, which take the same time in both modes.
+//! against 108 s, medians over 10 runs, 21% less). Three measures are printed, each the
+//! median over the completed runs: `planned`, the planned joint-space motions (where the two
+//! modes differ); `moving`, every trajectory including the straight tool lines of approach,
+//! lift and insert; `total`, the simulated time with gripping and looking too. The last line
+//! is the total, the measure the project's target is set on.
 //!
 //! Run: `cargo run --release --example bench_coordination [-- PROGRAM] [--runs N]` (default
 //! `programs/radio.asm`, 10 seeds each). The last line is
@@ -51,48 +54,53 @@ fn main() -> ExitCode {
     let results: Vec<_> = jobs.par_iter().map(|&(c, seed)| (c, seed, run(c, seed))).collect();
 
     println!("{}: {runs} seeds coordinated, {runs} sequential", program.display());
-    println!("{:>4}  {:<11}  {:>9}  {:>9}  outcome", "seed", "mode", "moving s", "total s");
-    let mut moving = [Vec::new(), Vec::new()];
-    let mut total = [Vec::new(), Vec::new()];
+    println!("{:>4}  {:<11}  {:>9}  {:>9}  {:>9}  outcome", "seed", "mode", "planned s", "moving s", "total s");
+    // Per mode: planned, moving and total seconds of the completed runs.
+    let mut measures = [[Vec::new(), Vec::new(), Vec::new()], [Vec::new(), Vec::new(), Vec::new()]];
     for (c, seed, result) in &results {
         let (name, slot) = match c {
             Coordination::Coordinated => ("coordinated", 0),
             Coordination::Sequential => ("sequential", 1),
         };
         match result {
-            Ok(report) => {
-                let outcome = match report.failure() {
+            Ok(r) => {
+                let outcome = match r.failure() {
                     None => "ok".to_string(),
                     Some(f) => format!("failed: {f}"),
                 };
-                println!("{seed:>4}  {name:<11}  {:>9.1}  {:>9.1}  {outcome}", report.moving_s, report.total_s);
-                if report.failure().is_none() {
-                    moving[slot].push(report.moving_s);
-                    total[slot].push(report.total_s);
+                println!(
+                    "{seed:>4}  {name:<11}  {:>9.1}  {:>9.1}  {:>9.1}  {outcome}",
+                    r.planned_s, r.moving_s, r.total_s
+                );
+                if r.failure().is_none() {
+                    for (m, v) in measures[slot].iter_mut().zip([r.planned_s, r.moving_s, r.total_s]) {
+                        m.push(v);
+                    }
                 }
             }
-            Err(e) => println!("{seed:>4}  {name:<11}  {:>9}  {:>9}  cannot run: {e}", "-", "-"),
+            Err(e) => println!("{seed:>4}  {name:<11}  {:>9}  {:>9}  {:>9}  cannot run: {e}", "-", "-", "-"),
         }
     }
-    if moving.iter().any(Vec::is_empty) {
+    if measures.iter().any(|m| m[0].is_empty()) {
         eprintln!("error: no run of one of the modes completed; nothing to compare");
         return ExitCode::from(2);
     }
-    let (ours, peer) = (median(&moving[0]), median(&moving[1]));
-    let (ours_total, peer_total) = (median(&total[0]), median(&total[1]));
     println!(
-        "completed: {} of {runs} coordinated, {} of {runs} sequential (medians over completed runs)",
-        moving[0].len(),
-        moving[1].len()
+        "completed: {} of {runs} coordinated, {} of {runs} sequential; medians (the thesis: 85 s against 108 s, 21% less):",
+        measures[0][0].len(),
+        measures[1][0].len()
     );
-    println!(
-        "median total (with gripping and looking): coordinated {ours_total:.1} s, sequential {peer_total:.1} s, {:.0}% less",
-        100.0 * (1.0 - ours_total / peer_total)
-    );
-    println!(
-        "median time in motion (thesis: 85 s against 108 s, 21% less): coordinated {ours:.1} s, sequential {peer:.1} s, {:.0}% less",
-        100.0 * (1.0 - ours / peer)
-    );
+    let labels = ["planned joint-space motions", "all motions (with straight lines)", "total (with gripping, looking)"];
+    let mut medians = [(0.0, 0.0); 3];
+    for (k, label) in labels.iter().enumerate() {
+        let (ours, peer) = (median(&measures[0][k]), median(&measures[1][k]));
+        medians[k] = (ours, peer);
+        println!(
+            "  {label:<34} coordinated {ours:6.1} s, sequential {peer:6.1} s, {:3.0}% less",
+            100.0 * (1.0 - ours / peer)
+        );
+    }
+    let (ours, peer) = medians[2];
     println!("coordination: ours {ours:.1} | peer {peer:.1} | ratio {:.2}", peer / ours);
     ExitCode::SUCCESS
 }

@@ -70,6 +70,8 @@ pub struct RunReport {
     pub total_s: f64,
     /// Of `total_s`, the time spent following trajectories (thesis section 3.9.1).
     pub moving_s: f64,
+    /// Of `moving_s`, the time on planned joint-space motions (not straight tool lines).
+    pub planned_s: f64,
     pub interrupted: bool,
 }
 
@@ -119,6 +121,7 @@ pub fn execute(
         coordination: options.coordination,
         rng: StdRng::seed_from_u64(options.seed),
         arm_camera,
+        planned_s: 0.0,
     };
     sink(&start_event(model, asm, texts, options));
     sink(&parts_event(&env, None));
@@ -143,7 +146,13 @@ pub fn execute(
             break;
         }
     }
-    let report = RunReport { total_s: env.robot.now_s(), moving_s: env.robot.moving_s(), steps, interrupted };
+    let report = RunReport {
+        total_s: env.robot.now_s(),
+        moving_s: env.robot.moving_s(),
+        planned_s: env.planned_s,
+        steps,
+        interrupted,
+    };
     let outcome = match report.failure() {
         None => trace::Outcome::Succeeded,
         Some(f) => trace::Outcome::Failed { reason: f.to_string() },

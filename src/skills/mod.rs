@@ -124,6 +124,9 @@ pub struct Env<'a> {
     pub rng: StdRng,
     /// Cameras: one on the arm (for Move and locate) and one on the base, by index.
     pub arm_camera: Option<usize>,
+    /// Seconds of planned joint-space motion followed so far (Move joint goal): the motions
+    /// the coordinated and the sequential mode plan differently.
+    pub planned_s: f64,
 }
 
 /// The chosen grasp of a step.

@@ -70,6 +70,7 @@ pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
                 for (group, path) in paths {
                     let trajectory = timed(env, group, &path, &template);
                     follow(env, &trajectory)?;
+                    env.planned_s += trajectory.duration_s();
                 }
                 return Ok(());
             }
