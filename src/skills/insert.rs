@@ -13,12 +13,11 @@ use crate::placement::sample::Constraints;
 use crate::planning::Entity;
 
 /// The insert and pre-insert tool poses of the step as the belief stands.
-fn insert_poses(env: &Env, cx: &StepContext) -> Result<(Iso3, Iso3), Failure> {
-    let grasp = cx.grasp.clone().ok_or_else(|| infeasible("no grasp was chosen"))?;
+pub(super) fn insert_poses(cx: &StepContext) -> Result<(Iso3, Iso3), Failure> {
+    let grasp = cx.grasp.as_ref().ok_or_else(|| infeasible("no grasp was chosen"))?;
     let Placing::Insert { direction, .. } = &cx.task.placing else { return Err(infeasible("not an insert")) };
     let insert = cx.task.world_from_placed * grasp.object_from_tcp;
     let out = direction.into_inner() * PRE_INSERT_M;
-    let _ = env;
     Ok((insert, Iso3::translation(out.x, out.y, out.z) * insert))
 }
 
@@ -26,8 +25,7 @@ fn insert_poses(env: &Env, cx: &StepContext) -> Result<(Iso3, Iso3), Failure> {
 /// be reachable from the planned place location.
 pub fn compute_pre_insert_ik(env: &mut Env, cx: &mut StepContext) -> Outcome {
     cx.task = env.belief.current_task(env.asm, &cx.planned).map_err(infeasible)?;
-    let (insert, pre_insert) = insert_poses(env, cx)?;
-    let (insert, pre_insert) = (insert, pre_insert);
+    let (insert, pre_insert) = insert_poses(cx)?;
     let seed = cx.platform.as_ref().map(|p| p.place.clone()).unwrap_or_else(|| env.robot.configuration());
     let scene = env.belief.scene.clone();
     let seated = seated_scene(env, cx)?;
@@ -50,7 +48,7 @@ fn seated_scene(env: &Env, cx: &StepContext) -> Result<crate::planning::Scene, F
 /// and IK for the pre-insert pose from where the robot stands.
 pub fn compute_insert_pose(env: &mut Env, cx: &mut StepContext) -> Outcome {
     cx.task = env.belief.current_task(env.asm, &cx.planned).map_err(infeasible)?;
-    let (insert, pre_insert) = insert_poses(env, cx)?;
+    let (insert, pre_insert) = insert_poses(cx)?;
     let current = env.robot.configuration();
     let scene = env.belief.scene.clone();
     let seated = seated_scene(env, cx)?;

@@ -58,20 +58,31 @@ pub fn plan_camera_pose(env: &mut Env, cx: &mut StepContext, target: Target) -> 
     let poses = model.link_poses(&open_hand_values(model));
     let tcp_from_camera = poses[model.chain.arm.tip.0 as usize].inverse() * poses[link.0 as usize];
     let scene = env.belief.scene.clone();
+    let part = world_from_node.translation.vector;
+    let heading = (part.y - at[1]).atan2(part.x - at[0]);
+    // First the hand turned as it will be next (at the grasp, or at the pre-insert), the
+    // camera's axis through the part: the arm then only slides from the view to the
+    // approach. Then the optical axis straight down at the part, turned about the vertical.
+    let mut cameras: Vec<Rot3> =
+        next_tool_rotation(cx, target, &world_from_node).map(|r| r * tcp_from_camera.rotation).into_iter().collect();
+    // The turned-as-next views are worth taking only from the platform location itself.
+    let aligned = cameras.len() * VIEW_HEIGHTS_M.len();
+    let down = Rot3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI);
+    cameras.extend(VIEW_TURNS_RAD.iter().map(|turn| Rot3::from_axis_angle(&Vec3::z_axis(), heading + turn) * down));
+    let poses: Vec<Iso3> = cameras
+        .iter()
+        .flat_map(|r| {
+            VIEW_HEIGHTS_M.iter().map(move |d| {
+                let origin = part - r * Vec3::z() * *d;
+                Iso3::from_parts(origin.into(), *r) * tcp_from_camera.inverse()
+            })
+        })
+        .collect();
     let mut tried = 0;
-    for k in tries as usize..tries as usize + VIEW_HEIGHTS_M.len() * VIEW_TURNS_RAD.len() {
-        let height = VIEW_HEIGHTS_M[k % VIEW_HEIGHTS_M.len()];
-        let turn = VIEW_TURNS_RAD[(k / VIEW_HEIGHTS_M.len()) % VIEW_TURNS_RAD.len()];
+    for (k, tool) in poses.iter().enumerate().skip(tries as usize) {
         tried += 1;
-        // The optical axis straight down at the part, turned about the vertical.
-        let p = world_from_node.translation.vector + Vec3::new(0.0, 0.0, height);
-        let down = Rot3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI);
-        let heading = (world_from_node.translation.y - at[1]).atan2(world_from_node.translation.x - at[0]);
-        let world_from_camera =
-            Iso3::from_parts(p.into(), Rot3::from_axis_angle(&Vec3::z_axis(), heading + turn) * down);
-        let tool = world_from_camera * tcp_from_camera.inverse();
-        let q =
-            solve(env, &tool, &at, Mode::ArmOnly, &scene).or_else(|| solve(env, &tool, &at, Mode::WholeBody, &scene));
+        let q = solve(env, tool, &at, Mode::ArmOnly, &scene)
+            .or_else(|| if k < aligned { None } else { solve(env, tool, &at, Mode::WholeBody, &scene) });
         if let Some(q) = q {
             cx.view_tries = k as u32 + 1;
             cx.goal = Some(q);
@@ -79,6 +90,15 @@ pub fn plan_camera_pose(env: &mut Env, cx: &mut StepContext, target: Target) -> 
         }
     }
     Err(infeasible(format!("no viewing pose of `{}` is reachable ({tried} tried)", env.asm.node_name(node))))
+}
+
+/// How the tool will be turned after the look: at the grasp of the part to pick, or at the
+/// pre-insert pose over the base part; `None` when not planned yet.
+fn next_tool_rotation(cx: &StepContext, target: Target, world_from_node: &Iso3) -> Option<Rot3> {
+    match target {
+        Target::Picked => cx.grasp.as_ref().map(|g| (world_from_node * g.object_from_tcp).rotation),
+        Target::Base => super::insert::insert_poses(cx).ok().map(|(_, pre)| pre.rotation),
+    }
 }
 
 /// Locate object: a detection, turned into the part's world pose through where the robot
