@@ -417,9 +417,13 @@ fn the_sequential_mode_moves_the_base_then_the_arm() {
     let mut rng = StdRng::seed_from_u64(8);
     let start = home(&robot);
     let goal = free_config(&robot, &scene, Mode::WholeBody, &start, &mut rng);
-    let (base, arm) =
-        planning::plan_sequential(&robot, &scene, &robot.zero_values(), &start, &goal, &PlanOptions::default())
-            .expect("planned");
+    let paths = planning::plan_sequential(&robot, &scene, &robot.zero_values(), &start, &goal, &PlanOptions::default())
+        .expect("planned");
+    let [(first, base), (second, arm)] = &paths[..] else { panic!("two motions, not {}", paths.len()) };
+    assert_eq!(
+        (first, second),
+        (&Group::of_mode(&robot.chain, Mode::BaseOnly), &Group::of_mode(&robot.chain, Mode::ArmOnly))
+    );
     assert_eq!(base.waypoints[0], start);
     assert_eq!(arm.waypoints.last().unwrap(), &goal);
     assert_eq!(base.waypoints.last(), arm.waypoints.first());
@@ -428,6 +432,46 @@ fn the_sequential_mode_moves_the_base_then_the_arm() {
     }
     for q in &arm.waypoints {
         assert_eq!(q[..3], goal[..3], "the base waits while the arm moves");
+    }
+}
+
+#[test]
+fn the_sequential_mode_moves_the_arm_first_when_the_arm_as_it_is_would_hit_something_there() {
+    let robot = robot();
+    let scene = radio_scene(&robot);
+    let mut checker = scene.checker(&robot);
+    let mut values = robot.zero_values();
+    let mut collides = |q: &[f64]| {
+        robot.set_chain_config(&mut values, q);
+        checker.first_contact(&values).is_some()
+    };
+    // Free starts and goals whose "goal base, start arm" touches something.
+    let mut rng = StdRng::seed_from_u64(21);
+    let home = home(&robot);
+    let (start, goal) = (0..400)
+        .find_map(|_| {
+            let start = free_config(&robot, &scene, Mode::WholeBody, &home, &mut rng);
+            let goal = free_config(&robot, &scene, Mode::WholeBody, &home, &mut rng);
+            let mut via = start.clone();
+            via[..3].copy_from_slice(&goal[..3]);
+            collides(&via).then_some((start, goal))
+        })
+        .expect("a start whose arm collides at the goal's base");
+    let paths = planning::plan_sequential(&robot, &scene, &robot.zero_values(), &start, &goal, &PlanOptions::default())
+        .expect("planned");
+    let [(first, arm), (second, base)] = &paths[..] else { panic!("two motions, not {}", paths.len()) };
+    assert_eq!(
+        (first, second),
+        (&Group::of_mode(&robot.chain, Mode::ArmOnly), &Group::of_mode(&robot.chain, Mode::BaseOnly))
+    );
+    assert_eq!(arm.waypoints[0], start);
+    assert_eq!(base.waypoints.last().unwrap(), &goal);
+    assert_eq!(arm.waypoints.last(), base.waypoints.first());
+    for q in &arm.waypoints {
+        assert_eq!(q[..3], start[..3], "the base waits while the arm moves");
+    }
+    for q in &base.waypoints {
+        assert_eq!(q[3..], goal[3..], "the arm waits while the base moves");
     }
 }
 

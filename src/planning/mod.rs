@@ -111,7 +111,9 @@ pub fn plan(
 
 /// The traditional approach of thesis section 3.9.1: the base moves first (the arm held at
 /// its start), then the arm (the base at its goal), each planned on its own, one after the
-/// other. Returns both paths in order.
+/// other. When the arm as it is would hit something at the goal's base, the arm moves first
+/// (at the start's base) and then the base: still one after the other. Returns the groups
+/// and their paths in the order they run.
 pub fn plan_sequential(
     robot: &Robot,
     scene: &Scene,
@@ -119,17 +121,28 @@ pub fn plan_sequential(
     start: &[f64],
     goal: &[f64],
     options: &PlanOptions,
-) -> Result<(Path, Path), PlanError> {
+) -> Result<Vec<(Group, Path)>, PlanError> {
     let chain = &robot.chain;
+    let (base, arm) = (Group::of_mode(chain, Mode::BaseOnly), Group::of_mode(chain, Mode::ArmOnly));
     let mut via = start.to_vec();
     via[..3].copy_from_slice(goal.get(..3).ok_or(PlanError::WrongLength {
         which: "goal",
         expected: chain.dof(),
         found: goal.len(),
     })?);
-    let base = plan(robot, scene, template, start, &via, Group::of_mode(chain, Mode::BaseOnly), options)?;
-    let arm = plan(robot, scene, template, &via, goal, Group::of_mode(chain, Mode::ArmOnly), options)?;
-    Ok((base, arm))
+    let base_first = match plan(robot, scene, template, start, &via, base.clone(), options) {
+        Ok(path) => path,
+        Err(PlanError::InCollision { which: "goal", .. }) => {
+            let mut via = goal.to_vec();
+            via[..3].copy_from_slice(&start[..3]);
+            let arm_path = plan(robot, scene, template, start, &via, arm.clone(), options)?;
+            let base_path = plan(robot, scene, template, &via, goal, base.clone(), options)?;
+            return Ok(vec![(arm, arm_path), (base, base_path)]);
+        }
+        Err(e) => return Err(e),
+    };
+    let arm_path = plan(robot, scene, template, &via, goal, arm.clone(), options)?;
+    Ok(vec![(base, base_first), (arm, arm_path)])
 }
 
 /// A validator for `group`, after checking the options.

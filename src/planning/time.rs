@@ -412,6 +412,15 @@ impl Trajectory {
         }
     }
 
+    /// For a blended trajectory, the inner waypoint whose rounded corner is under way at time
+    /// `t`: the only places where the motion leaves its path. `None` elsewhere, and for the
+    /// other timings, which never leave their paths.
+    pub fn corner_at(&self, t: f64) -> Option<&[f64]> {
+        let Timing::Blended(b) = &self.timing else { return None };
+        let m = b.waypoints.len().checked_sub(1)?;
+        (1..m).find(|&k| (t - b.crossings[k]).abs() <= 0.5 * b.blends[k]).map(|k| b.waypoints[k].as_slice())
+    }
+
     /// The waypoints with the times the trajectory passes them.
     pub fn waypoints(&self) -> Vec<(f64, Vec<f64>)> {
         let mut out: Vec<(f64, Vec<f64>)> = match &self.timing {

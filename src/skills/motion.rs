@@ -57,20 +57,17 @@ pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
                 )
                 .map(|p| vec![(Group::of_mode(&env.model.chain, Mode::WholeBody), p)]),
                 Coordination::Sequential => {
-                    planning::plan_sequential(env.model, &env.belief.scene, &template, &start, goal, &options).map(
-                        |(base, arm)| {
-                            vec![(Group::of_mode(&env.model.chain, Mode::BaseOnly), base), (arm_group(env), arm)]
-                        },
-                    )
+                    planning::plan_sequential(env.model, &env.belief.scene, &template, &start, goal, &options)
                 }
             }
         };
         match planned {
             Ok(paths) => {
                 for (group, path) in paths {
-                    let trajectory = timed(env, group, &path, &template);
-                    follow(env, &trajectory)?;
-                    env.planned_s += trajectory.duration_s();
+                    for trajectory in timed(env, group, &path, &template) {
+                        follow(env, &trajectory)?;
+                        env.planned_s += trajectory.duration_s();
+                    }
                 }
                 return Ok(());
             }
@@ -81,19 +78,42 @@ pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
     Err(failure.unwrap_or_else(|| Failure::new(FailureKind::NoPath, "no path")))
 }
 
-/// The path timed with rounded corners when the rounded motion touches nothing (checked at
-/// the planner's resolution), else stopping at every waypoint.
-fn timed(env: &Env, group: Group, path: &planning::Path, template: &crate::robot::JointValues) -> Trajectory {
+/// The path timed with rounded corners, as pieces to follow one after the other: a corner
+/// whose rounded motion would touch something (checked at the planner's resolution) is not
+/// rounded; the motion stops there and the next piece starts. A piece of one edge never
+/// leaves the path, so the split ends.
+fn timed(env: &Env, group: Group, path: &planning::Path, template: &crate::robot::JointValues) -> Vec<Trajectory> {
     let space = Space::new(&env.model.chain, group.clone(), planning::Metric::default());
-    let blended = Trajectory::blended(&space, path, &env.limits);
     let options = PlanOptions::default();
-    if let Ok(mut v) = planning::validator(env.model, &env.belief.scene, template, group, &options) {
-        let resolution = options.resolution.translation_m.min(options.resolution.rotation_rad);
-        if blended.check_times(&env.limits, resolution).iter().all(|t| v.contact(&blended.sample(*t).q).is_none()) {
-            return blended;
+    let Ok(mut v) = planning::validator(env.model, &env.belief.scene, template, group, &options) else {
+        return vec![Trajectory::from_path(&space, path, &env.limits)];
+    };
+    let resolution = options.resolution.translation_m.min(options.resolution.rotation_rad);
+    let mut pending = vec![path.waypoints.clone()];
+    let mut done = Vec::new();
+    while let Some(piece) = pending.pop() {
+        let trajectory = Trajectory::blended(&space, &planning::Path { waypoints: piece.clone() }, &env.limits);
+        let Some(t) = trajectory
+            .check_times(&env.limits, resolution)
+            .into_iter()
+            .find(|t| v.contact(&trajectory.sample(*t).q).is_some())
+        else {
+            done.push(trajectory);
+            continue;
+        };
+        let corner = trajectory.corner_at(t).and_then(|c| piece.iter().position(|w| w.as_slice() == c));
+        match corner {
+            Some(k) if k > 0 && k + 1 < piece.len() => {
+                // Follow the first part first: pending is a stack.
+                pending.push(piece[k..].to_vec());
+                pending.push(piece[..=k].to_vec());
+            }
+            // A contact off the corners (the path itself was checked, so only at the check
+            // resolution's edge): stop at every waypoint, exactly on the planned path.
+            _ => done.push(Trajectory::from_path(&space, &planning::Path { waypoints: piece }, &env.limits)),
         }
     }
-    Trajectory::from_path(&space, path, &env.limits)
+    done
 }
 
 fn arm_group(env: &Env) -> Group {
