@@ -15,6 +15,7 @@ pub mod grasp;
 pub mod kinematics;
 pub mod mesh;
 pub mod parts;
+pub mod perception;
 pub mod pipeline;
 pub mod placement;
 pub mod planning;

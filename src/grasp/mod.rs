@@ -7,6 +7,8 @@
 //! **Invariant:** `grasp` works on values in one frame (usually a part's); it knows nothing of
 //! programs, files or spans.
 
+pub mod criteria;
+pub mod eigengrasp;
 pub mod generate;
 pub mod rank;
 pub mod success;

@@ -7,6 +7,7 @@
 //! respects the velocity and acceleration limits it was timed with.
 
 pub mod cartesian;
+mod rays;
 pub mod rrt;
 pub mod scene;
 mod shapes;
@@ -14,6 +15,7 @@ pub mod space;
 pub mod time;
 
 pub use cartesian::{CartesianError, CartesianOptions, straight_line};
+pub use rays::RayCaster;
 pub use rrt::{Path, RrtOptions, rrt_connect};
 pub use scene::{Checker, Contact, Entity, ObjectId, ObjectKind, Scene, SceneError};
 pub use shapes::{Overlap, overlapping_pairs};

@@ -1,0 +1,134 @@
+//! Perception for unknown objects: simulated depth cameras and p-SDF fusion (thesis section
+//! 4.5), checked against closed forms and analytic shapes.
+
+use rand::{Rng, SeedableRng, rngs::StdRng};
+use skillasm::geom::shape::Shape;
+use skillasm::geom::{Iso3, Pt3, Vec3};
+use skillasm::perception::{DepthCamera, DepthNoise, Psdf, fuse, looking_at};
+use skillasm::planning::RayCaster;
+
+fn camera(noise: DepthNoise) -> DepthCamera {
+    DepthCamera { fx: 525.0, fy: 525.0, cx: 320.0, cy: 240.0, width: 640, height: 480, range_m: (0.1, 4.0), noise }
+}
+
+#[test]
+fn fusing_two_gaussians_gives_their_normalized_product() {
+    let mut rng = StdRng::seed_from_u64(3);
+    for _ in 0..1000 {
+        let (m1, s1) = (rng.random_range(-1.0..1.0), rng.random_range(0.001..0.5));
+        let (m2, s2) = (rng.random_range(-1.0..1.0), rng.random_range(0.001..0.5));
+        let (mu, var) = fuse((m1, s1 * s1), m2, s2 * s2);
+        // The product N(m1, s1^2) N(m2, s2^2) is proportional to N(mu, var) with:
+        let want_var = 1.0 / (1.0 / (s1 * s1) + 1.0 / (s2 * s2));
+        let want_mu = want_var * (m1 / (s1 * s1) + m2 / (s2 * s2));
+        assert!((mu - want_mu).abs() < 1e-12 && (var - want_var).abs() < 1e-15, "{mu} {var}");
+        // Order does not matter, and three fuse the same whichever way round.
+        let (m3, s3) = (rng.random_range(-1.0..1.0), rng.random_range(0.001..0.5));
+        let a = fuse(fuse((m1, s1 * s1), m2, s2 * s2), m3, s3 * s3);
+        let b = fuse(fuse((m3, s3 * s3), m1, s1 * s1), m2, s2 * s2);
+        assert!((a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-15);
+        assert!(a.1 < s1 * s1 && a.1 < s2 * s2 && a.1 < s3 * s3, "fusion only shrinks the variance");
+    }
+    // No belief yet: the first measurement is taken as it is.
+    assert_eq!(fuse((0.0, f64::INFINITY), 0.25, 0.01), (0.25, 0.01));
+}
+
+#[test]
+fn a_camera_sees_a_wall_at_its_true_depth_and_its_noise_has_the_sensor_sigma() {
+    let wall = Shape::Box { half_extents_m: Vec3::new(5.0, 5.0, 0.01) };
+    // The wall's near face at z = 1 in front of a camera at the origin looking along +z.
+    let scene = RayCaster::new(&[(Iso3::translation(0.0, 0.0, 1.01), &wall)]);
+    let exact = camera(DepthNoise::Constant { sigma_m: 0.0 }).render(&Iso3::identity(), &scene, 1);
+    assert_eq!(exact.returns(), 640 * 480);
+    assert!(exact.depth_m.iter().all(|d| (f64::from(*d) - 1.0).abs() < 1e-6), "depth is along the axis, not the ray");
+    let noisy_camera = camera(DepthNoise::Constant { sigma_m: 0.01 });
+    let noisy = noisy_camera.render(&Iso3::identity(), &scene, 7);
+    let n = noisy.depth_m.len() as f64;
+    let mean = noisy.depth_m.iter().map(|d| f64::from(*d)).sum::<f64>() / n;
+    let std = (noisy.depth_m.iter().map(|d| (f64::from(*d) - mean).powi(2)).sum::<f64>() / n).sqrt();
+    assert!((mean - 1.0).abs() < 1e-3 && (std - 0.01).abs() < 5e-4, "mean {mean}, std {std}");
+    assert_eq!(noisy, noisy_camera.render(&Iso3::identity(), &scene, 7), "same seed, same image");
+    // Out of range: nothing.
+    let far = RayCaster::new(&[(Iso3::translation(0.0, 0.0, 5.0), &wall)]);
+    assert_eq!(camera(DepthNoise::Constant { sigma_m: 0.0 }).render(&Iso3::identity(), &far, 1).returns(), 0);
+    // Distance-dependent noise grows with the square of the depth.
+    let q = DepthNoise::Quadratic { sigma_m: 0.002, at_m: 1.0 };
+    assert!((q.sigma_at(2.0) - 0.008).abs() < 1e-12);
+}
+
+#[test]
+fn a_noise_free_sphere_fused_from_views_around_it_gives_its_distance_and_normal() {
+    let r = 0.05;
+    let centre = Pt3::new(0.0, 0.0, 0.0);
+    let sphere = Shape::Sphere { radius_m: r };
+    let scene = RayCaster::new(&[(Iso3::translation(centre.x, centre.y, centre.z), &sphere)]);
+    let cam = camera(DepthNoise::Constant { sigma_m: 0.0 });
+    let voxel = 0.002;
+    let truncation = 0.006;
+    let mut grid = Psdf::new(Pt3::new(-0.08, -0.08, -0.08), Pt3::new(0.08, 0.08, 0.08), voxel, truncation).unwrap();
+    // Two rings of eight views, above and below, and one from either pole's side.
+    let mut eyes: Vec<Pt3> = (0..16)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 8.0 + if k >= 8 { 0.4 } else { 0.0 };
+            Pt3::new(0.45 * a.cos(), 0.45 * a.sin(), if k >= 8 { -0.25 } else { 0.25 })
+        })
+        .collect();
+    eyes.push(Pt3::new(0.05, 0.0, 0.5));
+    eyes.push(Pt3::new(-0.05, 0.0, -0.5));
+    for (k, eye) in eyes.iter().enumerate() {
+        let pose = looking_at(*eye, centre);
+        let image = cam.render(&pose, &scene, k as u64);
+        grid.integrate(&image, &cam, &pose);
+    }
+    assert!(grid.observed() > 100_000, "{} voxels observed", grid.observed());
+    let mut rng = StdRng::seed_from_u64(5);
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    let mut angles = Vec::new();
+    for _ in 0..500 {
+        let dir = loop {
+            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            if v.norm() > 0.2 && v.norm() < 1.0 {
+                break v.normalize();
+            }
+        };
+        // Near the surface the mean is the signed distance to the sphere. (The distance is
+        // projective, eq. 4.12: measured along camera rays, so farther from the surface the
+        // oblique views make it larger than the true distance; the surface stays where it is.)
+        let offset = rng.random_range(-voxel..voxel);
+        let p = centre + dir * (r + offset);
+        let Some((mean, sigma)) = grid.sample(&p) else { panic!("unseen: dir {dir:?} offset {offset}") };
+        worst.0 = worst.0.max((mean - offset).abs());
+        assert!(sigma < 1e-3, "noise-free views leave almost no uncertainty: {sigma}");
+        // Ray casting from outside toward the centre meets the surface at radius r.
+        let from = centre + dir * (r + 0.03);
+        let t = grid.raycast(&from, &-dir, 0.06).expect("a surface on the way in");
+        worst.1 = worst.1.max((t - 0.03).abs());
+        // The normal there points out along the radius.
+        let hit = from - dir * t;
+        let normal = grid.normal(&hit).expect("a normal at the surface");
+        let a = normal.dot(&dir).clamp(-1.0, 1.0).acos().to_degrees();
+        angles.push(a);
+        worst.2 = worst.2.max(a);
+    }
+    angles.sort_by(f64::total_cmp);
+    let (p50, p90) = (angles[angles.len() / 2], angles[angles.len() * 9 / 10]);
+    let (distance, surface, angle) = worst;
+    assert!(distance < 0.6 * voxel, "signed distance off by {distance} m");
+    assert!(surface < 0.4 * voxel, "surface found {surface} m off");
+    // Normals from a 2 mm grid of a 5 cm sphere seen from 18 views: a few degrees.
+    assert!(p50 < 5.0 && p90 < 10.0 && angle < 25.0, "normals off by {p50} (median), {p90} (p90), {angle} deg (worst)");
+}
+
+#[test]
+fn bad_grids_are_errors() {
+    let (a, b) = (Pt3::origin(), Pt3::new(0.1, 0.1, 0.1));
+    assert!(Psdf::new(a, b, 0.0, 0.01).is_err());
+    assert!(Psdf::new(a, b, f64::NAN, 0.01).is_err());
+    assert!(Psdf::new(a, b, 0.002, -1.0).is_err());
+    assert!(Psdf::new(b, a, 0.002, 0.01).is_err());
+    assert!(Psdf::new(a, Pt3::new(100.0, 100.0, 100.0), 0.001, 0.01).is_err(), "too many voxels");
+    let grid = Psdf::new(a, b, 0.002, 0.01).unwrap();
+    assert_eq!(grid.dims, [50, 50, 50]);
+    assert_eq!(grid.sample(&Pt3::new(0.05, 0.05, 0.05)), None, "nothing observed yet");
+    assert_eq!(grid.sample(&Pt3::new(f64::NAN, 0.0, 0.0)), None);
+}
