@@ -67,22 +67,13 @@ fn pixel_table(image: &DepthImage, camera: &DepthCamera, jump_m: f64, window: &W
     let (w, h) = (image.width, image.height);
     let stride = window.u1.saturating_sub(window.u0);
     let rows = window.v1.saturating_sub(window.v0);
-    // The back-projected points of the window and a one-pixel border, in f32 (z = 0: none).
-    let (bu0, bv0) = (window.u0.saturating_sub(1), window.v0.saturating_sub(1));
-    let (bu1, bv1) = ((window.u1 + 1).min(w), (window.v1 + 1).min(h));
-    let bw = bu1 - bu0;
-    let mut points = vec![nalgebra::Vector3::<f32>::zeros(); bw * (bv1 - bv0)];
-    points.par_chunks_mut(bw.max(1)).enumerate().for_each(|(r, row)| {
-        let j = bv0 + r;
-        for (c, point) in row.iter_mut().enumerate() {
-            let i = bu0 + c;
-            let d = f64::from(image.depth_m[j * w + i]);
-            if d > 0.0 {
-                *point = (camera.pixel_ray(i, j) * d).cast::<f32>();
-            }
-        }
-    });
-    let at = |i: usize, j: usize| points[(j - bv0) * bw + (i - bu0)];
+    // The pixel rays' x and y per metre of depth, by column and by row.
+    let ray_x: Vec<f32> = (0..w).map(|i| ((i as f64 + 0.5 - camera.cx) / camera.fx) as f32).collect();
+    let ray_y: Vec<f32> = (0..h).map(|j| ((j as f64 + 0.5 - camera.cy) / camera.fy) as f32).collect();
+    let point = |i: usize, j: usize| -> nalgebra::Vector3<f32> {
+        let d = image.depth_m[j * w + i];
+        nalgebra::Vector3::new(ray_x[i] * d, ray_y[j] * d, d)
+    };
     let spacing_per_depth = (2.0 / camera.fx.min(camera.fy)) as f32;
     let jump = jump_m as f32;
     let mut out = vec![Pixel::default(); stride * rows];
@@ -90,30 +81,30 @@ fn pixel_table(image: &DepthImage, camera: &DepthCamera, jump_m: f64, window: &W
         let j = window.v0 + row_index;
         for (column, pixel) in row.iter_mut().enumerate() {
             let i = window.u0 + column;
-            let c = at(i, j);
-            if c.z <= 0.0 {
+            let depth = image.depth_m[j * w + i];
+            if depth <= 0.0 {
                 continue;
             }
-            let depth = f64::from(c.z);
-            let sigma = camera.noise.sigma_at(depth);
             let mut incidence = 1.0f32;
             if i > 0 && j > 0 && i + 1 < w && j + 1 < h {
-                let (l, r, u, d) = (at(i - 1, j), at(i + 1, j), at(i, j - 1), at(i, j + 1));
-                let limit = 10.0 * spacing_per_depth * c.z + jump;
+                let (l, r, u, d) = (point(i - 1, j), point(i + 1, j), point(i, j - 1), point(i, j + 1));
+                let limit = 10.0 * spacing_per_depth * depth + jump;
                 if l.z > 0.0 && r.z > 0.0 && u.z > 0.0 && d.z > 0.0 {
                     let (dx, dy) = (r - l, d - u);
                     if dx.z.abs() <= limit && dy.z.abs() <= limit {
                         let n = dx.cross(&dy);
-                        let (nn, cn) = (n.norm(), c.norm());
-                        if nn > 1e-12 {
-                            incidence = (n.dot(&c) / (nn * cn)).abs().max(0.2);
+                        let c = point(i, j);
+                        let scale = n.norm() * c.norm();
+                        if scale > 1e-20 {
+                            incidence = (n.dot(&c) / scale).abs().max(0.2);
                         }
                     }
                 }
             }
+            let sigma = camera.noise.sigma_at(f64::from(depth));
             *pixel = Pixel {
-                depth: c.z,
-                ray_per_depth: camera.pixel_ray(i, j).norm() as f32,
+                depth,
+                ray_per_depth: (1.0 + ray_x[i] * ray_x[i] + ray_y[j] * ray_y[j]).sqrt(),
                 incidence,
                 variance: (sigma * sigma).max(MIN_VARIANCE_M2) as f32,
             };
@@ -227,36 +218,41 @@ impl Psdf {
         let first_centres: Vec<Pt3> =
             (0..self.dims[2]).flat_map(|k| (0..ny).map(move |j| camera_from_world * this.centre(0, j, k))).collect();
         let slice = nx * ny;
+        let (pu0, pv0) = (window.u0 as i32, window.v0 as i32);
         self.mean.par_chunks_mut(slice).zip(self.variance.par_chunks_mut(slice)).enumerate().for_each(
             |(k, (means, variances))| {
+                // Per row, first where every voxel falls (straight-line arithmetic the compiler
+                // can vectorize), then the updates.
+                let mut pixel_of = vec![-1i32; nx];
+                let mut depth_of = vec![0.0f32; nx];
                 for j in 0..ny {
                     // In f32 from here: a hundred 2 mm steps drift by well under a micrometre.
-                    let mut p = first_centres[k * ny + j].coords.cast::<f32>();
+                    let p0 = first_centres[k * ny + j].coords.cast::<f32>();
+                    for (i, (slot, depth)) in pixel_of.iter_mut().zip(depth_of.iter_mut()).enumerate() {
+                        let t = i as f32;
+                        let (x, y, z) = (p0.x + t * step.x, p0.y + t * step.y, p0.z + t * step.z);
+                        let inverse_z = 1.0 / z;
+                        let u = fx * x * inverse_z + cx;
+                        let v = fy * y * inverse_z + cy;
+                        let inside = z > 0.0 && u >= u0 && v >= v0 && u < u1 && v < v1;
+                        *slot = if inside { (v as i32 - pv0) * stride as i32 + (u as i32 - pu0) } else { -1 };
+                        *depth = z;
+                    }
+                    let row = j * nx;
                     for i in 0..nx {
-                        if i > 0 {
-                            p += step;
-                        }
-                        if p.z <= 0.0 {
-                            continue;
-                        }
-                        let inverse_z = 1.0 / p.z;
-                        let u = fx * p.x * inverse_z + cx;
-                        let v = fy * p.y * inverse_z + cy;
-                        if !(u >= u0 && v >= v0 && u < u1 && v < v1) {
-                            continue;
-                        }
-                        let pixel = pixels[(v as usize - window.v0) * stride + (u as usize - window.u0)];
+                        let Ok(at) = usize::try_from(pixel_of[i]) else { continue };
+                        let pixel = pixels[at];
                         if pixel.depth <= 0.0 {
                             continue;
                         }
                         // Eq. 4.12 along the ray (negated: positive outside); the band is cut
                         // along the ray, so that a grazing ray does not reach past the object.
-                        let along_ray = (pixel.depth - p.z) * pixel.ray_per_depth;
+                        let along_ray = (pixel.depth - depth_of[i]) * pixel.ray_per_depth;
                         if along_ray < -truncation {
                             continue;
                         }
                         let z = (along_ray * pixel.incidence).min(truncation);
-                        let n = j * nx + i;
+                        let n = row + i;
                         // Eq. 4.16-4.17 (see `fuse`), in f32.
                         let (mu, var) = (means[n], variances[n]);
                         if var.is_infinite() {
