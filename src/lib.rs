@@ -23,4 +23,5 @@ pub mod reach;
 pub mod report;
 pub mod robot;
 pub mod skills;
+pub mod synthesis;
 pub mod yaml;

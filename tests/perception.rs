@@ -132,3 +132,50 @@ fn bad_grids_are_errors() {
     assert_eq!(grid.sample(&Pt3::new(0.05, 0.05, 0.05)), None, "nothing observed yet");
     assert_eq!(grid.sample(&Pt3::new(f64::NAN, 0.0, 0.0)), None);
 }
+
+#[test]
+fn an_unknown_block_on_a_table_is_segmented_boxed_and_grasped() {
+    use skillasm::perception::{fit_plane, remove_plane_and_box};
+    use skillasm::synthesis::{SearchOptions, synthesize};
+    // A 4 x 6 x 8 cm block turned 20 degrees on a table top at z = 0.
+    let block = Shape::Box { half_extents_m: Vec3::new(0.03, 0.02, 0.04) };
+    let table = Shape::Box { half_extents_m: Vec3::new(0.5, 0.5, 0.02) };
+    let turned = Iso3::from_parts(
+        Vec3::new(0.0, 0.0, 0.04).into(),
+        skillasm::geom::Rot3::from_axis_angle(&Vec3::z_axis(), 0.35),
+    );
+    let scene = RayCaster::new(&[(turned, &block), (Iso3::translation(0.0, 0.0, -0.02), &table)]);
+    let cam = camera(DepthNoise::Constant { sigma_m: 0.002 });
+    let mut grid = Psdf::new(Pt3::new(-0.1, -0.1, -0.02), Pt3::new(0.1, 0.1, 0.14), 0.002, 0.008).unwrap();
+    for k in 0..10 {
+        let a = k as f64 * std::f64::consts::TAU / 10.0;
+        let eye = Pt3::new(0.4 * a.cos(), 0.4 * a.sin(), if k % 2 == 0 { 0.35 } else { 0.2 });
+        let pose = looking_at(eye, Pt3::new(0.0, 0.0, 0.04));
+        grid.integrate(&cam.render(&pose, &scene, k as u64), &cam, &pose);
+    }
+    let points = grid.surface_points();
+    let mut rng = StdRng::seed_from_u64(9);
+    let table_fit =
+        fit_plane(&points, 0.005, 256, &mut rng).expect("the table").oriented_toward(&Pt3::new(0.0, 0.0, 1.0));
+    assert!(table_fit.plane.normal.z > 0.99 && table_fit.plane.offset.abs() < 0.003, "{:?}", table_fit.plane);
+    let object = remove_plane_and_box(&points, &table_fit, 0.01).expect("something stands on the table");
+    let mut sides = [object.half_extents.x, object.half_extents.y].map(|h| 2.0 * h);
+    sides.sort_by(f64::total_cmp);
+    assert!((sides[0] - 0.04).abs() < 0.006 && (sides[1] - 0.06).abs() < 0.006, "footprint {sides:?}");
+    assert!((2.0 * object.half_extents.z - 0.08).abs() < 0.006, "height {}", 2.0 * object.half_extents.z);
+    let synthesis = synthesize(&grid, &object, &SearchOptions::default()).expect("a grasp");
+    let best = &synthesis.best;
+    assert!(best.probability > 0.8, "P(S) = {} ({:?})", best.probability, synthesis.stages);
+    assert!(
+        synthesis.stages.windows(2).take(2).all(|w| w[1] >= w[0]),
+        "the search never loses its best: {:?}",
+        synthesis.stages
+    );
+    // The fingers close square across the block (either side fits the 10 cm opening), each
+    // at the pre-touch offset.
+    let closing = turned.inverse_transform_vector(&skillasm::synthesis::closing(best).into_inner());
+    assert!(closing.x.abs().max(closing.y.abs()) > 0.99, "closing square to a face: {closing:?}");
+    for c in &best.contacts {
+        assert!((c.distance_m - SearchOptions::default().model.offset_m).abs() < 0.002, "{}", c.distance_m);
+    }
+}

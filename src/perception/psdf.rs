@@ -298,6 +298,31 @@ impl Psdf {
         }
     }
 
+    /// Points on the fused surface: where the mean changes sign between a voxel and its
+    /// neighbour along x, y or z, placed by linear interpolation (for the table's plane fit
+    /// and the object's box).
+    pub fn surface_points(&self) -> Vec<Pt3> {
+        let [nx, ny, nz] = self.dims;
+        let mut out = Vec::new();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let Some((a, _)) = self.voxel(i, j, k) else { continue };
+                    for (di, dj, dk) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
+                        let Some((b, _)) = self.voxel(i + di, j + dj, k + dk) else { continue };
+                        if (a > 0.0) != (b > 0.0) && a.abs() < self.truncation_m && b.abs() < self.truncation_m {
+                            let s = a / (a - b);
+                            let from = self.centre(i, j, k);
+                            let to = self.centre(i + di, j + dj, k + dk);
+                            out.push(from + (to - from) * s);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// The belief at a point by trilinear interpolation of the eight voxels around it, as
     /// (mean, sigma); `None` outside the grid's centres or where one of them was never seen.
     pub fn sample(&self, p: &Pt3) -> Option<(f64, f64)> {

@@ -1,0 +1,251 @@
+//! Grasp synthesis for unknown objects, thesis section 4.6.3: the pre-touch configuration of
+//! a pinch that maximizes P(S|g_n, f) on a p-SDF f, found coarse to fine.
+//!
+//! 1. Coarse: top grasps (the table-top case the thesis starts from), the tool's position
+//!    over the object's bounding box and its yaw about the table normal drawn uniformly, the
+//!    fingers fully open.
+//! 2. Fine: around the best, poses drawn uniformly in the plane of the fingertips (fig. 4.12:
+//!    the pads' plane, the tool's x and z) and a little yaw.
+//! 3. Simulated annealing over the same four parameters from the best so far.
+//! 4. The posture loop: close the fingers step by step and shift the tool by half the
+//!    difference of the two fingertips' distances, until both stand the pre-touch offset
+//!    from the surface (so the object is not pushed as the fingers close).
+//!
+//! Every candidate is scored by the proximity sensors of fig. 4.10 and the success model of
+//! eq. 4.5-4.9; the objective is eq. 2.18's expected force closure, the p-SDF's uncertainty
+//! entering through eq. 4.8 (the posterior over the surface is the p-SDF itself), and the
+//! maximum is taken with `bayes::maximize`.
+
+use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3};
+use crate::grasp::criteria::{Contact, ObjectBox as BoxForCriteria, Success, SuccessModel, evaluate_pinch};
+use crate::perception::proximity::{Fingertips, sense_pinch};
+use crate::perception::{ObjectBox, Psdf};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+/// How the search runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SearchOptions {
+    pub coarse_samples: usize,
+    pub fine_samples: usize,
+    pub annealing_steps: usize,
+    /// The gripper's largest opening.
+    pub max_width_m: f64,
+    /// How far below the object's top the pads' centre goes in a top grasp (at most half the
+    /// object's height).
+    pub depth_m: f64,
+    pub tips: Fingertips,
+    pub model: SuccessModel,
+    pub seed: u64,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            coarse_samples: 120,
+            fine_samples: 60,
+            annealing_steps: 20,
+            max_width_m: 0.1,
+            depth_m: 0.02,
+            tips: Fingertips::default(),
+            model: SuccessModel::default(),
+            seed: 1,
+        }
+    }
+}
+
+/// A pre-touch configuration of the pinch and how good it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreTouch {
+    /// The tool frame (z the approach, y the closing direction, between the fingertips).
+    pub world_from_tool: Iso3,
+    pub width_m: f64,
+    /// P(S|g_n, f), eq. 4.9.
+    pub probability: f64,
+    /// The two fingertips' contacts as the sensors found them.
+    pub contacts: [Contact; 2],
+}
+
+/// The search's result: the best pre-touch and how many candidates it scored.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Synthesis {
+    pub best: PreTouch,
+    pub evaluated: usize,
+    /// The best probability after each stage: coarse, fine, annealing, posture.
+    pub stages: [f64; 4],
+}
+
+/// Why no grasp was found.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NoGrasp {
+    #[error("no candidate pinch had a feasible contact patch on both fingers ({evaluated} tried)")]
+    NoFeasiblePatch { evaluated: usize },
+    #[error("the object's box is not usable: {0}")]
+    BadBox(String),
+}
+
+/// The four searched parameters of a top grasp, in the box's frame (its centre, z up the
+/// table's normal): position (x, y), height of the tool (z), and yaw about the normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Pose {
+    x: f64,
+    y: f64,
+    z: f64,
+    yaw: f64,
+}
+
+impl Pose {
+    /// The tool frame in the world: approach down the box's z, closing along the yawed y.
+    fn tool(&self, object: &ObjectBox) -> Iso3 {
+        let down = Rot3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI);
+        let yawed = Rot3::from_axis_angle(&Vec3::z_axis(), self.yaw) * down;
+        object.world_from_box * Iso3::from_parts(Vec3::new(self.x, self.y, self.z).into(), yawed)
+    }
+}
+
+/// Scores one pinch: P(S) by eq. 4.9, 0 where a patch is infeasible or missing.
+fn score(
+    f: &Psdf,
+    object: &ObjectBox,
+    tool: &Iso3,
+    width: f64,
+    options: &SearchOptions,
+    seed: u64,
+) -> Option<PreTouch> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let [a, b] = sense_pinch(f, tool, width, &options.tips, &mut rng);
+    let contacts = [a.contact?, b.contact?];
+    let criteria_box = BoxForCriteria { center: object.center(), largest_side_m: object.largest_side_m() };
+    match evaluate_pinch(&contacts, &criteria_box, &options.model) {
+        Ok(Success::Feasible(s)) => {
+            Some(PreTouch { world_from_tool: *tool, width_m: width, probability: s.probability, contacts })
+        }
+        _ => None,
+    }
+}
+
+/// Section 4.6.3 on the p-SDF `f` of one object standing in `object` (its box from the
+/// table's plane fit).
+pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Result<Synthesis, NoGrasp> {
+    let h = object.half_extents;
+    if !h.iter().all(|e| e.is_finite() && *e > 0.0) {
+        return Err(NoGrasp::BadBox(format!("half extents {h:?}")));
+    }
+    let mut rng = StdRng::seed_from_u64(options.seed);
+    // Pads' centre `depth` below the top: the tool (between the fingertips) there too. The
+    // box's frame is at its centre; the table is at -h.z.
+    let top_z = h.z;
+    let bottom_z = -h.z + 0.005;
+    let grasp_z = top_z - options.depth_m.min(h.z);
+    let width = options.max_width_m;
+    let evaluate = |poses: &[Pose], seeds: &[u64]| -> Vec<Option<PreTouch>> {
+        poses.par_iter().zip(seeds).map(|(p, s)| score(f, object, &p.tool(object), width, options, *s)).collect()
+    };
+    let mut evaluated = 0;
+    let mut best: Option<(Pose, PreTouch)> = None;
+    let consider = |poses: Vec<Pose>, rng: &mut StdRng, best: &mut Option<(Pose, PreTouch)>, evaluated: &mut usize| {
+        let seeds: Vec<u64> = poses.iter().map(|_| rng.random()).collect();
+        *evaluated += poses.len();
+        let scored = evaluate(&poses, &seeds);
+        let found =
+            crate::bayes::maximize(poses.into_iter().zip(scored).filter_map(|(p, s)| s.map(|s| (p, s))), |(_, s)| {
+                s.probability
+            });
+        if let Some(((pose, pre), p)) = found
+            && best.as_ref().is_none_or(|b| p > b.1.probability)
+        {
+            *best = Some((pose, pre));
+        }
+    };
+    // 1. Coarse: over the box's footprint, any yaw (a pinch is symmetric under a half turn).
+    let coarse: Vec<Pose> = (0..options.coarse_samples)
+        .map(|_| Pose {
+            x: rng.random_range(-h.x..=h.x),
+            y: rng.random_range(-h.y..=h.y),
+            z: grasp_z,
+            yaw: rng.random_range(0.0..std::f64::consts::PI),
+        })
+        .collect();
+    consider(coarse, &mut rng, &mut best, &mut evaluated);
+    let mut stages = [0.0; 4];
+    stages[0] = best.as_ref().map_or(0.0, |b| b.1.probability);
+    // 2. Fine: in the fingertips' plane (the tool's x and z) around the best, and a little yaw.
+    if let Some((centre, _)) = best.clone() {
+        let fine: Vec<Pose> = (0..options.fine_samples)
+            .map(|_| {
+                let (along, up) = (rng.random_range(-0.01..=0.01), rng.random_range(-0.01..=0.01));
+                let (c, s) = (centre.yaw.cos(), centre.yaw.sin());
+                Pose {
+                    x: centre.x + along * c,
+                    y: centre.y + along * s,
+                    z: (centre.z + up).clamp(bottom_z, top_z),
+                    yaw: centre.yaw + rng.random_range(-0.15..=0.15),
+                }
+            })
+            .collect();
+        consider(fine, &mut rng, &mut best, &mut evaluated);
+    }
+    stages[1] = best.as_ref().map_or(0.0, |b| b.1.probability);
+    // 3. Simulated annealing from the best, one neighbour at a time, cooling geometrically.
+    if let Some((mut current, mut current_pre)) = best.clone() {
+        let mut temperature = 0.1;
+        for _ in 0..options.annealing_steps {
+            let (c, s) = (current.yaw.cos(), current.yaw.sin());
+            let along = rng.random_range(-0.004..=0.004);
+            let next = Pose {
+                x: current.x + along * c,
+                y: current.y + along * s,
+                z: (current.z + rng.random_range(-0.004..=0.004)).clamp(bottom_z, top_z),
+                yaw: current.yaw + rng.random_range(-0.05..=0.05),
+            };
+            evaluated += 1;
+            let seed = rng.random();
+            if let Some(pre) = score(f, object, &next.tool(object), width, options, seed) {
+                let delta = pre.probability - current_pre.probability;
+                if delta >= 0.0 || rng.random::<f64>() < (delta / temperature).exp() {
+                    current = next;
+                    current_pre = pre.clone();
+                    if best.as_ref().is_none_or(|b| pre.probability > b.1.probability) {
+                        best = Some((next, pre));
+                    }
+                }
+            }
+            temperature *= 0.85;
+        }
+    }
+    stages[2] = best.as_ref().map_or(0.0, |b| b.1.probability);
+    let Some((_, mut pre)) = best else { return Err(NoGrasp::NoFeasiblePatch { evaluated }) };
+    // 4. The posture loop: equalize the two fingertips' distances, then close to the offset.
+    for _ in 0..8 {
+        let (d0, d1) = (pre.contacts[0].distance_m, pre.contacts[1].distance_m);
+        let target = options.model.offset_m;
+        if (d0 - target).abs() < 5e-4 && (d1 - target).abs() < 5e-4 {
+            break;
+        }
+        // Finger 0 sits at +y and closes along -y: moving the tool by -y (d0 - d1)/2 evens them.
+        let y = pre.world_from_tool.rotation * Vec3::y();
+        let shift = y * (-(d0 - d1) / 2.0);
+        let tool =
+            Iso3::from_parts((pre.world_from_tool.translation.vector + shift).into(), pre.world_from_tool.rotation);
+        let closed = (pre.width_m - (d0 + d1) + 2.0 * target).clamp(0.0, options.max_width_m);
+        evaluated += 1;
+        let seed = rng.random();
+        match score(f, object, &tool, closed, options, seed) {
+            Some(next) => pre = next,
+            None => break,
+        }
+    }
+    stages[3] = pre.probability;
+    Ok(Synthesis { best: pre, evaluated, stages })
+}
+
+/// The closing direction of a pre-touch, for reports.
+pub fn closing(pre: &PreTouch) -> Dir3 {
+    Dir3::new_normalize(pre.world_from_tool.rotation * Vec3::y())
+}
+
+/// The point between the fingertips.
+pub fn grasp_point(pre: &PreTouch) -> Pt3 {
+    Pt3::from(pre.world_from_tool.translation.vector)
+}
