@@ -45,16 +45,7 @@ fn main() -> ExitCode {
     ]);
     let table = Shape::Box { half_extents_m: Vec3::new(1.0, 1.0, 0.02) };
     let scene = RayCaster::new(&[(Iso3::identity(), &object), (Iso3::translation(0.0, 0.0, -0.02), &table)]);
-    let camera = DepthCamera {
-        fx: 525.0,
-        fy: 525.0,
-        cx: 320.0,
-        cy: 240.0,
-        width: 640,
-        height: 480,
-        range_m: (0.1, 4.0),
-        noise: DepthNoise::Constant { sigma_m: 0.002 },
-    };
+    let camera = DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.002 });
     let poses: Vec<Iso3> = (0..FRAMES)
         .map(|k| {
             let a = k as f64 * std::f64::consts::TAU / FRAMES as f64;

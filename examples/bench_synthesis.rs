@@ -28,16 +28,7 @@ fn main() {
             Iso3::from_parts(Vec3::zeros().into(), Rot3::from_axis_angle(&Vec3::z_axis(), 0.3)),
         ),
     ];
-    let camera = DepthCamera {
-        fx: 525.0,
-        fy: 525.0,
-        cx: 320.0,
-        cy: 240.0,
-        width: 640,
-        height: 480,
-        range_m: (0.1, 4.0),
-        noise: DepthNoise::Constant { sigma_m: 0.002 },
-    };
+    let camera = DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.002 });
     let table = Shape::Box { half_extents_m: Vec3::new(0.5, 0.5, 0.02) };
     let mut at_200 = Vec::new();
     println!("{:<8} {:>8} {:>10} {:>8} {:>12}", "object", "samples", "ms", "best P", "us/sample");

@@ -8,7 +8,7 @@ use skillasm::perception::{DepthCamera, DepthNoise, Psdf, fuse, looking_at};
 use skillasm::planning::RayCaster;
 
 fn camera(noise: DepthNoise) -> DepthCamera {
-    DepthCamera { fx: 525.0, fy: 525.0, cx: 320.0, cy: 240.0, width: 640, height: 480, range_m: (0.1, 4.0), noise }
+    DepthCamera::vga(noise)
 }
 
 #[test]

@@ -94,6 +94,12 @@ impl DepthCamera {
         }
     }
 
+    /// A 640 x 480 camera with fx = fy = 525 and its principal point in the middle (the built-in
+    /// robot's head camera), seeing from 0.1 to 4 m.
+    pub fn vga(noise: DepthNoise) -> DepthCamera {
+        DepthCamera { fx: 525.0, fy: 525.0, cx: 320.0, cy: 240.0, width: 640, height: 480, range_m: (0.1, 4.0), noise }
+    }
+
     /// The direction (optical frame, z = 1) through the centre of pixel `(i, j)`.
     pub fn pixel_ray(&self, i: usize, j: usize) -> Vec3 {
         Vec3::new((i as f64 + 0.5 - self.cx) / self.fx, (j as f64 + 0.5 - self.cy) / self.fy, 1.0)

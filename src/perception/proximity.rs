@@ -119,16 +119,7 @@ mod tests {
     fn block_model() -> Psdf {
         let block = Shape::Box { half_extents_m: Vec3::new(0.03, 0.02, 0.04) };
         let scene = RayCaster::new(&[(Iso3::identity(), &block)]);
-        let camera = DepthCamera {
-            fx: 525.0,
-            fy: 525.0,
-            cx: 320.0,
-            cy: 240.0,
-            width: 640,
-            height: 480,
-            range_m: (0.1, 3.0),
-            noise: DepthNoise::Constant { sigma_m: 0.0 },
-        };
+        let camera = DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.0 });
         let mut model =
             Psdf::new(Pt3::new(-0.08, -0.08, -0.08), Pt3::new(0.08, 0.08, 0.08), 0.002, 0.006).expect("a grid");
         for k in 0..12 {
