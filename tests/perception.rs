@@ -178,4 +178,9 @@ fn an_unknown_block_on_a_table_is_segmented_boxed_and_grasped() {
     for c in &best.contacts {
         assert!((c.distance_m - SearchOptions::default().model.offset_m).abs() < 0.002, "{}", c.distance_m);
     }
+    // On the true block (not the p-SDF), closing from there holds it without pushing it far.
+    use skillasm::synthesis::oracle::{Fingers, Verdict, evaluate};
+    let truth = RayCaster::new(&[(turned, &block)]);
+    let e = evaluate(&truth, &best.world_from_tool, best.width_m, &Fingers::default());
+    assert_eq!(e.verdict, Verdict::SuccessWithPrecision, "{e:?}");
 }

@@ -60,6 +60,26 @@ impl RayCaster {
         hit
     }
 
+    /// As [`RayCaster::cast`], with the surface's outward normal where the ray meets it (for
+    /// a ray starting inside a solid, the distance is 0 and the normal is not meaningful).
+    pub fn cast_with_normal(&self, origin: &Pt3, dir: &Vec3, max_m: f64) -> Option<(f64, Vec3)> {
+        let ray = Ray::new(*origin, *dir);
+        let mut nearest = max_m;
+        let mut hit = None;
+        for piece in &self.pieces {
+            if !piece.bounds.intersects_local_ray(&ray, nearest) {
+                continue;
+            }
+            if let Some(i) = piece.shape.cast_ray_and_get_normal(&piece.pose, &ray, nearest, true)
+                && i.time_of_impact <= nearest
+            {
+                nearest = i.time_of_impact;
+                hit = Some((i.time_of_impact, i.normal));
+            }
+        }
+        hit
+    }
+
     /// The world-frame box around every shape, or `None` for an empty caster.
     pub fn bounds(&self) -> Option<(Pt3, Pt3)> {
         self.pieces.iter().map(|p| (p.bounds.mins, p.bounds.maxs)).reduce(|(a, b), (c, d)| (a.inf(&c), b.sup(&d)))

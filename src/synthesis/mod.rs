@@ -16,6 +16,8 @@
 //! entering through eq. 4.8 (the posterior over the surface is the p-SDF itself), and the
 //! maximum is taken with `bayes::maximize`.
 
+pub mod oracle;
+
 use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3};
 use crate::grasp::criteria::{Contact, ObjectBox as BoxForCriteria, Success, SuccessModel, evaluate_pinch};
 use crate::perception::proximity::{Fingertips, sense_pinch};
