@@ -104,6 +104,39 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Grasp an object nobody described (thesis chapter 4): fuse views, synthesize, judge.
+    ///
+    /// The mesh (STL or OBJ, closed) is scaled so that its largest side is --size metres and
+    /// stood upright on the table; the built-in robot's head and hand depth cameras look at it
+    /// from --views views around it, the views are fused into a p-SDF (eq. 4.10-4.17), the
+    /// table is removed (RANSAC), a pinch is synthesized (section 4.6.3) and judged on the
+    /// object's true shape. Exit codes: 0 a grasp was found, 1 bad input, 2 no grasp found.
+    GraspUnknown {
+        /// The object's mesh (STL or OBJ), in any unit: it is scaled to --size.
+        #[arg(long)]
+        object: PathBuf,
+        /// The object's largest side after scaling, in metres.
+        #[arg(long, default_value_t = 0.12)]
+        size: f64,
+        /// How many views the cameras take, in turn, on a ring around the object.
+        #[arg(long, default_value_t = 8)]
+        views: usize,
+        /// Depth noise (standard deviation, metres) for every camera instead of its own.
+        #[arg(long)]
+        noise: Option<f64>,
+        /// The cameras to use, by name, comma-separated.
+        #[arg(long, default_value = "head,hand")]
+        sensors: String,
+        /// Seed of the camera noise and the search.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print the chosen grasp as JSON (in the object's mesh frame, after scaling).
+        #[arg(long)]
+        json: bool,
+        /// Write an HTML page with slices of the model and the grasp (not in this version).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
     /// Dry-run every step against the robot model: is the program feasible?
     ///
     /// Each step's state machine runs against the dry-run robot (every motion exact, every
@@ -271,6 +304,9 @@ fn main() -> ExitCode {
         Command::Plan { file, sequential, seed } => plan(&file, sequential, seed),
         Command::Run { file, seed, sequential, faults, trace, report } => {
             run(&file, seed, sequential, &faults, trace.as_deref(), report.as_deref())
+        }
+        Command::GraspUnknown { object, size, views, noise, sensors, seed, json, report } => {
+            grasp_unknown(&object, size, views, noise, &sensors, seed, json, report.as_deref())
         }
         Command::Robot { command: RobotCommand::Check { robot } } => robot_check(&robot),
         Command::Robot { command: RobotCommand::Ik { robot, samples, seed, arm_only, budget_ms } } => {
@@ -538,6 +574,130 @@ fn run(
         None => ExitCode::SUCCESS,
         Some(f) => {
             eprintln!("error: the run failed at {f}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn grasp_unknown(
+    object: &Path,
+    size: f64,
+    views: usize,
+    noise: Option<f64>,
+    sensors: &str,
+    seed: u64,
+    json: bool,
+    report: Option<&Path>,
+) -> ExitCode {
+    use skillasm::perception::{DepthCamera, objects};
+    use skillasm::synthesis::unknown::{UnknownOptions, grasp_json};
+    if report.is_some() {
+        eprintln!("error: `--report` is not available in this version of skillasm");
+        eprintln!("  = help: leave it out; `--json` prints the grasp");
+        return ExitCode::from(1);
+    }
+    if !(size.is_finite() && size > 0.0) {
+        eprintln!("error: `--size {size}` must be a positive number of metres");
+        return ExitCode::from(1);
+    }
+    if views == 0 {
+        eprintln!("error: `--views` must be at least 1");
+        return ExitCode::from(1);
+    }
+    if let Some(n) = noise
+        && !(n.is_finite() && n >= 0.0)
+    {
+        eprintln!("error: `--noise {n}` must be 0 or more metres");
+        return ExitCode::from(1);
+    }
+    let name = object.display();
+    let mesh = match skillasm::mesh::read_mesh(object) {
+        Ok(m) => objects::welded(&m),
+        Err(e) => {
+            eprintln!("error: cannot read the object `{name}`: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if let Err(problem) = objects::check_closed(&mesh) {
+        eprintln!("error: the object `{name}` cannot be grasped as a solid: {problem}");
+        eprintln!("  = help: the simulated cameras and the oracle need a closed, consistently oriented mesh");
+        return ExitCode::from(1);
+    }
+    let mesh = match objects::upright_scaled(&objects::outward(mesh), size) {
+        Ok(m) => m,
+        Err(problem) => {
+            eprintln!("error: cannot scale the object `{name}`: {problem}");
+            return ExitCode::from(1);
+        }
+    };
+    let mut diag_sources = diag::SourceMap::new();
+    let (Some(robot), _) = skillasm::robot::load_builtin(&mut diag_sources) else {
+        eprintln!("error: the built-in robot does not load");
+        return ExitCode::from(1);
+    };
+    let mut cameras = Vec::new();
+    for wanted in sensors.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        match robot.cameras.iter().find(|c| c.name == wanted) {
+            Some(c) => cameras.push((c.name.clone(), DepthCamera::of(c))),
+            None => {
+                let known: Vec<&str> = robot.cameras.iter().map(|c| c.name.as_str()).collect();
+                eprintln!("error: the robot has no camera `{wanted}`; it has {}", known.join(", "));
+                return ExitCode::from(1);
+            }
+        }
+    }
+    if cameras.is_empty() {
+        eprintln!("error: `--sensors` names no camera");
+        return ExitCode::from(1);
+    }
+    let options = UnknownOptions {
+        views,
+        sensors: cameras,
+        noise_m: noise,
+        voxel_m: 0.002,
+        truncation_m: 0.008,
+        search: skillasm::synthesis::SearchOptions::default(),
+        fingers: skillasm::synthesis::oracle::Fingers::default(),
+        seed,
+    };
+    match skillasm::synthesis::unknown::grasp_unknown(&mesh, &options) {
+        Ok(found) => {
+            if json {
+                println!("{}", serde_json::to_string_pretty(&grasp_json(&found)).unwrap_or_default());
+            } else {
+                let b = &found.synthesis.best;
+                let e = &found.evaluation;
+                println!("`{name}` scaled to {size} m, seen in {views} views ({sensors})");
+                println!(
+                    "  p-SDF: {} of {} voxels observed at {} mm",
+                    found.model.observed(),
+                    found.model.dims.iter().product::<usize>(),
+                    found.model.voxel_m * 1e3
+                );
+                let h = found.object_box.half_extents * 2.0;
+                println!("  object box (table removed): {:.3} x {:.3} x {:.3} m", h.x, h.y, h.z);
+                println!(
+                    "  grasp: P(S) = {:.3} after {} candidates (coarse {:.3}, fine {:.3}, annealing {:.3}, posture {:.3}), width {:.3} m",
+                    b.probability,
+                    found.synthesis.evaluated,
+                    found.synthesis.stages[0],
+                    found.synthesis.stages[1],
+                    found.synthesis.stages[2],
+                    found.synthesis.stages[3],
+                    b.width_m
+                );
+                println!(
+                    "  oracle on the true shape: {:?} (slid {:.1} mm, turned {:.1} deg)",
+                    e.verdict,
+                    e.displacement_m * 1e3,
+                    e.rotation_rad.to_degrees()
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
             ExitCode::from(2)
         }
     }

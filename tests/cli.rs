@@ -431,3 +431,107 @@ fn ctrl_c_stops_the_run_and_keeps_the_trace_so_far() {
     let last = lines.lines().last().expect("a line");
     assert!(last.contains("\"kind\":\"end\"") && last.contains("\"interrupted\":true"), "{last}");
 }
+
+/// An egg-like closed mesh (an ellipsoid of revolution) as an OBJ file: 1.2 x 1.2 x 3 units.
+fn egg_obj(path: &Path, open: bool) {
+    use std::fmt::Write as _;
+    let (around, up) = (24usize, 16usize);
+    let mut text = String::from("v 0 0 -1.5\n");
+    for i in 1..up {
+        let phi = std::f64::consts::PI * i as f64 / up as f64;
+        for j in 0..around {
+            let theta = std::f64::consts::TAU * j as f64 / around as f64;
+            let _ = writeln!(
+                text,
+                "v {} {} {}",
+                0.6 * phi.sin() * theta.cos(),
+                0.6 * phi.sin() * theta.sin(),
+                -1.5 * phi.cos()
+            );
+        }
+    }
+    let top = 1 + (up - 1) * around;
+    let _ = writeln!(text, "v 0 0 1.5");
+    let ring = |i: usize, j: usize| 1 + (i - 1) * around + j % around;
+    let mut faces = Vec::new();
+    for j in 0..around {
+        faces.push([0, ring(1, j + 1), ring(1, j)]);
+    }
+    for i in 1..up - 1 {
+        for j in 0..around {
+            faces.push([ring(i, j), ring(i, j + 1), ring(i + 1, j + 1)]);
+            faces.push([ring(i, j), ring(i + 1, j + 1), ring(i + 1, j)]);
+        }
+    }
+    for j in 0..around {
+        faces.push([ring(up - 1, j), ring(up - 1, j + 1), top]);
+    }
+    if open {
+        faces.truncate(faces.len() - 3);
+    }
+    for [a, b, c] in faces {
+        let _ = writeln!(text, "f {} {} {}", a + 1, b + 1, c + 1);
+    }
+    std::fs::write(path, text).expect("write the mesh");
+}
+
+#[test]
+fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
+    let dir = scratch("grasp_unknown");
+    let egg = dir.join("egg.obj");
+    egg_obj(&egg, false);
+    let path = egg.to_str().expect("utf-8");
+    let out = skillasm(&["grasp-unknown", "--object", path]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("scaled to 0.12 m, seen in 8 views (head,hand)"), "{stdout}");
+    assert!(stdout.contains("oracle on the true shape: SuccessWithPrecision"), "{stdout}");
+    let json = skillasm(&["grasp-unknown", "--object", path, "--json"]);
+    assert_eq!(json.status.code(), Some(0));
+    let value: serde_json::Value = serde_json::from_slice(&json.stdout).expect("JSON on stdout");
+    let p = value["p_success"].as_f64().expect("P(S)");
+    assert!(p > 0.5 && p <= 1.0, "{value}");
+    assert_eq!(value["contacts"].as_array().map(Vec::len), Some(2));
+    // The contacts lie on the egg (12 cm tall, 4.8 cm wide, standing on z = 0 of its frame).
+    for c in value["contacts"].as_array().expect("contacts") {
+        let (x, y, z) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap(), c[2].as_f64().unwrap());
+        let on = (x * x + y * y) / 0.024f64.powi(2) + ((z - 0.06) / 0.06).powi(2);
+        assert!((on - 1.0).abs() < 0.25, "contact ({x}, {y}, {z}) is off the surface: {on}");
+    }
+    assert_eq!(value["oracle"]["verdict"], "success with precision");
+}
+
+#[test]
+fn grasp_unknown_refuses_bad_objects_and_options() {
+    let dir = scratch("grasp_unknown_bad");
+    let open = dir.join("open.obj");
+    egg_obj(&open, true);
+    let out = skillasm(&["grasp-unknown", "--object", open.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("the mesh is not closed: 5 edges belong to only one triangle"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = skillasm(&["grasp-unknown", "--object", "no/such/mesh.stl"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("cannot read the object `no/such/mesh.stl`"), "{}", text(&out.stderr));
+    let egg = dir.join("egg.obj");
+    egg_obj(&egg, false);
+    for (args, says) in [
+        (vec!["--size", "0"], "`--size 0` must be a positive number"),
+        (vec!["--sensors", "head,tail"], "the robot has no camera `tail`"),
+        (vec!["--report", "x.html"], "`--report` is not available in this version"),
+        (vec!["--views", "0"], "`--views` must be at least 1"),
+    ] {
+        let mut all = vec!["grasp-unknown", "--object", egg.to_str().unwrap()];
+        all.extend(args);
+        let out = skillasm(&all);
+        assert_eq!(out.status.code(), Some(1), "{all:?}");
+        assert!(text(&out.stderr).contains(says), "{all:?}: {}", text(&out.stderr));
+    }
+    // Under 3 cm of depth noise the fused model is too rough for any patch: no grasp, exit 2.
+    let out = skillasm(&["grasp-unknown", "--object", egg.to_str().unwrap(), "--noise", "0.03"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
+    assert!(text(&out.stderr).contains("no grasp found"), "{}", text(&out.stderr));
+}

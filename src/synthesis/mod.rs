@@ -17,6 +17,7 @@
 //! maximum is taken with `bayes::maximize`.
 
 pub mod oracle;
+pub mod unknown;
 
 use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3};
 use crate::grasp::criteria::{Contact, ObjectBox as BoxForCriteria, Success, SuccessModel, evaluate_pinch};
@@ -34,8 +35,8 @@ pub struct SearchOptions {
     pub annealing_steps: usize,
     /// The gripper's largest opening.
     pub max_width_m: f64,
-    /// How far below the object's top the pads' centre goes in a top grasp (at most half the
-    /// object's height).
+    /// How far below the object's top the pads' centre may go in a top grasp: the fingers'
+    /// usable length (and never below the pad's half height over the table).
     pub depth_m: f64,
     pub tips: Fingertips,
     pub model: SuccessModel,
@@ -49,7 +50,7 @@ impl Default for SearchOptions {
             fine_samples: 60,
             annealing_steps: 20,
             max_width_m: 0.1,
-            depth_m: 0.02,
+            depth_m: 0.05,
             tips: Fingertips::default(),
             model: SuccessModel::default(),
             seed: 1,
@@ -135,11 +136,11 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
         return Err(NoGrasp::BadBox(format!("half extents {h:?}")));
     }
     let mut rng = StdRng::seed_from_u64(options.seed);
-    // Pads' centre `depth` below the top: the tool (between the fingertips) there too. The
-    // box's frame is at its centre; the table is at -h.z.
-    let top_z = h.z;
-    let bottom_z = -h.z + 0.005;
-    let grasp_z = top_z - options.depth_m.min(h.z);
+    // The tool (between the fingertips, at the pads' centre) from just under the top down to
+    // `depth_m` below it, and never so low that a pad touches the table. The box's frame is at
+    // its centre; the table is at -h.z.
+    let top_z = h.z - 0.005;
+    let bottom_z = (h.z - options.depth_m).max(-h.z + 0.5 * options.tips.pad_m + 0.003).min(top_z);
     let width = options.max_width_m;
     let evaluate = |poses: &[Pose], seeds: &[u64]| -> Vec<Option<PreTouch>> {
         poses.par_iter().zip(seeds).map(|(p, s)| score(f, object, &p.tool(object), width, options, *s)).collect()
@@ -165,7 +166,7 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
         .map(|_| Pose {
             x: rng.random_range(-h.x..=h.x),
             y: rng.random_range(-h.y..=h.y),
-            z: grasp_z,
+            z: rng.random_range(bottom_z..=top_z),
             yaw: rng.random_range(0.0..std::f64::consts::PI),
         })
         .collect();

@@ -38,6 +38,10 @@ impl Default for Fingers {
     }
 }
 
+/// How much farther than the first touching ray a ray of the pad may meet the surface and
+/// still belong to the touching patch.
+const TOUCH_M: f64 = 5e-4;
+
 /// Why a grasp failed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Failure {
@@ -100,28 +104,32 @@ pub fn evaluate(object: &RayCaster, world_from_tool: &Iso3, width_m: f64, finger
             }
         }
     }
-    // Closing: each pad's rays along its closing direction; the finger stops at its first touch.
+    // Closing: each pad's rays along its closing direction; the finger stops at its first
+    // touch, and the contact is the patch of the pad that touches then (the rays within
+    // `TOUCH_M` of the first): its centre and mean normal.
     let mut touches = Vec::new();
     for (finger, side) in [(0usize, 1.0), (1, -1.0)] {
         let closing = -y * side;
-        let mut first: Option<(f64, Pt3, Vec3)> = None;
+        let mut hits = Vec::new();
         for a in 0..n {
             for b in 0..n {
                 let origin = world_from_tool * Pt3::origin()
                     + y * (side * 0.5 * width_m)
                     + x * grid(a, fingers.pad_m)
                     + z * grid(b, fingers.pad_m);
-                if let Some((t, normal)) = object.cast_with_normal(&origin, &closing, width_m)
-                    && first.as_ref().is_none_or(|f| t < f.0)
-                {
-                    first = Some((t, origin + closing * t, normal));
+                if let Some((t, normal)) = object.cast_with_normal(&origin, &closing, width_m) {
+                    hits.push((t, origin + closing * t, normal));
                 }
             }
         }
-        match first {
-            Some(touch) => touches.push(touch),
-            None => return failed(Failure::ClosedOnNothing { finger }),
-        }
+        let Some(first) = hits.iter().map(|h| h.0).reduce(f64::min) else {
+            return failed(Failure::ClosedOnNothing { finger });
+        };
+        let touching: Vec<_> = hits.iter().filter(|h| h.0 <= first + TOUCH_M).collect();
+        let count = touching.len() as f64;
+        let centre = touching.iter().fold(Vec3::zeros(), |s, h| s + h.1.coords) / count;
+        let normal = touching.iter().fold(Vec3::zeros(), |s, h| s + h.2).normalize();
+        touches.push((first, Pt3::from(centre), normal));
     }
     let (a, b) = (&touches[0], &touches[1]);
     let line = b.1 - a.1;

@@ -1,0 +1,167 @@
+//! The whole of `skillasm grasp-unknown`: an object nobody described stands upright on a
+//! table, the simulated head and hand cameras look at it from several views, the views are
+//! fused into a p-SDF, the table is removed, a pinch is synthesized (section 4.6.3) and judged
+//! on the object's true shape by the oracle.
+
+use super::oracle::{self, Evaluation, Fingers};
+use super::{PreTouch, SearchOptions, Synthesis, synthesize};
+use crate::geom::shape::{Mesh, Shape};
+use crate::geom::{Iso3, Pt3, Vec3};
+use crate::perception::{DepthCamera, DepthNoise, ObjectBox, Psdf, fit_plane, looking_at, remove_plane_and_box};
+use crate::planning::RayCaster;
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+
+/// The table top's height in the scene (the built-in world's table).
+pub const TABLE_TOP_M: f64 = 0.75;
+
+/// What the run is asked to do.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnknownOptions {
+    /// Views, taken in turn by the sensors.
+    pub views: usize,
+    /// The sensors and their cameras, by name (from the robot model).
+    pub sensors: Vec<(String, DepthCamera)>,
+    /// A depth noise for every sensor instead of its own.
+    pub noise_m: Option<f64>,
+    pub voxel_m: f64,
+    pub truncation_m: f64,
+    pub search: SearchOptions,
+    pub fingers: Fingers,
+    pub seed: u64,
+}
+
+/// Everything the run found.
+#[derive(Clone, Debug)]
+pub struct UnknownReport {
+    /// Where the object stands: its mesh frame in the world.
+    pub world_from_object: Iso3,
+    pub model: Psdf,
+    pub object_box: ObjectBox,
+    pub synthesis: Synthesis,
+    pub evaluation: Evaluation,
+    /// Which sensor took each view, and from where.
+    pub views: Vec<(String, Iso3)>,
+}
+
+/// Why no grasp came out.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum UnknownError {
+    #[error("no camera saw the object ({0} views)")]
+    NotSeen(usize),
+    #[error("the fused model has no surface")]
+    NoSurface,
+    #[error("no table plane was found in the fused points")]
+    NoTable,
+    #[error("nothing stands on the table in the fused model")]
+    NothingOnTable,
+    #[error("no grasp found: {0}")]
+    NoGrasp(#[from] super::NoGrasp),
+    #[error("cannot make the grid: {0}")]
+    Grid(#[from] crate::perception::PsdfError),
+}
+
+/// Runs the pipeline on `mesh` (already checked closed and scaled, standing on z = 0 of its
+/// own frame), placed at the table's centre.
+pub fn grasp_unknown(mesh: &Mesh, options: &UnknownOptions) -> Result<UnknownReport, UnknownError> {
+    let object = Shape::Mesh(mesh.clone());
+    let world_from_object = Iso3::translation(0.0, 0.0, TABLE_TOP_M);
+    let table = Shape::Box { half_extents_m: Vec3::new(0.6, 0.4, 0.5 * TABLE_TOP_M) };
+    let scene =
+        RayCaster::new(&[(world_from_object, &object), (Iso3::translation(0.0, 0.0, 0.5 * TABLE_TOP_M), &table)]);
+    let (lo, hi) =
+        mesh.vertices.iter().fold((Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| {
+            (lo.inf(&v.coords), hi.sup(&v.coords))
+        });
+    let size = (hi - lo).max();
+    let centre = world_from_object * Pt3::from(0.5 * (lo + hi));
+    let margin = 0.25 * size + 2.0 * options.truncation_m;
+    let min =
+        Pt3::new(centre.x - 0.5 * (hi.x - lo.x) - margin, centre.y - 0.5 * (hi.y - lo.y) - margin, TABLE_TOP_M - 0.02);
+    let max = Pt3::new(
+        centre.x + 0.5 * (hi.x - lo.x) + margin,
+        centre.y + 0.5 * (hi.y - lo.y) + margin,
+        TABLE_TOP_M + hi.z + margin,
+    );
+    let mut model = Psdf::new(min, max, options.voxel_m, options.truncation_m)?;
+    let mut views = Vec::new();
+    let mut seen = 0;
+    for k in 0..options.views {
+        let (name, camera) = &options.sensors[k % options.sensors.len().max(1)];
+        let mut camera = camera.clone();
+        if let Some(sigma_m) = options.noise_m {
+            camera.noise = DepthNoise::Constant { sigma_m };
+        }
+        // A ring around the object, looking down at 40 degrees, at a distance the camera's
+        // range and field of view suit: twice the object's size plus the near limit.
+        let distance = (camera.range_m.0 + 2.5 * size).max(0.25);
+        let a = k as f64 * std::f64::consts::TAU / options.views.max(1) as f64;
+        let elevation = 40f64.to_radians();
+        let eye = centre + Vec3::new(a.cos() * elevation.cos(), a.sin() * elevation.cos(), elevation.sin()) * distance;
+        let pose = looking_at(eye, centre);
+        let image = camera.render(&pose, &scene, options.seed ^ (k as u64 + 1));
+        if image.returns() > 0 {
+            seen += 1;
+        }
+        model.integrate(&image, &camera, &pose);
+        views.push((name.clone(), pose));
+    }
+    if seen == 0 {
+        return Err(UnknownError::NotSeen(options.views));
+    }
+    let points = model.surface_points();
+    if points.is_empty() {
+        return Err(UnknownError::NoSurface);
+    }
+    let mut rng = StdRng::seed_from_u64(options.seed);
+    let table_fit = fit_plane(&points, crate::perception::ransac::TABLE_THRESHOLD_M, 256, &mut rng)
+        .ok_or(UnknownError::NoTable)?
+        .oriented_toward(&(centre + Vec3::z()));
+    let object_box = remove_plane_and_box(&points, &table_fit, crate::perception::ransac::TABLE_MIN_HEIGHT_M)
+        .ok_or(UnknownError::NothingOnTable)?;
+    let search = SearchOptions { seed: options.seed, ..options.search.clone() };
+    let synthesis = synthesize(&model, &object_box, &search)?;
+    let evaluation = oracle::evaluate(
+        &RayCaster::new(&[(world_from_object, &object)]),
+        &synthesis.best.world_from_tool,
+        synthesis.best.width_m,
+        &options.fingers,
+    );
+    Ok(UnknownReport { world_from_object, model, object_box, synthesis, evaluation, views })
+}
+
+/// The chosen grasp in the object's mesh frame, for `--json`.
+pub fn grasp_json(report: &UnknownReport) -> serde_json::Value {
+    let object_from_world = report.world_from_object.inverse();
+    let best: &PreTouch = &report.synthesis.best;
+    let tool = object_from_world * best.world_from_tool;
+    let point = |p: &Pt3| {
+        let q = object_from_world * p;
+        [q.x, q.y, q.z]
+    };
+    let dir = |v: Vec3| {
+        let w = object_from_world.rotation * v;
+        [w.x, w.y, w.z]
+    };
+    let verdict = match &report.evaluation.verdict {
+        oracle::Verdict::SuccessWithPrecision => "success with precision".to_string(),
+        oracle::Verdict::Success => "success".to_string(),
+        oracle::Verdict::Failure(f) => format!("failure: {f:?}"),
+    };
+    let q = tool.rotation.coords;
+    serde_json::json!({
+        "frame": "the object's mesh frame, after scaling (metres)",
+        "contacts": best.contacts.iter().map(|c| point(&c.point)).collect::<Vec<_>>(),
+        "approach": dir(best.world_from_tool.rotation * Vec3::z()),
+        "closing": dir(best.world_from_tool.rotation * Vec3::y()),
+        "width_m": best.width_m,
+        "gripper": { "position": [tool.translation.x, tool.translation.y, tool.translation.z], "quaternion_xyzw": [q.x, q.y, q.z, q.w] },
+        "p_success": best.probability,
+        "samples_evaluated": report.synthesis.evaluated,
+        "oracle": {
+            "verdict": verdict,
+            "displacement_m": report.evaluation.displacement_m,
+            "rotation_deg": report.evaluation.rotation_rad.to_degrees(),
+        },
+    })
+}
