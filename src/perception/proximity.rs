@@ -2,7 +2,8 @@
 //! each fingertip of a pinch, cast into the p-SDF along the closing direction; a RANSAC plane
 //! fit of the hits gives the desired contact point and normal, and the patch counts only when
 //! at least 80% of its points are inliers (a contact on a plane of two surfaces, not a point).
-//! The thesis gives no inlier band; ours is 1 mm or twice the p-SDF's sigma at the hits.
+//! The thesis gives no inlier band; ours is the largest of 1 mm, one voxel (the model cannot
+//! be flatter than its grid) and twice the p-SDF's sigma at the hits.
 //!
 //! The gripper's tool frame is that of `grasp::Grasp::object_from_tcp`: z the approach, y the
 //! closing direction, the origin between the fingertips. Finger 0 stands at +y w/2 and closes
@@ -86,12 +87,13 @@ fn sense_fingertip(
             }
         }
     }
-    // The inlier band: 1 mm, or twice the model's own uncertainty at the hits where that is
-    // larger (a surface fused from noisy views is rough at that scale, and would otherwise
-    // fail the 80% rule everywhere; the uncertainty criterion, eq. 4.8, still counts it).
+    // The inlier band: 1 mm, one voxel, or twice the model's own uncertainty at the hits,
+    // whichever is largest (a surface fused from noisy views is rough at that scale, and
+    // would otherwise fail the 80% rule everywhere; the uncertainty criterion, eq. 4.8, still
+    // counts it).
     let sigmas: Vec<f64> = hits.iter().filter_map(|h| model.sample(h).map(|s| s.1)).collect();
     let mean_sigma = if sigmas.is_empty() { 0.0 } else { sigmas.iter().sum::<f64>() / sigmas.len() as f64 };
-    let threshold = PATCH_THRESHOLD_M.max(2.0 * mean_sigma);
+    let threshold = PATCH_THRESHOLD_M.max(model.voxel_m).max(2.0 * mean_sigma);
     let contact = fit_plane(&hits, threshold, PATCH_ITERATIONS, rng).map(|fit| {
         // The normal out of the object, toward the finger.
         let plane = fit.plane.oriented_along(&-closing.into_inner());

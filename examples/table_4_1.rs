@@ -1,0 +1,112 @@
+//! A table like the thesis's table 4.1: grasping unknown objects, over the project's own 15
+//! irregular test objects (`perception::objects::test_objects`), 20 attempts each with a
+//! random turn about the vertical and its own seed, judged by the oracle on the true shape:
+//! success and success with precision. Next to it the ablations: without the uncertainty
+//! criterion (w4 = 0, eq. 4.8) and from a single view (no fusion).
+//!
+//! Run: `cargo run --release --example table_4_1 [-- --attempts N]`. The last line is
+//! `table_4_1: ours <success %> | peer <success % from one view> | ratio <ours/peer>` (here the
+//! "peer" is the single-view ablation, the method without fusion).
+
+use rand::{Rng, SeedableRng, rngs::StdRng};
+use rayon::prelude::*;
+use skillasm::geom::shape::Mesh;
+use skillasm::geom::{Rot3, Vec3};
+use skillasm::grasp::criteria::Weights;
+use skillasm::perception::{DepthCamera, objects};
+use skillasm::synthesis::SearchOptions;
+use skillasm::synthesis::oracle::{Fingers, Verdict};
+use skillasm::synthesis::unknown::{UnknownOptions, grasp_unknown};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let attempts: u64 = args
+        .iter()
+        .position(|a| a == "--attempts")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20);
+    let mut sources = skillasm::diag::SourceMap::new();
+    let robot = skillasm::robot::load_builtin(&mut sources).0.expect("the built-in robot");
+    let sensors: Vec<(String, DepthCamera)> =
+        robot.cameras.iter().map(|c| (c.name.clone(), DepthCamera::of(c))).collect();
+    let full = UnknownOptions {
+        views: 8,
+        sensors,
+        noise_m: None,
+        voxel_m: 0.002,
+        truncation_m: 0.008,
+        search: SearchOptions::default(),
+        fingers: Fingers::default(),
+        seed: 1,
+    };
+    let no_uncertainty = UnknownOptions {
+        search: SearchOptions {
+            model: skillasm::grasp::criteria::SuccessModel {
+                weights: Weights::normalized([0.6, 0.1, 0.2, 0.0]).expect("weights"),
+                ..Default::default()
+            },
+            ..SearchOptions::default()
+        },
+        ..full.clone()
+    };
+    let single_view = UnknownOptions { views: 1, ..full.clone() };
+    let methods = [("fused, all criteria", &full), ("w4 = 0", &no_uncertainty), ("one view", &single_view)];
+    println!("{:<18} {:>26} {:>26} {:>26}", "object", methods[0].0, methods[1].0, methods[2].0);
+    println!("{:<18} {:>26} {:>26} {:>26}", "", "success / precise", "success / precise", "success / precise");
+    let mut totals = [[0usize; 2]; 3];
+    let mut count = 0;
+    for (name, mesh) in objects::test_objects() {
+        let mut cells = Vec::new();
+        for (m, (_, options)) in methods.iter().enumerate() {
+            let results: Vec<(bool, bool)> = (0..attempts)
+                .into_par_iter()
+                .map(|k| {
+                    let mut rng = StdRng::seed_from_u64(1000 + k);
+                    let yaw = rng.random_range(0.0..std::f64::consts::TAU);
+                    let turned = turn(&mesh, yaw);
+                    let scaled = objects::upright_scaled(&turned, 0.12).expect("a test object scales");
+                    let options = UnknownOptions { seed: 17 * k + 1, ..(*options).clone() };
+                    match grasp_unknown(&scaled, &options) {
+                        Ok(r) => match r.evaluation.verdict {
+                            Verdict::SuccessWithPrecision => (true, true),
+                            Verdict::Success => (true, false),
+                            Verdict::Failure(_) => (false, false),
+                        },
+                        Err(_) => (false, false),
+                    }
+                })
+                .collect();
+            let success = results.iter().filter(|r| r.0).count();
+            let precise = results.iter().filter(|r| r.1).count();
+            totals[m][0] += success;
+            totals[m][1] += precise;
+            cells.push(format!(
+                "{:>3.0}% / {:>3.0}%",
+                100.0 * success as f64 / attempts as f64,
+                100.0 * precise as f64 / attempts as f64
+            ));
+        }
+        count += attempts as usize;
+        println!("{name:<18} {:>26} {:>26} {:>26}", cells[0], cells[1], cells[2]);
+    }
+    let pct = |x: usize| 100.0 * x as f64 / count as f64;
+    println!(
+        "{:<18} {:>26} {:>26} {:>26}",
+        "all",
+        format!("{:>3.0}% / {:>3.0}%", pct(totals[0][0]), pct(totals[0][1])),
+        format!("{:>3.0}% / {:>3.0}%", pct(totals[1][0]), pct(totals[1][1])),
+        format!("{:>3.0}% / {:>3.0}%", pct(totals[2][0]), pct(totals[2][1]))
+    );
+    let (ours, peer) = (pct(totals[0][0]), pct(totals[2][0]));
+    println!(
+        "table_4_1: ours {ours:.1} | peer {peer:.1} | ratio {:.2}",
+        if peer > 0.0 { ours / peer } else { f64::INFINITY }
+    );
+}
+
+/// The mesh turned by `yaw` about the vertical.
+fn turn(mesh: &Mesh, yaw: f64) -> Mesh {
+    let r = Rot3::from_axis_angle(&Vec3::z_axis(), yaw);
+    Mesh { vertices: mesh.vertices.iter().map(|v| r * v).collect(), triangles: mesh.triangles.clone() }
+}
