@@ -133,7 +133,7 @@ enum Command {
         /// Print the chosen grasp as JSON (in the object's mesh frame, after scaling).
         #[arg(long)]
         json: bool,
-        /// Write an HTML page with slices of the model and the grasp (not in this version).
+        /// Write an HTML page with slices of the fused model (mean and sigma) through the grasp.
         #[arg(long)]
         report: Option<PathBuf>,
     },
@@ -592,9 +592,10 @@ fn grasp_unknown(
 ) -> ExitCode {
     use skillasm::perception::{DepthCamera, objects};
     use skillasm::synthesis::unknown::{UnknownOptions, grasp_json};
-    if report.is_some() {
-        eprintln!("error: `--report` is not available in this version of skillasm");
-        eprintln!("  = help: leave it out; `--json` prints the grasp");
+    if let Some(out) = report
+        && std::fs::canonicalize(out).ok().is_some_and(|o| std::fs::canonicalize(object).ok() == Some(o))
+    {
+        eprintln!("error: `--report {}` would write over the object's mesh", out.display());
         return ExitCode::from(1);
     }
     if !(size.is_finite() && size > 0.0) {
@@ -663,6 +664,13 @@ fn grasp_unknown(
     };
     match skillasm::synthesis::unknown::grasp_unknown(&mesh, &options) {
         Ok(found) => {
+            if let Some(out) = report {
+                let page = skillasm::synthesis::page::render(&found, &name.to_string());
+                if let Err(e) = std::fs::write(out, page) {
+                    eprintln!("error: cannot write the report `{}`: {}", out.display(), diag::io_reason(&e));
+                    return ExitCode::from(1);
+                }
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&grasp_json(&found)).unwrap_or_default());
             } else {
@@ -693,6 +701,9 @@ fn grasp_unknown(
                     e.displacement_m * 1e3,
                     e.rotation_rad.to_degrees()
                 );
+                if let Some(out) = report {
+                    println!("report: {}", out.display());
+                }
             }
             ExitCode::SUCCESS
         }

@@ -481,10 +481,17 @@ fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
     let egg = dir.join("egg.obj");
     egg_obj(&egg, false);
     let path = egg.to_str().expect("utf-8");
-    let out = skillasm(&["grasp-unknown", "--object", path]);
+    let page = dir.join("egg.html");
+    let out = skillasm(&["grasp-unknown", "--object", path, "--report", page.to_str().expect("utf-8")]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
     assert!(stdout.contains("scaled to 0.12 m, seen in 8 views (head,hand)"), "{stdout}");
+    let html = std::fs::read_to_string(&page).expect("the report is written");
+    assert!(html.starts_with("<!DOCTYPE html>") && html.matches("<svg").count() == 4, "four slices");
+    // The report never goes over the mesh.
+    let over = skillasm(&["grasp-unknown", "--object", path, "--report", path]);
+    assert_eq!(over.status.code(), Some(1));
+    assert!(text(&over.stderr).contains("would write over the object's mesh"), "{}", text(&over.stderr));
     assert!(stdout.contains("oracle on the true shape: SuccessWithPrecision"), "{stdout}");
     let json = skillasm(&["grasp-unknown", "--object", path, "--json"]);
     assert_eq!(json.status.code(), Some(0));
@@ -521,7 +528,6 @@ fn grasp_unknown_refuses_bad_objects_and_options() {
     for (args, says) in [
         (vec!["--size", "0"], "`--size 0` must be a positive number"),
         (vec!["--sensors", "head,tail"], "the robot has no camera `tail`"),
-        (vec!["--report", "x.html"], "`--report` is not available in this version"),
         (vec!["--views", "0"], "`--views` must be at least 1"),
     ] {
         let mut all = vec!["grasp-unknown", "--object", egg.to_str().unwrap()];

@@ -17,6 +17,7 @@
 //! maximum is taken with `bayes::maximize`.
 
 pub mod oracle;
+pub mod page;
 pub mod unknown;
 
 use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3};
