@@ -39,9 +39,11 @@ fn stdout_failed(e: std::io::Error) -> ! {
 /// Assembly skill programs for mobile manipulators.
 ///
 /// A `.asm` program names the parts of a product and the steps that assemble it (P.R: pick
-/// and reconfigure, P.I: pick and insert). skillasm checks programs like a compiler and draws
-/// their assembly trees. Exit codes: 0 ok, 1 the program or its inputs are wrong (diagnostics
-/// printed), 2 a run failed.
+/// and reconfigure, P.I: pick and insert). skillasm checks programs like a compiler, draws
+/// their assembly trees and state machines, plans them on the dry-run robot and runs them on
+/// the simulated one; `grasp-unknown` grasps an object nobody described. Exit codes: 0 ok, 1
+/// the program or its inputs are wrong (diagnostics printed), 2 a run failed (the failing
+/// state path printed), 130 interrupted.
 #[derive(Parser)]
 #[command(name = "skillasm", version, about, long_about)]
 struct Cli {
