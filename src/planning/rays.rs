@@ -43,41 +43,40 @@ impl RayCaster {
     /// The distance along the unit direction `dir` from `origin` to the first surface, if one
     /// lies within `max_m`.
     pub fn cast(&self, origin: &Pt3, dir: &Vec3, max_m: f64) -> Option<f64> {
-        let ray = Ray::new(*origin, *dir);
-        let mut nearest = max_m;
-        let mut hit = None;
-        for piece in &self.pieces {
-            if !piece.bounds.intersects_local_ray(&ray, nearest) {
-                continue;
-            }
-            if let Some(t) = piece.shape.cast_ray(&piece.pose, &ray, nearest, true)
-                && t <= nearest
-            {
-                nearest = t;
-                hit = Some(t);
-            }
-        }
-        hit
+        self.first(origin, dir, max_m, |p, ray, max| p.shape.cast_ray(&p.pose, ray, max, true).map(|t| (t, ())))
+            .map(|(t, ())| t)
     }
 
     /// As [`RayCaster::cast`], with the surface's outward normal where the ray meets it (for
     /// a ray starting inside a solid, the distance is 0 and the normal is not meaningful).
     pub fn cast_with_normal(&self, origin: &Pt3, dir: &Vec3, max_m: f64) -> Option<(f64, Vec3)> {
+        self.first(origin, dir, max_m, |p, ray, max| {
+            p.shape.cast_ray_and_get_normal(&p.pose, ray, max, true).map(|i| (i.time_of_impact, i.normal))
+        })
+    }
+
+    /// The nearest hit `hit` reports over the pieces whose boxes the ray crosses in range.
+    fn first<T>(
+        &self,
+        origin: &Pt3,
+        dir: &Vec3,
+        max_m: f64,
+        hit: impl Fn(&Piece, &Ray, f64) -> Option<(f64, T)>,
+    ) -> Option<(f64, T)> {
         let ray = Ray::new(*origin, *dir);
-        let mut nearest = max_m;
-        let mut hit = None;
+        let mut best: Option<(f64, T)> = None;
         for piece in &self.pieces {
+            let nearest = best.as_ref().map_or(max_m, |b| b.0);
             if !piece.bounds.intersects_local_ray(&ray, nearest) {
                 continue;
             }
-            if let Some(i) = piece.shape.cast_ray_and_get_normal(&piece.pose, &ray, nearest, true)
-                && i.time_of_impact <= nearest
+            if let Some((t, extra)) = hit(piece, &ray, nearest)
+                && t <= nearest
             {
-                nearest = i.time_of_impact;
-                hit = Some((i.time_of_impact, i.normal));
+                best = Some((t, extra));
             }
         }
-        hit
+        best
     }
 
     /// The world-frame box around every shape, or `None` for an empty caster.
