@@ -4,7 +4,8 @@
 //! (no fine stage, annealing or posture loop, so that time is per sample). Time should grow
 //! linearly; the best P(S) levels off.
 //!
-//! Run: `cargo run --release --example bench_synthesis`. The last line is
+//! Run: `cargo run --release --example bench_synthesis [-- --svg FILE]` (`--svg` also draws
+//! both curves, as figures 4.20 and 4.21 do). The last line is
 //! `synthesis: ours <ms for 200 samples> | peer 2000 | ratio <peer/ours>`, the peer figure being
 //! the thesis's 2 s for about 200 samples (fig. 4.20; a different machine and implementation).
 
@@ -16,6 +17,10 @@ use skillasm::synthesis::{SearchOptions, synthesize};
 use std::time::Instant;
 
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let svg_path = args.iter().position(|a| a == "--svg").and_then(|i| args.get(i + 1)).cloned();
+    // Per object: (samples, ms, best P).
+    let mut curves: Vec<(&str, Vec<(usize, f64, f64)>)> = Vec::new();
     let objects = [
         ("block", Shape::Box { half_extents_m: Vec3::new(0.03, 0.02, 0.04) }, Iso3::translation(0.0, 0.0, 0.04)),
         (
@@ -52,6 +57,7 @@ fn main() {
             println!("{name}: nothing on the table");
             continue;
         };
+        let mut curve = Vec::new();
         for samples in [25, 50, 100, 200, 400, 800] {
             let options =
                 SearchOptions { coarse_samples: samples, fine_samples: 0, annealing_steps: 0, ..Default::default() };
@@ -68,8 +74,59 @@ fn main() {
             if samples == 200 {
                 at_200.push(best_ms);
             }
+            curve.push((samples, best_ms, p));
+        }
+        curves.push((name, curve));
+    }
+    if let Some(path) = svg_path {
+        match std::fs::write(&path, plot(&curves)) {
+            Ok(()) => println!("curves drawn in {path}"),
+            Err(e) => eprintln!("error: cannot write {path}: {e}"),
         }
     }
     let ours = at_200.iter().copied().fold(0.0, f64::max);
     println!("synthesis: ours {ours:.1} | peer 2000 | ratio {:.1}", 2000.0 / ours);
+}
+
+/// Two panels: time against samples (fig. 4.20) and best P(S) against samples (fig. 4.21).
+fn plot(curves: &[(&str, Vec<(usize, f64, f64)>)]) -> String {
+    use std::fmt::Write as _;
+    let (w, h, pad) = (360.0, 240.0, 40.0);
+    let max_samples = curves.iter().flat_map(|c| c.1.iter().map(|p| p.0)).max().unwrap_or(1) as f64;
+    let max_ms = curves.iter().flat_map(|c| c.1.iter().map(|p| p.1)).fold(1e-9, f64::max);
+    let colours = ["#1f6fb4", "#d1495b", "#2a9d8f"];
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"11\">",
+        2.0 * (w + pad) + pad,
+        h + 2.0 * pad
+    );
+    for (panel, (title, top)) in [("time (ms)", max_ms), ("best P(S)", 1.0)].into_iter().enumerate() {
+        let x0 = pad + panel as f64 * (w + pad);
+        let _ = write!(
+            svg,
+            "<rect x=\"{x0}\" y=\"{pad}\" width=\"{w}\" height=\"{h}\" fill=\"none\" stroke=\"#999\"/>\
+             <text x=\"{x0}\" y=\"{}\">{title} against samples (0 to {max_samples:.0}; top {top:.2})</text>",
+            pad - 8.0
+        );
+        for (k, (name, points)) in curves.iter().enumerate() {
+            let colour = colours[k % colours.len()];
+            let path: Vec<String> = points
+                .iter()
+                .map(|&(n, ms, p)| {
+                    let v = if panel == 0 { ms / top } else { p / top };
+                    format!("{:.1},{:.1}", x0 + n as f64 / max_samples * w, pad + h - v * h)
+                })
+                .collect();
+            let _ = write!(
+                svg,
+                "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\"/>\
+                 <text x=\"{}\" y=\"{}\" fill=\"{colour}\">{name}</text>",
+                path.join(" "),
+                x0 + 8.0,
+                pad + 16.0 + 14.0 * k as f64
+            );
+        }
+    }
+    svg.push_str("</svg>\n");
+    svg
 }
