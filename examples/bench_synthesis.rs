@@ -16,11 +16,14 @@ use skillasm::planning::RayCaster;
 use skillasm::synthesis::{SearchOptions, synthesize};
 use std::time::Instant;
 
+/// An object's name and its (samples, ms, best P(S)) points.
+type Curve<'a> = (&'a str, Vec<(usize, f64, f64)>);
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let svg_path = args.iter().position(|a| a == "--svg").and_then(|i| args.get(i + 1)).cloned();
     // Per object: (samples, ms, best P).
-    let mut curves: Vec<(&str, Vec<(usize, f64, f64)>)> = Vec::new();
+    let mut curves: Vec<Curve> = Vec::new();
     let objects = [
         ("block", Shape::Box { half_extents_m: Vec3::new(0.03, 0.02, 0.04) }, Iso3::translation(0.0, 0.0, 0.04)),
         (
@@ -89,7 +92,7 @@ fn main() {
 }
 
 /// Two panels: time against samples (fig. 4.20) and best P(S) against samples (fig. 4.21).
-fn plot(curves: &[(&str, Vec<(usize, f64, f64)>)]) -> String {
+fn plot(curves: &[Curve]) -> String {
     use std::fmt::Write as _;
     let (w, h, pad) = (360.0, 240.0, 40.0);
     let max_samples = curves.iter().flat_map(|c| c.1.iter().map(|p| p.0)).max().unwrap_or(1) as f64;
