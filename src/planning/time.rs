@@ -194,21 +194,38 @@ fn rates(delta: &[f64], limits: &MotionLimits) -> (f64, f64) {
     (speed, accel)
 }
 
+/// One edge of a path that takes time: where it starts, its coordinate differences, and the
+/// largest rate of its path parameter and of that rate's change under the limits.
+struct Edge {
+    from: Vec<f64>,
+    delta: Vec<f64>,
+    speed: f64,
+    accel: f64,
+}
+
+/// The edges of `path` in order, zero-length ones (which take no time) left out.
+fn edges(space: &Space, path: &Path, limits: &MotionLimits) -> Vec<Edge> {
+    let n = space.dof();
+    let mut out = Vec::new();
+    for pair in path.waypoints.windows(2) {
+        let mut delta = vec![0.0; n];
+        space.difference(&pair[0], &pair[1], &mut delta);
+        let (speed, accel) = rates(&delta, limits);
+        if speed.is_finite() {
+            out.push(Edge { from: pair[0].clone(), delta, speed, accel });
+        }
+    }
+    out
+}
+
 impl Trajectory {
     /// Times `path` under `limits`, stopping at every waypoint.
     pub fn from_path(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
-        let n = space.dof();
         let mut segments = Vec::new();
         let mut t = 0.0;
-        for pair in path.waypoints.windows(2) {
-            let mut delta = vec![0.0; n];
-            space.difference(&pair[0], &pair[1], &mut delta);
-            let (speed, accel) = rates(&delta, limits);
-            if !speed.is_finite() {
-                continue; // A zero-length edge takes no time.
-            }
+        for Edge { from, delta, speed, accel } in edges(space, path, limits) {
             let profile = Profile::new(speed, accel);
-            segments.push(Segment { t0: t, from: pair[0].clone(), delta, profile });
+            segments.push(Segment { t0: t, from, delta, profile });
             t += profile.duration;
         }
         let end = path.waypoints.last().cloned().unwrap_or_default();
@@ -217,20 +234,13 @@ impl Trajectory {
 
     /// Times a dense `path` under `limits` on one profile, without stopping at waypoints.
     pub fn along(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
-        let n = space.dof();
         let mut waypoints = Vec::new();
         let mut deltas = Vec::new();
         let mut times = Vec::new();
-        for pair in path.waypoints.windows(2) {
-            let mut delta = vec![0.0; n];
-            space.difference(&pair[0], &pair[1], &mut delta);
-            let (speed, _) = rates(&delta, limits);
-            if !speed.is_finite() {
-                continue;
-            }
-            waypoints.push(pair[0].clone());
-            deltas.push(delta);
-            times.push(1.0 / speed);
+        for edge in edges(space, path, limits) {
+            waypoints.push(edge.from);
+            deltas.push(edge.delta);
+            times.push(1.0 / edge.speed);
         }
         let end = path.waypoints.last().cloned().unwrap_or_default();
         let total: f64 = times.iter().sum();
@@ -264,16 +274,10 @@ impl Trajectory {
         let mut waypoints = Vec::new();
         let mut deltas = Vec::new();
         let mut durations = Vec::new();
-        for pair in path.waypoints.windows(2) {
-            let mut delta = vec![0.0; n];
-            space.difference(&pair[0], &pair[1], &mut delta);
-            let (speed, _) = rates(&delta, limits);
-            if !speed.is_finite() {
-                continue;
-            }
-            waypoints.push(pair[0].clone());
-            deltas.push(delta);
-            durations.push(1.0 / speed);
+        for edge in edges(space, path, limits) {
+            waypoints.push(edge.from);
+            deltas.push(edge.delta);
+            durations.push(1.0 / edge.speed);
         }
         if deltas.is_empty() {
             return Trajectory { timing: Timing::Edges(Vec::new()), end };
