@@ -326,20 +326,9 @@ impl Psdf {
     /// The belief at a point by trilinear interpolation of the eight voxels around it, as
     /// (mean, sigma); `None` outside the grid's centres or where one of them was never seen.
     pub fn sample(&self, p: &Pt3) -> Option<(f64, f64)> {
-        let g = (p - self.origin) / self.voxel_m - Vec3::repeat(0.5);
-        let base = [g.x.floor(), g.y.floor(), g.z.floor()];
-        if base.iter().zip(&self.dims).any(|(b, d)| !b.is_finite() || *b < 0.0 || *b + 1.0 >= *d as f64) {
-            return None;
-        }
-        let [i, j, k] = base.map(|b| b as usize);
-        let (fx, fy, fz) = (g.x - base[0], g.y - base[1], g.z - base[2]);
         let (mut mean, mut variance) = (0.0, 0.0);
-        for corner in 0..8 {
-            let (di, dj, dk) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
-            let w = (if di == 1 { fx } else { 1.0 - fx })
-                * (if dj == 1 { fy } else { 1.0 - fy })
-                * (if dk == 1 { fz } else { 1.0 - fz });
-            let n = self.index(i + di, j + dj, k + dk);
+        for ([i, j, k], w) in self.corners(p, 0)? {
+            let n = self.index(i, j, k);
             let var = f64::from(self.variance[n]);
             if !var.is_finite() {
                 return None;
@@ -355,24 +344,12 @@ impl Psdf {
     /// of the trilinear field itself jumps from cell to cell; interpolating voxel gradients
     /// keeps the normal continuous.)
     pub fn normal(&self, p: &Pt3) -> Option<Dir3> {
-        let g = (p - self.origin) / self.voxel_m - Vec3::repeat(0.5);
-        let base = [g.x.floor(), g.y.floor(), g.z.floor()];
-        if base.iter().zip(&self.dims).any(|(b, d)| !b.is_finite() || *b < 1.0 || *b + 2.0 >= *d as f64) {
-            return None;
-        }
-        let [i, j, k] = base.map(|b| b as usize);
-        let (fx, fy, fz) = (g.x - base[0], g.y - base[1], g.z - base[2]);
         let mean = |i: usize, j: usize, k: usize| -> Option<f64> {
             let n = self.index(i, j, k);
             self.variance[n].is_finite().then(|| f64::from(self.mean[n]))
         };
         let mut gradient = Vec3::zeros();
-        for corner in 0..8 {
-            let (di, dj, dk) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
-            let w = (if di == 1 { fx } else { 1.0 - fx })
-                * (if dj == 1 { fy } else { 1.0 - fy })
-                * (if dk == 1 { fz } else { 1.0 - fz });
-            let (a, b, c) = (i + di, j + dj, k + dk);
+        for ([a, b, c], w) in self.corners(p, 1)? {
             let voxel_gradient = Vec3::new(
                 mean(a + 1, b, c)? - mean(a - 1, b, c)?,
                 mean(a, b + 1, c)? - mean(a, b - 1, c)?,
@@ -381,6 +358,24 @@ impl Psdf {
             gradient += voxel_gradient * w;
         }
         Dir3::try_new(gradient, 1e-15)
+    }
+
+    /// The eight voxels whose centres surround `p`, with their trilinear weights; `None`
+    /// unless all eight, and `margin` more voxels beyond them on every side, lie in the grid.
+    fn corners(&self, p: &Pt3, margin: usize) -> Option<[([usize; 3], f64); 8]> {
+        let g = (p - self.origin) / self.voxel_m - Vec3::repeat(0.5);
+        let base = [g.x.floor(), g.y.floor(), g.z.floor()];
+        let m = margin as f64;
+        if base.iter().zip(&self.dims).any(|(b, d)| !b.is_finite() || *b < m || *b + 1.0 + m >= *d as f64) {
+            return None;
+        }
+        let [i, j, k] = base.map(|b| b as usize);
+        let f = [g.x - base[0], g.y - base[1], g.z - base[2]];
+        Some(std::array::from_fn(|corner| {
+            let d = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+            let w = (0..3).map(|a| if d[a] == 1 { f[a] } else { 1.0 - f[a] }).product::<f64>();
+            ([i + d[0], j + d[1], k + d[2]], w)
+        }))
     }
 
     /// Casts a ray from `origin` along `dir` (unit) up to `max_m`: the first crossing from
