@@ -7,10 +7,6 @@ use skillasm::geom::{Iso3, Pt3, Vec3};
 use skillasm::perception::{DepthCamera, DepthNoise, Psdf, fuse, looking_at};
 use skillasm::planning::RayCaster;
 
-fn camera(noise: DepthNoise) -> DepthCamera {
-    DepthCamera::vga(noise)
-}
-
 #[test]
 fn fusing_two_gaussians_gives_their_normalized_product() {
     let mut rng = StdRng::seed_from_u64(3);
@@ -38,10 +34,10 @@ fn a_camera_sees_a_wall_at_its_true_depth_and_its_noise_has_the_sensor_sigma() {
     let wall = Shape::Box { half_extents_m: Vec3::new(5.0, 5.0, 0.01) };
     // The wall's near face at z = 1 in front of a camera at the origin looking along +z.
     let scene = RayCaster::new(&[(Iso3::translation(0.0, 0.0, 1.01), &wall)]);
-    let exact = camera(DepthNoise::Constant { sigma_m: 0.0 }).render(&Iso3::identity(), &scene, 1);
+    let exact = DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.0 }).render(&Iso3::identity(), &scene, 1);
     assert_eq!(exact.returns(), 640 * 480);
     assert!(exact.depth_m.iter().all(|d| (f64::from(*d) - 1.0).abs() < 1e-6), "depth is along the axis, not the ray");
-    let noisy_camera = camera(DepthNoise::Constant { sigma_m: 0.01 });
+    let noisy_camera = DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.01 });
     let noisy = noisy_camera.render(&Iso3::identity(), &scene, 7);
     let n = noisy.depth_m.len() as f64;
     let mean = noisy.depth_m.iter().map(|d| f64::from(*d)).sum::<f64>() / n;
@@ -50,7 +46,7 @@ fn a_camera_sees_a_wall_at_its_true_depth_and_its_noise_has_the_sensor_sigma() {
     assert_eq!(noisy, noisy_camera.render(&Iso3::identity(), &scene, 7), "same seed, same image");
     // Out of range: nothing.
     let far = RayCaster::new(&[(Iso3::translation(0.0, 0.0, 5.0), &wall)]);
-    assert_eq!(camera(DepthNoise::Constant { sigma_m: 0.0 }).render(&Iso3::identity(), &far, 1).returns(), 0);
+    assert_eq!(DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.0 }).render(&Iso3::identity(), &far, 1).returns(), 0);
     // Distance-dependent noise grows with the square of the depth.
     let q = DepthNoise::Quadratic { sigma_m: 0.002, at_m: 1.0 };
     assert!((q.sigma_at(2.0) - 0.008).abs() < 1e-12);
@@ -62,7 +58,7 @@ fn a_noise_free_sphere_fused_from_views_around_it_gives_its_distance_and_normal(
     let centre = Pt3::new(0.0, 0.0, 0.0);
     let sphere = Shape::Sphere { radius_m: r };
     let scene = RayCaster::new(&[(Iso3::translation(centre.x, centre.y, centre.z), &sphere)]);
-    let cam = camera(DepthNoise::Constant { sigma_m: 0.0 });
+    let cam = DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.0 });
     let voxel = 0.002;
     let truncation = 0.006;
     let mut grid = Psdf::new(Pt3::new(-0.08, -0.08, -0.08), Pt3::new(0.08, 0.08, 0.08), voxel, truncation).unwrap();
@@ -145,7 +141,7 @@ fn an_unknown_block_on_a_table_is_segmented_boxed_and_grasped() {
         skillasm::geom::Rot3::from_axis_angle(&Vec3::z_axis(), 0.35),
     );
     let scene = RayCaster::new(&[(turned, &block), (Iso3::translation(0.0, 0.0, -0.02), &table)]);
-    let cam = camera(DepthNoise::Constant { sigma_m: 0.002 });
+    let cam = DepthCamera::vga(DepthNoise::Constant { sigma_m: 0.002 });
     let mut grid = Psdf::new(Pt3::new(-0.1, -0.1, -0.02), Pt3::new(0.1, 0.1, 0.14), 0.002, 0.008).unwrap();
     for k in 0..10 {
         let a = k as f64 * std::f64::consts::TAU / 10.0;

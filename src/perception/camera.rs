@@ -105,17 +105,6 @@ impl DepthCamera {
         Vec3::new((i as f64 + 0.5 - self.cx) / self.fx, (j as f64 + 0.5 - self.cy) / self.fy, 1.0)
     }
 
-    /// The pixel a point of the optical frame falls in, if it is in front and inside the image.
-    pub fn pixel_of(&self, p: &Pt3) -> Option<(usize, usize)> {
-        if p.z <= 0.0 {
-            return None;
-        }
-        let u = self.fx * p.x / p.z + self.cx;
-        let v = self.fy * p.y / p.z + self.cy;
-        let inside = u >= 0.0 && v >= 0.0 && u < self.width as f64 && v < self.height as f64;
-        inside.then_some((u as usize, v as usize))
-    }
-
     /// Renders what the camera at `world_from_camera` sees of `scene`, with noise drawn from
     /// `seed` (each row from its own stream, so the image does not depend on threading).
     pub fn render(&self, world_from_camera: &Iso3, scene: &RayCaster, seed: u64) -> DepthImage {

@@ -91,8 +91,9 @@ fn sense_fingertip(
     // whichever is largest (a surface fused from noisy views is rough at that scale, and
     // would otherwise fail the 80% rule everywhere; the uncertainty criterion, eq. 4.8, still
     // counts it).
-    let sigmas: Vec<f64> = hits.iter().filter_map(|h| model.sample(h).map(|s| s.1)).collect();
-    let mean_sigma = if sigmas.is_empty() { 0.0 } else { sigmas.iter().sum::<f64>() / sigmas.len() as f64 };
+    let sigmas: Vec<Option<f64>> = hits.iter().map(|h| model.sample(h).map(|s| s.1)).collect();
+    let known: Vec<f64> = sigmas.iter().flatten().copied().collect();
+    let mean_sigma = if known.is_empty() { 0.0 } else { known.iter().sum::<f64>() / known.len() as f64 };
     let threshold = PATCH_THRESHOLD_M.max(model.voxel_m).max(2.0 * mean_sigma);
     let contact = fit_plane(&hits, threshold, PATCH_ITERATIONS, rng).map(|fit| {
         // The normal out of the object, toward the finger.
@@ -101,7 +102,7 @@ fn sense_fingertip(
         let count = inliers.len().max(1) as f64;
         let mean = inliers.iter().fold(Vec3::zeros(), |s, &i| s + hits[i].coords) / count;
         let distance_m = inliers.iter().map(|&i| distances[i]).sum::<f64>() / count;
-        let sigma_m = inliers.iter().filter_map(|&i| model.sample(&hits[i]).map(|s| s.1)).sum::<f64>() / count;
+        let sigma_m = inliers.iter().filter_map(|&i| sigmas[i]).sum::<f64>() / count;
         Contact {
             point: plane.project(&Pt3::from(mean)),
             normal: plane.normal,
