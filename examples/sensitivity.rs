@@ -10,9 +10,8 @@
 //! peer figure being the thesis's (grasps found up to 2 cm, none at 3 cm).
 
 use skillasm::perception::{DepthCamera, objects};
-use skillasm::synthesis::oracle::Fingers;
 use skillasm::synthesis::unknown::{UnknownOptions, grasp_unknown};
-use skillasm::synthesis::{SearchOptions, closing, grasp_point};
+use skillasm::synthesis::{closing, grasp_point};
 
 fn main() {
     let mut sources = skillasm::diag::SourceMap::new();
@@ -30,16 +29,7 @@ fn main() {
         );
         let mut reference = None;
         for noise in [0.0, 0.01, 0.02, 0.03] {
-            let options = UnknownOptions {
-                views: 8,
-                sensors: sensors.clone(),
-                noise_m: Some(noise),
-                voxel_m: 0.002,
-                truncation_m: 0.008,
-                search: SearchOptions::default(),
-                fingers: Fingers::default(),
-                seed: 1,
-            };
+            let options = UnknownOptions { noise_m: Some(noise), ..UnknownOptions::with_sensors(sensors.clone()) };
             match grasp_unknown(&mesh, &options) {
                 Ok(r) => {
                     let b = &r.synthesis.best;

@@ -15,7 +15,7 @@ use skillasm::geom::{Rot3, Vec3};
 use skillasm::grasp::criteria::Weights;
 use skillasm::perception::{DepthCamera, objects};
 use skillasm::synthesis::SearchOptions;
-use skillasm::synthesis::oracle::{Fingers, Verdict};
+use skillasm::synthesis::oracle::Verdict;
 use skillasm::synthesis::unknown::{UnknownOptions, grasp_unknown};
 
 fn main() {
@@ -30,16 +30,7 @@ fn main() {
     let robot = skillasm::robot::load_builtin(&mut sources).0.expect("the built-in robot");
     let sensors: Vec<(String, DepthCamera)> =
         robot.cameras.iter().map(|c| (c.name.clone(), DepthCamera::of(c))).collect();
-    let full = UnknownOptions {
-        views: 8,
-        sensors,
-        noise_m: None,
-        voxel_m: 0.002,
-        truncation_m: 0.008,
-        search: SearchOptions::default(),
-        fingers: Fingers::default(),
-        seed: 1,
-    };
+    let full = UnknownOptions::with_sensors(sensors);
     let no_uncertainty = UnknownOptions {
         search: SearchOptions {
             model: skillasm::grasp::criteria::SuccessModel {

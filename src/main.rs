@@ -654,16 +654,7 @@ fn grasp_unknown(
         eprintln!("error: `--sensors` names no camera");
         return ExitCode::from(1);
     }
-    let options = UnknownOptions {
-        views,
-        sensors: cameras,
-        noise_m: noise,
-        voxel_m: 0.002,
-        truncation_m: 0.008,
-        search: skillasm::synthesis::SearchOptions::default(),
-        fingers: skillasm::synthesis::oracle::Fingers::default(),
-        seed,
-    };
+    let options = UnknownOptions { views, noise_m: noise, seed, ..UnknownOptions::with_sensors(cameras) };
     match skillasm::synthesis::unknown::grasp_unknown(&mesh, &options) {
         Ok(found) => {
             if let Some(out) = report {

@@ -31,6 +31,23 @@ pub struct UnknownOptions {
     pub seed: u64,
 }
 
+impl UnknownOptions {
+    /// The defaults of `grasp-unknown` with `sensors`: 8 views, each camera's own noise, 2 mm
+    /// voxels, an 8 mm truncation band, the default search and fingers, seed 1.
+    pub fn with_sensors(sensors: Vec<(String, DepthCamera)>) -> UnknownOptions {
+        UnknownOptions {
+            views: 8,
+            sensors,
+            noise_m: None,
+            voxel_m: 0.002,
+            truncation_m: 0.008,
+            search: SearchOptions::default(),
+            fingers: Fingers::default(),
+            seed: 1,
+        }
+    }
+}
+
 /// Everything the run found.
 #[derive(Clone, Debug)]
 pub struct UnknownReport {
