@@ -218,6 +218,17 @@ fn edges(space: &Space, path: &Path, limits: &MotionLimits) -> Vec<Edge> {
     out
 }
 
+/// The edges' start points, coordinate differences and fastest durations, as columns.
+fn edge_columns(space: &Space, path: &Path, limits: &MotionLimits) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
+    let mut columns = (Vec::new(), Vec::new(), Vec::new());
+    for edge in edges(space, path, limits) {
+        columns.0.push(edge.from);
+        columns.1.push(edge.delta);
+        columns.2.push(1.0 / edge.speed);
+    }
+    columns
+}
+
 impl Trajectory {
     /// Times `path` under `limits`, stopping at every waypoint.
     pub fn from_path(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
@@ -234,14 +245,7 @@ impl Trajectory {
 
     /// Times a dense `path` under `limits` on one profile, without stopping at waypoints.
     pub fn along(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
-        let mut waypoints = Vec::new();
-        let mut deltas = Vec::new();
-        let mut times = Vec::new();
-        for edge in edges(space, path, limits) {
-            waypoints.push(edge.from);
-            deltas.push(edge.delta);
-            times.push(1.0 / edge.speed);
-        }
+        let (waypoints, deltas, times) = edge_columns(space, path, limits);
         let end = path.waypoints.last().cloned().unwrap_or_default();
         let total: f64 = times.iter().sum();
         if times.is_empty() || total.is_nan() || total <= 0.0 {
@@ -271,14 +275,7 @@ impl Trajectory {
     pub fn blended(space: &Space, path: &Path, limits: &MotionLimits) -> Trajectory {
         let n = space.dof();
         let end = path.waypoints.last().cloned().unwrap_or_default();
-        let mut waypoints = Vec::new();
-        let mut deltas = Vec::new();
-        let mut durations = Vec::new();
-        for edge in edges(space, path, limits) {
-            waypoints.push(edge.from);
-            deltas.push(edge.delta);
-            durations.push(1.0 / edge.speed);
-        }
+        let (mut waypoints, deltas, mut durations) = edge_columns(space, path, limits);
         if deltas.is_empty() {
             return Trajectory { timing: Timing::Edges(Vec::new()), end };
         }
