@@ -7,6 +7,7 @@
 pub mod assembly;
 pub mod backend;
 pub mod bayes;
+pub mod control;
 pub mod diag;
 pub mod dsl;
 pub mod exec;

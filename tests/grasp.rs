@@ -182,3 +182,168 @@ mod radio {
         }
     }
 }
+
+/// Thesis section 5.5.2: grasp synthesis for a circle known through a Gaussian posterior
+/// (eq. 5.15, fig. 5.11), on the conditional model of section 4.4.3.
+mod circle {
+    use nalgebra::{Matrix3, Point2};
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    use skillasm::grasp::criteria::SuccessModel;
+    use skillasm::synthesis::circle::{
+        Circle, CircleError, CircleModel, CirclePosterior, CircleSuccess, FingerPair, Infeasible, IntegrationGrid,
+        NelderMeadOptions, ParallelGripper2d, SynthesisOptions, conditional_success, marginal_success, synthesize,
+    };
+
+    fn model() -> CircleModel {
+        CircleModel {
+            gripper: ParallelGripper2d { max_opening_m: 0.1, fingertip_radius_m: 0.005 },
+            criteria: SuccessModel::default(),
+        }
+    }
+
+    /// Fig. 5.11's posterior as read in `synthesis::circle`: radius 1 cm at the origin,
+    /// standard deviations 1 cm, x-y correlation 0.8.
+    fn fig_5_11() -> CirclePosterior {
+        CirclePosterior::from_deviations([0.0, 0.0, 0.01], [0.01; 3], 0.8).expect("a valid posterior")
+    }
+
+    /// Fig. 5.11: the thesis reports P(S) = 0.449 with parameters it calls conservative and
+    /// does not list. With this model's (a 10 cm opening, 5 mm fingertips, the criteria's
+    /// defaults) the optimum scores 0.481 on a fine grid, and 0.405 if the 16% of the box at
+    /// r <= 0 counted as failure instead of being truncated. The bands hold ours with room
+    /// for the coarse search grid's optimum (it moves the fine value by under 0.005 between 10
+    /// and 30 nodes), and the thesis's value lies between our two readings; the literal
+    /// covariance (10 cm deviations) would give about 0.01. Whatever the parameters, the optimum
+    /// must respect the posterior's symmetries: centred on the mean, closing along the major
+    /// axis of the position's covariance (45 degrees, where the offset across the closing
+    /// line varies least), both fingers equally far out.
+    #[test]
+    fn figure_5_11_optimum() {
+        let model = model();
+        let options = SynthesisOptions { nodes_per_axis: 12, ..SynthesisOptions::default() };
+        let posterior = fig_5_11();
+        let found = synthesize(&model, &posterior, &options).expect("valid input");
+        // The search grid's value is biased up: the optimizer tucks fingers between nodes.
+        let fine = IntegrationGrid::new(&posterior, 40).expect("valid grid");
+        let p = marginal_success(&model, &fine, &found.best).expect("valid input");
+        assert!((0.44..=0.52).contains(&p), "P(S) = {p}");
+        assert!(found.probability >= p - 0.01, "search grid {} vs fine {p}", found.probability);
+        let unconditioned = p * fine.physical_fraction();
+        assert!((0.37..=0.44).contains(&unconditioned), "{unconditioned}");
+        let best = found.best;
+        let mid = best.midpoint();
+        assert!(mid.coords.norm() < 0.002, "centred: {mid}");
+        let axis_deg = best.closing_rad().to_degrees().rem_euclid(180.0);
+        assert!((axis_deg - 45.0).abs() < 5.0, "closing along {axis_deg} deg");
+        let (l, r) = (best.left.coords.norm(), best.right.coords.norm());
+        assert!((l - r).abs() < 0.002, "fingers {l} and {r} from the mean");
+        let opening = best.opening_m(&model.gripper);
+        assert!(opening <= model.gripper.max_opening_m + 1e-12 && opening > 0.06, "opening {opening}");
+    }
+
+    #[test]
+    fn a_finger_inside_the_circle_fails() {
+        let model = model();
+        let circle = Circle { center: Point2::new(0.01, -0.02), radius_m: 0.02 };
+        let rho = model.gripper.fingertip_radius_m;
+        let mut rng = StdRng::seed_from_u64(5);
+        for _ in 0..200 {
+            let angle = rng.random_range(0.0..std::f64::consts::TAU);
+            let half = circle.radius_m + rho + rng.random_range(0.0..0.02);
+            let mut fingers = FingerPair::centred(circle.center, angle, half);
+            let outside = conditional_success(&model, &circle, &fingers).expect("valid input");
+            assert!(outside.probability() > 0.0, "{outside:?}");
+            // The left fingertip pushed in, by up to the whole radius.
+            let depth = rng.random_range(1e-6..circle.radius_m);
+            let inward = (circle.center - fingers.left).normalize();
+            fingers.left += inward * (half - circle.radius_m - rho + depth);
+            let inside = conditional_success(&model, &circle, &fingers).expect("valid input");
+            assert!(
+                matches!(inside, CircleSuccess::Infeasible(Infeasible::FingerInside { finger: 0, .. })),
+                "{inside:?}"
+            );
+            assert_eq!(inside.probability(), 0.0);
+        }
+    }
+
+    /// With Σ -> 0 eq. 5.15 is the conditional model at the mean.
+    #[test]
+    fn a_tiny_covariance_integrates_to_the_conditional_model_at_the_mean() {
+        let model = model();
+        let mean = Circle { center: Point2::new(0.02, 0.01), radius_m: 0.015 };
+        let posterior = CirclePosterior::from_deviations([0.02, 0.01, 0.015], [1e-9; 3], 0.5).expect("valid");
+        let grid = IntegrationGrid::new(&posterior, 5).expect("valid grid");
+        let mut rng = StdRng::seed_from_u64(3);
+        let mut feasible = 0;
+        for _ in 0..100 {
+            let center =
+                mean.center + nalgebra::Vector2::new(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01));
+            let fingers = FingerPair::centred(center, rng.random_range(0.0..3.2), rng.random_range(0.015..0.05));
+            let at_mean = conditional_success(&model, &mean, &fingers).expect("valid input").probability();
+            let integrated = marginal_success(&model, &grid, &fingers).expect("valid input");
+            assert!((integrated - at_mean).abs() < 1e-6, "{integrated} vs {at_mean} at {fingers:?}");
+            feasible += usize::from(at_mean > 0.0);
+        }
+        assert!(feasible > 20, "only {feasible} feasible configurations tried");
+    }
+
+    /// Nelder-Mead returns the best vertex it saw, and its first simplex holds the seed.
+    #[test]
+    fn the_optimizer_never_ends_below_its_start() {
+        let model = model();
+        let options = SynthesisOptions {
+            nodes_per_axis: 8,
+            nelder_mead: NelderMeadOptions { max_evaluations: 120, ..NelderMeadOptions::default() },
+            ..SynthesisOptions::default()
+        };
+        let posterior = CirclePosterior::from_deviations([0.01, -0.005, 0.02], [0.004, 0.006, 0.003], -0.3).unwrap();
+        let found = synthesize(&model, &posterior, &options).expect("valid input");
+        assert_eq!(found.starts.len(), 2 * options.seed_directions);
+        for s in &found.starts {
+            assert!(s.probability >= s.initial_probability, "{s:?}");
+            assert!(found.probability >= s.probability);
+            let again = marginal_success(&model, &found.grid, &s.optimized).unwrap();
+            assert!((again - s.probability).abs() < 1e-12, "the reported value is the value there");
+        }
+        assert!(found.starts.iter().any(|s| s.probability > s.initial_probability + 0.01), "the search moves");
+    }
+
+    #[test]
+    fn nan_and_bad_covariances_are_errors() {
+        let model = model();
+        let bad = |m: Matrix3<f64>| CirclePosterior::new([0.0, 0.0, 0.01], m);
+        let not_pd = Matrix3::new(1e-4, 2e-4, 0.0, 2e-4, 1e-4, 0.0, 0.0, 0.0, 1e-4);
+        assert_eq!(bad(not_pd), Err(CircleError::NotPositiveDefinite));
+        assert_eq!(bad(Matrix3::zeros()), Err(CircleError::NotPositiveDefinite));
+        assert_eq!(bad(-Matrix3::identity()), Err(CircleError::NotPositiveDefinite));
+        assert!(matches!(bad(Matrix3::from_element(f64::NAN)), Err(CircleError::NotFinite { .. })));
+        let skew = Matrix3::new(1e-4, 1e-5, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4);
+        assert!(matches!(bad(skew), Err(CircleError::NotSymmetric { row: 0, column: 1, .. })));
+        assert!(matches!(
+            CirclePosterior::new([f64::NAN, 0.0, 0.01], Matrix3::identity()),
+            Err(CircleError::NotFinite { .. })
+        ));
+        assert_eq!(CirclePosterior::from_deviations([0.0; 3], [0.01; 3], 1.0), Err(CircleError::BadCorrelation(1.0)));
+        // All the mass at negative radii.
+        let negative = CirclePosterior::from_deviations([0.0, 0.0, -1.0], [0.01; 3], 0.0).unwrap();
+        assert_eq!(IntegrationGrid::new(&negative, 6), Err(CircleError::NoCircles));
+        assert_eq!(
+            CirclePosterior::from_deviations([0.0; 3], [0.01, -0.01, 0.01], 0.0),
+            Err(CircleError::BadDeviation(-0.01))
+        );
+        assert_eq!(IntegrationGrid::new(&fig_5_11(), 0), Err(CircleError::BadNodeCount(0)));
+        assert_eq!(IntegrationGrid::new(&fig_5_11(), 100_000), Err(CircleError::BadNodeCount(100_000)));
+        let grid = IntegrationGrid::new(&fig_5_11(), 6).unwrap();
+        let nan = FingerPair::from_coordinates([f64::NAN, 0.0, 0.03, 0.0]);
+        assert!(matches!(marginal_success(&model, &grid, &nan), Err(CircleError::NotFinite { .. })));
+        let circle = Circle { center: Point2::origin(), radius_m: f64::NAN };
+        let fingers = FingerPair::from_coordinates([-0.03, 0.0, 0.03, 0.0]);
+        assert!(matches!(conditional_success(&model, &circle, &fingers), Err(CircleError::NotFinite { .. })));
+        let no_opening =
+            CircleModel { gripper: ParallelGripper2d { max_opening_m: f64::NAN, ..model.gripper }, ..model };
+        assert!(matches!(
+            synthesize(&no_opening, &fig_5_11(), &SynthesisOptions::default()),
+            Err(CircleError::BadGripper { .. })
+        ));
+    }
+}

@@ -180,3 +180,122 @@ fn an_unknown_block_on_a_table_is_segmented_boxed_and_grasped() {
     let e = evaluate(&truth, &best.world_from_tool, best.width_m, &Fingers::default());
     assert_eq!(e.verdict, Verdict::SuccessWithPrecision, "{e:?}");
 }
+
+// --- The EKF circle tracker (thesis section 5.5.1) ---
+
+mod circle_tracker {
+    use super::*;
+    use nalgebra::{Matrix3, Vector2, Vector3};
+    use skillasm::perception::tracker::{ego_motion, measure, scan};
+    use skillasm::perception::{Circle, CircleTracker, ProcessNoise, ScanPlane, SegmentRules, TofNoise, TrackerError};
+
+    /// A strip of a hand camera along the horizon (the rows around the scan plane), its depth
+    /// noise growing with the square of the distance: 2 mm at 1 m.
+    fn hand_camera() -> DepthCamera {
+        DepthCamera {
+            fx: 300.0,
+            fy: 300.0,
+            cx: 160.0,
+            cy: 20.0,
+            width: 320,
+            height: 40,
+            range_m: (0.05, 2.0),
+            noise: DepthNoise::Quadratic { sigma_m: 0.002, at_m: 1.0 },
+        }
+    }
+
+    const PROCESS: ProcessNoise =
+        ProcessNoise { position_sigma_m: 0.0005, position_sigma_per_m: 0.02, radius_sigma_m: 0.0002 };
+
+    fn prior_covariance() -> Matrix3<f64> {
+        Matrix3::from_diagonal(&Vector3::new(0.03f64.powi(2), 0.03f64.powi(2), 0.015f64.powi(2)))
+    }
+
+    #[test]
+    fn a_hand_camera_approaching_a_cylinder_tracks_it_past_a_nearer_one() {
+        let (r, centre) = (0.03, Pt3::new(0.7, 0.05, 0.1));
+        let target = Shape::Cylinder { radius_m: r, half_height_m: 0.1 };
+        let other = Shape::Cylinder { radius_m: 0.04, half_height_m: 0.1 };
+        let table = Shape::Box { half_extents_m: Vec3::new(1.0, 1.0, 0.02) };
+        let scene = RayCaster::new(&[
+            (Iso3::translation(centre.x, centre.y, centre.z), &target),
+            (Iso3::translation(0.35, -0.12, 0.1), &other),
+            (Iso3::translation(0.6, 0.0, -0.02), &table),
+        ]);
+        let camera = hand_camera();
+        let plane = ScanPlane::for_camera(&camera, 0.1, 0.004);
+        let rules = SegmentRules::default();
+        // From 0.7 m to 0.25 m before the target, level at the scan height, the nearer
+        // cylinder in view on the right for the first half.
+        let pose = |k: usize| {
+            let s = k as f64 / 11.0;
+            looking_at(Pt3::new(0.45 * s, 0.03 * s - 0.02, 0.1), Pt3::new(0.7, 0.0, 0.1))
+        };
+        let first = scan(&camera.render(&pose(0), &scene, 0), &camera, &pose(0), &plane).unwrap();
+        let other_in_first = first.world_from_sensor.inverse() * Pt3::new(0.35, -0.12, 0.1);
+        let other_tangent_m = (other_in_first.coords.xy().norm_squared() - 0.04f64.powi(2)).sqrt();
+        let nearest = measure(&first, &rules, None).unwrap();
+        assert!((nearest.d1_m - other_tangent_m).abs() < 0.02, "without a prediction the nearer one is taken");
+        // The head camera's guess: 3 cm and 2 cm off, the radius 1.5 cm too large.
+        let guess = first.world_from_sensor.inverse() * Pt3::new(0.73, 0.03, 0.1);
+        let prior = Circle { x_m: guess.x, y_m: guess.y, r_m: 0.045 };
+        let noise = TofNoise { range_sigma_m: 0.004, range_sigma_per_m2: 0.01, bearing_sigma_rad: plane.bin_rad };
+        let mut tracker = CircleTracker::new(&prior, &prior_covariance(), PROCESS, noise).unwrap();
+        let mut previous = first.world_from_sensor;
+        let mut traces = Vec::new();
+        for k in 0..12 {
+            let now = scan(&camera.render(&pose(k), &scene, k as u64 + 1), &camera, &pose(k), &plane).unwrap();
+            tracker.predict(&ego_motion(&previous, &now.world_from_sensor)).unwrap();
+            previous = now.world_from_sensor;
+            let z = tracker.track(&now, &rules).unwrap();
+            for (d, theta) in [(z.d1_m, z.theta1_rad), (z.d2_m, z.theta2_rad)] {
+                let p = now.world_from_sensor * Pt3::new(d * theta.cos(), d * theta.sin(), 0.0);
+                let off_rim_m = ((p - centre).xy().norm() - r).abs();
+                assert!(off_rim_m < 0.005, "step {k}: a tangent point {} mm off the target's rim", off_rim_m * 1e3);
+            }
+            traces.push(tracker.covariance().trace());
+        }
+        // The error along the line of sight is the tangent points' shortfall (see the module's
+        // doc): at most sqrt(2 r d delta) at the farthest range seen; across it, small.
+        let truth = previous.inverse() * centre;
+        let got = tracker.circle();
+        let sight = truth.coords.xy().normalize();
+        let error = Vector2::new(got.x_m - truth.x, got.y_m - truth.y);
+        let along_m = error.dot(&sight);
+        let across_m = error.perp(&sight);
+        let shortfall_m = (2.0 * r * nearest.d1_m.max(0.7) * plane.bin_rad).sqrt();
+        assert!(
+            along_m.abs() < shortfall_m,
+            "{} mm along the line of sight (bound {} mm)",
+            along_m * 1e3,
+            shortfall_m * 1e3
+        );
+        assert!(across_m.abs() < 0.002, "{} mm across the line of sight", across_m * 1e3);
+        assert!((got.r_m - r).abs() < 0.002, "radius {} mm off", (got.r_m - r) * 1e3);
+        assert!(traces[11] < 0.25 * traces[0], "the estimate tightens as the hand closes in: {traces:?}");
+    }
+
+    #[test]
+    fn an_object_out_of_view_leaves_the_estimate_as_it_was() {
+        let cylinder = Shape::Cylinder { radius_m: 0.03, half_height_m: 0.1 };
+        let scene = RayCaster::new(&[(Iso3::translation(0.6, 0.0, 0.1), &cylinder)]);
+        let camera = hand_camera();
+        let plane = ScanPlane::for_camera(&camera, 0.1, 0.004);
+        let seeing = looking_at(Pt3::new(0.0, 0.0, 0.1), Pt3::new(1.0, 0.0, 0.1));
+        let seen = scan(&camera.render(&seeing, &scene, 3), &camera, &seeing, &plane).unwrap();
+        let prior = Circle { x_m: 0.6, y_m: 0.0, r_m: 0.03 };
+        let noise = TofNoise { range_sigma_m: 0.004, range_sigma_per_m2: 0.01, bearing_sigma_rad: plane.bin_rad };
+        let mut tracker = CircleTracker::new(&prior, &prior_covariance(), PROCESS, noise).unwrap();
+        tracker.track(&seen, &SegmentRules::default()).unwrap();
+        // The hand turns away: nothing in the plane.
+        let away = looking_at(Pt3::new(0.0, 0.0, 0.1), Pt3::new(0.0, 1.0, 0.1));
+        let empty = scan(&camera.render(&away, &scene, 4), &camera, &away, &plane).unwrap();
+        tracker.predict(&ego_motion(&seen.world_from_sensor, &empty.world_from_sensor)).unwrap();
+        let before = tracker.clone();
+        assert_eq!(tracker.track(&empty, &SegmentRules::default()), Err(TrackerError::NoSegment));
+        assert_eq!(tracker, before);
+        // Turned 90 degrees left, the object lies to the right: -y in the new frame.
+        let c = tracker.circle();
+        assert!((c.x_m).abs() < 0.01 && (c.y_m + 0.6).abs() < 0.01, "{c:?}");
+    }
+}

@@ -381,3 +381,214 @@ fn cameras_project_points_in_their_optical_frame() {
     let floor_point = world_from_camera.inverse_transform_point(&skillasm::geom::Pt3::new(1.5, 0.0, 0.0));
     assert!(head.sees(&floor_point), "{floor_point:?}");
 }
+
+/// Thesis sections 5.4.2-5.4.3: redundancy resolution (eq. 5.7) with the costs of eq. 5.8,
+/// 5.10 and 5.11 on the built-in robot, and whole-body command allocation.
+mod redundancy {
+    use super::builtin;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    use skillasm::control::redundancy::{
+        AllocationOptions, ControlError, FingerCommand, FingerGroup, RedundancyOptions, SelfCollision, Twist, allocate,
+        finger_command, gripper_joint_rates, resolve,
+    };
+    use skillasm::grasp::eigengrasp::Eigengrasp;
+    use skillasm::kinematics::bench::random_config;
+    use skillasm::kinematics::{Cost, JointLimitAvoidance, Manipulability, Mode};
+    use skillasm::robot::{Robot, virtual_velocity};
+
+    /// A stand-in for the planning scene's link distances: spheres of 8 cm about the
+    /// origins of link pairs that can meet (hand and forearm against base and mast).
+    fn sphere_distances(robot: &Robot) -> impl Fn(&[f64], &mut Vec<f64>) + '_ {
+        let id = |name: &str| robot.link_id(name).unwrap_or_else(|| panic!("link {name}")).0 as usize;
+        let pairs: Vec<(usize, usize)> = [
+            ("gripper_palm", "base_link"),
+            ("link6", "base_link"),
+            ("gripper_palm", "mast_link"),
+            ("link4", "mast_link"),
+        ]
+        .iter()
+        .map(|(a, b)| (id(a), id(b)))
+        .collect();
+        move |q: &[f64], out: &mut Vec<f64>| {
+            let mut values = robot.zero_values();
+            robot.set_chain_config(&mut values, q);
+            let poses = robot.link_poses(&values);
+            out.clear();
+            out.extend(
+                pairs.iter().map(|&(a, b)| (poses[a].translation.vector - poses[b].translation.vector).norm() - 0.16),
+            );
+        }
+    }
+
+    fn random_twist(rng: &mut StdRng) -> Twist {
+        Twist::from_fn(|r, _| if r < 3 { rng.random_range(-0.2..0.2) } else { rng.random_range(-0.5..0.5) })
+    }
+
+    /// Eq. 5.7: J q_dot = x_dot exactly away from singularities, the null-space part alone
+    /// leaves the tool still, and a small step along it lowers the summed cost.
+    #[test]
+    fn the_tool_velocity_is_kept_while_the_null_space_lowers_the_cost() {
+        let robot = builtin();
+        let chain = &robot.chain;
+        let limits = JointLimitAvoidance { alpha: 10.0, soft_fraction: 0.2 };
+        let manipulability = Manipulability { weight: 1.0 };
+        let collision = SelfCollision { distances: sphere_distances(&robot), activation_m: 0.9, weight: 1.0 };
+        let costs: [&dyn Cost; 3] = [&limits, &manipulability, &collision];
+        let total = |q: &[f64]| costs.iter().map(|c| c.value(chain, q, &chain.frames(q))).sum::<f64>();
+        let mut rng = StdRng::seed_from_u64(17);
+        let (mut exact, mut lowered) = (0, 0);
+        for mode in [Mode::WholeBody, Mode::ArmOnly] {
+            let options = RedundancyOptions { mode, ..RedundancyOptions::default() };
+            for _ in 0..40 {
+                let q = random_config(chain, Mode::WholeBody, &vec![0.0; chain.dof()], &mut rng);
+                let x_dot = random_twist(&mut rng);
+                let r = resolve(chain, &q, &x_dot, &costs, &options).expect("valid input");
+                let j = chain.jacobian(&q);
+                for k in (0..chain.dof()).filter(|&k| !mode.moves(k)) {
+                    assert_eq!(r.q_dot[k], 0.0, "{mode:?} moved coordinate {k}");
+                }
+                if r.damping > 0.0 {
+                    continue;
+                }
+                exact += 1;
+                let miss = (&j * nalgebra::DVector::from_column_slice(&r.q_dot) - x_dot).amax();
+                assert!(miss < 1e-9, "J q_dot misses x_dot by {miss}");
+                let still = &j * nalgebra::DVector::from_column_slice(&r.null_space);
+                assert!(still.amax() < 1e-9, "the null-space part moves the tool by {}", still.amax());
+                let largest = r.null_space.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if largest < 1e-6 {
+                    continue;
+                }
+                let step = 1e-4 / largest;
+                let moved: Vec<f64> = q.iter().zip(&r.null_space).map(|(a, n)| a + step * n).collect();
+                let (before, after) = (total(&q), total(&moved));
+                assert!(after < before, "{mode:?}: the null-space step raised the cost from {before} to {after}");
+                lowered += 1;
+            }
+        }
+        assert!(exact >= 60 && lowered >= 60, "{exact} undamped, {lowered} lowered of 80");
+    }
+
+    /// Eq. 5.8's chain rule through numeric distance gradients against differences of the cost.
+    #[test]
+    fn the_self_collision_gradient_is_the_chain_rule_of_eq_5_8() {
+        let robot = builtin();
+        let chain = &robot.chain;
+        let collision = SelfCollision { distances: sphere_distances(&robot), activation_m: 0.9, weight: 2.0 };
+        let mut rng = StdRng::seed_from_u64(23);
+        let mut active = 0;
+        for _ in 0..30 {
+            let q = random_config(chain, Mode::WholeBody, &vec![0.0; chain.dof()], &mut rng);
+            let frames = chain.frames(&q);
+            let mut grad = vec![0.0; q.len()];
+            collision.gradient(chain, &q, &frames, &mut grad);
+            active += usize::from(collision.value(chain, &q, &frames) > 0.0);
+            for i in 0..q.len() {
+                let (mut plus, mut minus) = (q.clone(), q.clone());
+                plus[i] += 1e-5;
+                minus[i] -= 1e-5;
+                let central = (collision.value(chain, &plus, &frames) - collision.value(chain, &minus, &frames)) / 2e-5;
+                assert!((grad[i] - central).abs() < 1e-4 * (1.0 + central.abs()), "{i}: {} vs {central}", grad[i]);
+                if i < 3 {
+                    assert!(grad[i].abs() < 1e-6, "moving the whole robot changes no link distance");
+                }
+            }
+        }
+        assert!(active >= 20, "only {active} configurations had a pair within the activation distance");
+    }
+
+    /// Section 5.4.3: the base command is eq. 3.12 of the base's part, and maps back; the
+    /// arm integrates over the cycle, clamped at its limits.
+    #[test]
+    fn allocation_round_trips_through_eq_3_12() {
+        let robot = builtin();
+        let chain = &robot.chain;
+        let options = AllocationOptions { step_s: 0.01, pressure_threshold_kpa: 20.0 };
+        let mut rng = StdRng::seed_from_u64(29);
+        for _ in 0..200 {
+            let mut q = random_config(chain, Mode::WholeBody, &vec![0.0; chain.dof()], &mut rng);
+            q[2] = rng.random_range(-7.0..7.0);
+            let q_dot: Vec<f64> = (0..chain.dof()).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let command = allocate(chain, &q, &q_dot, &[], &options).expect("valid input");
+            let b = command.base;
+            let back = virtual_velocity(q[2], [b.v_x_m_s, b.v_y_m_s, b.omega_rad_s]);
+            for k in 0..3 {
+                assert!((back[k] - q_dot[k]).abs() < 1e-12, "{k}: {} vs {}", back[k], q_dot[k]);
+            }
+            // Eq. 3.12 turns the world velocity into the base frame: same speed, same turn rate.
+            assert!((b.v_x_m_s.hypot(b.v_y_m_s) - q_dot[0].hypot(q_dot[1])).abs() < 1e-12);
+            assert_eq!(command.arm_positions_clamped.len(), chain.dof() - 3);
+            for (i, p) in command.arm_positions_clamped.iter().enumerate() {
+                let expected = chain.limits(3 + i).clamp(q[3 + i] + options.step_s * q_dot[3 + i]);
+                assert_eq!(*p, expected);
+            }
+        }
+        // At the upper limit, pushing further stays there.
+        let mut q = vec![0.0; chain.dof()];
+        q[4] = chain.limits(4).upper;
+        let mut q_dot = vec![0.0; chain.dof()];
+        q_dot[4] = 1.0;
+        let command = allocate(chain, &q, &q_dot, &[], &options).expect("valid input");
+        assert_eq!(command.arm_positions_clamped[1], chain.limits(4).upper);
+    }
+
+    #[test]
+    fn a_closing_finger_stops_past_the_pressure_threshold() {
+        let threshold = 20.0;
+        let closing = |pressure_kpa| FingerGroup { alpha_rate_per_s: 0.5, pressure_kpa };
+        assert_eq!(finger_command(&closing(5.0), threshold), FingerCommand::Move { alpha_rate_per_s: 0.5 });
+        assert_eq!(finger_command(&closing(20.0), threshold), FingerCommand::Move { alpha_rate_per_s: 0.5 });
+        assert_eq!(finger_command(&closing(20.5), threshold), FingerCommand::Stopped { pressure_kpa: 20.5 });
+        // Opening is never stopped, so the gripper can let go.
+        let opening = FingerGroup { alpha_rate_per_s: -0.5, pressure_kpa: 80.0 };
+        assert_eq!(finger_command(&opening, threshold), FingerCommand::Move { alpha_rate_per_s: -0.5 });
+
+        // Through allocation and eq. 4.18 to the joints: the stopped group's joints stand still.
+        let robot = builtin();
+        let chain = &robot.chain;
+        let options = AllocationOptions { step_s: 0.01, pressure_threshold_kpa: threshold };
+        let (q, q_dot) = (vec![0.0; chain.dof()], vec![0.0; chain.dof()]);
+        let gripper = robot.gripper.as_ref().expect("the built-in robot has a gripper");
+        let eigengrasp = Eigengrasp::of_type(gripper, "pinch").expect("the pinch grasp type");
+        for (pressure, expected) in [(5.0, 0.5 * (0.0 - 0.05)), (30.0, 0.0)] {
+            let command = allocate(chain, &q, &q_dot, &[closing(pressure)], &options).expect("valid input");
+            let rates = gripper_joint_rates(&eigengrasp, &command.gripper).expect("one group");
+            assert_eq!(rates.len(), 1);
+            assert!((rates[0] - expected).abs() < 1e-12, "pressure {pressure}: {rates:?}");
+        }
+        assert!(matches!(gripper_joint_rates(&eigengrasp, &[]), Err(ControlError::WrongLength { .. })));
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let robot = builtin();
+        let chain = &robot.chain;
+        let n = chain.dof();
+        let options = RedundancyOptions::default();
+        let mut q = vec![0.1; n];
+        let x_dot = Twist::zeros();
+        assert!(matches!(resolve(chain, &q[..4], &x_dot, &[], &options), Err(ControlError::WrongLength { .. })));
+        q[5] = f64::NAN;
+        assert!(matches!(resolve(chain, &q, &x_dot, &[], &options), Err(ControlError::NotFinite { what: "q", .. })));
+        q[5] = 0.1;
+        let nan_twist = Twist::from_element(f64::NAN);
+        assert!(matches!(resolve(chain, &q, &nan_twist, &[], &options), Err(ControlError::NotFinite { .. })));
+        let bad = RedundancyOptions { max_damping: 0.0, ..options };
+        assert!(matches!(
+            resolve(chain, &q, &x_dot, &[], &bad),
+            Err(ControlError::BadOption { name: "max_damping", .. })
+        ));
+        // At the stretched singularity the inverse is damped, not infinite.
+        let stretched = vec![0.0; n];
+        let r = resolve(chain, &stretched, &Twist::new(0.0, 0.0, 0.1, 0.0, 0.0, 0.0), &[], &options).expect("damped");
+        assert!(r.damping > 0.0 && r.q_dot.iter().all(|v| v.is_finite()));
+        let allocation = AllocationOptions { step_s: 0.0, pressure_threshold_kpa: 1.0 };
+        assert!(matches!(
+            allocate(chain, &q, &q, &[], &allocation),
+            Err(ControlError::BadOption { name: "step_s", .. })
+        ));
+        let allocation = AllocationOptions { step_s: 0.01, ..allocation };
+        let nan_finger = FingerGroup { alpha_rate_per_s: f64::NAN, pressure_kpa: 0.0 };
+        assert!(matches!(allocate(chain, &q, &q, &[nan_finger], &allocation), Err(ControlError::NotFinite { .. })));
+    }
+}

@@ -16,6 +16,7 @@
 //! entering through eq. 4.8 (the posterior over the surface is the p-SDF itself), and the
 //! maximum is taken with `bayes::maximize`.
 
+pub mod circle;
 pub mod oracle;
 pub mod page;
 pub mod unknown;

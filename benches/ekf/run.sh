@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# EKF benchmark (thesis section 5.5.1, the circle tracker) against filterpy's ExtendedKalmanFilter.
+#
+#   bash benches/ekf/run.sh
+#
+# Exports a seeded sequence (prior, F/u/Q per prediction, z/R per update, our estimates) with
+# our Rust example, runs filterpy on the same numbers, fails unless every estimate agrees to
+# 1e-9, and prints as its last line `ekf: ours <us/update> | peer <us/update> | ratio <peer/ours>`.
+# EKF_DIR=DIR keeps the exported sequence in DIR instead of a temporary folder.
+set -euo pipefail
+
+FILTERPY_VERSION=2.0.0
+NUMPY_VERSION=2.4.6
+SCIPY_VERSION=1.17.1
+MATPLOTLIB_VERSION=3.11.2
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+venv="$here/.venv"
+py="$venv/bin/python"
+
+fail() {
+    echo "ekf: error: $*" >&2
+    exit 1
+}
+
+# The peer's environment: made once, remade when the pinned versions are not there.
+if [ ! -x "$py" ]; then
+    echo "ekf: creating $venv"
+    python3 -m venv "$venv" || fail "python3 -m venv failed (on Debian: apt-get install python3-venv)"
+fi
+if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('filterpy') != '$FILTERPY_VERSION' or m.version('numpy') != '$NUMPY_VERSION' or m.version('scipy') != '$SCIPY_VERSION')" 2>/dev/null; then
+    echo "ekf: installing filterpy==$FILTERPY_VERSION numpy==$NUMPY_VERSION scipy==$SCIPY_VERSION into $venv"
+    "$venv/bin/pip" install --quiet --disable-pip-version-check \
+        "filterpy==$FILTERPY_VERSION" "numpy==$NUMPY_VERSION" "scipy==$SCIPY_VERSION" "matplotlib==$MATPLOTLIB_VERSION" \
+        || fail "pip could not install filterpy==$FILTERPY_VERSION"
+fi
+"$py" -c "from filterpy.kalman import ExtendedKalmanFilter" || fail "filterpy does not import from $venv"
+
+if [ -n "${EKF_DIR:-}" ]; then
+    dir="$EKF_DIR"
+    mkdir -p "$dir"
+else
+    dir="$(mktemp -d)"
+    trap 'rm -rf "$dir"' EXIT
+fi
+
+# Ours: the Rust example writes the sequence and times its own steps on it.
+[ -f "$root/examples/bench_ekf.rs" ] || fail "the rust side is missing: examples/bench_ekf.rs does not exist"
+echo "ekf: ours (cargo run --release --example bench_ekf -- --export $dir)"
+if ! (cd "$root" && cargo run --release --example bench_ekf -- --export "$dir") | tee "$dir/ours.log"; then
+    fail "cargo run --release --example bench_ekf failed"
+fi
+ours="$(sed -n 's/^ours: *\([0-9.eE+-]*\).*/\1/p' "$dir/ours.log" | tail -n 1)"
+[ -n "$ours" ] || fail "bench_ekf printed no 'ours: <us/update>' line"
+[ -f "$dir/ekf.json" ] || fail "bench_ekf wrote no $dir/ekf.json"
+
+# Peer: filterpy on the very same prior, motions, measurements and noise matrices.
+echo "ekf: peer (filterpy $FILTERPY_VERSION, numpy $NUMPY_VERSION)"
+"$py" "$here/peer.py" "$dir" | tee "$dir/peer.log" || fail "peer.py failed (see above: an estimate that disagrees fails it)"
+peer="$(sed -n 's/^filterpy: *\([0-9.eE+-]*\).*/\1/p' "$dir/peer.log" | tail -n 1)"
+[ -n "$peer" ] || fail "peer.py printed no 'filterpy: <us/update>' line"
+
+# Both figures are median microseconds of one filter step (predict + update).
+awk -v ours="$ours" -v peer="$peer" 'BEGIN {
+    if (ours + 0 <= 0) { print "ekf: error: ours is not a positive time: " ours > "/dev/stderr"; exit 1 }
+    printf "ekf: ours %s | peer %s | ratio %.2f\n", ours, peer, peer / ours
+}'
