@@ -427,6 +427,17 @@ fn plan(file: &Path, sequential: bool, seed: u64) -> ExitCode {
         {
             println!("  grasp {} of {} of `{}`, P(C) = {:.2}", g.index + 1, ty.grasps.len(), ty.name, g.p_task);
         }
+        if let Some(pinch) = &s.pinch {
+            let at = pinch.world_from_tool.translation;
+            println!(
+                "  pinch synthesized on the fused model: P(S) = {:.2}, {:.1} cm wide, at (x {:.3} m, y {:.3} m, z {:.3} m)",
+                pinch.probability,
+                pinch.width_m * 100.0,
+                at.x,
+                at.y,
+                at.z
+            );
+        }
         if let Some(p) = &s.platform {
             println!(
                 "  platform: pick from (x {:.2} m, y {:.2} m, θ {:.0}°), place from (x {:.2} m, y {:.2} m, θ {:.0}°), cost {:.3}",

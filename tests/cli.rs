@@ -90,11 +90,11 @@ fn missing_files_and_unbuilt_skills_say_so() {
         text(&out.stderr)
     );
     for command in ["run", "plan"] {
-        // P.U and P.T steps arrive with their issues.
-        let out = skillasm(&[command, "tests/data/check/ok/warnings.asm"]);
+        // P.T arrives with its issue; the program is refused before its P.U runs.
+        let out = skillasm(&[command, "tests/data/plan/tracked.asm"]);
         assert_eq!(out.status.code(), Some(2));
         assert!(
-            text(&out.stderr).contains("step 8 is a `P.U`, which this version of skillasm cannot run yet"),
+            text(&out.stderr).contains("step 2 is a `P.T`, which this version of skillasm cannot run yet"),
             "{}",
             text(&out.stderr)
         );

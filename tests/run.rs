@@ -29,12 +29,21 @@ fn load(path: &str) -> Program {
 
 /// Runs `program` on the simulator; returns the report and the simulator (for its truth).
 fn simulate(program: &Program, seed: u64, faults: &str) -> (RunReport, SimRobot) {
+    simulate_traced(program, seed, faults, &mut |_| {})
+}
+
+/// [`simulate`], with `sink` hearing the trace.
+fn simulate_traced(
+    program: &Program,
+    seed: u64,
+    faults: &str,
+    sink: &mut dyn FnMut(&skillasm::report::trace::Event),
+) -> (RunReport, SimRobot) {
     let options = SimOptions { seed, faults: Faults::parse(faults).expect("faults parse"), ..SimOptions::default() };
     let mut sim = SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), options).expect("sim");
     let exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", faults);
-    let report =
-        execute(&program.robot, &program.asm, &program.texts, &mut sim, &exec, &AtomicBool::new(false), &mut |_| {})
-            .expect("the program runs");
+    let report = execute(&program.robot, &program.asm, &program.texts, &mut sim, &exec, &AtomicBool::new(false), sink)
+        .expect("the program runs");
     (report, sim)
 }
 
@@ -158,4 +167,55 @@ fn with_slips_and_missed_detections_recovery_completes_at_least_18_of_20_runs_an
         "only {completed} of 20 runs completed: {:?}",
         runs.iter().filter(|r| !r.1).map(|r| r.0).collect::<Vec<_>>()
     );
+}
+
+#[test]
+fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
+    use skillasm::report::trace::{Event, Outcome};
+    let program = load("programs/duck.asm");
+    let fresh =
+        SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), SimOptions::default()).expect("sim");
+    let (_, stood, _) = fresh.truth().expect("truth").objects[0];
+    let runs: Vec<(u64, Option<String>, Vec<String>, SimRobot)> = (1..=8u64)
+        .into_par_iter()
+        .map(|seed| {
+            let mut succeeded = Vec::new();
+            let (report, sim) = simulate_traced(&program, seed, "", &mut |e| {
+                if let Event::Leave { path, outcome: Outcome::Succeeded, .. } = e
+                    && path.len() == 2
+                {
+                    succeeded.push(path[1].clone());
+                }
+            });
+            (seed, report.failure().map(|f| f.to_string()), succeeded, sim)
+        })
+        .collect();
+    let completed = runs.iter().filter(|(_, failure, _, _)| failure.is_none()).count();
+    let failures: Vec<String> =
+        runs.iter().filter_map(|(seed, f, _, _)| f.as_ref().map(|f| format!("seed {seed}: {f}"))).collect();
+    assert!(completed >= 7, "{completed} of 8 runs completed:\n{}", failures.join("\n"));
+    for (seed, failure, succeeded, sim) in &runs {
+        let (_, now, held) = sim.truth().expect("truth").objects[0];
+        assert!(!held, "seed {seed}: the duck is still in the gripper");
+        let moved = now.translation.vector - stood.translation.vector;
+        let tilt = (now.rotation * skillasm::geom::Vec3::z()).angle(&skillasm::geom::Vec3::z());
+        assert!(
+            moved.xy().norm() < 0.01 && moved.z.abs() < 0.002 && tilt < 2f64.to_radians(),
+            "seed {seed}: the duck ended {:.1} mm away, {:.1} mm up, tilted {:.1} deg",
+            moved.xy().norm() * 1e3,
+            moved.z * 1e3,
+            tilt.to_degrees()
+        );
+        if failure.is_none() {
+            let order =
+                ["ObserveObject", "SynthesizeGrasp", "CloseGripper", "LiftObject", "PlaceBack", "ReleaseObject"];
+            let mut at = 0;
+            for state in succeeded {
+                if at < order.len() && *state == order[at] {
+                    at += 1;
+                }
+            }
+            assert_eq!(at, order.len(), "seed {seed}: the trace misses a state of the pick: {succeeded:?}");
+        }
+    }
 }

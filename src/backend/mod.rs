@@ -9,8 +9,9 @@
 
 pub mod sim;
 
-use crate::assembly::PartId;
-use crate::geom::Iso3;
+use crate::assembly::{ObjectId, PartId};
+use crate::geom::{Iso3, Pt3};
+use crate::perception::DepthImage;
 use crate::planning::Trajectory;
 
 /// Why a command did not do what was asked.
@@ -23,9 +24,16 @@ pub enum Fault {
     /// Nothing was between the fingers when they closed, or the part slipped out.
     #[error("the gripper closed on nothing{}", if *.slipped { " (the part slipped)" } else { "" })]
     Empty { slipped: bool },
-    /// The camera saw no such part.
+    /// The camera saw no such part or object.
     #[error("the camera did not detect `{part}`{}", if *.in_view { "" } else { " (not in its view)" })]
     NotDetected { part: String, in_view: bool },
+    /// The fingers closed on an object but do not hold it: a finger hit it on the way in,
+    /// or the contacts are not in force closure.
+    #[error("the grasp failed: {why}")]
+    NoHold { why: String },
+    /// The robot has no camera of that index.
+    #[error("the robot has no camera {0}")]
+    NoCamera(usize),
     #[error("the trajectory is for {found} coordinates; the robot has {expected}")]
     BadTrajectory { expected: usize, found: usize },
 }
@@ -35,6 +43,8 @@ pub enum Fault {
 pub enum Grip {
     /// Open to the gripper's open posture.
     Open,
+    /// Open (or close) the fingers to this distance apart: the pre-touch posture.
+    Preshape { width_m: f64 },
     /// Close on whatever is between the fingers.
     Close,
 }
@@ -50,10 +60,12 @@ pub struct Mate {
     pub axis_in_base: crate::geom::Dir3,
 }
 
-/// What the robot reports after closing the gripper.
+/// What the robot reports holding after closing the gripper: a part, or an object nobody
+/// described.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Grasped {
-    pub part: PartId,
+pub enum Grasped {
+    Part(PartId),
+    Object(ObjectId),
 }
 
 /// Ground truth of a simulated robot: the true base pose and every part's true pose.
@@ -64,6 +76,8 @@ pub struct Truth {
     pub parts: Vec<(PartId, Iso3, bool)>,
     /// Which parts are rigidly joined: one entry per group, the parts in it.
     pub bodies: Vec<Vec<PartId>>,
+    /// (object, world pose, held by the gripper).
+    pub objects: Vec<(ObjectId, Iso3, bool)>,
 }
 
 pub trait Robot {
@@ -91,6 +105,14 @@ pub trait Robot {
     /// A part's pose in the frame of camera `camera` (by index in the robot model), as the
     /// camera measures it.
     fn detect(&mut self, part: PartId, camera: usize) -> Result<Iso3, Fault>;
+
+    /// Where an object stands, as a detector that segments it from the scene reports it: the
+    /// centre of its footprint on the supporting surface, in the frame of camera `camera`. No
+    /// shape and no orientation: the object is unknown.
+    fn detect_object(&mut self, object: ObjectId, camera: usize) -> Result<Pt3, Fault>;
+
+    /// A depth image from camera `camera`, with the sensor's noise.
+    fn depth_image(&mut self, camera: usize) -> Result<DepthImage, Fault>;
 
     /// Poses of the base since the last call, with their times: the true poses for a
     /// simulated robot, odometry for a real one. For traces.

@@ -11,18 +11,26 @@
 //!   held part moves with the gripper; released, it drops onto the table.
 //! - An insert goes home only when the held part arrives within the chamfer of its mated pose
 //!   (across the insertion axis, and in angle); otherwise it jams and the arm backs off.
+//! - Objects nobody described (`object NAME : unknown`) stand upright on the table in their
+//!   true shapes. Depth images are rendered by ray casting against the table, the obstacles,
+//!   the parts and the objects, with each camera's noise. Closing the fingers on an object is
+//!   judged by the kinematic oracle of `synthesis::oracle` on its true shape: a finger that
+//!   hits it on the way in, or contacts out of force closure, and the object is not held; held,
+//!   it is centred between the contacts (its turn is not modelled).
 //! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
 //!   view is not detected) and `base_drift` (extra heading drift per metre driven).
 //!
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
 use super::{Fault, Grasped, Grip, Mate, Robot as RobotTrait, Truth};
-use crate::assembly::{Assembly, PartId};
+use crate::assembly::{Assembly, ObjectId, PartId};
 use crate::geom::shape::Shape;
-use crate::geom::{Dir3, Iso3, Rot3, Vec3};
+use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3};
 use crate::parts::Table;
-use crate::planning::Trajectory;
+use crate::perception::{DepthCamera, DepthImage};
+use crate::planning::{RayCaster, Trajectory};
 use crate::robot::Robot;
+use crate::synthesis::oracle::{self, Fingers, Verdict};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
@@ -127,6 +135,22 @@ struct Body {
     world_from_body: Iso3,
 }
 
+/// An object nobody described: its true shape and where it stands.
+#[derive(Clone, Debug)]
+struct Object {
+    id: ObjectId,
+    name: String,
+    shape: Shape,
+    world_from_object: Iso3,
+}
+
+/// What the gripper holds: a body of parts or an object, by index.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Holding {
+    Body(usize),
+    Object(usize),
+}
+
 /// A simulated mobile manipulator in a world of parts on a table.
 pub struct SimRobot {
     model: Robot,
@@ -144,8 +168,14 @@ pub struct SimRobot {
     bodies: Vec<Body>,
     shapes: Vec<Shape>,
     names: Vec<String>,
-    /// The held body and its pose in the tool frame.
-    held: Option<(usize, Iso3)>,
+    objects: Vec<Object>,
+    obstacles: Vec<(Iso3, Shape)>,
+    /// The table as a solid box.
+    table_solid: (Iso3, Shape),
+    /// What the gripper holds and its pose in the tool frame.
+    held: Option<(Holding, Iso3)>,
+    /// How far apart the fingers stand when open.
+    opening_m: f64,
     table: Table,
     samples: Vec<(f64, [f64; 3])>,
 }
@@ -179,6 +209,23 @@ impl SimRobot {
             shapes.push(ty.shape.clone());
             names.push(part.name.clone());
         }
+        let objects = asm
+            .objects
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| {
+                let truth = world.objects.iter().find(|t| t.name == o.name)?;
+                let down = -Vec3::z_axis();
+                let pose = crate::parts::world::resting_pose(&truth.shape, &down, &truth.pose, &world.table);
+                Some(Object {
+                    id: ObjectId(i as u32),
+                    name: o.name.clone(),
+                    shape: truth.shape.clone(),
+                    world_from_object: pose,
+                })
+            })
+            .collect();
+        let obstacles = world.obstacles.iter().map(|o| (o.world_from_obstacle, o.shape.clone())).collect();
         let start = [world.robot_start.xy_m[0], world.robot_start.xy_m[1], world.robot_start.yaw_rad];
         let n_arm = model.chain.dof() - 3;
         if arm.len() != n_arm {
@@ -197,7 +244,14 @@ impl SimRobot {
             bodies,
             shapes,
             names,
+            objects,
+            obstacles,
             held: None,
+            opening_m: model.gripper.as_ref().map_or(0.0, |g| g.max_width_m),
+            table_solid: (
+                Iso3::translation(world.table.center_xy_m[0], world.table.center_xy_m[1], 0.5 * world.table.size_m.z),
+                Shape::Box { half_extents_m: world.table.size_m * 0.5 },
+            ),
             table: world.table.clone(),
             samples: vec![(0.0, start)],
         })
@@ -282,11 +336,37 @@ impl SimRobot {
         Ok(())
     }
 
-    /// Puts the held body where the tool holds it.
+    /// Puts what the gripper holds where the tool holds it.
     fn carry_held(&mut self) {
-        if let Some((b, tcp_from_body)) = self.held {
-            self.bodies[b].world_from_body = self.world_from_tcp() * tcp_from_body;
+        if let Some((holding, tcp_from_held)) = self.held {
+            let pose = self.world_from_tcp() * tcp_from_held;
+            match holding {
+                Holding::Body(b) => self.bodies[b].world_from_body = pose,
+                Holding::Object(o) => self.objects[o].world_from_object = pose,
+            }
         }
+    }
+
+    /// The world pose of camera `camera` (by index in the robot model), where it truly is.
+    fn world_from_camera(&self, camera: usize) -> Result<Iso3, Fault> {
+        let cam = self.model.cameras.get(camera).ok_or(Fault::NoCamera(camera))?;
+        let mut values = self.model.zero_values();
+        self.model.set_chain_config(&mut values, &self.true_config());
+        Ok(self.model.link_poses(&values)[cam.link.0 as usize])
+    }
+
+    /// Every true shape in the world, where it is now: the table, the parts, the objects and
+    /// the obstacles.
+    fn solids(&self) -> Vec<(Iso3, &Shape)> {
+        let mut solids = vec![(self.table_solid.0, &self.table_solid.1)];
+        for body in &self.bodies {
+            for (p, body_from_part) in &body.parts {
+                solids.push((body.world_from_body * body_from_part, &self.shapes[p.0 as usize]));
+            }
+        }
+        solids.extend(self.objects.iter().map(|o| (o.world_from_object, &o.shape)));
+        solids.extend(self.obstacles.iter().map(|(pose, shape)| (*pose, shape)));
+        solids
     }
 
     /// Whether part `p`'s shape lies between the open fingers at the tool's true pose: it
@@ -311,28 +391,83 @@ impl SimRobot {
         (fits && overlaps).then_some((ylo, yhi))
     }
 
-    /// Lowers a released body onto the table (or the floor beside it), keeping its
-    /// orientation.
-    fn settle(&mut self, b: usize) {
-        let body = &self.bodies[b];
+    /// How far a released thing of these placed shapes drops: onto the table if its centre is
+    /// over it, else to the floor; its orientation kept.
+    fn drop_m(&self, placed: &[(Iso3, &Shape)]) -> f64 {
         let mut lowest = f64::INFINITY;
         let mut centre = Vec3::zeros();
-        for (p, body_from_part) in &body.parts {
-            let world_from_part = body.world_from_body * body_from_part;
-            let down = Dir3::new_normalize(world_from_part.rotation.inverse() * Vec3::z());
-            let (lo, _) = self.shapes[p.0 as usize].support_interval(&down);
-            lowest = lowest.min(lo + world_from_part.translation.z);
-            centre += world_from_part.translation.vector;
+        for (world_from_shape, shape) in placed {
+            let down = Dir3::new_normalize(world_from_shape.rotation.inverse() * Vec3::z());
+            let (lo, _) = shape.support_interval(&down);
+            lowest = lowest.min(lo + world_from_shape.translation.z);
+            centre += world_from_shape.translation.vector;
         }
-        centre /= body.parts.len() as f64;
-        let t = &self.table;
-        let on_table = (centre.x - t.center_xy_m[0]).abs() <= 0.5 * t.size_m.x
-            && (centre.y - t.center_xy_m[1]).abs() <= 0.5 * t.size_m.y;
-        let floor = if on_table { t.top_z_m() } else { 0.0 };
-        if lowest > floor {
-            self.bodies[b].world_from_body =
-                Iso3::translation(0.0, 0.0, floor - lowest) * self.bodies[b].world_from_body;
+        centre /= placed.len().max(1) as f64;
+        let floor = if self.table.covers([centre.x, centre.y]) { self.table.top_z_m() } else { 0.0 };
+        (lowest - floor).max(0.0)
+    }
+
+    /// Lowers a released thing onto the table (or the floor beside it).
+    fn settle(&mut self, holding: Holding) {
+        match holding {
+            Holding::Body(b) => {
+                let body = &self.bodies[b];
+                let placed: Vec<(Iso3, &Shape)> =
+                    body.parts.iter().map(|(p, f)| (body.world_from_body * f, &self.shapes[p.0 as usize])).collect();
+                let dz = self.drop_m(&placed);
+                self.bodies[b].world_from_body = Iso3::translation(0.0, 0.0, -dz) * self.bodies[b].world_from_body;
+            }
+            Holding::Object(o) => {
+                let object = &self.objects[o];
+                let dz = self.drop_m(&[(object.world_from_object, &object.shape)]);
+                self.objects[o].world_from_object = Iso3::translation(0.0, 0.0, -dz) * object.world_from_object;
+            }
         }
+    }
+
+    /// Closes the fingers on an object, if one stands between them: the oracle on its true
+    /// shape decides whether it is held; held, it shifts so that the contacts sit on the tool's
+    /// closing axis, centred.
+    fn close_on_object(&mut self) -> Result<Option<usize>, Fault> {
+        let world_from_tcp = self.world_from_tcp();
+        let reach = self.opening_m + Fingers::default().approach_m;
+        for o in 0..self.objects.len() {
+            let object = &self.objects[o];
+            let caster = RayCaster::new(&[(object.world_from_object, &object.shape)]);
+            let Some((lo, hi)) = caster.bounds() else { continue };
+            let nearest = world_from_tcp.translation.vector.sup(&lo.coords).inf(&hi.coords);
+            if (nearest - world_from_tcp.translation.vector).norm() > reach {
+                continue;
+            }
+            let evaluation = oracle::evaluate(&caster, &world_from_tcp, self.opening_m, &Fingers::default());
+            match evaluation.verdict {
+                Verdict::Success | Verdict::SuccessWithPrecision => {
+                    let [a, b] = evaluation.contacts.expect("a held object has contacts");
+                    let middle = 0.5 * (a.coords + b.coords);
+                    let offset = world_from_tcp.inverse() * Pt3::from(middle);
+                    // Closing pulls the contacts' midpoint onto the tool's centre along y.
+                    let shift = world_from_tcp.rotation * Vec3::new(0.0, -offset.y, 0.0);
+                    self.objects[o].world_from_object =
+                        Iso3::translation(shift.x, shift.y, shift.z) * self.objects[o].world_from_object;
+                    return Ok(Some(o));
+                }
+                Verdict::Failure(oracle::Failure::ClosedOnNothing { .. }) => continue,
+                Verdict::Failure(oracle::Failure::ApproachCollision { finger }) => {
+                    return Err(Fault::NoHold {
+                        why: format!("finger {} hit `{}` on its way in", finger + 1, object.name),
+                    });
+                }
+                Verdict::Failure(oracle::Failure::NoForceClosure { past_cone_deg }) => {
+                    return Err(Fault::NoHold {
+                        why: format!(
+                            "the contacts on `{}` are not in force closure (the contact line leaves a friction cone by {past_cone_deg:.0} deg)",
+                            object.name
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(None)
     }
 }
 
@@ -408,19 +543,32 @@ impl RobotTrait for SimRobot {
     fn grip(&mut self, command: Grip) -> Result<Option<Grasped>, Fault> {
         self.clock_s += self.options.grip_s;
         match command {
-            Grip::Open => {
-                if let Some((b, _)) = self.held.take() {
-                    self.settle(b);
+            Grip::Open | Grip::Preshape { .. } => {
+                let max_m = self.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
+                self.opening_m = match command {
+                    Grip::Preshape { width_m } if width_m.is_finite() => width_m.clamp(0.0, max_m),
+                    _ => max_m,
+                };
+                if let Some((holding, _)) = self.held.take() {
+                    self.settle(holding);
                 }
                 Ok(None)
             }
             Grip::Close => {
-                let opening = self.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
+                let opening = self.opening_m;
                 let candidate = (0..self.shapes.len() as u32)
                     .map(PartId)
                     .find_map(|p| self.between_fingers(p, opening).map(|y| (p, y)));
                 let Some((part, (ylo, yhi))) = candidate else {
-                    return Err(Fault::Empty { slipped: false });
+                    let Some(o) = self.close_on_object()? else {
+                        return Err(Fault::Empty { slipped: false });
+                    };
+                    if self.rng.random::<f64>() < self.options.faults.grasp_slip {
+                        return Err(Fault::Empty { slipped: true });
+                    }
+                    let tcp_from_object = self.world_from_tcp().inverse() * self.objects[o].world_from_object;
+                    self.held = Some((Holding::Object(o), tcp_from_object));
+                    return Ok(Some(Grasped::Object(self.objects[o].id)));
                 };
                 if self.rng.random::<f64>() < self.options.faults.grasp_slip {
                     return Err(Fault::Empty { slipped: true });
@@ -431,8 +579,8 @@ impl RobotTrait for SimRobot {
                 let shift = world_from_tcp.rotation * Vec3::new(0.0, -0.5 * (ylo + yhi), 0.0);
                 self.bodies[b].world_from_body =
                     Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
-                self.held = Some((b, world_from_tcp.inverse() * self.bodies[b].world_from_body));
-                Ok(Some(Grasped { part }))
+                self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
+                Ok(Some(Grasped::Part(part)))
             }
         }
     }
@@ -440,12 +588,8 @@ impl RobotTrait for SimRobot {
     fn detect(&mut self, part: PartId, camera: usize) -> Result<Iso3, Fault> {
         self.clock_s += self.options.detect_s;
         let name = self.names.get(part.0 as usize).cloned().unwrap_or_default();
-        let Some(cam) = self.model.cameras.get(camera) else {
-            return Err(Fault::NotDetected { part: name, in_view: false });
-        };
-        let mut values = self.model.zero_values();
-        self.model.set_chain_config(&mut values, &self.true_config());
-        let world_from_camera = self.model.link_poses(&values)[cam.link.0 as usize];
+        let world_from_camera = self.world_from_camera(camera)?;
+        let cam = &self.model.cameras[camera];
         let Some(world_from_part) = self.world_from_part(part) else {
             return Err(Fault::NotDetected { part: name, in_view: false });
         };
@@ -473,21 +617,66 @@ impl RobotTrait for SimRobot {
         ))
     }
 
+    fn detect_object(&mut self, object: ObjectId, camera: usize) -> Result<Pt3, Fault> {
+        self.clock_s += self.options.detect_s;
+        let world_from_camera = self.world_from_camera(camera)?;
+        let Some(o) = self.objects.iter().find(|o| o.id == object) else {
+            return Err(Fault::NotDetected { part: format!("object {}", object.0 + 1), in_view: false });
+        };
+        let name = o.name.clone();
+        // The footprint's centre: the middle of the object's extent in x and y, at its foot.
+        let interval = |axis: Vec3| {
+            let in_object = Dir3::new_normalize(o.world_from_object.rotation.inverse() * axis);
+            let (lo, hi) = o.shape.support_interval(&in_object);
+            let offset = o.world_from_object.translation.vector.dot(&axis);
+            (lo + offset, hi + offset)
+        };
+        let ((xlo, xhi), (ylo, yhi), (zlo, _)) = (interval(Vec3::x()), interval(Vec3::y()), interval(Vec3::z()));
+        let foot = world_from_camera.inverse() * Pt3::new(0.5 * (xlo + xhi), 0.5 * (ylo + yhi), zlo);
+        if !self.model.cameras[camera].sees(&foot) {
+            return Err(Fault::NotDetected { part: name, in_view: false });
+        }
+        if self.rng.random::<f64>() < self.options.faults.detect_fail {
+            return Err(Fault::NotDetected { part: name, in_view: true });
+        }
+        let sigma = self.options.noise.detect_m;
+        let noise =
+            Vec3::new(gaussian(&mut self.rng, sigma), gaussian(&mut self.rng, sigma), gaussian(&mut self.rng, sigma));
+        Ok(foot + noise)
+    }
+
+    fn depth_image(&mut self, camera: usize) -> Result<DepthImage, Fault> {
+        self.clock_s += self.options.detect_s;
+        let world_from_camera = self.world_from_camera(camera)?;
+        let mut sensor = DepthCamera::of(&self.model.cameras[camera]);
+        if self.options.noise == Noise::NONE {
+            sensor.noise = crate::perception::DepthNoise::Constant { sigma_m: 0.0 };
+        }
+        let seed = self.rng.random::<u64>();
+        Ok(sensor.render(&world_from_camera, &RayCaster::new(&self.solids()), seed))
+    }
+
     fn base_samples(&mut self) -> Vec<(f64, [f64; 3])> {
         std::mem::take(&mut self.samples)
     }
 
     fn truth(&self) -> Option<Truth> {
-        let held = self.held.map(|(b, _)| b);
+        let held = self.held.map(|(h, _)| h);
         let mut parts = Vec::new();
         for (b, body) in self.bodies.iter().enumerate() {
             for (p, body_from_part) in &body.parts {
-                parts.push((*p, body.world_from_body * body_from_part, held == Some(b)));
+                parts.push((*p, body.world_from_body * body_from_part, held == Some(Holding::Body(b))));
             }
         }
         parts.sort_by_key(|(p, _, _)| *p);
         let bodies = self.bodies.iter().map(|b| b.parts.iter().map(|(p, _)| *p).collect()).collect();
-        Some(Truth { base: self.true_base, parts, bodies })
+        let objects = self
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (o.id, o.world_from_object, held == Some(Holding::Object(i))))
+            .collect();
+        Some(Truth { base: self.true_base, parts, bodies, objects })
     }
 }
 

@@ -2,8 +2,8 @@
 //! trace of every state entered and left, the base's path and where the parts are after every
 //! step. `plan` runs it on the dry-run robot, `run` on the simulated one.
 
-use crate::assembly::tasks::{StepTask, replay};
-use crate::assembly::{Assembly, PartId};
+use crate::assembly::tasks::replay;
+use crate::assembly::{Assembly, PartId, StepOp};
 use crate::backend::Robot as Backend;
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Vec3};
@@ -15,7 +15,9 @@ use crate::planning::MotionLimits;
 use crate::report::trace::{self, Event, PartState, Rect, StepInfo};
 use crate::robot::Robot;
 use crate::skills::hsm::{self, Failure, FailureKind};
-use crate::skills::{Belief, Chosen, Coordination, Env, StepContext, StepRunner, compile};
+use crate::skills::unknown::UnknownContext;
+use crate::skills::{Belief, Chosen, Context, Coordination, Env, StepContext, StepRunner, compile};
+use crate::synthesis::PreTouch;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use std::sync::atomic::AtomicBool;
@@ -60,6 +62,8 @@ pub struct StepReport {
     pub outcome: Result<(), Failure>,
     pub grasp: Option<Chosen>,
     pub platform: Option<PlatformPlan>,
+    /// The pinch a P.U synthesized (the last one, when it tried more than once).
+    pub pinch: Option<PreTouch>,
     pub duration_s: f64,
 }
 
@@ -129,17 +133,28 @@ pub fn execute(
     let mut interrupted = false;
     for (k, machine) in machines.iter().enumerate() {
         let number = k + 1;
-        let Some(task) = tasks.iter().find(|t| t.step.number() == number).cloned() else { continue };
+        let cx = match &asm.steps[k].op {
+            StepOp::PickUnknown { object, lift_m } => Context::Unknown(UnknownContext::new(*object, *lift_m)),
+            _ => match tasks.iter().find(|t| t.step.number() == number) {
+                Some(task) => Context::Known(StepContext::new(task.clone())),
+                None => continue,
+            },
+        };
         let began = env.robot.now_s();
-        let (outcome, cx) = run_step(&mut env, machine, task, interrupt, sink);
+        let (outcome, cx) = run_step(&mut env, machine, cx, interrupt, sink);
+        let (grasp, platform, pinch) = match cx {
+            Context::Known(cx) => (cx.grasp, cx.platform, None),
+            Context::Unknown(cx) => (None, None, cx.grasp),
+        };
         interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
         sink(&parts_event(&env, Some(number)));
         steps.push(StepReport {
             number,
             text: texts.get(k).cloned().unwrap_or_default(),
             duration_s: env.robot.now_s() - began,
-            grasp: cx.grasp,
-            platform: cx.platform,
+            grasp,
+            platform,
+            pinch,
             outcome,
         });
         if steps.last().is_some_and(|s| s.outcome.is_err()) {
@@ -167,10 +182,10 @@ pub fn execute(
 fn run_step(
     env: &mut Env,
     machine: &hsm::Machine<crate::skills::Skill>,
-    task: StepTask,
+    cx: Context,
     interrupt: &AtomicBool,
     sink: &mut dyn FnMut(&Event),
-) -> (Result<(), Failure>, StepContext) {
+) -> (Result<(), Failure>, Context) {
     let top = vec![machine.name.clone()];
     emit_base(env, sink);
     sink(&Event::Enter { t_s: env.robot.now_s(), path: top.clone() });
@@ -182,7 +197,7 @@ fn run_step(
             Some(o) => Event::Leave { t_s, path: path.to_vec(), outcome: traced(o) },
         });
     };
-    let mut runner = StepRunner { env, cx: StepContext::new(task), listen, interrupt };
+    let mut runner = StepRunner { env, cx, listen, interrupt };
     let mut path = top.clone();
     let outcome = hsm::run(machine, &mut path, &mut runner);
     let cx = runner.cx;
@@ -277,6 +292,22 @@ fn parts_event(env: &Env, after_step: Option<usize>) -> Event {
             footprint: footprint(&ty.shape, &pose),
             node: node_of_part(id),
             held,
+        });
+    }
+    // Objects nobody described: only the robot's ground truth knows where they are.
+    let world = asm.world.as_ref();
+    for (id, pose, held) in truth.iter().flat_map(|t| t.objects.iter()) {
+        let object = asm.object(*id);
+        let Some(shape) = world.and_then(|w| w.objects.iter().find(|o| o.name == object.name)).map(|o| &o.shape) else {
+            continue;
+        };
+        let q = pose.rotation.coords;
+        parts.push(PartState {
+            name: object.name.clone(),
+            pose: [pose.translation.x, pose.translation.y, pose.translation.z, q.x, q.y, q.z, q.w],
+            footprint: footprint(shape, pose),
+            node: object.name.clone(),
+            held: *held,
         });
     }
     Event::Parts { t_s: env.robot.now_s(), after_step, parts }

@@ -50,6 +50,17 @@ pub fn rotation_between(from: &Dir3, to: &Dir3) -> Rot3 {
     Rot3::from_axis_angle(&axis, std::f64::consts::PI)
 }
 
+/// The standard normal distribution's CDF Φ(x), by Abramowitz and Stegun 7.1.26 for erf
+/// (absolute error under 1.5e-7).
+pub fn normal_cdf(x: Real) -> Real {
+    let z = x.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * z);
+    let poly =
+        t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erf = 1.0 - poly * (-z * z).exp();
+    if x >= 0.0 { 0.5 * (1.0 + erf) } else { 0.5 * (1.0 - erf) }
+}
+
 /// A unit vector perpendicular to `v`, chosen deterministically.
 pub fn perpendicular(v: &Dir3) -> Dir3 {
     let candidates = [Vec3::x(), Vec3::y(), Vec3::z()];
@@ -77,6 +88,14 @@ mod tests {
                 return Dir3::new_normalize(v);
             }
         }
+    }
+
+    #[test]
+    fn normal_cdf_matches_known_values() {
+        assert!((normal_cdf(0.0) - 0.5).abs() < 1e-7);
+        assert!((normal_cdf(1.0) - 0.841_344_746).abs() < 2e-7);
+        assert!((normal_cdf(-1.96) - 0.024_997_895).abs() < 2e-7);
+        assert!(normal_cdf(-40.0) >= 0.0 && normal_cdf(40.0) <= 1.0);
     }
 
     #[test]

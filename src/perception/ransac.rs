@@ -269,6 +269,47 @@ pub fn remove_plane_and_box(points: &[Pt3], fit: &PlaneFit, min_height_m: f64) -
     })
 }
 
+/// The largest cluster of `points`: points are linked when they fall in the same or in
+/// neighbouring cells of a grid of side `link_m` (26-neighbourhood), and the cluster with the
+/// most points is returned. Separates an object from the specks a noisy view leaves on the
+/// table, and from things standing apart from it.
+pub fn largest_cluster(points: &[Pt3], link_m: f64) -> Vec<Pt3> {
+    use std::collections::HashMap;
+    let cell = |p: &Pt3| -> [i64; 3] { [0, 1, 2].map(|k| (p[k] / link_m).floor() as i64) };
+    let finite: Vec<&Pt3> = points.iter().filter(|p| is_finite(p)).collect();
+    let mut cells: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+    for (i, p) in finite.iter().enumerate() {
+        cells.entry(cell(p)).or_default().push(i);
+    }
+    let mut label: HashMap<[i64; 3], usize> = HashMap::new();
+    let mut sizes: Vec<usize> = Vec::new();
+    for start in cells.keys() {
+        if label.contains_key(start) {
+            continue;
+        }
+        let id = sizes.len();
+        sizes.push(0);
+        let mut stack = vec![*start];
+        label.insert(*start, id);
+        while let Some(c) = stack.pop() {
+            sizes[id] += cells[&c].len();
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        let n = [c[0] + dx, c[1] + dy, c[2] + dz];
+                        if cells.contains_key(&n) && !label.contains_key(&n) {
+                            label.insert(n, id);
+                            stack.push(n);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let Some(best) = (0..sizes.len()).max_by_key(|&i| sizes[i]) else { return Vec::new() };
+    finite.into_iter().filter(|p| label[&cell(p)] == best).copied().collect()
+}
+
 /// A box around the points above a plane, from [`remove_plane_and_box`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ObjectBox {
@@ -400,6 +441,23 @@ mod tests {
             }
         }
         hits
+    }
+
+    #[test]
+    fn the_largest_cluster_leaves_specks_and_a_far_object_out() {
+        let mut points = Vec::new();
+        for i in 0..10 {
+            for j in 0..10 {
+                points.push(Pt3::new(i as f64 * 0.004, j as f64 * 0.004, 0.02));
+            }
+        }
+        points.push(Pt3::new(0.2, 0.0, 0.02));
+        points.extend((0..20).map(|i| Pt3::new(0.5 + i as f64 * 0.004, 0.0, 0.02)));
+        points.push(Pt3::new(f64::NAN, 0.0, 0.0));
+        let cluster = largest_cluster(&points, 0.006);
+        assert_eq!(cluster.len(), 100);
+        assert!(cluster.iter().all(|p| p.x < 0.1));
+        assert!(largest_cluster(&[], 0.006).is_empty());
     }
 
     #[test]

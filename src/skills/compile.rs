@@ -70,6 +70,36 @@ pub fn grasp_object(candidates: u32) -> Machine<Skill> {
 /// Fall-backs to the next-ranked grasp allowed in one Grasp object.
 const GRASP_FALLBACKS: u32 = 8;
 
+/// P.U (thesis chapter 4). A grasp that does not hold observes and synthesizes again; a
+/// pre-grasp out of reach synthesizes again (with another seed); a failed motion to the
+/// viewing location plans another; a failed detection looks again. All bounded.
+fn pick_unknown(name: String) -> Machine<Skill> {
+    Machine::sequence(
+        name,
+        vec![
+            skill(Skill::DetectObject),
+            skill(Skill::PlanViewLocation),
+            skill(Skill::MoveJointGoal),
+            skill(Skill::ObserveObject),
+            skill(Skill::SynthesizeGrasp),
+            skill(Skill::ComputePreGraspIK),
+            skill(Skill::ControlGripperPreTouch),
+            ("MoveToPreGrasp".to_string(), State::Skill(Skill::MoveJointGoal)),
+            skill(Skill::MoveToPreTouch),
+            skill(Skill::CloseGripper),
+            skill(Skill::LiftObject),
+            skill(Skill::PlaceBack),
+            skill(Skill::ReleaseObject),
+            skill(Skill::MoveToPreGraspLinear),
+        ],
+    )
+    .recover("DetectObject", On::Failure(FailureKind::NotDetected), "DetectObject", 3)
+    .recover("PlanViewLocation", On::Failure(FailureKind::Infeasible), "PlanViewLocation", 2)
+    .recover("ObserveObject", On::Failure(FailureKind::Infeasible), "PlanViewLocation", 2)
+    .recover("ComputePreGraspIK", On::Failure(FailureKind::Infeasible), "SynthesizeGrasp", 2)
+    .recover("CloseGripper", On::Failure(FailureKind::Slipped), "ObserveObject", 2)
+}
+
 /// The machine of one step; `number` counts from 1.
 pub fn compile_step(asm: &Assembly, number: usize) -> Result<Machine<Skill>, CompileError> {
     let step = &asm.steps[number - 1];
@@ -111,9 +141,8 @@ pub fn compile_step(asm: &Assembly, number: usize) -> Result<Machine<Skill>, Com
         .recover("PickObjectA", On::Failure(FailureKind::Exhausted), "PlanPlatformLocations", 2)
         .recover("ComputeInsertPose", On::Failure(FailureKind::Exhausted), "LocateObjectB", 2)
         .recover("MoveToInsert", On::Failure(FailureKind::Jammed), "LocateObjectB", 3)),
-        StepOp::PickUnknown { .. } | StepOp::PickTracked { .. } => {
-            Err(CompileError::NotAvailable { step: number, keyword: step.keyword })
-        }
+        StepOp::PickUnknown { .. } => Ok(pick_unknown(name)),
+        StepOp::PickTracked { .. } => Err(CompileError::NotAvailable { step: number, keyword: step.keyword }),
         StepOp::Unresolved { .. } => Err(CompileError::Unresolved(number)),
     }
 }

@@ -2,7 +2,8 @@
 //! skills (Move joint goal, Move cartesian goal, Control gripper, Plan IK, Detach object,
 //! Merge assembly parts, Remove part, Update object), the hierarchical ones (Plan platform
 //! locations, Move and locate, Grasp object; figures 3.14 and 3.15) and the assembly skills
-//! P.R and P.I (figures 3.10 and 3.12). [`compile`] turns a checked program into one machine
+//! P.R and P.I (figures 3.10 and 3.12), and P.U (chapter 4: observe, fuse, synthesize, pick,
+//! place back). [`compile`] turns a checked program into one machine
 //! per step; [`StepRunner`] runs one against a [`crate::backend::Robot`].
 //!
 //! **Invariant:** skills command the robot only through the backend trait and decide only on
@@ -16,6 +17,7 @@ mod locate;
 mod motion;
 mod pick;
 mod place;
+pub mod unknown;
 
 pub use belief::Belief;
 pub use compile::compile;
@@ -67,6 +69,16 @@ pub enum Skill {
     RemoveParts,
     UpdateSubProduct,
     Lift,
+    DetectObject,
+    PlanViewLocation,
+    ObserveObject,
+    SynthesizeGrasp,
+    ComputePreGraspIK,
+    ControlGripperPreTouch,
+    MoveToPreTouch,
+    CloseGripper,
+    PlaceBack,
+    MoveToPreGraspLinear,
 }
 
 impl Skill {
@@ -95,6 +107,16 @@ impl Skill {
             Skill::RemoveParts => "RemoveParts",
             Skill::UpdateSubProduct => "UpdateSubProduct",
             Skill::Lift => "Lift",
+            Skill::DetectObject => "DetectObject",
+            Skill::PlanViewLocation => "PlanViewLocation",
+            Skill::ObserveObject => "ObserveObject",
+            Skill::SynthesizeGrasp => "SynthesizeGrasp",
+            Skill::ComputePreGraspIK => "ComputePreGraspIK",
+            Skill::ControlGripperPreTouch => "ControlGripperPreTouch",
+            Skill::MoveToPreTouch => "MoveToPreTouch",
+            Skill::CloseGripper => "CloseGripper",
+            Skill::PlaceBack => "PlaceBack",
+            Skill::MoveToPreGraspLinear => "MoveToPreGraspLinear",
         }
     }
 }
@@ -184,10 +206,17 @@ impl StepContext {
     }
 }
 
+/// The context of one step: a P.R or P.I of known parts, or a P.U.
+#[derive(Clone, Debug)]
+pub enum Context {
+    Known(StepContext),
+    Unknown(unknown::UnknownContext),
+}
+
 /// Runs the states of one step: [`hsm::Execute`] for the skills.
 pub struct StepRunner<'e, 'a, F: FnMut(&mut Env, &[String], Option<&Outcome>)> {
     pub env: &'e mut Env<'a>,
-    pub cx: StepContext,
+    pub cx: Context,
     /// Hears every state entered (`None`) and left (`Some(outcome)`).
     pub listen: F,
     pub interrupt: &'e std::sync::atomic::AtomicBool,
@@ -196,31 +225,9 @@ pub struct StepRunner<'e, 'a, F: FnMut(&mut Env, &[String], Option<&Outcome>)> {
 impl<F: FnMut(&mut Env, &[String], Option<&Outcome>)> hsm::Execute<Skill> for StepRunner<'_, '_, F> {
     fn execute(&mut self, skill: &Skill) -> Outcome {
         let env = &mut *self.env;
-        let cx = &mut self.cx;
-        match *skill {
-            Skill::PlanPlatformLocations => pick::plan_platform_locations(env, cx),
-            Skill::VerifyObject => pick::verify_object(env, cx),
-            Skill::GetInitialLocation(t) => locate::get_initial_location(env, cx, t),
-            Skill::PlanCameraPose(t) => locate::plan_camera_pose(env, cx, t),
-            Skill::MoveJointGoal => motion::move_joint_goal(env, cx),
-            Skill::LocateObject(t) => locate::locate_object(env, cx, t),
-            Skill::ComputePickCondition => pick::compute_pick_condition(env, cx),
-            Skill::ControlGripperPreGrasp => pick::control_gripper_pre_grasp(env),
-            Skill::GraspStrategy => pick::grasp_strategy(env, cx),
-            Skill::LiftObject => pick::lift_object(env, cx),
-            Skill::MoveToPrePlace => place::move_to_pre_place(env, cx),
-            Skill::PlaceDown => place::place_down(env, cx),
-            Skill::ReleaseObject => place::release_object(env),
-            Skill::DetachObject => place::detach_object(env, cx),
-            Skill::UpdateObjectPose => place::update_object_pose(env, cx),
-            Skill::MoveToPrePlaceLinear => place::move_to_pre_place_linear(env, cx),
-            Skill::ComputePreInsertIK => insert::compute_pre_insert_ik(env, cx),
-            Skill::ComputeInsertPose => insert::compute_insert_pose(env, cx),
-            Skill::MoveToPreInsert => motion::move_joint_goal(env, cx),
-            Skill::MoveToInsert => insert::move_to_insert(env, cx),
-            Skill::RemoveParts => insert::remove_parts(env, cx),
-            Skill::UpdateSubProduct => insert::update_sub_product(env, cx),
-            Skill::Lift => insert::lift(env, cx),
+        match &mut self.cx {
+            Context::Known(cx) => known(env, cx, *skill),
+            Context::Unknown(cx) => pick_unknown(env, cx, *skill),
         }
     }
 
@@ -235,6 +242,64 @@ impl<F: FnMut(&mut Env, &[String], Option<&Outcome>)> hsm::Execute<Skill> for St
     fn interrupted(&self) -> bool {
         self.interrupt.load(std::sync::atomic::Ordering::Relaxed)
     }
+}
+
+/// The skills of P.R and P.I.
+fn known(env: &mut Env, cx: &mut StepContext, skill: Skill) -> Outcome {
+    match skill {
+        Skill::PlanPlatformLocations => pick::plan_platform_locations(env, cx),
+        Skill::VerifyObject => pick::verify_object(env, cx),
+        Skill::GetInitialLocation(t) => locate::get_initial_location(env, cx, t),
+        Skill::PlanCameraPose(t) => locate::plan_camera_pose(env, cx, t),
+        Skill::MoveJointGoal => motion::move_joint_goal(env, cx),
+        Skill::LocateObject(t) => locate::locate_object(env, cx, t),
+        Skill::ComputePickCondition => pick::compute_pick_condition(env, cx),
+        Skill::ControlGripperPreGrasp => pick::control_gripper_pre_grasp(env),
+        Skill::GraspStrategy => pick::grasp_strategy(env, cx),
+        Skill::LiftObject => pick::lift_object(env, cx),
+        Skill::MoveToPrePlace => place::move_to_pre_place(env, cx),
+        Skill::PlaceDown => place::place_down(env, cx),
+        Skill::ReleaseObject => place::release_object(env),
+        Skill::DetachObject => place::detach_object(env, cx),
+        Skill::UpdateObjectPose => place::update_object_pose(env, cx),
+        Skill::MoveToPrePlaceLinear => place::move_to_pre_place_linear(env, cx),
+        Skill::ComputePreInsertIK => insert::compute_pre_insert_ik(env, cx),
+        Skill::ComputeInsertPose => insert::compute_insert_pose(env, cx),
+        Skill::MoveToPreInsert => motion::move_joint_goal(env, cx),
+        Skill::MoveToInsert => insert::move_to_insert(env, cx),
+        Skill::RemoveParts => insert::remove_parts(env, cx),
+        Skill::UpdateSubProduct => insert::update_sub_product(env, cx),
+        Skill::Lift => insert::lift(env, cx),
+        other => Err(not_in_step(other, "a P.R or P.I")),
+    }
+}
+
+/// The skills of P.U.
+fn pick_unknown(env: &mut Env, cx: &mut unknown::UnknownContext, skill: Skill) -> Outcome {
+    match skill {
+        Skill::DetectObject => unknown::detect_object(env, cx),
+        Skill::PlanViewLocation => unknown::plan_view_location(env, cx),
+        Skill::MoveJointGoal => {
+            let goal = cx.goal.clone().ok_or_else(|| infeasible("no joint goal was planned"))?;
+            motion::move_to(env, &goal)
+        }
+        Skill::ObserveObject => unknown::observe_object(env, cx),
+        Skill::SynthesizeGrasp => unknown::synthesize_grasp(env, cx),
+        Skill::ComputePreGraspIK => unknown::compute_pre_grasp_ik(env, cx),
+        Skill::ControlGripperPreTouch => unknown::control_gripper_pre_touch(env, cx),
+        Skill::MoveToPreTouch => unknown::move_to_pre_touch(env, cx),
+        Skill::CloseGripper => unknown::close_gripper(env, cx),
+        Skill::LiftObject => unknown::lift_object(env, cx),
+        Skill::PlaceBack => unknown::place_back(env, cx),
+        Skill::ReleaseObject => unknown::release_object(env, cx),
+        Skill::MoveToPreGraspLinear => unknown::move_to_pre_grasp_linear(env, cx),
+        other => Err(not_in_step(other, "a P.U")),
+    }
+}
+
+/// A skill compiled into a step it does not belong to: a bug of the compiler, reported.
+fn not_in_step(skill: Skill, step: &str) -> Failure {
+    Failure::new(FailureKind::Unsupported, format!("the state {} has no meaning in {step}", skill.name()))
 }
 
 fn infeasible(reason: impl Into<String>) -> Failure {

@@ -128,9 +128,9 @@ pub fn follow(env: &mut Env, trajectory: &Trajectory) -> Outcome {
 pub fn fault(f: Fault) -> Failure {
     let kind = match f {
         Fault::Jammed { .. } => FailureKind::Jammed,
-        Fault::Empty { .. } => FailureKind::Slipped,
+        Fault::Empty { .. } | Fault::NoHold { .. } => FailureKind::Slipped,
         Fault::NotDetected { .. } => FailureKind::NotDetected,
-        Fault::BadTrajectory { .. } => FailureKind::Unsupported,
+        Fault::BadTrajectory { .. } | Fault::NoCamera(_) => FailureKind::Unsupported,
     };
     Failure::new(kind, f.to_string())
 }

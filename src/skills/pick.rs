@@ -6,7 +6,7 @@ use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, approach_config, fault, line, raised, tool_pose};
 use super::{Chosen, Env, LIFT_M, PRE_GRASP_M, StepContext, infeasible};
 use crate::assembly::tasks::parts_below;
-use crate::backend::Grip;
+use crate::backend::{Grasped, Grip};
 use crate::geom::Iso3;
 use crate::placement::finger_links;
 use crate::placement::select::{Verdict, select};
@@ -140,10 +140,13 @@ pub fn grasp_strategy(env: &mut Env, cx: &mut StepContext) -> Outcome {
     motion::follow(env, &approach)?;
     let parts = parts_below(env.asm, node);
     match env.robot.grip(Grip::Close) {
-        Ok(Some(g)) if parts.contains(&g.part) => Ok(()),
+        Ok(Some(Grasped::Part(part))) if parts.contains(&part) => Ok(()),
         result => {
             let why = match result {
-                Ok(Some(g)) => format!("the gripper closed on `{}` instead", env.asm.part(g.part).name),
+                Ok(Some(Grasped::Part(part))) => format!("the gripper closed on `{}` instead", env.asm.part(part).name),
+                Ok(Some(Grasped::Object(object))) => {
+                    format!("the gripper closed on `{}` instead", env.asm.object(object).name)
+                }
                 Ok(None) => "the gripper closed on nothing".to_string(),
                 Err(f) => f.to_string(),
             };

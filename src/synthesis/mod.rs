@@ -12,7 +12,10 @@
 //!    from the surface (so the object is not pushed as the fingers close).
 //!
 //! Every candidate is scored by the proximity sensors of fig. 4.10 and the success model of
-//! eq. 4.5-4.9; the objective is eq. 2.18's expected force closure, the p-SDF's uncertainty
+//! eq. 4.5-4.9, times the chance that both fingers come down to the pre-touch pose without
+//! touching anything (beyond the thesis, which leaves the approach to its real fingers'
+//! sensors: the least Φ(μ/σ) of the p-SDF over points of the volume each finger sweeps on its
+//! way in from the pre-grasp pose, points never observed carrying no evidence); the objective is eq. 2.18's expected force closure, the p-SDF's uncertainty
 //! entering through eq. 4.8 (the posterior over the surface is the p-SDF itself), and the
 //! maximum is taken with `bayes::maximize`.
 
@@ -41,6 +44,11 @@ pub struct SearchOptions {
     /// usable length (and never below the pad's half height over the table).
     pub depth_m: f64,
     pub tips: Fingertips,
+    /// How far a finger reaches out from its pad, away from the other finger, and how far
+    /// back along the approach the pre-grasp pose lies: the volume a finger sweeps on its way
+    /// in. `approach_m = 0` leaves the approach unchecked.
+    pub finger_thickness_m: f64,
+    pub approach_m: f64,
     pub model: SuccessModel,
     pub seed: u64,
 }
@@ -54,6 +62,8 @@ impl Default for SearchOptions {
             max_width_m: 0.1,
             depth_m: 0.05,
             tips: Fingertips::default(),
+            finger_thickness_m: 0.01,
+            approach_m: oracle::Fingers::default().approach_m,
             model: SuccessModel::default(),
             seed: 1,
         }
@@ -124,10 +134,47 @@ fn score(
     let criteria_box = BoxForCriteria { center: object.center(), largest_side_m: object.largest_side_m() };
     match evaluate_pinch(&contacts, &criteria_box, &options.model) {
         Ok(Success::Feasible(s)) => {
-            Some(PreTouch { world_from_tool: *tool, width_m: width, probability: s.probability, contacts })
+            let probability = s.probability * approach_free(f, tool, width, options);
+            (probability > 0.0).then_some(PreTouch { world_from_tool: *tool, width_m: width, probability, contacts })
         }
         _ => None,
     }
+}
+
+/// Sample spacing of a finger's swept volume along the approach.
+const SWEEP_STEP_M: f64 = 0.003;
+
+/// The chance that neither finger meets the surface on its way in: the least Φ(μ/σ) over a
+/// grid of points of each finger's box (the pad's side across, `finger_thickness_m` out)
+/// swept from `approach_m` back along the approach to the pre-touch pose. A point inside
+/// the surface (μ < 0) with certainty gives 0; one the model never observed is skipped.
+fn approach_free(f: &Psdf, world_from_tool: &Iso3, width_m: f64, options: &SearchOptions) -> f64 {
+    if options.approach_m <= 0.0 {
+        return 1.0;
+    }
+    let half_pad = 0.5 * options.tips.pad_m;
+    let steps = (options.approach_m / SWEEP_STEP_M).ceil() as usize;
+    let mut free: f64 = 1.0;
+    for side in [1.0, -1.0] {
+        for across in [-half_pad, 0.0, half_pad] {
+            for out in [0.0, 0.5, 1.0] {
+                let y = side * (0.5 * width_m + out * options.finger_thickness_m);
+                for k in 0..=steps {
+                    let z = half_pad - k as f64 * (options.approach_m + options.tips.pad_m) / steps as f64;
+                    let p = match f.sample(&(world_from_tool * Pt3::new(across, y, z))) {
+                        Some((mu, sigma)) if sigma > 0.0 => crate::geom::normal_cdf(mu / sigma),
+                        Some((mu, _)) => f64::from(mu > 0.0),
+                        // Never observed: no evidence either way. (Counting it as even odds
+                        // halves P(S) of nearly every pinch, for the shadow under an object's
+                        // sides and the table's inside, and picks no better grasps.)
+                        None => continue,
+                    };
+                    free = free.min(p);
+                }
+            }
+        }
+    }
+    free
 }
 
 /// Section 4.6.3 on the p-SDF `f` of one object standing in `object` (its box from the

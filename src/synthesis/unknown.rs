@@ -7,6 +7,7 @@ use super::oracle::{self, Evaluation, Fingers};
 use super::{PreTouch, SearchOptions, Synthesis, synthesize};
 use crate::geom::shape::{Mesh, Shape};
 use crate::geom::{Iso3, Pt3, Vec3};
+use crate::perception::ransac::largest_cluster;
 use crate::perception::{DepthCamera, DepthNoise, ObjectBox, Psdf, fit_plane, looking_at, remove_plane_and_box};
 use crate::planning::RayCaster;
 use rand::SeedableRng;
@@ -126,18 +127,8 @@ pub fn grasp_unknown(mesh: &Mesh, options: &UnknownOptions) -> Result<UnknownRep
     if seen == 0 {
         return Err(UnknownError::NotSeen(options.views));
     }
-    let points = model.surface_points();
-    if points.is_empty() {
-        return Err(UnknownError::NoSurface);
-    }
-    let mut rng = StdRng::seed_from_u64(options.seed);
-    let table_fit = fit_plane(&points, crate::perception::ransac::TABLE_THRESHOLD_M, 256, &mut rng)
-        .ok_or(UnknownError::NoTable)?
-        .oriented_toward(&(centre + Vec3::z()));
-    let object_box = remove_plane_and_box(&points, &table_fit, crate::perception::ransac::TABLE_MIN_HEIGHT_M)
-        .ok_or(UnknownError::NothingOnTable)?;
     let search = SearchOptions { seed: options.seed, ..options.search.clone() };
-    let synthesis = synthesize(&model, &object_box, &search)?;
+    let (object_box, synthesis) = grasp_on_table(&model, &(centre + Vec3::z()), &search)?;
     let evaluation = oracle::evaluate(
         &RayCaster::new(&[(world_from_object, &object)]),
         &synthesis.best.world_from_tool,
@@ -145,6 +136,37 @@ pub fn grasp_unknown(mesh: &Mesh, options: &UnknownOptions) -> Result<UnknownRep
         &options.fingers,
     );
     Ok(UnknownReport { world_from_object, model, object_box, synthesis, evaluation, views })
+}
+
+/// Surface points closer than this belong to one cluster (at least two voxels).
+const CLUSTER_LINK_M: f64 = 0.005;
+
+/// From a fused model of an object on a table to a pinch: the table plane fitted by RANSAC
+/// (its normal toward `above`), everything standing on it boxed, and the search of section
+/// 4.6.3 run in that box. Everything above the table inside the model's grid counts as the
+/// object.
+pub fn grasp_on_table(
+    model: &Psdf,
+    above: &Pt3,
+    search: &SearchOptions,
+) -> Result<(ObjectBox, Synthesis), UnknownError> {
+    let points = model.surface_points();
+    if points.is_empty() {
+        return Err(UnknownError::NoSurface);
+    }
+    let mut rng = StdRng::seed_from_u64(search.seed);
+    let table_fit = fit_plane(&points, crate::perception::ransac::TABLE_THRESHOLD_M, 256, &mut rng)
+        .ok_or(UnknownError::NoTable)?
+        .oriented_toward(above);
+    // The object is the largest cluster standing on the table: specks of noise and anything
+    // standing apart are left out of its box.
+    let min_height_m = crate::perception::ransac::TABLE_MIN_HEIGHT_M;
+    let above: Vec<Pt3> =
+        points.iter().filter(|p| table_fit.plane.signed_distance(p) > min_height_m).copied().collect();
+    let object = largest_cluster(&above, CLUSTER_LINK_M.max(2.0 * model.voxel_m));
+    let object_box = remove_plane_and_box(&object, &table_fit, min_height_m).ok_or(UnknownError::NothingOnTable)?;
+    let synthesis = synthesize(model, &object_box, search)?;
+    Ok((object_box, synthesis))
 }
 
 /// The chosen grasp in the object's mesh frame, for `--json`.
