@@ -592,3 +592,253 @@ mod redundancy {
         assert!(matches!(allocate(chain, &q, &q, &[nan_finger], &allocation), Err(ControlError::NotFinite { .. })));
     }
 }
+
+/// Thesis eq. 5.8 on the real planning scene: the self-collision distances of the built-in
+/// robot's `planning::Scene` (parry between its link shapes), and redundancy resolution that
+/// lowers the self-collision cost they give.
+mod scene_self_distances {
+    use super::builtin;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    use skillasm::control::redundancy::{LinkDistances, RedundancyOptions, SelfCollision, Twist, resolve};
+    use skillasm::kinematics::{Cost, Mode};
+    use skillasm::placement::open_hand_values;
+    use skillasm::planning::{Contact, Entity, Scene, SceneSelfDistances};
+    use skillasm::robot::{LinkId, Robot};
+
+    /// The arm's seven joints bent so that the forearm folds back over the shoulder and the
+    /// hand comes back beside the mast and the head, 4 to 5 cm from them, touching nothing.
+    const FOLDED: [f64; 7] = [0.0, 0.5, 0.0, 2.0, 0.0, 1.0, 0.0];
+    /// Folded the other way, deep into the mast.
+    const INTO_THE_MAST: [f64; 7] = [0.0, -1.5, 0.0, -2.0, 0.0, -1.5, 0.0];
+
+    fn whole_body(robot: &Robot, base: [f64; 3], arm: &[f64; 7]) -> Vec<f64> {
+        let mut q = base.to_vec();
+        q.extend_from_slice(arm);
+        assert_eq!(q.len(), robot.chain.dof());
+        q
+    }
+
+    fn distance_of(robot: &Robot, scene: &Scene, q: &[f64], a: &str, b: &str) -> f64 {
+        let id = |name: &str| robot.link_id(name).unwrap_or_else(|| panic!("link {name}"));
+        let (a, b) = (id(a).min(id(b)), id(a).max(id(b)));
+        let adapter = SceneSelfDistances::new(robot, scene, open_hand_values(robot));
+        let k = adapter.pairs().iter().position(|&p| p == (a, b)).expect("a checked pair");
+        let mut out = Vec::new();
+        adapter.distances(q, &mut out);
+        out[k]
+    }
+
+    /// CP is exactly the link pairs with shapes that the scene does not allow to touch, in
+    /// increasing order; at the zero configuration every one is apart, some by distances
+    /// worked out by hand from the URDF.
+    #[test]
+    fn the_pairs_are_the_checked_ones_and_all_apart_at_zero() {
+        let robot = builtin();
+        let scene = Scene::new(&robot);
+        let pairs = scene.self_pairs();
+        let mut checker = scene.checker(&robot);
+        assert_eq!(checker.self_pairs(), pairs);
+        assert!(pairs.windows(2).all(|w| w[0] < w[1]), "the pairs are sorted and distinct");
+        let shaped: Vec<LinkId> = (0..robot.links.len())
+            .map(|i| LinkId(i as u32))
+            .filter(|&l| !robot.link(l).collisions.is_empty())
+            .collect();
+        for (k, &a) in shaped.iter().enumerate() {
+            for &b in &shaped[k + 1..] {
+                let allowed = scene.is_allowed(Entity::Link(a), Entity::Link(b));
+                assert_eq!(pairs.contains(&(a, b)), !allowed, "{} and {}", robot.link(a).name, robot.link(b).name);
+            }
+        }
+        for (a, b) in [("link1", "link2"), ("link6", "link7"), ("finger_left", "finger_right"), ("base_link", "link1")]
+        {
+            let (a, b) = (robot.link_id(a).expect("link"), robot.link_id(b).expect("link"));
+            assert!(!pairs.contains(&(a.min(b), a.max(b))), "joined links are not measured");
+        }
+
+        let values = open_hand_values(&robot);
+        let mut out = Vec::new();
+        checker.self_distances(&values, &mut out);
+        assert_eq!(out.len(), pairs.len());
+        for (&(a, b), d) in pairs.iter().zip(&out) {
+            assert!(d.is_finite() && *d > 0.0, "{} and {} at {d}", robot.link(a).name, robot.link(b).name);
+        }
+        assert_eq!(checker.first_contact(&values), None);
+        // Same buffer again: refilled in place, not reallocated.
+        let before = out.as_ptr();
+        checker.self_distances(&values, &mut out);
+        assert_eq!(out.as_ptr(), before);
+
+        // The arm stands upright at x = 0.2 m on the pedestal (top at 0.55 m); link2's
+        // cylinder (radius 0.065 m) starts at z = 0.8605 m; the mast's face is at x = -0.15 m;
+        // the base's box top at 0.3 m.
+        let zero = vec![0.0; robot.chain.dof()];
+        for (a, b, expected) in [
+            ("mast_link", "link2", 0.2 - 0.065 + 0.15),
+            ("pedestal_link", "link2", 0.8605 - 0.55),
+            ("base_link", "link2", 0.8605 - 0.3),
+        ] {
+            let d = distance_of(&robot, &scene, &zero, a, b);
+            assert!((d - expected).abs() < 1e-9, "{a} to {b}: {d} vs {expected}");
+        }
+        let adapter = SceneSelfDistances::new(&robot, &scene, values);
+        let mut through = Vec::new();
+        adapter.distances(&zero, &mut through);
+        assert_eq!(through, out, "the adapter measures what the checker does");
+    }
+
+    /// Folding the arm brings the hand toward the base's rigid body (base, mast, head,
+    /// pedestal); moving the whole robot changes no distance; folded into the mast, the pair
+    /// the collision checker reports touching is at distance 0.
+    #[test]
+    fn the_distances_shrink_as_the_arm_folds_toward_the_base() {
+        let robot = builtin();
+        let scene = Scene::new(&robot);
+        let adapter = SceneSelfDistances::new(&robot, &scene, open_hand_values(&robot));
+        let base_body = robot.rigid_group(robot.root);
+        let hand = robot.rigid_group(robot.chain.arm.tip);
+        let hand_to_base = |out: &[f64]| {
+            adapter
+                .pairs()
+                .iter()
+                .zip(out)
+                .filter(|((a, b), _)| base_body.contains(a) && hand.contains(b))
+                .map(|(_, d)| *d)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (mut upright, mut folded) = (Vec::new(), Vec::new());
+        adapter.distances(&whole_body(&robot, [0.0; 3], &[0.0; 7]), &mut upright);
+        adapter.distances(&whole_body(&robot, [0.0; 3], &FOLDED), &mut folded);
+        let (from, to) = (hand_to_base(&upright), hand_to_base(&folded));
+        assert!(from > 0.35 && to < 0.1 && to > 0.0, "the hand comes from {from} m to {to} m of the base");
+        assert!(folded.iter().all(|d| *d > 0.0), "folded, nothing touches");
+        let mast_palm = |q: &[f64]| distance_of(&robot, &scene, q, "mast_link", "gripper_palm");
+        let halfway: Vec<f64> = FOLDED.iter().map(|v| 0.5 * v).collect();
+        let halfway = whole_body(&robot, [0.0; 3], &halfway.try_into().expect("seven joints"));
+        let steps = [whole_body(&robot, [0.0; 3], &[0.0; 7]), halfway, whole_body(&robot, [0.0; 3], &FOLDED)];
+        let along: Vec<f64> = steps.iter().map(|q| mast_palm(q)).collect();
+        assert!(along.windows(2).all(|w| w[1] < w[0]), "palm to mast along the fold: {along:?}");
+
+        let mut moved = Vec::new();
+        adapter.distances(&whole_body(&robot, [1.0, -2.0, 0.7], &FOLDED), &mut moved);
+        for (m, f) in moved.iter().zip(&folded) {
+            assert!((m - f).abs() < 1e-9, "moving the whole robot changed a distance: {m} vs {f}");
+        }
+
+        let q = whole_body(&robot, [0.0; 3], &INTO_THE_MAST);
+        let mut values = open_hand_values(&robot);
+        robot.set_chain_config(&mut values, &q);
+        let mut checker = scene.checker(&robot);
+        let Some(Contact { a: Entity::Link(a), b: Entity::Link(b) }) = checker.first_contact(&values) else {
+            panic!("folded into the mast, two links touch");
+        };
+        let mut into = Vec::new();
+        adapter.distances(&q, &mut into);
+        let k = adapter.pairs().iter().position(|&p| p == (a.min(b), a.max(b))).expect("a checked pair touches");
+        assert_eq!(into[k], 0.0);
+        assert!(into.iter().all(|d| *d >= 0.0));
+    }
+
+    /// Configurations about the folded one, seeded, none touching.
+    fn near_folded(robot: &Robot, scene: &Scene, count: usize, seed: u64) -> Vec<Vec<f64>> {
+        let adapter = SceneSelfDistances::new(robot, scene, open_hand_values(robot));
+        let mut rng = StdRng::seed_from_u64(seed);
+        let mut out = Vec::new();
+        let mut found = Vec::new();
+        while found.len() < count {
+            let base = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-3.0..3.0)];
+            let arm = FOLDED.map(|v| v + rng.random_range(-0.3..0.3));
+            let q = whole_body(robot, base, &arm);
+            adapter.distances(&q, &mut out);
+            if out.iter().all(|d| *d > 1e-3) {
+                found.push(q);
+            }
+        }
+        found
+    }
+
+    /// Eq. 5.8's chain rule through numeric gradients of parry's distances against
+    /// differences of the cost itself.
+    #[test]
+    fn the_scene_self_collision_gradient_is_the_chain_rule_of_eq_5_8() {
+        let robot = builtin();
+        let chain = &robot.chain;
+        let scene = Scene::new(&robot);
+        let collision = SelfCollision {
+            distances: SceneSelfDistances::new(&robot, &scene, open_hand_values(&robot)),
+            activation_m: 0.15,
+            weight: 2.0,
+        };
+        let mut active = 0;
+        for q in near_folded(&robot, &scene, 12, 31) {
+            let frames = chain.frames(&q);
+            let value = collision.value(chain, &q, &frames);
+            active += usize::from(value > 0.0);
+            let mut grad = vec![0.0; q.len()];
+            collision.gradient(chain, &q, &frames, &mut grad);
+            for i in 0..q.len() {
+                let (mut plus, mut minus) = (q.clone(), q.clone());
+                plus[i] += 1e-5;
+                minus[i] -= 1e-5;
+                let central = (collision.value(chain, &plus, &frames) - collision.value(chain, &minus, &frames)) / 2e-5;
+                assert!((grad[i] - central).abs() < 1e-4 * (1.0 + central.abs()), "{i}: {} vs {central}", grad[i]);
+                if i < 3 {
+                    // To the accuracy of parry's distances between curved shapes (~1e-9 m).
+                    assert!(grad[i].abs() < 1e-5, "moving the whole robot changes no link distance");
+                }
+            }
+        }
+        assert!(active >= 10, "only {active} of 12 configurations had a pair within the activation distance");
+    }
+
+    /// Eq. 5.7 with the scene's self-collision cost: J q_dot = x_dot, the null-space part
+    /// leaves the tool still, and a step along it lowers the cost; holding the tool still
+    /// for a while moves the arm away from the mast.
+    #[test]
+    fn redundancy_resolution_lowers_the_scene_self_collision_cost() {
+        let robot = builtin();
+        let chain = &robot.chain;
+        let scene = Scene::new(&robot);
+        let collision = SelfCollision {
+            distances: SceneSelfDistances::new(&robot, &scene, open_hand_values(&robot)),
+            activation_m: 0.15,
+            weight: 2.0,
+        };
+        let costs: [&dyn Cost; 1] = [&collision];
+        let cost = |q: &[f64]| collision.value(chain, q, &chain.frames(q));
+        let options = RedundancyOptions { mode: Mode::WholeBody, ..RedundancyOptions::default() };
+        let mut rng = StdRng::seed_from_u64(37);
+        for q in near_folded(&robot, &scene, 2, 41) {
+            let x_dot =
+                Twist::from_fn(|r, _| if r < 3 { rng.random_range(-0.2..0.2) } else { rng.random_range(-0.5..0.5) });
+            let r = resolve(chain, &q, &x_dot, &costs, &options).expect("valid input");
+            assert_eq!(r.damping, 0.0, "away from singularities");
+            let j = chain.jacobian(&q);
+            let miss = (&j * nalgebra::DVector::from_column_slice(&r.q_dot) - x_dot).amax();
+            assert!(miss < 1e-9, "J q_dot misses x_dot by {miss}");
+            let still = (&j * nalgebra::DVector::from_column_slice(&r.null_space)).amax();
+            assert!(still < 1e-9, "the null-space part moves the tool by {still}");
+            let largest = r.null_space.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(largest > 1e-6, "the cost is active here, so the null space moves");
+            let step = 1e-4 / largest;
+            let moved: Vec<f64> = q.iter().zip(&r.null_space).map(|(a, n)| a + step * n).collect();
+            let (before, after) = (cost(&q), cost(&moved));
+            assert!(after < before, "the null-space step raised the cost from {before} to {after}");
+        }
+
+        // The tool held still (x_dot = 0) for 0.5 s at 100 Hz: the cost falls every cycle and
+        // the tool drifts by the integration error only.
+        let mut q = whole_body(&robot, [0.0; 3], &FOLDED);
+        let (start_cost, start_tip) = (cost(&q), chain.tip(&q));
+        let mut last = start_cost;
+        for _ in 0..50 {
+            let r = resolve(chain, &q, &Twist::zeros(), &costs, &options).expect("valid input");
+            q.iter_mut().zip(&r.q_dot).for_each(|(a, v)| *a += 0.01 * v);
+            let now = cost(&q);
+            assert!(now < last, "the cost rose from {last} to {now}");
+            last = now;
+        }
+        let drift = (chain.tip(&q).translation.vector - start_tip.translation.vector).norm();
+        assert!(last < 0.8 * start_cost, "the cost fell only from {start_cost} to {last}");
+        assert!(drift < 1e-3, "the tool drifted {drift} m");
+    }
+}

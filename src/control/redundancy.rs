@@ -27,8 +27,9 @@
 //!   E⁽¹⁾ = w Σ (D_act - D)² over pairs closer than D_act (the thesis gives no E(D); this one
 //!   is the same shape as eq. 5.10's), and dD/dQ by central differences of the distances.
 //!   The distances come from a [`LinkDistances`] source: for the robot, the planning
-//!   scene's checker (it knows CP, the link pairs it checks, and measures them with parry);
-//!   in tests, any model.
+//!   scene's [`crate::planning::SceneSelfDistances`] (CP is the link pairs the scene checks
+//!   for self-collision, measured with parry; the adapter lives in `planning`, which
+//!   depends on this trait, so that `control` stays free of the scene); in tests, any model.
 //!
 //! [`allocate`] is the command allocation of section 5.4.3 (fig. 5.8): it splits one control
 //! cycle's whole-body velocity into the base's command by eq. 3.12 ([`base_command`]), the
@@ -229,7 +230,10 @@ impl<D: LinkDistances> Cost for SelfCollision<D> {
 
     /// Eq. 5.8: Σ (dE/dD) (dD/dQ), dD/dQ by central differences of the link distances.
     fn gradient(&self, _: &WholeBodyChain, q: &[f64], _: &ChainFrames, grad: &mut [f64]) {
-        let h = 1e-6;
+        // Distances between curved shapes come from an iterative method (GJK) that stops
+        // about 1e-9 m from the exact value; a step of 1e-4 keeps that noise near 1e-5 of the
+        // slope, where 1e-6 would make it 1e-3, and the truncation error stays near h² = 1e-8.
+        let h = 1e-4;
         let mut here = Vec::new();
         self.distances.distances(q, &mut here);
         let slopes: Vec<f64> = here.iter().map(|&d| self.slope(d)).collect();
@@ -336,7 +340,7 @@ pub struct WholeBodyCommand {
 
 /// Command allocation, section 5.4.3: splits the whole-body velocity `q_dot` at `q` (from
 /// [`resolve`] or the joint-space planner) into the base's command (eq. 3.12 at the heading
-/// q[2]), the arm's next positions (q + Δt q̇, clamped into the joint limits), and the
+/// `q[2]`), the arm's next positions (q + Δt q̇, clamped into the joint limits), and the
 /// gripper's finger-group commands.
 pub fn allocate(
     chain: &WholeBodyChain,

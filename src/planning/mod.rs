@@ -17,7 +17,7 @@ pub mod time;
 pub use cartesian::{CartesianError, CartesianOptions, straight_line};
 pub use rays::RayCaster;
 pub use rrt::{Path, RrtOptions, rrt_connect};
-pub use scene::{Checker, Contact, Entity, ObjectId, ObjectKind, Scene, SceneError};
+pub use scene::{Checker, Contact, Entity, ObjectId, ObjectKind, Scene, SceneError, SceneSelfDistances};
 pub use shapes::{Overlap, overlapping_pairs};
 pub use space::{Group, Metric, Resolution, Space, Validator};
 pub use time::{BadLimit, MotionLimits, State, Trajectory};

@@ -1,17 +1,20 @@
 //! The planning scene: the robot's links at their forward-kinematics poses, the world's
 //! objects (table, obstacles, parts), objects held by the robot, and the allowed-collision
 //! matrix; collision tests with a BVH broad phase (parry `Bvh`) and exact narrow-phase tests,
-//! and distance queries for clearance.
+//! and distance queries: clearance to the world, and the distances between the robot's own
+//! links that self-collision avoidance (thesis eq. 5.8) lowers ([`SceneSelfDistances`]).
 
 use super::shapes::{placed_to_parry, to_parry};
+use crate::control::redundancy::LinkDistances;
 use crate::geom::Iso3;
 use crate::geom::shape::Shape;
 use crate::robot::{JointValues, LinkId, Robot};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
-use parry3d_f64::query;
+use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::shape::SharedShape;
 use rand::{Rng, SeedableRng, rngs::StdRng};
+use std::cell::RefCell;
 use std::collections::HashSet;
 
 /// An object of the scene (stable while the object exists).
@@ -373,6 +376,15 @@ impl Scene {
         Some(base)
     }
 
+    /// The robot link pairs the scene checks for self-collision: every pair of links with
+    /// shapes that is not allowed to touch, each as (lower id, higher id), in increasing
+    /// order. This is the set CP of thesis eq. 5.8, in the order of
+    /// [`Checker::self_distances`]; it changes only when [`Scene::allow`] or
+    /// [`Scene::forbid`] changes the allowed-collision matrix.
+    pub fn self_pairs(&self) -> &[(LinkId, LinkId)] {
+        &self.self_pairs
+    }
+
     /// A checker that reuses buffers across many collision tests.
     pub fn checker<'a>(&'a self, robot: &'a Robot) -> Checker<'a> {
         Checker { scene: self, robot, poses: Vec::with_capacity(robot.links.len()) }
@@ -402,7 +414,7 @@ pub struct Checker<'a> {
     poses: Vec<Iso3>,
 }
 
-impl Checker<'_> {
+impl<'a> Checker<'a> {
     /// The first pair found touching at `values`, if any.
     pub fn first_contact(&mut self, values: &JointValues) -> Option<Contact> {
         let scene = self.scene;
@@ -511,6 +523,32 @@ impl Checker<'_> {
         None
     }
 
+    /// The pairs [`Checker::self_distances`] measures, in its order: [`Scene::self_pairs`].
+    pub fn self_pairs(&self) -> &'a [(LinkId, LinkId)] {
+        self.scene.self_pairs()
+    }
+
+    /// The distances D_(i,j) of thesis eq. 5.8 between the robot's own links at `values`,
+    /// one per pair of [`Checker::self_pairs`] and in its order, into `out` (cleared first;
+    /// no allocation once `out` and the checker have grown). In metres, between the closest
+    /// points parry finds on the links' collision shapes (exact for boxes and hulls, within
+    /// about 1e-9 m for cylinders and other curved shapes); 0 for a pair that touches or
+    /// interpenetrates, and for a pair of shapes parry cannot measure (as touching, never as
+    /// free). Held objects are not links and are left out.
+    pub fn self_distances(&mut self, values: &JointValues, out: &mut Vec<f64>) {
+        let scene = self.scene;
+        self.robot.link_poses_into(values, &mut self.poses);
+        out.clear();
+        out.extend(scene.self_pairs.iter().map(|&(a, b)| {
+            let (a, b) = (a.0 as usize, b.0 as usize);
+            match (&scene.link_shapes[a], &scene.link_shapes[b]) {
+                (Some(sa), Some(sb)) => shape_distance(&self.poses[a], sa, &self.poses[b], sb),
+                // Self pairs hold links with shapes only.
+                _ => f64::INFINITY,
+            }
+        }));
+    }
+
     /// The smallest distance between the robot (and what it holds) and the free objects,
     /// over pairs that are not allowed to touch; 0 when something touches.
     pub fn clearance(&mut self, values: &JointValues) -> f64 {
@@ -541,10 +579,58 @@ impl Checker<'_> {
                     continue;
                 }
                 let o = scene.objects[*index as usize].as_ref().expect("free objects exist");
-                let d = query::distance(pose, shape.as_ref(), &o.world_from_object, o.shape.as_ref()).unwrap_or(0.0);
-                best = best.min(d);
+                best = best.min(shape_distance(pose, shape, &o.world_from_object, &o.shape));
             }
         }
         best
+    }
+}
+
+/// The distance between two placed shapes: 0 when they touch, and for shapes parry cannot
+/// measure. Through `closest_points` rather than `query::distance`, whose cuboid-cuboid special
+/// case in parry 0.25 overestimates some gaps by centimetres (dimforge/parry#431; here the head
+/// beside a tilted finger, 3.6 cm apart, measured 5.4 cm once the base turned); the general
+/// closest-points path has no such case.
+fn shape_distance(pa: &Iso3, a: &SharedShape, pb: &Iso3, b: &SharedShape) -> f64 {
+    match query::closest_points(pa, a.as_ref(), pb, b.as_ref(), f64::MAX) {
+        Ok(ClosestPoints::WithinMargin(pa, pb)) => (pa - pb).norm(),
+        // Not reached with an unbounded margin.
+        Ok(ClosestPoints::Disjoint) => f64::INFINITY,
+        Ok(ClosestPoints::Intersecting) | Err(_) => 0.0,
+    }
+}
+
+/// The link distances of thesis eq. 5.8 from the planning scene, for
+/// [`crate::control::redundancy::SelfCollision`]: [`Checker::self_distances`] at whole-body
+/// chain configurations (x, y, theta, then the arm), the joints outside the chain (the
+/// gripper's) held as in a template. CP is [`Scene::self_pairs`], fixed while the scene is
+/// borrowed here.
+pub struct SceneSelfDistances<'a> {
+    robot: &'a Robot,
+    /// [`LinkDistances`] takes `&self`; the checker's buffers and the joint values are
+    /// reused across the 2n + 1 calls of one eq. 5.8 gradient.
+    scratch: RefCell<(Checker<'a>, JointValues)>,
+}
+
+impl<'a> SceneSelfDistances<'a> {
+    /// `template` gives every joint of the robot (`robot.zero_values()` or the hand as it
+    /// is); the chain's coordinates are overwritten at each query.
+    pub fn new(robot: &'a Robot, scene: &'a Scene, template: JointValues) -> SceneSelfDistances<'a> {
+        SceneSelfDistances { robot, scratch: RefCell::new((scene.checker(robot), template)) }
+    }
+
+    /// The link pairs, in the order of the distances.
+    pub fn pairs(&self) -> &'a [(LinkId, LinkId)] {
+        self.scratch.borrow().0.self_pairs()
+    }
+}
+
+impl LinkDistances for SceneSelfDistances<'_> {
+    /// `q` has one value per coordinate of the robot's `WholeBodyChain`.
+    fn distances(&self, q: &[f64], out: &mut Vec<f64>) {
+        assert_eq!(q.len(), self.robot.chain.dof(), "a whole-body configuration of the scene's robot");
+        let (checker, values) = &mut *self.scratch.borrow_mut();
+        self.robot.set_chain_config(values, q);
+        checker.self_distances(values, out);
     }
 }
