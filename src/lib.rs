@@ -11,6 +11,7 @@ pub mod control;
 pub mod diag;
 pub mod dsl;
 pub mod exec;
+pub mod experiment;
 pub mod geom;
 pub mod grasp;
 pub mod kinematics;

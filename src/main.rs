@@ -39,9 +39,10 @@ fn stdout_failed(e: std::io::Error) -> ! {
 /// Assembly skill programs for mobile manipulators.
 ///
 /// A `.asm` program names the parts of a product and the steps that assemble it (P.R: pick
-/// and reconfigure, P.I: pick and insert). skillasm checks programs like a compiler, draws
-/// their assembly trees and state machines, plans them on the dry-run robot and runs them on
-/// the simulated one; `grasp-unknown` grasps an object nobody described. Exit codes: 0 ok, 1
+/// and reconfigure, P.I: pick and insert; P.U and P.T pick objects nobody modelled). skillasm
+/// checks programs like a compiler, draws their assembly trees and state machines, plans them
+/// on the dry-run robot and runs them on the simulated one; `grasp-unknown` grasps an object
+/// nobody described; `experiment closed-loop` reproduces the thesis's fig. 5.15. Exit codes: 0 ok, 1
 /// the program or its inputs are wrong (diagnostics printed), 2 a run failed (the failing
 /// state path printed), 130 interrupted.
 #[derive(Parser)]
@@ -188,6 +189,45 @@ enum Command {
         #[command(subcommand)]
         command: RobotCommand,
     },
+    /// Reproduce one of the thesis's experiments on the simulated robot.
+    Experiment {
+        #[command(subcommand)]
+        command: ExperimentCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExperimentCommand {
+    /// Closed-loop grasping of light paper rolls (thesis section 5.5.3, fig. 5.15).
+    ///
+    /// Three methods (closed loop with uncertainty; open loop with the same uncertainty-aware
+    /// pre-touch computed once at the pre-grasp; open loop from a random approach direction)
+    /// times three roll diameters (2, 4 and 6 cm) times --trials, each a whole `P.T` run of
+    /// the built-in robot from 1.5 m before the table, the roll at a random place. A trial
+    /// succeeds when the roll was lifted 10 cm and stands upright on the table again. Prints
+    /// the success table and writes every trial to --csv and the bar chart to --svg. The same
+    /// seed gives the same trials on any number of threads.
+    ClosedLoop {
+        /// Trials per method and diameter.
+        #[arg(long, default_value_t = 100)]
+        trials: usize,
+        /// Seed of the roll places and of every run.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The base's odometry error as SCALE,HEADING: the standard deviation of its
+        /// displacement scale error (drawn once per run) and of its heading's random walk, in
+        /// rad per sqrt(m). The default, 3% and 0.02 (about 1 degree over the 1.5 m drive to
+        /// the table), is a real omnidirectional base's; `run`'s own default is 0.01,0.005, with
+        /// which the open-loop methods lose far less.
+        #[arg(long, default_value = "0.03,0.02")]
+        odometry: String,
+        /// Where to write every trial (CSV).
+        #[arg(long, default_value = "closed_loop.csv")]
+        csv: PathBuf,
+        /// Where to write the bar chart (SVG).
+        #[arg(long, default_value = "closed_loop.svg")]
+        svg: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -311,6 +351,9 @@ fn main() -> ExitCode {
             grasp_unknown(&object, size, views, noise, &sensors, seed, json, report.as_deref())
         }
         Command::Robot { command: RobotCommand::Check { robot } } => robot_check(&robot),
+        Command::Experiment { command: ExperimentCommand::ClosedLoop { trials, seed, odometry, csv, svg } } => {
+            experiment_closed_loop(trials, seed, &odometry, &csv, &svg)
+        }
         Command::Robot { command: RobotCommand::Ik { robot, samples, seed, arm_only, budget_ms } } => {
             robot_ik(&robot, samples, seed, arm_only, budget_ms)
         }
@@ -718,17 +761,11 @@ fn grasp_unknown(
     }
 }
 
-/// A program that cannot run at all: a step of a kind not built yet (exit 2), or a broken
-/// setup (exit 1).
+/// A program that cannot run at all: a broken setup (exit 1).
 fn exec_failed(e: &skillasm::exec::ExecError) -> ExitCode {
-    use skillasm::exec::ExecError;
-    use skillasm::skills::compile::CompileError;
     eprintln!("error: {e}");
     eprintln!("  = help: `skillasm check` and `skillasm grasps` work on this program");
-    match e {
-        ExecError::Compile(CompileError::NotAvailable { .. }) => ExitCode::from(2),
-        _ => ExitCode::from(1),
-    }
+    ExitCode::from(1)
 }
 
 /// What `run` prints at the end: the report's summary of the trace.
@@ -872,6 +909,92 @@ fn exit_code(result: &Checked) -> ExitCode {
 }
 
 /// Loads the robot the arguments name, printing its diagnostics.
+fn experiment_closed_loop(trials: usize, seed: u64, odometry: &str, csv: &Path, svg: &Path) -> ExitCode {
+    use skillasm::experiment;
+    if trials == 0 {
+        eprintln!("error: `--trials` must be at least 1");
+        return ExitCode::from(1);
+    }
+    if csv == svg {
+        eprintln!("error: --csv and --svg name the same file `{}`", csv.display());
+        return ExitCode::from(1);
+    }
+    let mut sources = diag::SourceMap::new();
+    let (Some(model), _) = skillasm::robot::load_builtin(&mut sources) else {
+        eprintln!("error: the built-in robot does not load");
+        return ExitCode::from(1);
+    };
+    let total = 3 * experiment::DIAMETERS_M.len() * trials;
+    let bar = indicatif::ProgressBar::new(total as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("closed loop [{bar:30}] {pos}/{len} trials, {elapsed} (eta {eta})")
+            .expect("template"),
+    );
+    let started = std::time::Instant::now();
+    let Some((base_scale, base_heading_per_m)) = odometry
+        .split_once(',')
+        .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)))
+        .filter(|(a, b)| a.is_finite() && b.is_finite() && *a >= 0.0 && *b >= 0.0)
+    else {
+        eprintln!("error: `--odometry {odometry}` must be SCALE,HEADING: two numbers of 0 or more");
+        return ExitCode::from(1);
+    };
+    let noise = skillasm::backend::sim::Noise { base_scale, base_heading_per_m, ..Default::default() };
+    let result = experiment::closed_loop(&model, trials, seed, noise, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let results = match result {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let rates = experiment::rates(&results);
+    println!(
+        "closed-loop grasping, {trials} trials per cell, seed {seed}, odometry error {:.0}% and {base_heading_per_m} rad/sqrt(m) ({:.0} s)",
+        base_scale * 100.0,
+        started.elapsed().as_secs_f64()
+    );
+    print!("{:<34}", "method");
+    for d in experiment::DIAMETERS_M {
+        print!("{:>15}", format!("{:.0} cm", d * 100.0));
+    }
+    println!();
+    for method in skillasm::skills::tracked::Tracking::ALL {
+        print!("{:<34}", method.label());
+        for (_, _, ok, n) in rates.iter().filter(|r| r.0 == method) {
+            print!("{:>15}", format!("{:.0}% ({ok}/{n})", 100.0 * *ok as f64 / (*n).max(1) as f64));
+        }
+        println!();
+    }
+    let mut reasons: Vec<(String, usize)> = Vec::new();
+    for t in results.iter().filter(|t| !t.success) {
+        let failure = t.failure.as_deref().unwrap_or("");
+        // "step 1 P.T roll > State: reason" reads as its reason.
+        let why = failure.split_once(": ").filter(|(path, _)| path.contains(" > ")).map_or(failure, |(_, r)| r);
+        let key = why.split(" (").next().unwrap_or("").to_string();
+        match reasons.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, n)) => *n += 1,
+            None => reasons.push((key, 1)),
+        }
+    }
+    reasons.sort_by_key(|r| std::cmp::Reverse(r.1));
+    if !reasons.is_empty() {
+        println!("why trials failed:");
+        for (why, n) in reasons.iter().take(6) {
+            println!("  {n:>4}  {why}");
+        }
+    }
+    for (path, text) in [(csv, experiment::csv(&results)), (svg, experiment::svg(&rates))] {
+        if let Err(e) = std::fs::write(path, text) {
+            eprintln!("error: cannot write `{}`: {}", path.display(), diag::io_reason(&e));
+            return ExitCode::from(1);
+        }
+    }
+    println!("trials: {}\nchart: {}", csv.display(), svg.display());
+    ExitCode::SUCCESS
+}
+
 fn load_robot(args: &RobotArgs) -> (Option<skillasm::robot::Robot>, diag::SourceMap, Vec<diag::Diagnostic>) {
     let mut sources = diag::SourceMap::new();
     let (robot, mut diagnostics) = match &args.robot {

@@ -81,7 +81,7 @@ fn graph_of_a_wrong_program_prints_diagnostics_only() {
 }
 
 #[test]
-fn missing_files_and_unbuilt_skills_say_so() {
+fn missing_files_and_wrong_programs_are_refused() {
     let out = skillasm(&["check", "no/such/program.asm"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
@@ -90,14 +90,6 @@ fn missing_files_and_unbuilt_skills_say_so() {
         text(&out.stderr)
     );
     for command in ["run", "plan"] {
-        // P.T arrives with its issue; the program is refused before its P.U runs.
-        let out = skillasm(&[command, "tests/data/plan/tracked.asm"]);
-        assert_eq!(out.status.code(), Some(2));
-        assert!(
-            text(&out.stderr).contains("step 2 is a `P.T`, which this version of skillasm cannot run yet"),
-            "{}",
-            text(&out.stderr)
-        );
         let wrong = skillasm(&[command, "tests/data/check/err/r6_sideways.asm"]);
         assert_eq!(wrong.status.code(), Some(1), "{command} refuses a wrong program with its diagnostics");
         assert!(text(&wrong.stderr).contains("error[E0006]"));
@@ -540,4 +532,17 @@ fn grasp_unknown_refuses_bad_objects_and_options() {
     let out = skillasm(&["grasp-unknown", "--object", egg.to_str().unwrap(), "--noise", "0.03"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
     assert!(text(&out.stderr).contains("no grasp found"), "{}", text(&out.stderr));
+}
+
+#[test]
+fn a_roll_the_head_camera_cannot_see_ends_the_tracked_pick_cleanly() {
+    let out = skillasm(&["run", "tests/data/plan/roll_hidden.asm"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(
+            "step 1 P.T roll > EstimateObject: the head camera sees nothing standing where `roll` was detected"
+        ),
+        "{stderr}"
+    );
 }

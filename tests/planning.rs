@@ -546,3 +546,21 @@ fn blended_paths_keep_the_limits_and_the_ends_and_only_cut_corners() {
     assert!(closest < 0.5, "passes within {closest} of a corner");
     assert!(times.windows(2).all(|w| w[1] >= w[0]) && *times.last().unwrap() == blended.duration_s());
 }
+
+#[test]
+fn a_sampled_trajectory_passes_its_waypoints_at_their_times_and_stays_at_the_end() {
+    let waypoints = vec![vec![0.0, 0.0], vec![0.1, -0.2], vec![0.3, -0.2]];
+    let t = Trajectory::sampled(waypoints.clone(), 0.5);
+    assert!((t.duration_s() - 1.0).abs() < 1e-12);
+    for (k, w) in waypoints.iter().enumerate() {
+        let q = t.sample(0.5 * k as f64).q;
+        assert!(q.iter().zip(w).all(|(a, b)| (a - b).abs() < 1e-12), "waypoint {k}: {q:?}");
+    }
+    let half = t.sample(0.75);
+    assert!((half.q[0] - 0.2).abs() < 1e-12 && (half.velocity[0] - 0.4).abs() < 1e-12, "{half:?}");
+    assert_eq!(t.sample(5.0).q, waypoints[2]);
+    // Too few waypoints or a step that is not positive: the trajectory stays where it ends.
+    let still = Trajectory::sampled(vec![vec![1.0, 2.0]], 0.5);
+    assert_eq!((still.duration_s(), still.sample(0.3).q), (0.0, vec![1.0, 2.0]));
+    assert_eq!(Trajectory::sampled(waypoints.clone(), f64::NAN).duration_s(), 0.0);
+}

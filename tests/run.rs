@@ -47,6 +47,31 @@ fn simulate_traced(
     (report, sim)
 }
 
+/// [`simulate`], with the states of the step's machine that succeeded, in order.
+fn simulate_states(program: &Program, seed: u64) -> (RunReport, Vec<String>, SimRobot) {
+    use skillasm::report::trace::{Event, Outcome};
+    let mut succeeded = Vec::new();
+    let (report, sim) = simulate_traced(program, seed, "", &mut |e| {
+        if let Event::Leave { path, outcome: Outcome::Succeeded, .. } = e
+            && path.len() == 2
+        {
+            succeeded.push(path[1].clone());
+        }
+    });
+    (report, succeeded, sim)
+}
+
+/// Whether `states` passes through `order`, in order (other states between them allowed).
+fn passes_through(states: &[String], order: &[&str]) -> bool {
+    let mut at = 0;
+    for state in states {
+        if at < order.len() && *state == order[at] {
+            at += 1;
+        }
+    }
+    at == order.len()
+}
+
 /// How far every part is from where the assembly tree mates it relative to `base`: the worst
 /// distance in metres and angle in radians.
 fn worst_mate_error(program: &Program, sim: &SimRobot, base: &str) -> (f64, f64) {
@@ -171,7 +196,6 @@ fn with_slips_and_missed_detections_recovery_completes_at_least_18_of_20_runs_an
 
 #[test]
 fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
-    use skillasm::report::trace::{Event, Outcome};
     let program = load("programs/duck.asm");
     let fresh =
         SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), SimOptions::default()).expect("sim");
@@ -179,14 +203,7 @@ fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
     let runs: Vec<(u64, Option<String>, Vec<String>, SimRobot)> = (1..=8u64)
         .into_par_iter()
         .map(|seed| {
-            let mut succeeded = Vec::new();
-            let (report, sim) = simulate_traced(&program, seed, "", &mut |e| {
-                if let Event::Leave { path, outcome: Outcome::Succeeded, .. } = e
-                    && path.len() == 2
-                {
-                    succeeded.push(path[1].clone());
-                }
-            });
+            let (report, succeeded, sim) = simulate_states(&program, seed);
             (seed, report.failure().map(|f| f.to_string()), succeeded, sim)
         })
         .collect();
@@ -209,13 +226,61 @@ fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
         if failure.is_none() {
             let order =
                 ["ObserveObject", "SynthesizeGrasp", "CloseGripper", "LiftObject", "PlaceBack", "ReleaseObject"];
-            let mut at = 0;
-            for state in succeeded {
-                if at < order.len() && *state == order[at] {
-                    at += 1;
-                }
-            }
-            assert_eq!(at, order.len(), "seed {seed}: the trace misses a state of the pick: {succeeded:?}");
+            assert!(
+                passes_through(succeeded, &order),
+                "seed {seed}: the trace misses a state of the pick: {succeeded:?}"
+            );
         }
     }
+}
+
+#[test]
+fn a_light_roll_is_tracked_grasped_lifted_and_put_back_standing() {
+    let program = load("programs/roll.asm");
+    let runs: Vec<(u64, Option<String>, Vec<String>, SimRobot)> = (1..=4u64)
+        .into_par_iter()
+        .map(|seed| {
+            let (report, succeeded, sim) = simulate_states(&program, seed);
+            (seed, report.failure().map(|f| f.to_string()), succeeded, sim)
+        })
+        .collect();
+    for (seed, failure, succeeded, sim) in &runs {
+        assert!(failure.is_none(), "seed {seed}: {failure:?}");
+        let (_, pose, held) = sim.truth().expect("truth").objects[0];
+        assert!(!held, "seed {seed}: the roll is still in the gripper");
+        let tilt = (pose.rotation * skillasm::geom::Vec3::z()).angle(&skillasm::geom::Vec3::z());
+        assert!(tilt < 2f64.to_radians(), "seed {seed}: the roll ended tilted {:.0} deg", tilt.to_degrees());
+        let moved = (pose.translation.vector.xy() - skillasm::geom::Vec3::new(0.85, 0.1, 0.0).xy()).norm();
+        assert!(moved < 0.01, "seed {seed}: the roll ended {:.1} mm from where it stood", moved * 1e3);
+        let order =
+            ["EstimateObject", "PreGraspPhase", "GraspMotionPhase", "ForceClosurePhase", "LiftObject", "PlaceBack"];
+        assert!(passes_through(succeeded, &order), "seed {seed}: the trace misses a phase: {succeeded:?}");
+    }
+}
+
+#[test]
+fn the_closed_loop_experiment_runs_every_method_and_size_and_writes_its_table() {
+    let mut sources = skillasm::diag::SourceMap::new();
+    let (model, _) = skillasm::robot::load_builtin(&mut sources);
+    let model = model.expect("the built-in robot");
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let trials = skillasm::experiment::closed_loop(&model, 1, 7, Default::default(), &|| {
+        done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    })
+    .expect("the experiment runs");
+    assert_eq!(trials.len(), 9);
+    assert_eq!(done.load(std::sync::atomic::Ordering::Relaxed), 9);
+    let rates = skillasm::experiment::rates(&trials);
+    assert_eq!(rates.len(), 9);
+    assert!(rates.iter().all(|(_, _, ok, n)| *n == 1 && *ok <= 1));
+    let closed: usize =
+        rates.iter().filter(|r| r.0 == skillasm::skills::tracked::Tracking::ClosedLoop).map(|r| r.2).sum();
+    assert!(closed >= 2, "the closed loop grasped {closed} of 3 rolls: {trials:?}");
+    for t in trials.iter().filter(|t| !t.success) {
+        assert!(t.failure.as_deref().is_some_and(|f| !f.is_empty()), "a failed trial says why: {t:?}");
+    }
+    let csv = skillasm::experiment::csv(&trials);
+    assert_eq!(csv.lines().count(), 10);
+    let svg = skillasm::experiment::svg(&rates);
+    assert!(svg.starts_with("<svg") && svg.matches("<title>").count() == 9);
 }

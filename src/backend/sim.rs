@@ -17,6 +17,13 @@
 //!   judged by the kinematic oracle of `synthesis::oracle` on its true shape: a finger that
 //!   hits it on the way in, or contacts out of force closure, and the object is not held; held,
 //!   it is centred between the contacts (its turn is not modelled).
+//! - Objects declared `cylinder` are very light upright rolls (thesis section 5.5.3): a finger
+//!   that runs into one on the way in, or as the fingers open, tips it over when the push
+//!   comes from higher than r / mu over the table (mu = 0.5: the push's moment beats the
+//!   roll's weight before its foot slides), and otherwise slides it along. Closing on a roll,
+//!   each finger stops as it touches (a contact-pressure threshold, thesis section 5.4.3), so
+//!   closing itself does not push it: it is held if the contacts are in force closure. A
+//!   tipped roll lies on its side.
 //! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
 //!   view is not detected) and `base_drift` (extra heading drift per metre driven).
 //!
@@ -142,6 +149,9 @@ struct Object {
     name: String,
     shape: Shape,
     world_from_object: Iso3,
+    /// A light roll that a finger's push may tip over (an `object NAME : cylinder`).
+    light: bool,
+    tipped: bool,
 }
 
 /// What the gripper holds: a body of parts or an object, by index.
@@ -222,6 +232,8 @@ impl SimRobot {
                     name: o.name.clone(),
                     shape: truth.shape.clone(),
                     world_from_object: pose,
+                    light: o.kind == crate::dsl::ast::ObjectKind::Cylinder,
+                    tipped: false,
                 })
             })
             .collect();
@@ -321,6 +333,7 @@ impl SimRobot {
             previous = commanded;
             self.arm.copy_from_slice(&state.q[3..]);
             self.carry_held();
+            self.push_light_objects();
             if since_sample >= SAMPLE_S || last {
                 self.samples.push((self.clock_s + t.min(until_s), self.true_base));
                 since_sample = 0.0;
@@ -345,6 +358,46 @@ impl SimRobot {
                 Holding::Object(o) => self.objects[o].world_from_object = pose,
             }
         }
+    }
+
+    /// Fingers that stand in a light roll push it: it tips over, or slides out of their way.
+    fn push_light_objects(&mut self) {
+        let world_from_tcp = self.world_from_tcp();
+        let held = self.held.map(|(h, _)| h);
+        for o in 0..self.objects.len() {
+            let object = &self.objects[o];
+            if !object.light || object.tipped || held == Some(Holding::Object(o)) {
+                continue;
+            }
+            let Shape::Cylinder { radius_m, half_height_m } = object.shape else { continue };
+            let Some(push) =
+                finger_push(&world_from_tcp, self.opening_m, &object.world_from_object, radius_m, half_height_m)
+            else {
+                continue;
+            };
+            if push.height_m * TABLE_FRICTION > radius_m {
+                self.tip(o, &push.direction);
+            } else {
+                let shift = push.direction * push.depth_m;
+                self.objects[o].world_from_object = Iso3::translation(shift.x, shift.y, 0.0) * object.world_from_object;
+            }
+        }
+    }
+
+    /// A light roll falls on its side, away from the push.
+    fn tip(&mut self, o: usize, away: &Vec3) {
+        let object = &mut self.objects[o];
+        let Shape::Cylinder { radius_m, half_height_m } = object.shape else { return };
+        let centre = object.world_from_object.translation.vector;
+        let foot_z = centre.z - half_height_m;
+        let horizontal = Vec3::new(away.x, away.y, 0.0);
+        let direction = if horizontal.norm() > 1e-9 { horizontal.normalize() } else { Vec3::x() };
+        let about = Dir3::new_normalize(Vec3::z().cross(&direction));
+        let turned = Rot3::from_axis_angle(&about, std::f64::consts::FRAC_PI_2) * object.world_from_object.rotation;
+        // Lying on its side, its axis along the push, its foot where it stood.
+        let lying = Vec3::new(centre.x, centre.y, foot_z + radius_m) + direction * (radius_m + half_height_m);
+        object.world_from_object = Iso3::from_parts(lying.into(), turned);
+        object.tipped = true;
     }
 
     /// The world pose of camera `camera` (by index in the robot model), where it truly is.
@@ -443,6 +496,11 @@ impl SimRobot {
             match evaluation.verdict {
                 Verdict::Success | Verdict::SuccessWithPrecision => {
                     let [a, b] = evaluation.contacts.expect("a held object has contacts");
+                    if object.light {
+                        // A light roll's fingers each stop as they touch (a contact-pressure
+                        // threshold, thesis section 5.4.3): held where it stands.
+                        return Ok(Some(o));
+                    }
                     let middle = 0.5 * (a.coords + b.coords);
                     let offset = world_from_tcp.inverse() * Pt3::from(middle);
                     // Closing pulls the contacts' midpoint onto the tool's centre along y.
@@ -552,6 +610,7 @@ impl RobotTrait for SimRobot {
                 if let Some((holding, _)) = self.held.take() {
                     self.settle(holding);
                 }
+                self.push_light_objects();
                 Ok(None)
             }
             Grip::Close => {
@@ -678,6 +737,61 @@ impl RobotTrait for SimRobot {
             .collect();
         Some(Truth { base: self.true_base, parts, bodies, objects })
     }
+}
+
+/// Coulomb friction between a light roll and the table: a push from higher than r / mu tips
+/// the roll over before its foot slides.
+const TABLE_FRICTION: f64 = 0.5;
+/// How far back from its pad a finger reaches, along the approach (the finger's length as far
+/// as pushing goes).
+const FINGER_LENGTH_M: f64 = 0.05;
+
+/// A finger pushing a standing roll: how deep it stands in it, at what height over the roll's
+/// foot, and which way (horizontal, from the finger into the roll).
+struct Push {
+    depth_m: f64,
+    height_m: f64,
+    direction: Vec3,
+}
+
+/// Whether a finger of the open gripper at `world_from_tcp` (the fingers at +-`opening_m`/2
+/// along the tool's y, pads of the oracle's fingers, reaching back `FINGER_LENGTH_M` along the
+/// approach) stands inside the upright cylinder at `world_from_cylinder`; the deepest point.
+fn finger_push(
+    world_from_tcp: &Iso3,
+    opening_m: f64,
+    world_from_cylinder: &Iso3,
+    radius_m: f64,
+    half_height_m: f64,
+) -> Option<Push> {
+    let fingers = Fingers::default();
+    let half_pad = 0.5 * fingers.pad_m;
+    let axis = world_from_cylinder.translation.vector;
+    let mut deepest: Option<Push> = None;
+    for side in [1.0, -1.0] {
+        for i in 0..=4 {
+            for k in 0..=3 {
+                for l in 0..=12 {
+                    let x = -half_pad + fingers.pad_m * i as f64 / 4.0;
+                    let y = side * (0.5 * opening_m + fingers.thickness_m * k as f64 / 3.0);
+                    let z = half_pad - (fingers.pad_m + FINGER_LENGTH_M) * l as f64 / 12.0;
+                    let p = world_from_tcp * Pt3::new(x, y, z);
+                    let radial = Vec3::new(p.x - axis.x, p.y - axis.y, 0.0);
+                    let depth = radius_m - radial.norm();
+                    let height = p.z - (axis.z - half_height_m);
+                    if depth <= 0.0 || !(0.0..=2.0 * half_height_m).contains(&height) {
+                        continue;
+                    }
+                    if deepest.as_ref().is_none_or(|d| depth > d.depth_m) {
+                        // The roll gives way away from the finger.
+                        let direction = if radial.norm() > 1e-9 { -radial.normalize() } else { Vec3::x() };
+                        deepest = Some(Push { depth_m: depth, height_m: height, direction });
+                    }
+                }
+            }
+        }
+    }
+    deepest
 }
 
 fn gaussian(rng: &mut StdRng, sigma: f64) -> f64 {

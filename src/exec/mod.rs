@@ -15,6 +15,7 @@ use crate::planning::MotionLimits;
 use crate::report::trace::{self, Event, PartState, Rect, StepInfo};
 use crate::robot::Robot;
 use crate::skills::hsm::{self, Failure, FailureKind};
+use crate::skills::tracked::{TrackedContext, Tracking};
 use crate::skills::unknown::UnknownContext;
 use crate::skills::{Belief, Chosen, Context, Coordination, Env, StepContext, StepRunner, compile};
 use crate::synthesis::PreTouch;
@@ -32,6 +33,8 @@ pub struct ExecOptions {
     /// Written into the trace: `coordinated`, `sequential` or `dry`, and the faults.
     pub mode_name: String,
     pub faults: String,
+    /// How P.T steps choose their pre-touch (the closed loop unless an experiment says).
+    pub tracking: Tracking,
 }
 
 impl ExecOptions {
@@ -44,6 +47,7 @@ impl ExecOptions {
             seed,
             mode_name: mode_name.to_string(),
             faults: faults.to_string(),
+            tracking: Tracking::ClosedLoop,
         }
     }
 }
@@ -126,6 +130,7 @@ pub fn execute(
         rng: StdRng::seed_from_u64(options.seed),
         arm_camera,
         planned_s: 0.0,
+        tracking: options.tracking,
     };
     sink(&start_event(model, asm, texts, options));
     sink(&parts_event(&env, None));
@@ -135,6 +140,7 @@ pub fn execute(
         let number = k + 1;
         let cx = match &asm.steps[k].op {
             StepOp::PickUnknown { object, lift_m } => Context::Unknown(UnknownContext::new(*object, *lift_m)),
+            StepOp::PickTracked { object, lift_m } => Context::Tracked(TrackedContext::new(*object, *lift_m)),
             _ => match tasks.iter().find(|t| t.step.number() == number) {
                 Some(task) => Context::Known(StepContext::new(task.clone())),
                 None => continue,
@@ -145,6 +151,7 @@ pub fn execute(
         let (grasp, platform, pinch) = match cx {
             Context::Known(cx) => (cx.grasp, cx.platform, None),
             Context::Unknown(cx) => (None, None, cx.grasp),
+            Context::Tracked(_) => (None, None, None),
         };
         interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
         sink(&parts_event(&env, Some(number)));

@@ -266,6 +266,21 @@ impl Trajectory {
         Trajectory { timing: Timing::Along(Along { profile, breaks, waypoints, deltas }), end }
     }
 
+    /// Through `waypoints` at `dt_s` apart, straight from one to the next at constant speed:
+    /// the motion a controller commands cycle by cycle (limits are the controller's business).
+    /// One waypoint, or a step that is not positive, gives a trajectory that stays there.
+    pub fn sampled(waypoints: Vec<Vec<f64>>, dt_s: f64) -> Trajectory {
+        let end = waypoints.last().cloned().unwrap_or_default();
+        if waypoints.len() < 2 || !(dt_s.is_finite() && dt_s > 0.0) {
+            return Trajectory { timing: Timing::Edges(Vec::new()), end };
+        }
+        let velocities: Vec<Vec<f64>> =
+            waypoints.windows(2).map(|w| w[1].iter().zip(&w[0]).map(|(b, a)| (b - a) / dt_s).collect()).collect();
+        let crossings = (0..waypoints.len()).map(|k| k as f64 * dt_s).collect();
+        let blends = vec![0.0; waypoints.len()];
+        Trajectory { timing: Timing::Blended(Blended { waypoints, velocities, crossings, blends }), end }
+    }
+
     /// Times `path` without stopping at its waypoints: each edge at the fastest speed the
     /// limits allow, the corners rounded by parabolic blends as long as the accelerations
     /// need (edges too short for their blends are slowed until the blends fit). Velocity and

@@ -18,8 +18,6 @@ use crate::assembly::{Assembly, StepOp};
 /// Why a step has no machine.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CompileError {
-    #[error("step {step} is a `{keyword}`, which this version of skillasm cannot run yet")]
-    NotAvailable { step: usize, keyword: &'static str },
     #[error("step {0} did not resolve; check the program first")]
     Unresolved(usize),
 }
@@ -100,6 +98,28 @@ fn pick_unknown(name: String) -> Machine<Skill> {
     .recover("CloseGripper", On::Failure(FailureKind::Slipped), "ObserveObject", 2)
 }
 
+/// P.T (thesis chapter 5, fig. 5.1): the grasp phases of the closed loop. No recoveries: a
+/// light roll pushed over stays down, and every failure stops the robot with its reason.
+fn pick_tracked(name: String) -> Machine<Skill> {
+    Machine::sequence(
+        name,
+        vec![
+            skill(Skill::EstimateObject),
+            skill(Skill::PlanPreGrasp),
+            skill(Skill::ControlGripperPreTouch),
+            ("PreGraspPhase".to_string(), State::Skill(Skill::MoveJointGoal)),
+            skill(Skill::GraspMotionPhase),
+            skill(Skill::ForceClosurePhase),
+            skill(Skill::LiftObject),
+            skill(Skill::PlaceBack),
+            skill(Skill::ReleaseObject),
+            skill(Skill::MoveToPreGraspLinear),
+        ],
+    )
+    .recover("EstimateObject", On::Failure(FailureKind::NotDetected), "EstimateObject", 3)
+    .recover("PlanPreGrasp", On::Failure(FailureKind::Infeasible), "PlanPreGrasp", 2)
+}
+
 /// The machine of one step; `number` counts from 1.
 pub fn compile_step(asm: &Assembly, number: usize) -> Result<Machine<Skill>, CompileError> {
     let step = &asm.steps[number - 1];
@@ -142,7 +162,7 @@ pub fn compile_step(asm: &Assembly, number: usize) -> Result<Machine<Skill>, Com
         .recover("ComputeInsertPose", On::Failure(FailureKind::Exhausted), "LocateObjectB", 2)
         .recover("MoveToInsert", On::Failure(FailureKind::Jammed), "LocateObjectB", 3)),
         StepOp::PickUnknown { .. } => Ok(pick_unknown(name)),
-        StepOp::PickTracked { .. } => Err(CompileError::NotAvailable { step: number, keyword: step.keyword }),
+        StepOp::PickTracked { .. } => Ok(pick_tracked(name)),
         StepOp::Unresolved { .. } => Err(CompileError::Unresolved(number)),
     }
 }

@@ -17,6 +17,7 @@ mod locate;
 mod motion;
 mod pick;
 mod place;
+pub mod tracked;
 pub mod unknown;
 
 pub use belief::Belief;
@@ -79,6 +80,10 @@ pub enum Skill {
     CloseGripper,
     PlaceBack,
     MoveToPreGraspLinear,
+    EstimateObject,
+    PlanPreGrasp,
+    GraspMotionPhase,
+    ForceClosurePhase,
 }
 
 impl Skill {
@@ -117,6 +122,10 @@ impl Skill {
             Skill::CloseGripper => "CloseGripper",
             Skill::PlaceBack => "PlaceBack",
             Skill::MoveToPreGraspLinear => "MoveToPreGraspLinear",
+            Skill::EstimateObject => "EstimateObject",
+            Skill::PlanPreGrasp => "PlanPreGrasp",
+            Skill::GraspMotionPhase => "GraspMotionPhase",
+            Skill::ForceClosurePhase => "ForceClosurePhase",
         }
     }
 }
@@ -149,6 +158,8 @@ pub struct Env<'a> {
     /// Seconds of planned joint-space motion followed so far (Move joint goal): the motions
     /// the coordinated and the sequential mode plan differently.
     pub planned_s: f64,
+    /// How P.T steps choose their pre-touch.
+    pub tracking: tracked::Tracking,
 }
 
 /// The chosen grasp of a step.
@@ -211,6 +222,7 @@ impl StepContext {
 pub enum Context {
     Known(StepContext),
     Unknown(unknown::UnknownContext),
+    Tracked(tracked::TrackedContext),
 }
 
 /// Runs the states of one step: [`hsm::Execute`] for the skills.
@@ -228,6 +240,7 @@ impl<F: FnMut(&mut Env, &[String], Option<&Outcome>)> hsm::Execute<Skill> for St
         match &mut self.cx {
             Context::Known(cx) => known(env, cx, *skill),
             Context::Unknown(cx) => pick_unknown(env, cx, *skill),
+            Context::Tracked(cx) => pick_tracked(env, cx, *skill),
         }
     }
 
@@ -294,6 +307,26 @@ fn pick_unknown(env: &mut Env, cx: &mut unknown::UnknownContext, skill: Skill) -
         Skill::ReleaseObject => unknown::release_object(env, cx),
         Skill::MoveToPreGraspLinear => unknown::move_to_pre_grasp_linear(env, cx),
         other => Err(not_in_step(other, "a P.U")),
+    }
+}
+
+/// The skills of P.T.
+fn pick_tracked(env: &mut Env, cx: &mut tracked::TrackedContext, skill: Skill) -> Outcome {
+    match skill {
+        Skill::EstimateObject => tracked::estimate_object(env, cx),
+        Skill::PlanPreGrasp => tracked::plan_pre_grasp(env, cx),
+        Skill::ControlGripperPreTouch => tracked::control_gripper_pre_touch(env, cx),
+        Skill::MoveJointGoal => {
+            let goal = cx.goal.clone().ok_or_else(|| infeasible("no joint goal was planned"))?;
+            motion::move_to(env, &goal)
+        }
+        Skill::GraspMotionPhase => tracked::grasp_motion_phase(env, cx),
+        Skill::ForceClosurePhase => tracked::force_closure_phase(env, cx),
+        Skill::LiftObject => tracked::lift_object(env, cx),
+        Skill::PlaceBack => tracked::place_back(env, cx),
+        Skill::ReleaseObject => tracked::release_object(env, cx),
+        Skill::MoveToPreGraspLinear => tracked::move_to_pre_grasp_linear(env, cx),
+        other => Err(not_in_step(other, "a P.T")),
     }
 }
 

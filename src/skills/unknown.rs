@@ -97,7 +97,8 @@ const VIEW_ROLLS_DEG: [f64; 4] = [0.0, 90.0, -90.0, 180.0];
 /// Views needed before a model is worth synthesizing on.
 const MIN_VIEWS: usize = 2;
 
-fn camera_index(env: &Env, on_arm: bool) -> Result<usize, Failure> {
+/// The camera on the arm, or (`on_arm` false) the one on the base; `skill` names who asks.
+pub(super) fn camera_index(env: &Env, on_arm: bool, skill: &str) -> Result<usize, Failure> {
     let found = if on_arm {
         env.arm_camera
     } else {
@@ -109,7 +110,7 @@ fn camera_index(env: &Env, on_arm: bool) -> Result<usize, Failure> {
     found.ok_or_else(|| {
         Failure::new(
             FailureKind::Unsupported,
-            format!("P.U needs a camera on the {}; the robot has none", if on_arm { "arm" } else { "base" }),
+            format!("{skill} needs a camera on the {}; the robot has none", if on_arm { "arm" } else { "base" }),
         )
     })
 }
@@ -122,7 +123,7 @@ fn tcp_from_camera(env: &Env, camera: usize) -> Iso3 {
 }
 
 /// The world pose of camera `camera` at the configuration the robot reports.
-fn world_from_camera(env: &Env, camera: usize) -> Iso3 {
+pub(super) fn world_from_camera(env: &Env, camera: usize) -> Iso3 {
     let mut values = open_hand_values(env.model);
     env.model.set_chain_config(&mut values, &env.robot.configuration());
     env.model.link_poses(&values)[env.model.cameras[camera].link.0 as usize]
@@ -130,7 +131,7 @@ fn world_from_camera(env: &Env, camera: usize) -> Iso3 {
 
 /// Detect object: the base camera finds where the object stands.
 pub fn detect_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let camera = camera_index(env, false)?;
+    let camera = camera_index(env, false, "P.U")?;
     let camera_from_foot = env.robot.detect_object(cx.object, camera).map_err(fault)?;
     cx.foot = Some(world_from_camera(env, camera) * camera_from_foot);
     Ok(())
@@ -141,7 +142,7 @@ pub fn detect_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// side; each try draws again.
 pub fn plan_view_location(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let foot = cx.foot.ok_or_else(|| infeasible("the object was not detected"))?;
-    let hand = camera_index(env, true)?;
+    let hand = camera_index(env, true, "P.U")?;
     cx.platform_tries += 1;
     let start = env.robot.configuration();
     let tcp_from_camera = tcp_from_camera(env, hand);
@@ -177,7 +178,7 @@ pub fn plan_view_location(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// the robot has not moved to another platform location.
 pub fn observe_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let foot = cx.foot.ok_or_else(|| infeasible("the object was not detected"))?;
-    let (head, hand) = (camera_index(env, false)?, camera_index(env, true)?);
+    let (head, hand) = (camera_index(env, false, "P.U")?, camera_index(env, true, "P.U")?);
     let mut model = match cx.model.take() {
         Some(model) => model,
         None => {
@@ -311,36 +312,66 @@ pub fn close_gripper(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 
 /// Lift object: the object now rides with the tool (in the belief too); up by `lift`.
 pub fn lift_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let id = cx.in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
-    let tcp_from_box = tool_pose(env).inverse() * cx.object_box.map_or(Iso3::identity(), |b| b.world_from_box);
-    env.belief.scene.attach_at(id, env.model.chain.arm.tip, tcp_from_box);
-    let up = raised(&tool_pose(env), cx.lift_m);
-    let trajectory = line(env, &up, &[(Entity::Object(id), Entity::Object(env.belief.table))])?;
-    motion::follow(env, &trajectory)
+    lift_held(env, cx.in_scene, cx.lift_m)
 }
 
 /// Place back: down by `lift`, to where the object stood.
 pub fn place_back(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let id = cx.in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
-    let down = raised(&tool_pose(env), -cx.lift_m);
-    let trajectory = line(env, &down, &[(Entity::Object(id), Entity::Object(env.belief.table))])?;
-    motion::follow(env, &trajectory)
+    place_held_back(env, cx.in_scene, cx.lift_m)
 }
 
 /// Release object: the fingers open to the pre-touch width; the object stays in the scene
 /// where it was let go.
 pub fn release_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let width_m = cx.grasp.as_ref().map_or(0.0, |g| g.width_m);
-    env.robot.grip(Grip::Preshape { width_m }).map_err(fault)?;
-    if let (Some(id), Some(b)) = (cx.in_scene, cx.object_box) {
-        env.belief.scene.release_at(id, planning::lifted(b.world_from_box));
-    }
-    Ok(())
+    release_held(env, cx.in_scene, width_m)
 }
 
 /// Move to pre-grasp linear: back out along the approach.
 pub fn move_to_pre_grasp_linear(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let back = cx.pre_grasp.ok_or_else(|| infeasible("no pre-grasp pose was computed"))?;
-    let trajectory = line(env, &back, &finger_contacts(env, cx))?;
+    back_off(env, cx.in_scene, cx.pre_grasp)
+}
+
+/// The object `in_scene` (the model of what the fingers hold) now rides with the tool, in the
+/// belief too; the tool goes straight up by `lift_m`.
+pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lift_m: f64) -> Outcome {
+    let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
+    let world_from_object = env.belief.scene.pose(id).ok_or_else(|| infeasible("the object has no pose"))?;
+    env.belief.scene.attach_at(id, env.model.chain.arm.tip, tool_pose(env).inverse() * world_from_object);
+    let up = raised(&tool_pose(env), lift_m);
+    let trajectory = line(env, &up, &[(Entity::Object(id), Entity::Object(env.belief.table))])?;
+    motion::follow(env, &trajectory)
+}
+
+/// The tool straight down by `lift_m`, with what it holds, to where it was lifted from.
+pub(super) fn place_held_back(env: &mut Env, in_scene: Option<planning::ObjectId>, lift_m: f64) -> Outcome {
+    let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
+    let down = raised(&tool_pose(env), -lift_m);
+    let trajectory = line(env, &down, &[(Entity::Object(id), Entity::Object(env.belief.table))])?;
+    motion::follow(env, &trajectory)
+}
+
+/// The fingers open to `width_m`; the object stays in the scene where the tool let it go.
+pub(super) fn release_held(env: &mut Env, in_scene: Option<planning::ObjectId>, width_m: f64) -> Outcome {
+    env.robot.grip(Grip::Preshape { width_m }).map_err(fault)?;
+    if let Some(id) = in_scene
+        && let Some(world_from_object) = env.belief.scene.pose(id)
+    {
+        env.belief.scene.release_at(id, world_from_object);
+    }
+    Ok(())
+}
+
+/// The tool straight back to `pre_grasp`, out the way it came in: the hand may brush the
+/// model of the object it let go (a box or an estimate, larger than the object).
+pub(super) fn back_off(env: &mut Env, in_scene: Option<planning::ObjectId>, pre_grasp: Option<Iso3>) -> Outcome {
+    let back = pre_grasp.ok_or_else(|| infeasible("no pre-grasp pose was computed"))?;
+    let allow: Vec<(Entity, Entity)> = match in_scene {
+        Some(id) => (0..env.model.links.len() as u32)
+            .map(|l| (Entity::Link(crate::robot::LinkId(l)), Entity::Object(id)))
+            .collect(),
+        None => Vec::new(),
+    };
+    let trajectory = line(env, &back, &allow)?;
     motion::follow(env, &trajectory)
 }

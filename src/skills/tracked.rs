@@ -1,0 +1,516 @@
+//! P.T, Pick Tracked (thesis chapter 5): a light upright roll whose radius and place are
+//! known only through a noisy sensor, grasped by closing the loop (figure 5.1, Alg. 1).
+//!
+//! - Estimate object: the head camera finds the roll and cuts its depth image to a scan at
+//!   half the roll's height; the EKF of section 5.5.1 starts from that.
+//! - Plan pre-grasp: the circle synthesis of section 5.5.2 (eq. 5.15) on the posterior gives
+//!   a pre-touch pinch from the robot's side; the pre-grasp pose lies 10 cm back along the
+//!   approach, reached by base and arm together.
+//! - Grasp motion phase: the arm alone follows a Cartesian DMP (section 5.4.1) from the
+//!   pre-grasp to the pre-touch pose, through redundancy resolution (eq. 5.7). In the closed
+//!   loop every control cycle takes a hand-camera scan, runs the EKF's prediction (the
+//!   sensor's own motion) and update, refines the pinch on the new posterior (Alg. 1: u_i* =
+//!   argmax φ_i(u_i, u_{i-1}*), warm-started from u_{i-1}*) and moves the DMP's goal to it.
+//!   The two open-loop methods of figure 5.15 plan the pinch once at the pre-grasp (one with
+//!   the same uncertainty-aware synthesis, one from a random approach direction) and follow
+//!   the DMP without updates.
+//! - Force closure phase: the fingers close (the simulator judges whether the roll is held or
+//!   pushed over); then lift, place back, release and back off, as P.U does.
+//!
+//! Every failure ends the skill with the robot stopped and a reason: the roll out of the
+//! hand camera's view, a scan with no segment, an EKF whose covariance stops being positive
+//! definite, a pre-touch the arm cannot follow.
+
+use super::hsm::{Failure, FailureKind, Outcome};
+use super::motion::{self, fault, tool_pose};
+use super::unknown::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
+use super::{Env, PRE_GRASP_M, infeasible};
+use crate::assembly::ObjectId;
+use crate::backend::{Grasped, Grip};
+use crate::control::dmp::{CartesianDmp, DmpConfig, STEP_S, approach_reference};
+use crate::control::redundancy::{RedundancyOptions, Twist, resolve};
+use crate::geom::shape::Shape;
+use crate::geom::{Iso3, Pt3, Rot3, Vec3};
+use crate::grasp::criteria::SuccessModel;
+use crate::kinematics::{Cost, JointLimitAvoidance, Manipulability, Mode};
+use crate::perception::tracker::{self, CircleTracker, ProcessNoise, ScanPlane, SegmentRules, TofNoise};
+use crate::perception::{DepthCamera, DepthImage};
+use crate::placement::sample::Constraints;
+use crate::planning::{self, ObjectKind, Trajectory};
+use crate::synthesis::circle::{
+    self, CircleModel, CirclePosterior, FingerPair, IntegrationGrid, NelderMeadOptions, ParallelGripper2d,
+    SynthesisOptions,
+};
+use nalgebra::{Matrix2, Matrix3, Point2};
+use rand::Rng;
+
+/// How P.T chooses its pre-touch (the three methods of figure 5.15).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tracking {
+    /// Closed loop with uncertainty: the pinch follows the posterior every control cycle.
+    ClosedLoop,
+    /// Open loop: the same uncertainty-aware pinch, computed once at the pre-grasp.
+    OpenLoop,
+    /// Open loop from a random approach direction, the fingers open wide round the mean.
+    OpenLoopRandom,
+}
+
+impl Tracking {
+    pub const ALL: [Tracking; 3] = [Tracking::ClosedLoop, Tracking::OpenLoop, Tracking::OpenLoopRandom];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Tracking::ClosedLoop => "closed loop, uncertainty-aware",
+            Tracking::OpenLoop => "open loop, uncertainty-aware",
+            Tracking::OpenLoopRandom => "open loop, random approach",
+        }
+    }
+}
+
+/// The pinch being headed for: fingertip centres in the world's x-y plane at `height_m`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pinch {
+    pub fingers: FingerPair,
+    pub height_m: f64,
+    /// P(S|G, Z) by eq. 5.15 on the posterior it was computed on.
+    pub probability: f64,
+    /// That posterior's mean centre: the pinch moves with the estimate.
+    pub about: Point2<f64>,
+}
+
+/// What the states of one P.T share.
+#[derive(Clone, Debug)]
+pub struct TrackedContext {
+    pub object: ObjectId,
+    pub lift_m: f64,
+    /// Where the roll stands: its foot, and its height over the table.
+    pub foot: Option<Pt3>,
+    pub height_m: Option<f64>,
+    /// The EKF, in the planar sensor frame of its last scan (`sensor`, in the world).
+    pub tracker: Option<CircleTracker>,
+    pub sensor: Option<Iso3>,
+    pub pinch: Option<Pinch>,
+    pub goal: Option<Vec<f64>>,
+    pub pre_grasp: Option<Iso3>,
+    /// The estimate in the planning scene.
+    pub in_scene: Option<planning::ObjectId>,
+    /// Goal updates the grasp motion made, and scans that found no segment.
+    pub updates: u32,
+    pub missed_scans: u32,
+}
+
+impl TrackedContext {
+    pub fn new(object: ObjectId, lift_m: f64) -> TrackedContext {
+        TrackedContext {
+            object,
+            lift_m,
+            foot: None,
+            height_m: None,
+            tracker: None,
+            sensor: None,
+            pinch: None,
+            goal: None,
+            pre_grasp: None,
+            in_scene: None,
+            updates: 0,
+            missed_scans: 0,
+        }
+    }
+}
+
+/// The seconds of one control cycle: a scan, an EKF step and a refined pinch each.
+const CYCLE_S: f64 = 0.1;
+/// The grasp motion's reference lasts this long; the DMP may take up to three times as long.
+const APPROACH_S: f64 = 2.5;
+/// The arm follows the DMP in sub-steps of this length (eq. 5.7 at each).
+const SUB_STEP_S: f64 = 0.01;
+/// Gain of the feedback that pulls the tool back onto the DMP's pose (1/s).
+const TRACKING_GAIN: f64 = 5.0;
+/// The pre-touch counts as reached within these.
+const REACHED_M: f64 = 0.002;
+const REACHED_RAD: f64 = 0.035;
+/// Inside the hand camera's near range plus this, the roll is no longer tracked.
+const NEAR_MARGIN_M: f64 = 0.02;
+/// Scans in a row without the roll before the grasp motion gives up.
+const MAX_MISSED_SCANS: u32 = 5;
+/// The search box around the detected foot where the head camera's points count as the roll.
+const NEAR_FOOT_M: f64 = 0.08;
+
+/// The time-of-flight noise the EKF assumes for `camera`: its depth noise as the floor (which
+/// also covers the tangent points' bias, see `perception::tracker`), growing with the square
+/// of the range, and two pixels of bearing.
+fn noise_of(env: &Env, camera: usize) -> TofNoise {
+    let c = &env.model.cameras[camera];
+    TofNoise { range_sigma_m: c.noise_m + 0.002, range_sigma_per_m2: c.noise_m, bearing_sigma_rad: 2.0 / c.fx }
+}
+
+const PROCESS: ProcessNoise =
+    ProcessNoise { position_sigma_m: 0.0005, position_sigma_per_m: 0.01, radius_sigma_m: 0.0 };
+
+fn tracker_failure(e: tracker::TrackerError) -> Failure {
+    let kind = match e {
+        tracker::TrackerError::NoSegment | tracker::TrackerError::TooFewPoints { .. } => FailureKind::NotDetected,
+        _ => FailureKind::Infeasible,
+    };
+    Failure::new(kind, format!("the tracker: {e}"))
+}
+
+/// A scan of `image` at the roll's half height, in the planar frame of `camera`.
+fn scan_of(env: &Env, cx: &TrackedContext, camera: usize, image: &DepthImage) -> Result<tracker::Scan, Failure> {
+    let (foot, height) = (cx.foot.unwrap_or_default(), cx.height_m.unwrap_or(0.1));
+    let sensor = DepthCamera::of(&env.model.cameras[camera]);
+    let plane = ScanPlane::for_camera(&sensor, foot.z + 0.5 * height, 0.004);
+    tracker::scan(image, &sensor, &world_from_camera(env, camera), &plane).map_err(tracker_failure)
+}
+
+/// Estimate object: the head camera's detection, the roll's height from its depth image, and
+/// the EKF started on the head's scan at half that height.
+pub fn estimate_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    let head = camera_index(env, false, "P.T")?;
+    let camera_from_foot = env.robot.detect_object(cx.object, head).map_err(fault)?;
+    let world_from_head = world_from_camera(env, head);
+    let foot = world_from_head * camera_from_foot;
+    let image = env.robot.depth_image(head).map_err(fault)?;
+    let sensor = DepthCamera::of(&env.model.cameras[head]);
+    let mut top = f64::NEG_INFINITY;
+    for j in 0..image.height {
+        for i in 0..image.width {
+            let d = f64::from(image.at(i, j));
+            if !(d.is_finite() && d > 0.0) {
+                continue;
+            }
+            let p = world_from_head * Pt3::from(sensor.pixel_ray(i, j) * d);
+            if (p.x - foot.x).hypot(p.y - foot.y) < NEAR_FOOT_M && p.z > foot.z + 0.005 {
+                top = top.max(p.z);
+            }
+        }
+    }
+    if !top.is_finite() {
+        return Err(Failure::new(
+            FailureKind::NotDetected,
+            format!("the head camera sees nothing standing where `{}` was detected", env.asm.object(cx.object).name),
+        ));
+    }
+    cx.foot = Some(foot);
+    cx.height_m = Some(top - foot.z);
+    let scan = scan_of(env, cx, head, &image)?;
+    let sensor_from_world = scan.world_from_sensor.inverse();
+    let prior_centre = sensor_from_world * foot;
+    let prior = tracker::Circle { x_m: prior_centre.x, y_m: prior_centre.y, r_m: 0.025 };
+    let p0 = Matrix3::from_diagonal(&nalgebra::Vector3::new(0.03f64.powi(2), 0.03f64.powi(2), 0.015f64.powi(2)));
+    let mut ekf = CircleTracker::new(&prior, &p0, PROCESS, noise_of(env, head)).map_err(tracker_failure)?;
+    // A head scan with no segment leaves the detection's prior.
+    match ekf.track(&scan, &SegmentRules::default()) {
+        Ok(_) | Err(tracker::TrackerError::NoSegment) | Err(tracker::TrackerError::TooFewPoints { .. }) => {}
+        Err(e) => return Err(tracker_failure(e)),
+    }
+    cx.tracker = Some(ekf);
+    cx.sensor = Some(scan.world_from_sensor);
+    Ok(())
+}
+
+/// The posterior in the world frame: the EKF's state moved out of its sensor frame.
+fn posterior(cx: &TrackedContext) -> Result<CirclePosterior, Failure> {
+    let (ekf, sensor) = (cx.tracker.as_ref(), cx.sensor.as_ref());
+    let (Some(ekf), Some(sensor)) = (ekf, sensor) else { return Err(infeasible("the roll was not estimated")) };
+    let c = ekf.circle();
+    let centre = sensor * Pt3::new(c.x_m, c.y_m, 0.0);
+    let yaw = {
+        let x = sensor.rotation * Vec3::x();
+        x.y.atan2(x.x)
+    };
+    let r = Matrix2::new(yaw.cos(), -yaw.sin(), yaw.sin(), yaw.cos());
+    let p = ekf.covariance();
+    let xy = r * p.fixed_view::<2, 2>(0, 0) * r.transpose();
+    let xr = r * p.fixed_view::<2, 1>(0, 2);
+    let mut covariance = Matrix3::zeros();
+    covariance.fixed_view_mut::<2, 2>(0, 0).copy_from(&xy);
+    covariance.fixed_view_mut::<2, 1>(0, 2).copy_from(&xr);
+    covariance.fixed_view_mut::<1, 2>(2, 0).copy_from(&xr.transpose());
+    covariance[(2, 2)] = p[(2, 2)];
+    // Exactly symmetric: the rotation leaves rounding in the off-diagonal pairs.
+    let covariance = 0.5 * (covariance + covariance.transpose());
+    CirclePosterior::new([centre.x, centre.y, c.r_m], covariance)
+        .map_err(|e| infeasible(format!("the posterior is not usable: {e}")))
+}
+
+fn circle_model(env: &Env) -> CircleModel {
+    let max_opening_m = env.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
+    let fingertip_radius_m = 0.5 * crate::synthesis::oracle::Fingers::default().thickness_m;
+    CircleModel { gripper: ParallelGripper2d { max_opening_m, fingertip_radius_m }, criteria: SuccessModel::default() }
+}
+
+/// The tool pose of a pinch: between the fingertips at the pinch's height, closing along the
+/// tool's y, approaching horizontally (z) from the side `from` is on, the tool's x up (the
+/// hand camera rides on the palm's +x, so it looks at the roll from above its middle instead
+/// of scraping the table). Returns the pose and the opening.
+fn tool_of(pinch: &Pinch, model: &CircleModel, from: &Pt3) -> (Iso3, f64) {
+    let mid = pinch.fingers.midpoint();
+    let closing = pinch.fingers.right - pinch.fingers.left;
+    let across = Vec3::new(closing.x, closing.y, 0.0).normalize();
+    let mut z = Vec3::z().cross(&across);
+    if z.dot(&Vec3::new(mid.x - from.x, mid.y - from.y, 0.0)) < 0.0 {
+        z = -z;
+    }
+    // x = y × z = up: y = z × x.
+    let x = Vec3::z();
+    let y = z.cross(&x);
+    let rotation = Rot3::from_rotation_matrix(&nalgebra::Rotation3::from_basis_unchecked(&[x, y, z]));
+    let pose = Iso3::from_parts(Vec3::new(mid.x, mid.y, pinch.height_m).into(), rotation);
+    (pose, pinch.fingers.opening_m(&model.gripper).clamp(0.0, model.gripper.max_opening_m))
+}
+
+/// The pinch by the method: eq. 5.15 maximized on the posterior, or a random approach
+/// direction with the fingers wide open round the mean.
+fn plan_pinch(env: &mut Env, cx: &TrackedContext, height_m: f64) -> Result<Pinch, Failure> {
+    let model = circle_model(env);
+    let posterior = posterior(cx)?;
+    match env.tracking {
+        Tracking::OpenLoopRandom => {
+            let mean = posterior.mean();
+            let angle = env.rng.random_range(0.0..std::f64::consts::PI);
+            let half = 0.5 * model.gripper.max_opening_m + model.gripper.fingertip_radius_m;
+            let fingers = FingerPair::centred(mean.center, angle, half);
+            let grid = IntegrationGrid::new(&posterior, 8).map_err(|e| infeasible(e.to_string()))?;
+            let probability = circle::marginal_success(&model, &grid, &fingers).unwrap_or(0.0);
+            Ok(Pinch { fingers, height_m, probability, about: mean.center })
+        }
+        Tracking::ClosedLoop | Tracking::OpenLoop => {
+            let options = SynthesisOptions { nodes_per_axis: 8, ..SynthesisOptions::default() };
+            let found = circle::synthesize(&model, &posterior, &options)
+                .map_err(|e| infeasible(format!("no pinch for the roll: {e}")))?;
+            Ok(Pinch { fingers: found.best, height_m, probability: found.probability, about: posterior.mean().center })
+        }
+    }
+}
+
+/// Plan pre-grasp: the pinch on the head camera's posterior, and a configuration of base and
+/// arm at the pre-grasp pose from which the arm alone reaches the pre-touch pose; the estimate
+/// joins the planning scene.
+pub fn plan_pre_grasp(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    let foot = cx.foot.ok_or_else(|| infeasible("the roll was not estimated"))?;
+    let height = cx.height_m.unwrap_or(0.1);
+    let pinch = plan_pinch(env, cx, foot.z + 0.5 * height)?;
+    let model = circle_model(env);
+    let start = env.robot.configuration();
+    let base = Pt3::new(start[0], start[1], 0.0);
+    let (pre_touch, _) = tool_of(&pinch, &model, &base);
+    let pre_grasp = pre_touch * Iso3::translation(0.0, 0.0, -PRE_GRASP_M);
+    // The estimate, two sigma wide, as an obstacle on the way to the pre-grasp.
+    let posterior = posterior(cx)?;
+    let mean = posterior.mean();
+    let sigma = posterior.std_m();
+    let shape = Shape::Cylinder {
+        radius_m: (mean.radius_m + 2.0 * sigma[0].max(sigma[1]) + 2.0 * sigma[2]).max(0.005),
+        half_height_m: 0.5 * height,
+    };
+    if let Some(id) = cx.in_scene.take() {
+        env.belief.scene.remove(id);
+    }
+    let name = format!("{} (estimate)", env.asm.object(cx.object).name);
+    let centre = Iso3::translation(mean.center.x, mean.center.y, foot.z + 0.5 * height);
+    cx.in_scene = Some(
+        env.belief
+            .scene
+            .add(&name, ObjectKind::Part, &shape, planning::lifted(centre))
+            .map_err(|e| infeasible(e.to_string()))?,
+    );
+    let scene = env.belief.scene.clone();
+    let constraints = Constraints { world_from_tcp: pre_grasp, look_at: foot, scene: &scene, approach: None };
+    env.sampler.reseed(env.rng.random());
+    let q = env
+        .sampler
+        .sample(&constraints, &start, &mut env.rng)
+        .map_err(|why| infeasible(format!("no configuration at the pre-grasp of the roll ({why})")))?;
+    cx.goal = Some(q);
+    cx.pre_grasp = Some(pre_grasp);
+    cx.pinch = Some(pinch);
+    Ok(())
+}
+
+/// Control gripper pre-touch: the fingers to the pinch's opening.
+pub fn control_gripper_pre_touch(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    let pinch = cx.pinch.ok_or_else(|| infeasible("no pinch was planned"))?;
+    let (_, width_m) = tool_of(&pinch, &circle_model(env), &Pt3::origin());
+    env.robot.grip(Grip::Preshape { width_m }).map(|_| ()).map_err(fault)
+}
+
+/// One EKF step on a hand-camera scan: the prediction by the sensor's motion since the last
+/// scan, the update with the roll's tangent points. Once the roll is predicted nearer than
+/// the camera's near range (plus a margin), the estimate is kept as it is: the camera no
+/// longer sees it.
+fn track(env: &mut Env, cx: &mut TrackedContext, hand: usize) -> Outcome {
+    let image = env.robot.depth_image(hand).map_err(fault)?;
+    let scan = scan_of(env, cx, hand, &image)?;
+    let near_m = env.model.cameras[hand].range_m.0 + NEAR_MARGIN_M;
+    let (Some(ekf), Some(previous)) = (cx.tracker.as_mut(), cx.sensor) else {
+        return Err(infeasible("the roll was not estimated"));
+    };
+    let ego = tracker::ego_motion(&previous, &scan.world_from_sensor);
+    ekf.predict(&ego).map_err(tracker_failure)?;
+    cx.sensor = Some(scan.world_from_sensor);
+    let c = ekf.circle();
+    if c.x_m.hypot(c.y_m) - c.r_m < near_m {
+        return Ok(());
+    }
+    ekf.noise = noise_of(env, hand);
+    match ekf.track(&scan, &SegmentRules::default()) {
+        Ok(_) => {
+            cx.missed_scans = 0;
+            Ok(())
+        }
+        Err(tracker::TrackerError::NoSegment | tracker::TrackerError::TooFewPoints { .. })
+            if cx.missed_scans + 1 < MAX_MISSED_SCANS =>
+        {
+            cx.missed_scans += 1;
+            Ok(())
+        }
+        Err(e @ (tracker::TrackerError::NoSegment | tracker::TrackerError::TooFewPoints { .. })) => Err(Failure::new(
+            FailureKind::NotDetected,
+            format!("the hand camera lost the roll ({MAX_MISSED_SCANS} scans in a row: {e})"),
+        )),
+        Err(e) => Err(tracker_failure(e)),
+    }
+}
+
+/// Alg. 1's step, u_i* = argmax φ_i(u_i, u_{i-1}*): the pinch refined on the current
+/// posterior by Nelder-Mead from the last one, first moved as far as the estimate moved
+/// (the hand camera's first scans may find the roll centimetres from where the head camera
+/// and odometry had it, where the old pinch scores nothing and gives the search no slope).
+/// φ_i ties u_i to u_{i-1}: the pinch may move and open or close, but keeps its closing
+/// direction, since turning the fingers while they close in on the roll sweeps them through
+/// it (and the hand camera off it).
+fn refine(env: &Env, cx: &mut TrackedContext) -> Outcome {
+    let Some(pinch) = cx.pinch else { return Err(infeasible("no pinch was planned")) };
+    let model = circle_model(env);
+    let posterior = posterior(cx)?;
+    let about = posterior.mean().center;
+    let grid = IntegrationGrid::new(&posterior, 8).map_err(|e| infeasible(e.to_string()))?;
+    let angle = pinch.fingers.closing_rad();
+    let fingers_of = |g: &[f64; 3]| FingerPair::centred(Point2::new(g[0], g[1]), angle, g[2]);
+    let p_of = |g: &[f64; 3]| circle::marginal_success(&model, &grid, &fingers_of(g)).unwrap_or(0.0);
+    let mid = pinch.fingers.midpoint() + (about - pinch.about);
+    let start = [mid.x, mid.y, 0.5 * pinch.fingers.span_m()];
+    let options = NelderMeadOptions { max_evaluations: 60, ..NelderMeadOptions::default() };
+    let found = circle::nelder_mead(|g| -p_of(g), start, [0.003; 3], &options);
+    let (best, probability) =
+        if -found.value >= p_of(&start) { (found.x, -found.value) } else { (start, p_of(&start)) };
+    cx.pinch = Some(Pinch { fingers: fingers_of(&best), probability, about, ..pinch });
+    Ok(())
+}
+
+/// Grasp motion phase: the arm alone along the DMP to the pre-touch pose; in the closed loop
+/// with a scan, an EKF step and a refined goal every control cycle.
+pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    let hand = camera_index(env, true, "P.T")?;
+    let model = circle_model(env);
+    let pinch = cx.pinch.ok_or_else(|| infeasible("no pinch was planned"))?;
+    let start = env.robot.configuration();
+    let base = Pt3::new(start[0], start[1], 0.0);
+    let (pre_touch, _) = tool_of(&pinch, &model, &base);
+    let here = tool_pose(env);
+    let via = Iso3::from_parts(
+        ((here.translation.vector + pre_touch.translation.vector) * 0.5).into(),
+        here.rotation.slerp(&pre_touch.rotation, 0.5),
+    );
+    let reference =
+        approach_reference(&here, &via, &pre_touch, APPROACH_S, STEP_S).map_err(|e| infeasible(e.to_string()))?;
+    let mut dmp =
+        CartesianDmp::learn(&reference, STEP_S, &DmpConfig::default()).map_err(|e| infeasible(e.to_string()))?;
+    let limits = JointLimitAvoidance { alpha: 1.0, soft_fraction: 0.1 };
+    let comfort = Manipulability { weight: 0.5 };
+    let costs: Vec<&dyn Cost> = vec![&limits, &comfort];
+    let options = RedundancyOptions { mode: Mode::ArmOnly, ..RedundancyOptions::default() };
+    let mut q = start;
+    let mut elapsed = 0.0;
+    let steps_per_sub = (SUB_STEP_S / STEP_S).round() as usize;
+    let subs_per_cycle = (CYCLE_S / SUB_STEP_S).round() as usize;
+    loop {
+        if env.tracking == Tracking::ClosedLoop {
+            track(env, cx, hand)?;
+            refine(env, cx)?;
+            let pinch = cx.pinch.expect("refined above");
+            let (goal, _) = tool_of(&pinch, &model, &base);
+            dmp.set_goal(&goal).map_err(|e| infeasible(e.to_string()))?;
+            cx.updates += 1;
+        }
+        let mut waypoints = vec![q.clone()];
+        for _ in 0..subs_per_cycle {
+            for _ in 0..steps_per_sub {
+                dmp.step(STEP_S).map_err(|e| infeasible(e.to_string()))?;
+            }
+            let target = dmp.pose();
+            let at = env.model.chain.tip(&q);
+            let error = target.translation.vector - at.translation.vector;
+            let turn = (target.rotation * at.rotation.inverse()).scaled_axis();
+            let v = dmp.linear_velocity() + error * TRACKING_GAIN;
+            let w = dmp.angular_velocity() + turn * TRACKING_GAIN;
+            let twist = Twist::new(v.x, v.y, v.z, w.x, w.y, w.z);
+            let resolution = resolve(&env.model.chain, &q, &twist, &costs, &options)
+                .map_err(|e| infeasible(format!("the arm cannot follow the approach: {e}")))?;
+            for (k, qk) in q.iter_mut().enumerate() {
+                *qk += resolution.q_dot[k] * SUB_STEP_S;
+            }
+            if !(3..q.len()).all(|k| env.model.chain.limits(k).contains(q[k])) {
+                return Err(infeasible("the pre-touch pose moved out of the arm's reach (a joint limit) mid-motion"));
+            }
+            waypoints.push(q.clone());
+        }
+        motion::follow(env, &Trajectory::sampled(waypoints, SUB_STEP_S))?;
+        elapsed += CYCLE_S;
+        let (distance, angle) = dmp.distance_to_goal();
+        let at = tool_pose(env);
+        let off = (at.translation.vector - dmp.goal().translation.vector).norm();
+        if distance < REACHED_M && angle < REACHED_RAD && off < 2.0 * REACHED_M {
+            return Ok(());
+        }
+        if elapsed > 3.0 * APPROACH_S {
+            return Err(infeasible(format!(
+                "the pre-touch pose was not reached in {:.1} s ({:.1} mm off)",
+                elapsed,
+                off * 1e3
+            )));
+        }
+    }
+}
+
+/// Force closure phase: the fingers close on the roll.
+pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    match env.robot.grip(Grip::Close) {
+        Ok(Some(Grasped::Object(o))) if o == cx.object => Ok(()),
+        other => {
+            let why = match other {
+                Ok(Some(Grasped::Object(o))) => format!("the gripper closed on `{}` instead", env.asm.object(o).name),
+                Ok(Some(Grasped::Part(p))) => format!("the gripper closed on `{}` instead", env.asm.part(p).name),
+                Ok(None) => "the gripper closed on nothing".to_string(),
+                Err(f) => f.to_string(),
+            };
+            let p = cx.pinch.map_or(0.0, |p| p.probability);
+            Err(Failure::new(FailureKind::Slipped, format!("{why} (the pinch had P(S)={p:.2})")))
+        }
+    }
+}
+
+pub fn lift_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    lift_held(env, cx.in_scene, cx.lift_m)
+}
+
+pub fn place_back(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    place_held_back(env, cx.in_scene, cx.lift_m)
+}
+
+/// Release object: the fingers open all the way (a pinch refined on an estimate smaller than
+/// the roll may be narrower than the roll; opening to it would push the roll over).
+pub fn release_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    let width_m = circle_model(env).gripper.max_opening_m;
+    release_held(env, cx.in_scene, width_m)
+}
+
+pub fn move_to_pre_grasp_linear(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    back_off(env, cx.in_scene, cx.pre_grasp)
+}
+
+/// The posterior's mean as a point of the table plane (for reports).
+pub fn estimate_xy(cx: &TrackedContext) -> Option<Point2<f64>> {
+    posterior(cx).ok().map(|p| p.mean().center)
+}
