@@ -94,6 +94,8 @@ pub struct TrackedContext {
     pub pre_grasp: Option<Iso3>,
     /// The estimate in the planning scene.
     pub in_scene: Option<planning::ObjectId>,
+    /// The configurations the grasp motion went through, every sub-step: the way back out.
+    pub approach_path: Vec<Vec<f64>>,
     /// Goal updates the grasp motion made, and scans that found no segment.
     pub updates: u32,
     pub missed_scans: u32,
@@ -112,6 +114,7 @@ impl TrackedContext {
             goal: None,
             pre_grasp: None,
             in_scene: None,
+            approach_path: Vec::new(),
             updates: 0,
             missed_scans: 0,
         }
@@ -136,6 +139,14 @@ const MAX_MISSED_SCANS: u32 = 5;
 /// The search box around the detected foot where the head camera's points count as the roll.
 const NEAR_FOOT_M: f64 = 0.08;
 
+/// How high over the table the fingers take (and the scan cuts) a roll `height_m` tall: the
+/// thesis takes half its height; we go up to 3 cm below its top (at most three quarters of
+/// it), which keeps the wrist and the hand camera clear of the table on a side grasp. The
+/// roll is a cylinder, so the height does not change the pinch.
+fn grasp_height(height_m: f64) -> f64 {
+    (height_m - 0.03).clamp(0.5 * height_m, 0.75 * height_m)
+}
+
 /// The time-of-flight noise the EKF assumes for `camera`: its depth noise as the floor (which
 /// also covers the tangent points' bias, see `perception::tracker`), growing with the square
 /// of the range, and two pixels of bearing.
@@ -159,7 +170,7 @@ fn tracker_failure(e: tracker::TrackerError) -> Failure {
 fn scan_of(env: &Env, cx: &TrackedContext, camera: usize, image: &DepthImage) -> Result<tracker::Scan, Failure> {
     let (foot, height) = (cx.foot.unwrap_or_default(), cx.height_m.unwrap_or(0.1));
     let sensor = DepthCamera::of(&env.model.cameras[camera]);
-    let plane = ScanPlane::for_camera(&sensor, foot.z + 0.5 * height, 0.004);
+    let plane = ScanPlane::for_camera(&sensor, foot.z + grasp_height(height), 0.004);
     tracker::scan(image, &sensor, &world_from_camera(env, camera), &plane).map_err(tracker_failure)
 }
 
@@ -290,7 +301,7 @@ fn plan_pinch(env: &mut Env, cx: &TrackedContext, height_m: f64) -> Result<Pinch
 pub fn plan_pre_grasp(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let foot = cx.foot.ok_or_else(|| infeasible("the roll was not estimated"))?;
     let height = cx.height_m.unwrap_or(0.1);
-    let pinch = plan_pinch(env, cx, foot.z + 0.5 * height)?;
+    let pinch = plan_pinch(env, cx, foot.z + grasp_height(height))?;
     let model = circle_model(env);
     let start = env.robot.configuration();
     let base = Pt3::new(start[0], start[1], 0.0);
@@ -315,17 +326,38 @@ pub fn plan_pre_grasp(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
             .add(&name, ObjectKind::Part, &shape, planning::lifted(centre))
             .map_err(|e| infeasible(e.to_string()))?,
     );
-    let scene = env.belief.scene.clone();
-    let constraints = Constraints { world_from_tcp: pre_grasp, look_at: foot, scene: &scene, approach: None };
-    env.sampler.reseed(env.rng.random());
-    let q = env
-        .sampler
-        .sample(&constraints, &start, &mut env.rng)
-        .map_err(|why| infeasible(format!("no configuration at the pre-grasp of the roll ({why})")))?;
+    // Best where the arm alone also reaches the pre-touch, the fingers round the estimate
+    // (the grasp motion then ends near a configuration known to be free); else any.
+    let scene = near_roll_scene(env, cx);
+    let mut found = Err(Default::default());
+    for approach in [Some(pre_touch), None] {
+        let constraints = Constraints { world_from_tcp: pre_grasp, look_at: foot, scene: &scene, approach };
+        env.sampler.reseed(env.rng.random());
+        found = env.sampler.sample(&constraints, &start, &mut env.rng);
+        if found.is_ok() {
+            break;
+        }
+    }
+    let q = found.map_err(|why: crate::placement::sample::Rejections| {
+        infeasible(format!("no configuration at the pre-grasp of the roll ({why})"))
+    })?;
     cx.goal = Some(q);
     cx.pre_grasp = Some(pre_grasp);
     cx.pinch = Some(pinch);
     Ok(())
+}
+
+/// The belief's scene with the hand allowed to touch the roll's estimate: it closes round
+/// it, and the estimate is wider than the roll by two sigma. (What really touches the roll
+/// the simulator decides, pushing or tipping it.)
+fn near_roll_scene(env: &Env, cx: &TrackedContext) -> planning::Scene {
+    let mut scene = env.belief.scene.clone();
+    if let Some(id) = cx.in_scene {
+        for link in 0..env.model.links.len() as u32 {
+            scene.allow(planning::Entity::Link(crate::robot::LinkId(link)), planning::Entity::Object(id), env.model);
+        }
+    }
+    scene
 }
 
 /// Control gripper pre-touch: the fingers to the pinch's opening.
@@ -421,6 +453,9 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let comfort = Manipulability { weight: 0.5 };
     let costs: Vec<&dyn Cost> = vec![&limits, &comfort];
     let options = RedundancyOptions { mode: Mode::ArmOnly, ..RedundancyOptions::default() };
+    let scene = near_roll_scene(env, cx);
+    let mut checker = scene.checker(env.model);
+    let mut values = crate::placement::open_hand_values(env.model);
     let mut q = start;
     let mut elapsed = 0.0;
     let steps_per_sub = (SUB_STEP_S / STEP_S).round() as usize;
@@ -456,7 +491,17 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
             }
             waypoints.push(q.clone());
         }
-        motion::follow(env, &Trajectory::sampled(waypoints, SUB_STEP_S))?;
+        // Resolved rates know nothing of the table: a cycle that would touch it is not sent.
+        env.model.set_chain_config(&mut values, &q);
+        if let Some(contact) = checker.first_contact(&values) {
+            return Err(infeasible(format!(
+                "the approach to the pre-touch would bring {} against {}",
+                scene.name(contact.a, env.model),
+                scene.name(contact.b, env.model)
+            )));
+        }
+        motion::follow(env, &Trajectory::sampled(waypoints.clone(), SUB_STEP_S))?;
+        cx.approach_path.extend(waypoints);
         elapsed += CYCLE_S;
         let (distance, angle) = dmp.distance_to_goal();
         let at = tool_pose(env);
@@ -506,8 +551,25 @@ pub fn release_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     release_held(env, cx.in_scene, width_m)
 }
 
+/// Move to pre-grasp: back out the way the grasp motion came in (its configurations in
+/// reverse, which were checked free on the way in), from where the arm stands now.
 pub fn move_to_pre_grasp_linear(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    back_off(env, cx.in_scene, cx.pre_grasp)
+    if cx.approach_path.is_empty() {
+        return back_off(env, cx.in_scene, cx.pre_grasp);
+    }
+    let here = env.robot.configuration();
+    let end = cx.approach_path.last().cloned().unwrap_or_else(|| here.clone());
+    // Lifting and putting back may leave the arm a little off the path's end: join it first.
+    if here.iter().zip(&end).any(|(a, b)| (a - b).abs() > 1e-3) {
+        // The hand starts round the roll's estimate: the join may touch it.
+        let near = near_roll_scene(env, cx);
+        let kept = std::mem::replace(&mut env.belief.scene, near);
+        let joined = motion::move_to(env, &end);
+        env.belief.scene = kept;
+        joined?;
+    }
+    let path: Vec<Vec<f64>> = cx.approach_path.iter().rev().cloned().collect();
+    motion::follow(env, &Trajectory::sampled(path, SUB_STEP_S))
 }
 
 /// The posterior's mean as a point of the table plane (for reports).
