@@ -316,10 +316,7 @@ fn pick_tracked(env: &mut Env, cx: &mut tracked::TrackedContext, skill: Skill) -
         Skill::EstimateObject => tracked::estimate_object(env, cx),
         Skill::PlanPreGrasp => tracked::plan_pre_grasp(env, cx),
         Skill::ControlGripperPreTouch => tracked::control_gripper_pre_touch(env, cx),
-        Skill::MoveJointGoal => {
-            let goal = cx.goal.clone().ok_or_else(|| infeasible("no joint goal was planned"))?;
-            motion::move_to(env, &goal)
-        }
+        Skill::MoveJointGoal => tracked::pre_grasp_phase(env, cx),
         Skill::GraspMotionPhase => tracked::grasp_motion_phase(env, cx),
         Skill::ForceClosurePhase => tracked::force_closure_phase(env, cx),
         Skill::LiftObject => tracked::lift_object(env, cx),

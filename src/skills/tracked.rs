@@ -353,11 +353,49 @@ pub fn plan_pre_grasp(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
 fn near_roll_scene(env: &Env, cx: &TrackedContext) -> planning::Scene {
     let mut scene = env.belief.scene.clone();
     if let Some(id) = cx.in_scene {
-        for link in 0..env.model.links.len() as u32 {
-            scene.allow(planning::Entity::Link(crate::robot::LinkId(link)), planning::Entity::Object(id), env.model);
+        for link in hand_links(env.model) {
+            scene.allow(planning::Entity::Link(link), planning::Entity::Object(id), env.model);
         }
     }
     scene
+}
+
+/// The hand: the links rigidly joined to the arm's tip (palm, camera, tool frame) and the
+/// fingers with what rides on them.
+fn hand_links(model: &crate::robot::Robot) -> Vec<crate::robot::LinkId> {
+    let mut hand = crate::placement::finger_links(model);
+    let mut root = model.chain.arm.tip;
+    while let Some(j) = model.joints.iter().find(|j| j.child == root && !j.kind.is_movable()) {
+        root = j.parent;
+    }
+    let mut rigid = vec![root];
+    let mut k = 0;
+    while k < rigid.len() {
+        let parent = rigid[k];
+        for j in model.joints.iter().filter(|j| j.parent == parent && !j.kind.is_movable()) {
+            if !rigid.contains(&j.child) {
+                rigid.push(j.child);
+            }
+        }
+        k += 1;
+    }
+    for link in rigid {
+        if !hand.contains(&link) {
+            hand.push(link);
+        }
+    }
+    hand
+}
+
+/// Pre-grasp phase: base and arm together to the pre-grasp, the hand allowed near the
+/// roll's (widened) estimate.
+pub fn pre_grasp_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    let goal = cx.goal.clone().ok_or_else(|| infeasible("no pre-grasp configuration was planned"))?;
+    let near = near_roll_scene(env, cx);
+    let kept = std::mem::replace(&mut env.belief.scene, near);
+    let moved = motion::move_to(env, &goal);
+    env.belief.scene = kept;
+    moved
 }
 
 /// Control gripper pre-touch: the fingers to the pinch's opening.
@@ -570,9 +608,4 @@ pub fn move_to_pre_grasp_linear(env: &mut Env, cx: &mut TrackedContext) -> Outco
     }
     let path: Vec<Vec<f64>> = cx.approach_path.iter().rev().cloned().collect();
     motion::follow(env, &Trajectory::sampled(path, SUB_STEP_S))
-}
-
-/// The posterior's mean as a point of the table plane (for reports).
-pub fn estimate_xy(cx: &TrackedContext) -> Option<Point2<f64>> {
-    posterior(cx).ok().map(|p| p.mean().center)
 }
