@@ -28,7 +28,7 @@ use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
 use crate::backend::{Grasped, Grip};
 use crate::control::dmp::{CartesianDmp, DmpConfig, STEP_S, approach_reference};
-use crate::control::redundancy::{RedundancyOptions, Twist, resolve};
+use crate::control::redundancy::{AllocationOptions, RedundancyOptions, Twist, allocate, resolve};
 use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Rot3, Vec3};
 use crate::grasp::criteria::SuccessModel;
@@ -491,6 +491,7 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let comfort = Manipulability { weight: 0.5 };
     let costs: Vec<&dyn Cost> = vec![&limits, &comfort];
     let options = RedundancyOptions { mode: Mode::ArmOnly, ..RedundancyOptions::default() };
+    let allocation = AllocationOptions { step_s: SUB_STEP_S, pressure_threshold_kpa: f64::INFINITY };
     let scene = near_roll_scene(env, cx);
     let mut checker = scene.checker(env.model);
     let mut values = crate::placement::open_hand_values(env.model);
@@ -521,12 +522,21 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
             let twist = Twist::new(v.x, v.y, v.z, w.x, w.y, w.z);
             let resolution = resolve(&env.model.chain, &q, &twist, &costs, &options)
                 .map_err(|e| infeasible(format!("the arm cannot follow the approach: {e}")))?;
-            for (k, qk) in q.iter_mut().enumerate() {
-                *qk += resolution.q_dot[k] * SUB_STEP_S;
-            }
-            if !(3..q.len()).all(|k| env.model.chain.limits(k).contains(q[k])) {
+            // Command allocation (section 5.4.3): the base's command by eq. 3.12, the arm's
+            // next positions clamped into its limits. A clamp means the approach asks for more
+            // than a joint has.
+            let command = allocate(&env.model.chain, &q, &resolution.q_dot, &[], &allocation)
+                .map_err(|e| infeasible(format!("the arm cannot follow the approach: {e}")))?;
+            let wanted: Vec<f64> = (3..q.len()).map(|k| q[k] + resolution.q_dot[k] * SUB_STEP_S).collect();
+            if wanted.iter().zip(&command.arm_positions_clamped).any(|(w, c)| (w - c).abs() > 1e-12) {
                 return Err(infeasible("the pre-touch pose moved out of the arm's reach (a joint limit) mid-motion"));
             }
+            let b = &command.base;
+            let base = crate::robot::virtual_velocity(q[2], [b.v_x_m_s, b.v_y_m_s, b.omega_rad_s]);
+            for (k, v) in base.iter().enumerate() {
+                q[k] += v * SUB_STEP_S;
+            }
+            q[3..].copy_from_slice(&command.arm_positions_clamped);
             waypoints.push(q.clone());
         }
         // Resolved rates know nothing of the table: a cycle that would touch it is not sent.
