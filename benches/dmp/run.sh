@@ -19,17 +19,12 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 venv="$here/.venv"
 py="$venv/bin/python"
-
-fail() {
-    echo "dmp: error: $*" >&2
-    exit 1
-}
+bench=dmp
+# shellcheck source=../common.sh
+source "$here/../common.sh"
 
 # The peer's environment: made once, remade when the pinned versions are not there.
-if [ ! -x "$py" ]; then
-    echo "dmp: creating $venv"
-    python3 -m venv "$venv" || fail "python3 -m venv failed (on Debian: apt-get install python3-venv)"
-fi
+make_venv "$venv"
 pinned="import importlib.metadata as m, sys; sys.exit(not (m.version('movement-primitives') == '$MOVEMENT_PRIMITIVES_VERSION' \
 and m.version('numpy') == '$NUMPY_VERSION' and m.version('scipy') == '$SCIPY_VERSION' \
 and m.version('pytransform3d') == '$PYTRANSFORM3D_VERSION'))"
@@ -45,22 +40,12 @@ if ! "$py" -c "$pinned" 2>/dev/null; then
 fi
 "$py" -c "from movement_primitives.dmp import DMP" || fail "movement_primitives.dmp does not import"
 
-if [ -n "${DMP_EXPORT_DIR:-}" ]; then
-    data="$DMP_EXPORT_DIR"
-    mkdir -p "$data"
-else
-    data="$(mktemp -d)"
-    trap 'rm -rf "$data"' EXIT
-fi
+data="$(scratch_dir DMP_EXPORT_DIR)"
+[ -n "${DMP_EXPORT_DIR:-}" ] || trap 'rm -rf "$data"' EXIT
 
 # Ours: the Rust example writes the reference, gains, goal change and rollouts, and times its steps.
 [ -f "$root/examples/bench_dmp.rs" ] || fail "the rust side is missing: examples/bench_dmp.rs does not exist"
-echo "dmp: ours (cargo run --release --example bench_dmp -- --export $data)"
-if ! (cd "$root" && cargo run --release --example bench_dmp -- --export "$data") | tee "$data/ours.log"; then
-    fail "cargo run --release --example bench_dmp failed"
-fi
-ours="$(sed -n 's/^ours: *\([0-9.eE+-]*\).*/\1/p' "$data/ours.log" | tail -n 1)"
-[ -n "$ours" ] || fail "bench_dmp printed no 'ours: <us/step>' line"
+ours="$(run_ours "$root" bench_dmp "$data" us/step)"
 [ -f "$data/dmp.json" ] || fail "bench_dmp wrote no $data/dmp.json"
 
 # Peer: movement-primitives on the very same reference, gains, basis, dt and goal change.
@@ -70,7 +55,4 @@ peer="$(sed -n 's/^peer: *\([0-9.eE+-]*\)$/\1/p' "$data/peer.log" | tail -n 1)"
 [ -n "$peer" ] || fail "peer.py printed no 'peer: <us/step>' line"
 
 # Both figures are median microseconds per step of the 3-D position DMP.
-awk -v ours="$ours" -v peer="$peer" 'BEGIN {
-    if (ours + 0 <= 0) { print "dmp: error: ours is not a positive time: " ours > "/dev/stderr"; exit 1 }
-    printf "dmp: ours %s | peer %s | ratio %.1f\n", ours, peer, peer / ours
-}'
+summary "$ours" "$peer" 1

@@ -18,17 +18,12 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 venv="$here/.venv"
 py="$venv/bin/python"
-
-fail() {
-    echo "ekf: error: $*" >&2
-    exit 1
-}
+bench=ekf
+# shellcheck source=../common.sh
+source "$here/../common.sh"
 
 # The peer's environment: made once, remade when the pinned versions are not there.
-if [ ! -x "$py" ]; then
-    echo "ekf: creating $venv"
-    python3 -m venv "$venv" || fail "python3 -m venv failed (on Debian: apt-get install python3-venv)"
-fi
+make_venv "$venv"
 if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('filterpy') != '$FILTERPY_VERSION' or m.version('numpy') != '$NUMPY_VERSION' or m.version('scipy') != '$SCIPY_VERSION')" 2>/dev/null; then
     echo "ekf: installing filterpy==$FILTERPY_VERSION numpy==$NUMPY_VERSION scipy==$SCIPY_VERSION into $venv"
     "$venv/bin/pip" install --quiet --disable-pip-version-check \
@@ -37,22 +32,12 @@ if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('filterpy
 fi
 "$py" -c "from filterpy.kalman import ExtendedKalmanFilter" || fail "filterpy does not import from $venv"
 
-if [ -n "${EKF_DIR:-}" ]; then
-    dir="$EKF_DIR"
-    mkdir -p "$dir"
-else
-    dir="$(mktemp -d)"
-    trap 'rm -rf "$dir"' EXIT
-fi
+dir="$(scratch_dir EKF_DIR)"
+[ -n "${EKF_DIR:-}" ] || trap 'rm -rf "$dir"' EXIT
 
 # Ours: the Rust example writes the sequence and times its own steps on it.
 [ -f "$root/examples/bench_ekf.rs" ] || fail "the rust side is missing: examples/bench_ekf.rs does not exist"
-echo "ekf: ours (cargo run --release --example bench_ekf -- --export $dir)"
-if ! (cd "$root" && cargo run --release --example bench_ekf -- --export "$dir") | tee "$dir/ours.log"; then
-    fail "cargo run --release --example bench_ekf failed"
-fi
-ours="$(sed -n 's/^ours: *\([0-9.eE+-]*\).*/\1/p' "$dir/ours.log" | tail -n 1)"
-[ -n "$ours" ] || fail "bench_ekf printed no 'ours: <us/update>' line"
+ours="$(run_ours "$root" bench_ekf "$dir" us/update)"
 [ -f "$dir/ekf.json" ] || fail "bench_ekf wrote no $dir/ekf.json"
 
 # Peer: filterpy on the very same prior, motions, measurements and noise matrices.
@@ -62,7 +47,4 @@ peer="$(sed -n 's/^filterpy: *\([0-9.eE+-]*\).*/\1/p' "$dir/peer.log" | tail -n 
 [ -n "$peer" ] || fail "peer.py printed no 'filterpy: <us/update>' line"
 
 # Both figures are median microseconds of one filter step (predict + update).
-awk -v ours="$ours" -v peer="$peer" 'BEGIN {
-    if (ours + 0 <= 0) { print "ekf: error: ours is not a positive time: " ours > "/dev/stderr"; exit 1 }
-    printf "ekf: ours %s | peer %s | ratio %.2f\n", ours, peer, peer / ours
-}'
+summary "$ours" "$peer" 2

@@ -15,17 +15,12 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 venv="$here/.venv"
 py="$venv/bin/python"
-
-fail() {
-    echo "fusion: error: $*" >&2
-    exit 1
-}
+bench=fusion
+# shellcheck source=../common.sh
+source "$here/../common.sh"
 
 # The peer's environment: made once, remade when the pinned versions are not there.
-if [ ! -x "$py" ]; then
-    echo "fusion: creating $venv"
-    python3 -m venv "$venv" || fail "python3 -m venv failed (on Debian: apt-get install python3-venv)"
-fi
+make_venv "$venv"
 if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('open3d-cpu') != '$OPEN3D_VERSION' or m.version('numpy') != '$NUMPY_VERSION')" 2>/dev/null; then
     echo "fusion: installing open3d-cpu==$OPEN3D_VERSION numpy==$NUMPY_VERSION into $venv"
     "$venv/bin/pip" install --quiet --disable-pip-version-check \
@@ -35,25 +30,15 @@ fi
 "$py" -c "import open3d" \
     || fail "open3d does not import; it needs these system libraries: apt-get install libgl1 libegl1 libusb-1.0-0 libudev1 libx11-6"
 
-if [ -n "${FUSION_FRAMES_DIR:-}" ]; then
-    frames="$FUSION_FRAMES_DIR"
-    mkdir -p "$frames"
-else
-    frames="$(mktemp -d)"
-    trap 'rm -rf "$frames"' EXIT
-fi
+frames="$(scratch_dir FUSION_FRAMES_DIR)"
+[ -n "${FUSION_FRAMES_DIR:-}" ] || trap 'rm -rf "$frames"' EXIT
 
 # Ours: the Rust example writes the frames and times its own fusion of them.
 if [ ! -f "$root/examples/bench_fusion.rs" ] && [ ! -f "$root/examples/bench_fusion/main.rs" ]; then
     fail "the rust side is missing: examples/bench_fusion.rs does not exist, so there are no frames to compare on
   (to try the peer alone: $py $here/make_test_frames.py DIR && $py $here/peer_open3d.py DIR)"
 fi
-echo "fusion: ours (cargo run --release --example bench_fusion -- --export $frames)"
-if ! (cd "$root" && cargo run --release --example bench_fusion -- --export "$frames") | tee "$frames/ours.log"; then
-    fail "cargo run --release --example bench_fusion failed"
-fi
-ours="$(sed -n 's/^ours: *\([0-9.eE+-]*\).*/\1/p' "$frames/ours.log" | tail -n 1)"
-[ -n "$ours" ] || fail "bench_fusion printed no 'ours: <ms/frame>' line"
+ours="$(run_ours "$root" bench_fusion "$frames" ms/frame)"
 [ -f "$frames/frames.json" ] || fail "bench_fusion wrote no $frames/frames.json"
 
 # Peer: Open3D on the very same frames, volume and truncation.
@@ -63,7 +48,4 @@ peer="$(sed -n 's/^open3d: *\([0-9.eE+-]*\).*/\1/p' "$frames/peer.log" | tail -n
 [ -n "$peer" ] || fail "peer_open3d.py printed no 'open3d: <ms/frame>' line"
 
 # Both figures are median ms per frame of integration alone.
-awk -v ours="$ours" -v peer="$peer" 'BEGIN {
-    if (ours + 0 <= 0) { print "fusion: error: ours is not a positive time: " ours > "/dev/stderr"; exit 1 }
-    printf "fusion: ours %s | peer %s | ratio %.2f\n", ours, peer, peer / ours
-}'
+summary "$ours" "$peer" 2
