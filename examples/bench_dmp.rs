@@ -19,13 +19,15 @@
 //! Run: `cargo run --release --example bench_dmp [-- --export DIR]`; the last line is
 //! `ours: <median us/step>`.
 
+mod peer;
+
 use skillasm::control::dmp::{
     CartesianDmp, CoupledDmp, DmpConfig, EulerScheme, ForcingScale, STEP_S, approach_reference,
 };
 use skillasm::geom::{Iso3, Real, Vec3};
 use std::hint::black_box;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -36,12 +38,10 @@ const ROLLOUTS: usize = 50;
 const PEER_OVERLAP: Real = 0.8;
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let export = match args.as_slice() {
-        [] => None,
-        [flag, dir] if flag == "--export" => Some(PathBuf::from(dir)),
-        _ => {
-            eprintln!("usage: bench_dmp [--export DIR]");
+    let export = match peer::export_dir("bench_dmp") {
+        Ok(dir) => dir,
+        Err(usage) => {
+            eprintln!("{usage}");
             return ExitCode::from(1);
         }
     };

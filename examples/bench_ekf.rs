@@ -14,6 +14,8 @@
 //! Run: `cargo run --release --example bench_ekf [-- --export DIR]`; the last line is
 //! `ours: <median us/update>`.
 
+mod peer;
+
 use nalgebra::{Isometry2, Matrix3, Matrix4, Point2, Vector2, Vector3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -22,7 +24,7 @@ use skillasm::perception::tracker::{expected_tangents, transition};
 use skillasm::perception::{Circle, CircleTracker, ProcessNoise, TangentPoints, TofNoise, TrackerError};
 use std::hint::black_box;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -43,12 +45,10 @@ struct Step {
 }
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let export = match args.as_slice() {
-        [] => None,
-        [flag, dir] if flag == "--export" => Some(PathBuf::from(dir)),
-        _ => {
-            eprintln!("usage: bench_ekf [--export DIR]");
+    let export = match peer::export_dir("bench_ekf") {
+        Ok(dir) => dir,
+        Err(usage) => {
+            eprintln!("{usage}");
             return ExitCode::from(1);
         }
     };

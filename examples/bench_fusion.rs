@@ -12,12 +12,13 @@
 //! Run: `cargo run --release --example bench_fusion [-- --export DIR]`; the last line is
 //! `ours: <median ms/frame>`.
 
+mod peer;
+
 use skillasm::geom::shape::Shape;
 use skillasm::geom::{Iso3, Pt3, Vec3};
 use skillasm::perception::{DepthCamera, DepthImage, DepthNoise, Psdf, looking_at};
 use skillasm::planning::RayCaster;
 use std::io::Write;
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -26,12 +27,10 @@ const TRUNCATION_M: f64 = 0.01;
 const FRAMES: usize = 16;
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let export = match args.as_slice() {
-        [] => None,
-        [flag, dir] if flag == "--export" => Some(PathBuf::from(dir)),
-        _ => {
-            eprintln!("usage: bench_fusion [--export DIR]");
+    let export = match peer::export_dir("bench_fusion") {
+        Ok(dir) => dir,
+        Err(usage) => {
+            eprintln!("{usage}");
             return ExitCode::from(1);
         }
     };

@@ -11,6 +11,25 @@ use skillasm::kinematics::{
 use skillasm::robot::{self, LoadOptions, Robot, base_command, manipulability, virtual_velocity};
 use std::path::{Path, PathBuf};
 
+/// Eq. 5.8's gradient of a link-distance cost at `q` against central differences of its
+/// value (to 1e-4 of 1 + the slope), and the base's entries under `base_tolerance`: moving the
+/// whole robot changes no distance between its links.
+fn assert_distance_gradient(cost: &dyn Cost, chain: &skillasm::robot::WholeBodyChain, q: &[f64], base_tolerance: f64) {
+    let frames = chain.frames(q);
+    let mut grad = vec![0.0; q.len()];
+    cost.gradient(chain, q, &frames, &mut grad);
+    for i in 0..q.len() {
+        let (mut plus, mut minus) = (q.to_vec(), q.to_vec());
+        plus[i] += 1e-5;
+        minus[i] -= 1e-5;
+        let central = (cost.value(chain, &plus, &frames) - cost.value(chain, &minus, &frames)) / 2e-5;
+        assert!((grad[i] - central).abs() < 1e-4 * (1.0 + central.abs()), "{i}: {} vs {central}", grad[i]);
+        if i < 3 {
+            assert!(grad[i].abs() < base_tolerance, "moving the whole robot changes no link distance");
+        }
+    }
+}
+
 fn builtin() -> Robot {
     let mut sources = SourceMap::new();
     let (robot, diagnostics) = robot::load_builtin(&mut sources);
@@ -479,20 +498,8 @@ mod redundancy {
         let mut active = 0;
         for _ in 0..30 {
             let q = random_config(chain, Mode::WholeBody, &vec![0.0; chain.dof()], &mut rng);
-            let frames = chain.frames(&q);
-            let mut grad = vec![0.0; q.len()];
-            collision.gradient(chain, &q, &frames, &mut grad);
-            active += usize::from(collision.value(chain, &q, &frames) > 0.0);
-            for i in 0..q.len() {
-                let (mut plus, mut minus) = (q.clone(), q.clone());
-                plus[i] += 1e-5;
-                minus[i] -= 1e-5;
-                let central = (collision.value(chain, &plus, &frames) - collision.value(chain, &minus, &frames)) / 2e-5;
-                assert!((grad[i] - central).abs() < 1e-4 * (1.0 + central.abs()), "{i}: {} vs {central}", grad[i]);
-                if i < 3 {
-                    assert!(grad[i].abs() < 1e-6, "moving the whole robot changes no link distance");
-                }
-            }
+            active += usize::from(collision.value(chain, &q, &chain.frames(&q)) > 0.0);
+            super::assert_distance_gradient(&collision, chain, &q, 1e-6);
         }
         assert!(active >= 20, "only {active} configurations had a pair within the activation distance");
     }
@@ -770,22 +777,10 @@ mod scene_self_distances {
         };
         let mut active = 0;
         for q in near_folded(&robot, &scene, 12, 31) {
-            let frames = chain.frames(&q);
-            let value = collision.value(chain, &q, &frames);
-            active += usize::from(value > 0.0);
-            let mut grad = vec![0.0; q.len()];
-            collision.gradient(chain, &q, &frames, &mut grad);
-            for i in 0..q.len() {
-                let (mut plus, mut minus) = (q.clone(), q.clone());
-                plus[i] += 1e-5;
-                minus[i] -= 1e-5;
-                let central = (collision.value(chain, &plus, &frames) - collision.value(chain, &minus, &frames)) / 2e-5;
-                assert!((grad[i] - central).abs() < 1e-4 * (1.0 + central.abs()), "{i}: {} vs {central}", grad[i]);
-                if i < 3 {
-                    // To the accuracy of parry's distances between curved shapes (~1e-9 m).
-                    assert!(grad[i].abs() < 1e-5, "moving the whole robot changes no link distance");
-                }
-            }
+            active += usize::from(collision.value(chain, &q, &chain.frames(&q)) > 0.0);
+            // The base's entries to the accuracy of parry's distances between curved shapes
+            // (~1e-9 m).
+            super::assert_distance_gradient(&collision, chain, &q, 1e-5);
         }
         assert!(active >= 10, "only {active} of 12 configurations had a pair within the activation distance");
     }

@@ -23,10 +23,10 @@
 
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, fault, tool_pose};
-use super::unknown::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
+use super::unknown::{back_off, camera_index, close_on, lift_held, place_held_back, release_held, world_from_camera};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
-use crate::backend::{Grasped, Grip};
+use crate::backend::Grip;
 use crate::control::dmp::{CartesianDmp, DmpConfig, STEP_S, approach_reference};
 use crate::control::redundancy::{AllocationOptions, RedundancyOptions, Twist, allocate, resolve};
 use crate::geom::shape::Shape;
@@ -569,19 +569,10 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
 
 /// Force closure phase: the fingers close on the roll.
 pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    match env.robot.grip(Grip::Close) {
-        Ok(Some(Grasped::Object(o))) if o == cx.object => Ok(()),
-        other => {
-            let why = match other {
-                Ok(Some(Grasped::Object(o))) => format!("the gripper closed on `{}` instead", env.asm.object(o).name),
-                Ok(Some(Grasped::Part(p))) => format!("the gripper closed on `{}` instead", env.asm.part(p).name),
-                Ok(None) => "the gripper closed on nothing".to_string(),
-                Err(f) => f.to_string(),
-            };
-            let p = cx.pinch.map_or(0.0, |p| p.probability);
-            Err(Failure::new(FailureKind::Slipped, format!("{why} (the pinch had P(S)={p:.2})")))
-        }
-    }
+    close_on(env, cx.object).map_err(|why| {
+        let p = cx.pinch.map_or(0.0, |p| p.probability);
+        Failure::new(FailureKind::Slipped, format!("{why} (the pinch had P(S)={p:.2})"))
+    })
 }
 
 pub fn lift_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {

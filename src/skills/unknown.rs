@@ -293,13 +293,7 @@ pub fn move_to_pre_touch(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// Close gripper: the fingers close on the object. When they do not hold it, open them and
 /// back off to the pre-grasp pose, so that another try starts clear.
 pub fn close_gripper(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let why = match env.robot.grip(Grip::Close) {
-        Ok(Some(Grasped::Object(o))) if o == cx.object => return Ok(()),
-        Ok(Some(Grasped::Object(o))) => format!("the gripper closed on `{}` instead", env.asm.object(o).name),
-        Ok(Some(Grasped::Part(p))) => format!("the gripper closed on `{}` instead", env.asm.part(p).name),
-        Ok(None) => "the gripper closed on nothing".to_string(),
-        Err(f) => f.to_string(),
-    };
+    let Err(why) = close_on(env, cx.object) else { return Ok(()) };
     let width_m = cx.grasp.as_ref().map_or(0.0, |g| g.width_m);
     env.robot.grip(Grip::Preshape { width_m }).map_err(fault)?;
     if let Some(pre_grasp) = cx.pre_grasp {
@@ -308,6 +302,17 @@ pub fn close_gripper(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     }
     let p = cx.grasp.as_ref().map_or(0.0, |g| g.probability);
     Err(Failure::new(FailureKind::Slipped, format!("{why} (the synthesized pinch had P(S)={p:.2})")))
+}
+
+/// Closes the gripper; `Err` says why it does not hold `object`.
+pub(super) fn close_on(env: &mut Env, object: ObjectId) -> Result<(), String> {
+    match env.robot.grip(Grip::Close) {
+        Ok(Some(Grasped::Object(o))) if o == object => Ok(()),
+        Ok(Some(Grasped::Object(o))) => Err(format!("the gripper closed on `{}` instead", env.asm.object(o).name)),
+        Ok(Some(Grasped::Part(p))) => Err(format!("the gripper closed on `{}` instead", env.asm.part(p).name)),
+        Ok(None) => Err("the gripper closed on nothing".to_string()),
+        Err(f) => Err(f.to_string()),
+    }
 }
 
 /// Lift object: the object now rides with the tool (in the belief too); up by `lift`.
