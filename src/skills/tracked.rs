@@ -391,9 +391,15 @@ fn hand_links(model: &crate::robot::Robot) -> Vec<crate::robot::LinkId> {
 /// roll's (widened) estimate.
 pub fn pre_grasp_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let goal = cx.goal.clone().ok_or_else(|| infeasible("no pre-grasp configuration was planned"))?;
+    move_near_roll(env, cx, &goal)
+}
+
+/// A planned joint motion to `goal` in the scene where the hand may touch the roll's
+/// estimate; the belief's own scene is left as it was.
+fn move_near_roll(env: &mut Env, cx: &TrackedContext, goal: &[f64]) -> Outcome {
     let near = near_roll_scene(env, cx);
     let kept = std::mem::replace(&mut env.belief.scene, near);
-    let moved = motion::move_to(env, &goal);
+    let moved = motion::move_to(env, goal);
     env.belief.scene = kept;
     moved
 }
@@ -601,11 +607,7 @@ pub fn move_to_pre_grasp_linear(env: &mut Env, cx: &mut TrackedContext) -> Outco
     // Lifting and putting back may leave the arm a little off the path's end: join it first.
     if here.iter().zip(&end).any(|(a, b)| (a - b).abs() > 1e-3) {
         // The hand starts round the roll's estimate: the join may touch it.
-        let near = near_roll_scene(env, cx);
-        let kept = std::mem::replace(&mut env.belief.scene, near);
-        let joined = motion::move_to(env, &end);
-        env.belief.scene = kept;
-        joined?;
+        move_near_roll(env, cx, &end)?;
     }
     let path: Vec<Vec<f64>> = cx.approach_path.iter().rev().cloned().collect();
     motion::follow(env, &Trajectory::sampled(path, SUB_STEP_S))
