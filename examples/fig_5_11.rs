@@ -82,7 +82,7 @@ fn main() {
         Ok(p) => p,
         Err(e) => return eprintln!("error: {e}"),
     };
-    let model = CircleModel { gripper, criteria: SuccessModel::default() };
+    let model = CircleModel { gripper, criteria: SuccessModel::default(), tipping: None };
     let found = match synthesize(&model, &posterior, &options) {
         Ok(found) => found,
         Err(e) => return eprintln!("error: {e}"),

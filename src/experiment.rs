@@ -43,6 +43,8 @@ pub struct Trial {
     pub success: bool,
     /// Why it failed (the failing state and reason, or how the roll ended).
     pub failure: Option<String>,
+    /// Whether the roll ended on its side (ground truth, for the reasons table).
+    pub knocked_over: bool,
     pub duration_s: f64,
 }
 
@@ -116,8 +118,16 @@ fn run_trial(
         roll.shape = Shape::Cylinder { radius_m: 0.5 * diameter_m, half_height_m: 0.5 * ROLL_HEIGHT_M };
         roll.pose.xy_m = [rng.random_range(NEAR_X_M.0..NEAR_X_M.1), rng.random_range(ACROSS_Y_M.0..ACROSS_Y_M.1)];
     }
-    let failed =
-        |why: String| Trial { method, diameter_m, index, seed, success: false, failure: Some(why), duration_s: 0.0 };
+    let failed = |why: String| Trial {
+        method,
+        diameter_m,
+        index,
+        seed,
+        success: false,
+        failure: Some(why),
+        knocked_over: false,
+        duration_s: 0.0,
+    };
     let options = SimOptions { seed, noise, ..SimOptions::default() };
     let mut sim = match SimRobot::new(model, &asm, &arm_start(model), options) {
         Ok(sim) => sim,
@@ -131,16 +141,16 @@ fn run_trial(
         Err(e) => return failed(e.to_string()),
     };
     let duration_s = report.total_s;
-    let standing = sim.truth().and_then(|t| t.objects.first().copied()).map(|(_, pose, held)| {
-        let tilt = (pose.rotation * Vec3::z()).angle(&Vec3::z());
-        !held && tilt < UPRIGHT_RAD
-    });
+    let roll = sim.truth().and_then(|t| t.objects.first().copied());
+    let upright = roll.map(|(_, pose, _)| (pose.rotation * Vec3::z()).angle(&Vec3::z()) < UPRIGHT_RAD);
+    let standing = roll.zip(upright).map(|((_, _, held), upright)| !held && upright);
     let failure = match (report.failure(), standing) {
         (Some(f), _) => Some(f.to_string()),
         (None, Some(true)) => None,
         (None, _) => Some("the run completed but the roll does not stand upright on the table".to_string()),
     };
-    Trial { method, diameter_m, index, seed, success: failure.is_none(), failure, duration_s }
+    let knocked_over = upright == Some(false);
+    Trial { method, diameter_m, index, seed, success: failure.is_none(), failure, knocked_over, duration_s }
 }
 
 /// Success rates: (method, diameter, successes, trials), in the order of figure 5.15.
@@ -157,16 +167,17 @@ pub fn rates(trials: &[Trial]) -> Vec<(Tracking, f64, usize, usize)> {
 
 /// The trials as CSV, one line each.
 pub fn csv(trials: &[Trial]) -> String {
-    let mut out = String::from("method,diameter_m,trial,seed,success,duration_s,failure\n");
+    let mut out = String::from("method,diameter_m,trial,seed,success,knocked_over,duration_s,failure\n");
     for t in trials {
         let why = t.failure.as_deref().unwrap_or("").replace('"', "'");
         out.push_str(&format!(
-            "{},{},{},{},{},{:.2},\"{}\"\n",
+            "{},{},{},{},{},{},{:.2},\"{}\"\n",
             method_key(t.method),
             t.diameter_m,
             t.index,
             t.seed,
             t.success,
+            t.knocked_over,
             t.duration_s,
             why
         ));

@@ -972,7 +972,12 @@ fn experiment_closed_loop(trials: usize, seed: u64, odometry: &str, csv: &Path, 
         let failure = t.failure.as_deref().unwrap_or("");
         // "step 1 P.T roll > State: reason" reads as its reason.
         let why = failure.split_once(": ").filter(|(path, _)| path.contains(" > ")).map_or(failure, |(_, r)| r);
-        let key = why.split(" (").next().unwrap_or("").to_string();
+        // Numbers masked, so that one reason is counted once whatever its figures.
+        let mut key: String = why.split(" (").next().unwrap_or("").to_string();
+        key = key.split(' ').map(|w| if w.parse::<f64>().is_ok() { "N" } else { w }).collect::<Vec<_>>().join(" ");
+        if t.knocked_over {
+            key.push_str(", the roll knocked over");
+        }
         match reasons.iter_mut().find(|(k, _)| *k == key) {
             Some((_, n)) => *n += 1,
             None => reasons.push((key, 1)),

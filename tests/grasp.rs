@@ -191,13 +191,15 @@ mod circle {
     use skillasm::grasp::criteria::SuccessModel;
     use skillasm::synthesis::circle::{
         Circle, CircleError, CircleModel, CirclePosterior, CircleSuccess, FingerPair, Infeasible, IntegrationGrid,
-        NelderMeadOptions, ParallelGripper2d, SynthesisOptions, conditional_success, marginal_success, synthesize,
+        NelderMeadOptions, ParallelGripper2d, SynthesisOptions, Tipping, conditional_success, marginal_success,
+        synthesize,
     };
 
     fn model() -> CircleModel {
         CircleModel {
             gripper: ParallelGripper2d { max_opening_m: 0.1, fingertip_radius_m: 0.005 },
             criteria: SuccessModel::default(),
+            tipping: None,
         }
     }
 
@@ -264,6 +266,41 @@ mod circle {
             );
             assert_eq!(inside.probability(), 0.0);
         }
+    }
+
+    /// The experiment's paper rolls (12 cm tall, pushed 9 cm up, table friction 0.5): how far
+    /// a push may carry them, and the pinch that pushes a small one over.
+    #[test]
+    fn a_light_roll_pushed_past_its_tipping_point_fails() {
+        let tipping = Tipping { height_m: 0.12, push_height_m: 0.09, friction: 0.5 };
+        // 2r (1 - cos t) + h sin t with t = atan(2r / H), worked out by hand.
+        for (r, limit) in [(0.01, 0.015068), (0.02, 0.030513), (0.03, 0.046584)] {
+            let got = tipping.push_limit_m(r);
+            assert!((got - limit).abs() < 1e-6, "r {r}: {got}");
+        }
+        // A roll wider than mu h slides however far it is pushed.
+        assert_eq!(tipping.push_limit_m(0.05), f64::INFINITY);
+        // A 2 cm roll, the left fingertip 1 cm off its surface and the right one 5 cm: closing
+        // at equal speeds the left one pushes it 2 cm, past the 1.5 cm that tips it.
+        let light = CircleModel { tipping: Some(tipping), ..model() };
+        let circle = Circle { center: Point2::origin(), radius_m: 0.01 };
+        let rho = light.gripper.fingertip_radius_m;
+        let x = |gap: f64| circle.radius_m + rho + gap;
+        let fingers = FingerPair::from_coordinates([-x(0.01), 0.0, x(0.05), 0.0]);
+        assert!(conditional_success(&model(), &circle, &fingers).expect("valid input").probability() > 0.0);
+        let pushed = conditional_success(&light, &circle, &fingers).expect("valid input");
+        assert!(
+            matches!(pushed, CircleSuccess::Infeasible(Infeasible::KnocksOver { push_m, .. }) if (push_m - 0.02).abs() < 1e-9),
+            "{pushed:?}"
+        );
+        // Centred, the same opening holds it.
+        let centred = FingerPair::from_coordinates([-x(0.03), 0.0, x(0.03), 0.0]);
+        assert!(conditional_success(&light, &circle, &centred).expect("valid input").probability() > 0.0);
+        let bad = CircleModel { tipping: Some(Tipping { friction: f64::NAN, ..tipping }), ..model() };
+        assert!(matches!(
+            conditional_success(&bad, &circle, &centred),
+            Err(CircleError::BadTipping { name: "friction", .. })
+        ));
     }
 
     /// With Σ -> 0 eq. 5.15 is the conditional model at the mean.

@@ -7,6 +7,7 @@
 //! **Invariant:** skills see only this trait; nothing above it knows whether the robot is
 //! simulated. Ground truth ([`Robot::truth`]) is for traces and tests, never for decisions.
 
+mod fingers;
 pub mod sim;
 
 use crate::assembly::{ObjectId, PartId};
@@ -36,6 +37,9 @@ pub enum Fault {
     NoCamera(usize),
     #[error("the trajectory is for {found} coordinates; the robot has {expected}")]
     BadTrajectory { expected: usize, found: usize },
+    /// A command out of what the robot takes (a speed that is not a number).
+    #[error("the robot cannot take {0}")]
+    BadCommand(String),
 }
 
 /// A gripper command.
@@ -47,6 +51,17 @@ pub enum Grip {
     Preshape { width_m: f64 },
     /// Close on whatever is between the fingers.
     Close,
+}
+
+/// What the fingers feel at the end of a [`Robot::squeeze`] cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tactile {
+    /// How far apart the fingers stand.
+    pub width_m: f64,
+    /// Contact pressure on each finger's pad (finger 0 at the tool's +y).
+    pub pressure_kpa: [f64; 2],
+    /// What the fingers hold, once both squeeze it in force closure.
+    pub holding: Option<Grasped>,
 }
 
 /// What an insert must achieve: the held part (`held`, its frame) mated to `base` at
@@ -98,6 +113,12 @@ pub trait Robot {
     /// Follows an insertion motion; the part goes home only if it meets the hole within the
     /// chamfer, else the insert jams.
     fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault>;
+
+    /// One control cycle of arm and gripper together (the force-closure phase, thesis section
+    /// 5.4.3): base and arm follow `motion` while the fingers' distance apart changes at
+    /// `width_rate_m_s` (negative closes; the fingers stop at their limits and where they meet
+    /// something). Returns what the tactile sensors read at the end.
+    fn squeeze(&mut self, motion: &Trajectory, width_rate_m_s: f64) -> Result<Tactile, Fault>;
 
     /// Opens or closes the gripper. Closing reports the part now held.
     fn grip(&mut self, command: Grip) -> Result<Option<Grasped>, Fault>;

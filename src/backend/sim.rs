@@ -17,19 +17,24 @@
 //!   judged by the kinematic oracle of `synthesis::oracle` on its true shape: a finger that
 //!   hits it on the way in, or contacts out of force closure, and the object is not held; held,
 //!   it is centred between the contacts (its turn is not modelled).
-//! - Objects declared `cylinder` are very light upright rolls (thesis section 5.5.3): a finger
-//!   that runs into one on the way in, or as the fingers open, tips it over when the push
-//!   comes from higher than r / mu over the table (mu = 0.5: the push's moment beats the
-//!   roll's weight before its foot slides), and otherwise slides it along. Closing on a roll,
-//!   each finger stops as it touches (a contact-pressure threshold, thesis section 5.4.3), so
-//!   closing itself does not push it: it is held if the contacts are in force closure. A
-//!   tipped roll lies on its side.
+//! - Objects declared `cylinder` are very light upright rolls (thesis section 5.5.3), pushed
+//!   by the fingers as `backend::fingers` describes: a push from higher than r / mu over the
+//!   table tilts one and, carried far enough, tips it over (it then lies on its side); a
+//!   lower one slides it. The two fingers close together, so off-centre the near one pushes
+//!   the roll until the far one touches.
+//! - [`Robot::squeeze`](super::Robot::squeeze) runs arm and fingers together in control
+//!   cycles and reads the pads' tactile pressure: next to nothing while a finger pushes a
+//!   light roll, growing with the squeeze once both hold it in force closure (then it rides
+//!   with the tool); out of force closure the squeeze drives it out of the hand.
+//!   Squeezing models objects only: the fingers pass through parts, which `Grip::Close`
+//!   closes on in one go (as on objects).
 //! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
 //!   view is not detected) and `base_drift` (extra heading drift per metre driven).
 //!
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
-use super::{Fault, Grasped, Grip, Mate, Robot as RobotTrait, Truth};
+use super::fingers::{self, MAX_SQUEEZE_M, PUSH_KPA, SQUEEZE_KPA_PER_M};
+use super::{Fault, Grasped, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
 use crate::assembly::{Assembly, ObjectId, PartId};
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3};
@@ -152,6 +157,10 @@ struct Object {
     /// A light roll that a finger's push may tip over (an `object NAME : cylinder`).
     light: bool,
     tipped: bool,
+    /// How far fingers have pushed it in the contact going on (a tall roll tilts; see
+    /// `fingers`), and whether they pushed it this step.
+    pushed_m: f64,
+    pushed_now: bool,
 }
 
 /// What the gripper holds: a body of parts or an object, by index.
@@ -184,8 +193,12 @@ pub struct SimRobot {
     table_solid: (Iso3, Shape),
     /// What the gripper holds and its pose in the tool frame.
     held: Option<(Holding, Iso3)>,
-    /// How far apart the fingers stand when open.
+    /// How far apart the fingers stand.
     opening_m: f64,
+    /// How far apart the fingers stood when both first touched what they hold (what a
+    /// squeeze is measured from), and what their pads read.
+    grip_width_m: Option<f64>,
+    pressure_kpa: [f64; 2],
     table: Table,
     samples: Vec<(f64, [f64; 3])>,
 }
@@ -234,6 +247,8 @@ impl SimRobot {
                     world_from_object: pose,
                     light: o.kind == crate::dsl::ast::ObjectKind::Cylinder,
                     tipped: false,
+                    pushed_m: 0.0,
+                    pushed_now: false,
                 })
             })
             .collect();
@@ -260,6 +275,8 @@ impl SimRobot {
             obstacles,
             held: None,
             opening_m: model.gripper.as_ref().map_or(0.0, |g| g.max_width_m),
+            grip_width_m: None,
+            pressure_kpa: [0.0; 2],
             table_solid: (
                 Iso3::translation(world.table.center_xy_m[0], world.table.center_xy_m[1], 0.5 * world.table.size_m.z),
                 Shape::Box { half_extents_m: world.table.size_m * 0.5 },
@@ -315,8 +332,9 @@ impl SimRobot {
         self.odometry = to;
     }
 
-    /// Follows `trajectory` from its start to `until_s`.
-    fn run(&mut self, trajectory: &Trajectory, until_s: f64) -> Result<(), Fault> {
+    /// Follows `trajectory` from its start to `until_s`, the fingers' distance apart changing
+    /// at `width_rate_m_s` meanwhile.
+    fn run(&mut self, trajectory: &Trajectory, until_s: f64, width_rate_m_s: f64) -> Result<(), Fault> {
         let n = self.model.chain.dof();
         let first = trajectory.sample(0.0);
         if first.q.len() != n {
@@ -325,6 +343,7 @@ impl SimRobot {
         let mut previous = self.odometry;
         let mut t = 0.0;
         let mut since_sample = 0.0;
+        let mut before = 0.0;
         loop {
             let last = t >= until_s;
             let state = trajectory.sample(t.min(until_s));
@@ -333,7 +352,21 @@ impl SimRobot {
             previous = commanded;
             self.arm.copy_from_slice(&state.q[3..]);
             self.carry_held();
+            for o in &mut self.objects {
+                o.pushed_now = false;
+            }
+            let dt = t.min(until_s) - before;
+            before = t.min(until_s);
+            if width_rate_m_s != 0.0 {
+                self.move_fingers(self.opening_m + width_rate_m_s * dt);
+            }
             self.push_light_objects();
+            // A roll no finger pushes in a step stands again.
+            if dt > 0.0 {
+                for o in self.objects.iter_mut().filter(|o| !o.pushed_now) {
+                    o.pushed_m = 0.0;
+                }
+            }
             if since_sample >= SAMPLE_S || last {
                 self.samples.push((self.clock_s + t.min(until_s), self.true_base));
                 since_sample = 0.0;
@@ -370,18 +403,133 @@ impl SimRobot {
                 continue;
             }
             let Shape::Cylinder { radius_m, half_height_m } = object.shape else { continue };
-            let Some(push) =
-                finger_push(&world_from_tcp, self.opening_m, &object.world_from_object, radius_m, half_height_m)
-            else {
+            let Some(push) = fingers::finger_push(
+                &world_from_tcp,
+                self.opening_m,
+                &object.world_from_object,
+                radius_m,
+                half_height_m,
+            ) else {
                 continue;
             };
-            if push.height_m * TABLE_FRICTION > radius_m {
-                self.tip(o, &push.direction);
+            // The roll gives way as deep as the finger stands in it.
+            self.push_object(o, &push.direction, push.depth_m, push.height_m);
+        }
+    }
+
+    /// A finger pushes object `o` by `amount_m` along `direction` (its horizontal part), at
+    /// `height_m` over its foot: a light roll tall enough to tilt falls once the pushes of
+    /// this contact add up past its tipping point; otherwise the object slides.
+    fn push_object(&mut self, o: usize, direction: &Vec3, amount_m: f64, height_m: f64) {
+        let horizontal = Vec3::new(direction.x, direction.y, 0.0);
+        let Some(along) = horizontal.try_normalize(1e-9) else { return };
+        let object = &mut self.objects[o];
+        object.pushed_now = true;
+        object.pushed_m += amount_m;
+        if let (true, Shape::Cylinder { radius_m, half_height_m }) = (object.light, &object.shape)
+            && object.pushed_m > fingers::push_limit_m(height_m, *radius_m, *half_height_m)
+        {
+            self.tip(o, &along);
+            return;
+        }
+        let shift = along * amount_m;
+        object.world_from_object = Iso3::translation(shift.x, shift.y, 0.0) * object.world_from_object;
+    }
+
+    /// The fingers move to `to_m` apart within one step (clamped to the gripper's range):
+    /// what they hold they squeeze (or let go, opening past it); closing on a standing object,
+    /// the near finger pushes it until the far one touches, and both touching in force
+    /// closure hold it. Sets what the pads read.
+    fn move_fingers(&mut self, to_m: f64) {
+        let to_m = to_m.clamp(0.0, self.max_width_m());
+        self.pressure_kpa = [0.0; 2];
+        if let Some((holding, _)) = self.held {
+            let grip = self.grip_width_m.unwrap_or(self.opening_m);
+            if to_m >= grip {
+                self.held = None;
+                self.grip_width_m = None;
+                self.settle(holding);
+                self.opening_m = to_m;
             } else {
-                let shift = push.direction * push.depth_m;
-                self.objects[o].world_from_object = Iso3::translation(shift.x, shift.y, 0.0) * object.world_from_object;
+                let squeeze = (grip - to_m).min(MAX_SQUEEZE_M);
+                self.opening_m = grip - squeeze;
+                self.pressure_kpa = [SQUEEZE_KPA_PER_M * squeeze; 2];
+            }
+            return;
+        }
+        let travel = 0.5 * (self.opening_m - to_m);
+        if travel > 0.0 {
+            let world_from_tcp = self.world_from_tcp();
+            let closing = [-(world_from_tcp.rotation * Vec3::y()), world_from_tcp.rotation * Vec3::y()];
+            let pad = Fingers::default();
+            for o in 0..self.objects.len() {
+                let object = &self.objects[o];
+                if object.tipped {
+                    continue;
+                }
+                let up = Dir3::new_normalize(object.world_from_object.rotation.inverse() * Vec3::z());
+                let foot_z = object.world_from_object.translation.z + object.shape.support_interval(&up).0;
+                let caster = RayCaster::new(&[(object.world_from_object, &object.shape)]);
+                let touches = oracle::touches(&caster, &world_from_tcp, self.opening_m, &pad);
+                let reached = touches.map(|t| t.filter(|t| t.distance_m <= travel));
+                match reached {
+                    [None, None] => continue,
+                    [Some(t), None] | [None, Some(t)] => {
+                        // One finger touches: it pushes the object the rest of its travel.
+                        let finger = if reached[0].is_some() { 0 } else { 1 };
+                        self.push_object(o, &closing[finger], travel - t.distance_m, t.point.z - foot_z);
+                        self.pressure_kpa[finger] = PUSH_KPA;
+                    }
+                    [Some(a), Some(b)] => self.close_on(o, [a, b], travel, foot_z, &world_from_tcp),
+                }
+                break;
             }
         }
+        if self.held.is_none() {
+            self.opening_m = to_m;
+        }
+    }
+
+    /// Both fingers reach object `o` within this step's `travel`: the nearer one pushes it
+    /// until the other touches; in force closure they hold it and squeeze it for the rest of
+    /// their travel; out of force closure the squeeze drives it out of the hand.
+    fn close_on(&mut self, o: usize, touches: [oracle::Touch; 2], travel: f64, foot_z: f64, world_from_tcp: &Iso3) {
+        let y = world_from_tcp.rotation * Vec3::y();
+        let first = if touches[0].distance_m <= touches[1].distance_m { 0 } else { 1 };
+        let closing = if first == 0 { -y } else { y };
+        let push = 0.5 * (touches[0].distance_m - touches[1].distance_m).abs();
+        let before = self.objects[o].world_from_object.translation.vector;
+        self.push_object(o, &closing, push, touches[first].point.z - foot_z);
+        if self.objects[o].tipped {
+            return;
+        }
+        let moved = self.objects[o].world_from_object.translation.vector - before;
+        let met = 0.5 * (touches[0].distance_m + touches[1].distance_m);
+        let shifted =
+            touches.map(|t| Some(oracle::Touch { distance_m: met, point: t.point + moved, normal: t.normal }));
+        let touch_width = self.opening_m - 2.0 * met;
+        match oracle::closure(&shifted, world_from_tcp, &Fingers::default()) {
+            Ok(_) => {
+                let squeeze = (2.0 * (travel - met)).clamp(0.0, MAX_SQUEEZE_M);
+                self.held = Some((Holding::Object(o), world_from_tcp.inverse() * self.objects[o].world_from_object));
+                self.grip_width_m = Some(touch_width);
+                self.opening_m = touch_width - squeeze;
+                self.pressure_kpa = [SQUEEZE_KPA_PER_M * squeeze; 2];
+            }
+            Err(_) => {
+                // The contact line misses the friction cones: the pads' squeeze drives the
+                // object out along their normals' resultant, clear of the pads.
+                let out = -(touches[0].normal + touches[1].normal);
+                let out = out - y * out.dot(&y);
+                let along = out.try_normalize(1e-9).unwrap_or(world_from_tcp.rotation * Vec3::z());
+                let height = touches[first].point.z - foot_z;
+                self.push_object(o, &along, Fingers::default().pad_m, height);
+            }
+        }
+    }
+
+    fn max_width_m(&self) -> f64 {
+        self.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m)
     }
 
     /// A light roll falls on its side, away from the push.
@@ -480,8 +628,9 @@ impl SimRobot {
 
     /// Closes the fingers on an object, if one stands between them: the oracle on its true
     /// shape decides whether it is held; held, it shifts so that the contacts sit on the tool's
-    /// closing axis, centred.
-    fn close_on_object(&mut self) -> Result<Option<usize>, Fault> {
+    /// closing axis, centred (a light roll pushed too far on the way falls over). Returns the
+    /// object and how far apart the fingers stand on it.
+    fn close_on_object(&mut self) -> Result<Option<(usize, f64)>, Fault> {
         let world_from_tcp = self.world_from_tcp();
         let reach = self.opening_m + Fingers::default().approach_m;
         for o in 0..self.objects.len() {
@@ -496,10 +645,21 @@ impl SimRobot {
             match evaluation.verdict {
                 Verdict::Success | Verdict::SuccessWithPrecision => {
                     let [a, b] = evaluation.contacts.expect("a held object has contacts");
-                    if object.light {
-                        // A light roll's fingers each stop as they touch (a contact-pressure
-                        // threshold, thesis section 5.4.3): held where it stands.
-                        return Ok(Some(o));
+                    if let (true, Shape::Cylinder { radius_m, half_height_m }) = (object.light, &object.shape) {
+                        // The near finger pushes a light roll until the far one touches.
+                        let height = 0.5 * (a.z + b.z) - (object.world_from_object.translation.z - half_height_m);
+                        if evaluation.displacement_m > fingers::push_limit_m(height, *radius_m, *half_height_m) {
+                            // Off-centre towards +y, the +y finger touches first and pushes to -y.
+                            let off = (world_from_tcp.inverse() * Pt3::from(0.5 * (a.coords + b.coords))).y;
+                            let away = world_from_tcp.rotation * Vec3::y() * -off.signum();
+                            self.tip(o, &away);
+                            return Err(Fault::NoHold {
+                                why: format!(
+                                    "closing, a finger pushed `{}` over before the other touched it",
+                                    self.objects[o].name
+                                ),
+                            });
+                        }
                     }
                     let middle = 0.5 * (a.coords + b.coords);
                     let offset = world_from_tcp.inverse() * Pt3::from(middle);
@@ -507,7 +667,8 @@ impl SimRobot {
                     let shift = world_from_tcp.rotation * Vec3::new(0.0, -offset.y, 0.0);
                     self.objects[o].world_from_object =
                         Iso3::translation(shift.x, shift.y, shift.z) * self.objects[o].world_from_object;
-                    return Ok(Some(o));
+                    let y = world_from_tcp.rotation * Vec3::y();
+                    return Ok(Some((o, (a - b).dot(&y).abs())));
                 }
                 Verdict::Failure(oracle::Failure::ClosedOnNothing { .. }) => continue,
                 Verdict::Failure(oracle::Failure::ApproachCollision { finger }) => {
@@ -545,7 +706,7 @@ impl RobotTrait for SimRobot {
     }
 
     fn follow(&mut self, trajectory: &Trajectory) -> Result<(), Fault> {
-        self.run(trajectory, trajectory.duration_s())
+        self.run(trajectory, trajectory.duration_s(), 0.0)
     }
 
     fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault> {
@@ -577,7 +738,7 @@ impl RobotTrait for SimRobot {
             self.samples.push((self.clock_s, self.true_base));
             return Err(Fault::Jammed { lateral_mm: lateral * 1e3, angle_deg: angle.to_degrees() });
         }
-        self.run(trajectory, trajectory.duration_s())?;
+        self.run(trajectory, trajectory.duration_s(), 0.0)?;
         // Home: the held body joins the base's, at the mated pose.
         if let (Some(hb), Some(bb)) = (self.body_of(mate.held), self.body_of(mate.base))
             && hb != bb
@@ -598,11 +759,25 @@ impl RobotTrait for SimRobot {
         Ok(())
     }
 
+    fn squeeze(&mut self, motion: &Trajectory, width_rate_m_s: f64) -> Result<Tactile, Fault> {
+        if !width_rate_m_s.is_finite() {
+            return Err(Fault::BadCommand(format!("a finger speed of {width_rate_m_s} m/s")));
+        }
+        self.run(motion, motion.duration_s(), width_rate_m_s)?;
+        let holding = self.held.map(|(h, _)| match h {
+            Holding::Object(o) => Grasped::Object(self.objects[o].id),
+            Holding::Body(b) => Grasped::Part(self.bodies[b].parts[0].0),
+        });
+        Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa, holding })
+    }
+
     fn grip(&mut self, command: Grip) -> Result<Option<Grasped>, Fault> {
         self.clock_s += self.options.grip_s;
+        self.pressure_kpa = [0.0; 2];
         match command {
             Grip::Open | Grip::Preshape { .. } => {
-                let max_m = self.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
+                let max_m = self.max_width_m();
+                self.grip_width_m = None;
                 self.opening_m = match command {
                     Grip::Preshape { width_m } if width_m.is_finite() => width_m.clamp(0.0, max_m),
                     _ => max_m,
@@ -619,7 +794,7 @@ impl RobotTrait for SimRobot {
                     .map(PartId)
                     .find_map(|p| self.between_fingers(p, opening).map(|y| (p, y)));
                 let Some((part, (ylo, yhi))) = candidate else {
-                    let Some(o) = self.close_on_object()? else {
+                    let Some((o, width_m)) = self.close_on_object()? else {
                         return Err(Fault::Empty { slipped: false });
                     };
                     if self.rng.random::<f64>() < self.options.faults.grasp_slip {
@@ -627,6 +802,7 @@ impl RobotTrait for SimRobot {
                     }
                     let tcp_from_object = self.world_from_tcp().inverse() * self.objects[o].world_from_object;
                     self.held = Some((Holding::Object(o), tcp_from_object));
+                    self.grip_width_m = Some(width_m);
                     return Ok(Some(Grasped::Object(self.objects[o].id)));
                 };
                 if self.rng.random::<f64>() < self.options.faults.grasp_slip {
@@ -639,6 +815,7 @@ impl RobotTrait for SimRobot {
                 self.bodies[b].world_from_body =
                     Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
                 self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
+                self.grip_width_m = Some(yhi - ylo);
                 Ok(Some(Grasped::Part(part)))
             }
         }
@@ -737,61 +914,6 @@ impl RobotTrait for SimRobot {
             .collect();
         Some(Truth { base: self.true_base, parts, bodies, objects })
     }
-}
-
-/// Coulomb friction between a light roll and the table: a push from higher than r / mu tips
-/// the roll over before its foot slides.
-const TABLE_FRICTION: f64 = 0.5;
-/// How far back from its pad a finger reaches, along the approach (the finger's length as far
-/// as pushing goes).
-const FINGER_LENGTH_M: f64 = 0.05;
-
-/// A finger pushing a standing roll: how deep it stands in it, at what height over the roll's
-/// foot, and which way (horizontal, from the finger into the roll).
-struct Push {
-    depth_m: f64,
-    height_m: f64,
-    direction: Vec3,
-}
-
-/// Whether a finger of the open gripper at `world_from_tcp` (the fingers at +-`opening_m`/2
-/// along the tool's y, pads of the oracle's fingers, reaching back `FINGER_LENGTH_M` along the
-/// approach) stands inside the upright cylinder at `world_from_cylinder`; the deepest point.
-fn finger_push(
-    world_from_tcp: &Iso3,
-    opening_m: f64,
-    world_from_cylinder: &Iso3,
-    radius_m: f64,
-    half_height_m: f64,
-) -> Option<Push> {
-    let fingers = Fingers::default();
-    let half_pad = 0.5 * fingers.pad_m;
-    let axis = world_from_cylinder.translation.vector;
-    let mut deepest: Option<Push> = None;
-    for side in [1.0, -1.0] {
-        for i in 0..=4 {
-            for k in 0..=3 {
-                for l in 0..=12 {
-                    let x = -half_pad + fingers.pad_m * i as f64 / 4.0;
-                    let y = side * (0.5 * opening_m + fingers.thickness_m * k as f64 / 3.0);
-                    let z = half_pad - (fingers.pad_m + FINGER_LENGTH_M) * l as f64 / 12.0;
-                    let p = world_from_tcp * Pt3::new(x, y, z);
-                    let radial = Vec3::new(p.x - axis.x, p.y - axis.y, 0.0);
-                    let depth = radius_m - radial.norm();
-                    let height = p.z - (axis.z - half_height_m);
-                    if depth <= 0.0 || !(0.0..=2.0 * half_height_m).contains(&height) {
-                        continue;
-                    }
-                    if deepest.as_ref().is_none_or(|d| depth > d.depth_m) {
-                        // The roll gives way away from the finger.
-                        let direction = if radial.norm() > 1e-9 { -radial.normalize() } else { Vec3::x() };
-                        deepest = Some(Push { depth_m: depth, height_m: height, direction });
-                    }
-                }
-            }
-        }
-    }
-    deepest
 }
 
 fn gaussian(rng: &mut StdRng, sigma: f64) -> f64 {

@@ -130,7 +130,7 @@ pub fn fault(f: Fault) -> Failure {
         Fault::Jammed { .. } => FailureKind::Jammed,
         Fault::Empty { .. } | Fault::NoHold { .. } => FailureKind::Slipped,
         Fault::NotDetected { .. } => FailureKind::NotDetected,
-        Fault::BadTrajectory { .. } | Fault::NoCamera(_) => FailureKind::Unsupported,
+        Fault::BadTrajectory { .. } | Fault::BadCommand(_) | Fault::NoCamera(_) => FailureKind::Unsupported,
     };
     Failure::new(kind, f.to_string())
 }

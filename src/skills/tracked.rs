@@ -10,25 +10,28 @@
 //!   pre-grasp to the pre-touch pose, through redundancy resolution (eq. 5.7). In the closed
 //!   loop every control cycle takes a hand-camera scan, runs the EKF's prediction (the
 //!   sensor's own motion) and update, refines the pinch on the new posterior (Alg. 1: u_i* =
-//!   argmax φ_i(u_i, u_{i-1}*), warm-started from u_{i-1}*) and moves the DMP's goal to it.
-//!   The two open-loop methods of figure 5.15 plan the pinch once at the pre-grasp (one with
-//!   the same uncertainty-aware synthesis, one from a random approach direction) and follow
-//!   the DMP without updates.
-//! - Force closure phase: the fingers close (the simulator judges whether the roll is held or
-//!   pushed over); then lift, place back, release and back off, as P.U does.
+//!   argmax φ_i(u_i, u_{i-1}*), warm-started from u_{i-1}*) and moves the DMP's goal to it;
+//!   the fingers follow the refined opening. The two open-loop methods of figure 5.15 plan
+//!   the pinch once at the pre-grasp (one with the same uncertainty-aware synthesis, one from
+//!   a random approach direction) and follow the DMP without updates.
+//! - Force closure phase: arm and gripper together (section 5.4.3) on a coupled DMP whose
+//!   two channels, the fingers' width and a 1 cm lift, share one phase; the lift through
+//!   eq. 5.7, the finger group through command allocation, stopped once its tactile pressure
+//!   passes the threshold. Held means both pads squeeze the roll. Then lift, place back,
+//!   release and back off, as P.U does.
 //!
 //! Every failure ends the skill with the robot stopped and a reason: the roll out of the
 //! hand camera's view, a scan with no segment, an EKF whose covariance stops being positive
 //! definite, a pre-touch the arm cannot follow.
 
 use super::hsm::{Failure, FailureKind, Outcome};
-use super::motion::{self, fault, tool_pose};
-use super::unknown::{back_off, camera_index, close_on, lift_held, place_held_back, release_held, world_from_camera};
+use super::motion::{self, fault, raised, tool_pose};
+use super::unknown::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
-use crate::backend::Grip;
-use crate::control::dmp::{CartesianDmp, DmpConfig, STEP_S, approach_reference};
-use crate::control::redundancy::{AllocationOptions, RedundancyOptions, Twist, allocate, resolve};
+use crate::backend::{Grasped, Grip};
+use crate::control::dmp::{CartesianDmp, CoupledDmp, DmpConfig, STEP_S, approach_reference};
+use crate::control::redundancy::{AllocationOptions, FingerGroup, RedundancyOptions, Twist, allocate, resolve};
 use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Rot3, Vec3};
 use crate::grasp::criteria::SuccessModel;
@@ -39,7 +42,7 @@ use crate::placement::sample::Constraints;
 use crate::planning::{self, ObjectKind, Trajectory};
 use crate::synthesis::circle::{
     self, CircleModel, CirclePosterior, FingerPair, IntegrationGrid, NelderMeadOptions, ParallelGripper2d,
-    SynthesisOptions,
+    SynthesisOptions, Tipping,
 };
 use nalgebra::{Matrix2, Matrix3, Point2};
 use rand::Rng;
@@ -99,6 +102,10 @@ pub struct TrackedContext {
     /// Goal updates the grasp motion made, and scans that found no segment.
     pub updates: u32,
     pub missed_scans: u32,
+    /// How far apart the fingers were last sent, and how high the force-closure motion
+    /// lifted the roll.
+    pub width_m: f64,
+    pub lifted_m: f64,
 }
 
 impl TrackedContext {
@@ -117,6 +124,8 @@ impl TrackedContext {
             approach_path: Vec::new(),
             updates: 0,
             missed_scans: 0,
+            width_m: 0.0,
+            lifted_m: 0.0,
         }
     }
 }
@@ -138,6 +147,21 @@ const NEAR_MARGIN_M: f64 = 0.02;
 const MAX_MISSED_SCANS: u32 = 5;
 /// The search box around the detected foot where the head camera's points count as the roll.
 const NEAR_FOOT_M: f64 = 0.08;
+/// The force-closure motion's reference: the fingers close over its first 60%, the lift
+/// rises by `PRE_LIFT_M` over the rest.
+const CLOSE_S: f64 = 1.2;
+const CLOSING_SHARE: f64 = 0.6;
+const PRE_LIFT_M: f64 = 0.01;
+/// The fingers are sent this far past the narrowest roll the posterior allows (3 sigma): the
+/// pressure stop ends the closing where the roll really is.
+const CLOSE_PAST_M: f64 = 0.01;
+/// How fast the fingers open or close (m/s of their distance apart).
+const FINGER_SPEED_M_S: f64 = 0.1;
+/// The Coulomb friction P.T assumes between a roll and the table: pushed from higher than
+/// r / mu, a roll tilts rather than slides.
+const TABLE_FRICTION: f64 = 0.5;
+/// A closing finger group stops above this tactile pressure (section 5.4.3).
+const PRESSURE_THRESHOLD_KPA: f64 = 5.0;
 
 /// How high over the table the fingers take (and the scan cuts) a roll `height_m` tall: the
 /// thesis takes half its height; we go up to 3 cm below its top (at most three quarters of
@@ -245,10 +269,21 @@ fn posterior(cx: &TrackedContext) -> Result<CirclePosterior, Failure> {
         .map_err(|e| infeasible(format!("the posterior is not usable: {e}")))
 }
 
-fn circle_model(env: &Env) -> CircleModel {
+/// The circle synthesis's model of the gripper and of the roll: once the head camera has
+/// measured the roll's height, a pinch that would push it over fails (`circle::Tipping`).
+fn circle_model(env: &Env, cx: &TrackedContext) -> CircleModel {
     let max_opening_m = env.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
     let fingertip_radius_m = 0.5 * crate::synthesis::oracle::Fingers::default().thickness_m;
-    CircleModel { gripper: ParallelGripper2d { max_opening_m, fingertip_radius_m }, criteria: SuccessModel::default() }
+    let tipping = cx.height_m.map(|height_m| Tipping {
+        height_m,
+        push_height_m: grasp_height(height_m),
+        friction: TABLE_FRICTION,
+    });
+    CircleModel {
+        gripper: ParallelGripper2d { max_opening_m, fingertip_radius_m },
+        criteria: SuccessModel::default(),
+        tipping,
+    }
 }
 
 /// The tool pose of a pinch: between the fingertips at the pinch's height, closing along the
@@ -274,7 +309,7 @@ fn tool_of(pinch: &Pinch, model: &CircleModel, from: &Pt3) -> (Iso3, f64) {
 /// The pinch by the method: eq. 5.15 maximized on the posterior, or a random approach
 /// direction with the fingers wide open round the mean.
 fn plan_pinch(env: &mut Env, cx: &TrackedContext, height_m: f64) -> Result<Pinch, Failure> {
-    let model = circle_model(env);
+    let model = circle_model(env, cx);
     let posterior = posterior(cx)?;
     match env.tracking {
         Tracking::OpenLoopRandom => {
@@ -302,7 +337,7 @@ pub fn plan_pre_grasp(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let foot = cx.foot.ok_or_else(|| infeasible("the roll was not estimated"))?;
     let height = cx.height_m.unwrap_or(0.1);
     let pinch = plan_pinch(env, cx, foot.z + grasp_height(height))?;
-    let model = circle_model(env);
+    let model = circle_model(env, cx);
     let start = env.robot.configuration();
     let base = Pt3::new(start[0], start[1], 0.0);
     let (pre_touch, _) = tool_of(&pinch, &model, &base);
@@ -407,8 +442,10 @@ fn move_near_roll(env: &mut Env, cx: &TrackedContext, goal: &[f64]) -> Outcome {
 /// Control gripper pre-touch: the fingers to the pinch's opening.
 pub fn control_gripper_pre_touch(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let pinch = cx.pinch.ok_or_else(|| infeasible("no pinch was planned"))?;
-    let (_, width_m) = tool_of(&pinch, &circle_model(env), &Pt3::origin());
-    env.robot.grip(Grip::Preshape { width_m }).map(|_| ()).map_err(fault)
+    let (_, width_m) = tool_of(&pinch, &circle_model(env, cx), &Pt3::origin());
+    env.robot.grip(Grip::Preshape { width_m }).map_err(fault)?;
+    cx.width_m = width_m;
+    Ok(())
 }
 
 /// One EKF step on a hand-camera scan: the prediction by the sensor's motion since the last
@@ -458,7 +495,7 @@ fn track(env: &mut Env, cx: &mut TrackedContext, hand: usize) -> Outcome {
 /// it (and the hand camera off it).
 fn refine(env: &Env, cx: &mut TrackedContext) -> Outcome {
     let Some(pinch) = cx.pinch else { return Err(infeasible("no pinch was planned")) };
-    let model = circle_model(env);
+    let model = circle_model(env, cx);
     let posterior = posterior(cx)?;
     let about = posterior.mean().center;
     let grid = IntegrationGrid::new(&posterior, 8).map_err(|e| infeasible(e.to_string()))?;
@@ -479,7 +516,7 @@ fn refine(env: &Env, cx: &mut TrackedContext) -> Outcome {
 /// with a scan, an EKF step and a refined goal every control cycle.
 pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let hand = camera_index(env, true, "P.T")?;
-    let model = circle_model(env);
+    let model = circle_model(env, cx);
     let pinch = cx.pinch.ok_or_else(|| infeasible("no pinch was planned"))?;
     let start = env.robot.configuration();
     let base = Pt3::new(start[0], start[1], 0.0);
@@ -506,12 +543,15 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let steps_per_sub = (SUB_STEP_S / STEP_S).round() as usize;
     let subs_per_cycle = (CYCLE_S / SUB_STEP_S).round() as usize;
     loop {
+        // The fingers follow the refined pinch's opening, as fast as they go.
+        let mut width_rate = 0.0;
         if env.tracking == Tracking::ClosedLoop {
             track(env, cx, hand)?;
             refine(env, cx)?;
             let pinch = cx.pinch.expect("refined above");
-            let (goal, _) = tool_of(&pinch, &model, &base);
+            let (goal, width_m) = tool_of(&pinch, &model, &base);
             dmp.set_goal(&goal).map_err(|e| infeasible(e.to_string()))?;
+            width_rate = ((width_m - cx.width_m) / CYCLE_S).clamp(-FINGER_SPEED_M_S, FINGER_SPEED_M_S);
             cx.updates += 1;
         }
         let mut waypoints = vec![q.clone()];
@@ -554,7 +594,8 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
                 scene.name(contact.b, env.model)
             )));
         }
-        motion::follow(env, &Trajectory::sampled(waypoints.clone(), SUB_STEP_S))?;
+        let felt = env.robot.squeeze(&Trajectory::sampled(waypoints.clone(), SUB_STEP_S), width_rate).map_err(fault)?;
+        cx.width_m = felt.width_m;
         cx.approach_path.extend(waypoints);
         elapsed += CYCLE_S;
         let (distance, angle) = dmp.distance_to_goal();
@@ -573,12 +614,101 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     }
 }
 
-/// Force closure phase: the fingers close on the roll.
+/// Force closure phase (section 5.4.1 and 5.4.3): arm and gripper together on one coupled
+/// DMP, the fingers' width and a small lift sharing its phase. Every sub-step the lift goes
+/// through eq. 5.7 (the arm alone), and command allocation sends the finger group its rate
+/// unless its tactile pressure has passed the threshold. The roll is held when both pads
+/// squeeze it at the end.
 pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    close_on(env, cx.object).map_err(|why| {
-        let p = cx.pinch.map_or(0.0, |p| p.probability);
-        Failure::new(FailureKind::Slipped, format!("{why} (the pinch had P(S)={p:.2})"))
-    })
+    let p = cx.pinch.map_or(0.0, |p| p.probability);
+    let max_width_m = circle_model(env, cx).gripper.max_opening_m;
+    let posterior = posterior(cx)?;
+    let (r, sigma_r) = (posterior.mean().radius_m, posterior.covariance()[(2, 2)].sqrt());
+    let shut = (2.0 * (r - 3.0 * sigma_r) - CLOSE_PAST_M).clamp(0.0, cx.width_m);
+    let mut dmp = CoupledDmp::learn(&closure_reference(cx.width_m, shut), STEP_S, &DmpConfig::default())
+        .map_err(|e| infeasible(e.to_string()))?;
+    let start_pose = tool_pose(env);
+    let limits = JointLimitAvoidance { alpha: 1.0, soft_fraction: 0.1 };
+    let costs: Vec<&dyn Cost> = vec![&limits];
+    let options = RedundancyOptions { mode: Mode::ArmOnly, ..RedundancyOptions::default() };
+    let allocation = AllocationOptions { step_s: SUB_STEP_S, pressure_threshold_kpa: PRESSURE_THRESHOLD_KPA };
+    let steps_per_sub = (SUB_STEP_S / STEP_S).round() as usize;
+    let mut q = env.robot.configuration();
+    let mut pressure_kpa = 0.0;
+    let mut tactile = None;
+    let mut elapsed = 0.0;
+    while elapsed < 2.0 * CLOSE_S && (elapsed < CLOSE_S || dmp.distance_to_goal() > 1e-4) {
+        let width_before = dmp.positions()[0];
+        for _ in 0..steps_per_sub {
+            dmp.step(STEP_S).map_err(|e| infeasible(e.to_string()))?;
+        }
+        let (positions, velocities) = (dmp.positions(), dmp.velocities());
+        let (width, lift, lift_rate) = (positions[0], positions[1], velocities[1]);
+        // The arm: straight up to the lift, through eq. 5.7.
+        let target = raised(&start_pose, lift);
+        let at = env.model.chain.tip(&q);
+        let error = target.translation.vector - at.translation.vector;
+        let turn = (target.rotation * at.rotation.inverse()).scaled_axis() * TRACKING_GAIN;
+        let v = Vec3::new(0.0, 0.0, lift_rate) + error * TRACKING_GAIN;
+        let twist = Twist::new(v.x, v.y, v.z, turn.x, turn.y, turn.z);
+        let resolution = resolve(&env.model.chain, &q, &twist, &costs, &options)
+            .map_err(|e| infeasible(format!("the arm cannot lift the roll: {e}")))?;
+        // The gripper's one finger group: its eigengrasp coordinate alpha = 1 - width / the
+        // widest opening closes it (eq. 4.18 for a parallel gripper). The motion only closes:
+        // the DMP's small wobbles about its goal would open a stopped group again.
+        let closing_rate = (-(width - width_before) / SUB_STEP_S / max_width_m).max(0.0);
+        let group = FingerGroup { alpha_rate_per_s: closing_rate, pressure_kpa };
+        let command = allocate(&env.model.chain, &q, &resolution.q_dot, &[group], &allocation)
+            .map_err(|e| infeasible(format!("the arm cannot lift the roll: {e}")))?;
+        let from = q.clone();
+        q[3..].copy_from_slice(&command.arm_positions_clamped);
+        let width_rate = -command.gripper[0].alpha_rate_per_s() * max_width_m;
+        let felt =
+            env.robot.squeeze(&Trajectory::sampled(vec![from, q.clone()], SUB_STEP_S), width_rate).map_err(fault)?;
+        // A group moves both fingers: it stops once both are pressed.
+        pressure_kpa = felt.pressure_kpa[0].min(felt.pressure_kpa[1]);
+        tactile = Some(felt);
+        elapsed += SUB_STEP_S;
+    }
+    cx.lifted_m = tool_pose(env).translation.z - start_pose.translation.z;
+    let felt = tactile.ok_or_else(|| infeasible("the force-closure motion took no step"))?;
+    cx.width_m = felt.width_m;
+    let squeezed = felt.pressure_kpa.iter().all(|k| *k > PRESSURE_THRESHOLD_KPA);
+    match felt.holding {
+        Some(Grasped::Object(o)) if o == cx.object && squeezed => Ok(()),
+        Some(Grasped::Object(o)) if o != cx.object => Err(Failure::new(
+            FailureKind::Slipped,
+            format!("the fingers closed on `{}` instead", env.asm.object(o).name),
+        )),
+        Some(Grasped::Part(part)) => Err(Failure::new(
+            FailureKind::Slipped,
+            format!("the fingers closed on `{}` instead", env.asm.part(part).name),
+        )),
+        _ => Err(Failure::new(
+            FailureKind::Slipped,
+            format!(
+                "the fingers closed to {:.0} mm without squeezing the roll (the pads read {:.1} and {:.1} kPa; the pinch had P(S)={p:.2})",
+                felt.width_m * 1e3,
+                felt.pressure_kpa[0],
+                felt.pressure_kpa[1]
+            ),
+        )),
+    }
+}
+
+/// The force-closure motion's two channels, sampled every DMP step: the fingers' width from
+/// `open_m` to `shut_m` over the first `CLOSING_SHARE` of `CLOSE_S`, then the lift from 0 to
+/// `PRE_LIFT_M`, each rest to rest (smoothstep).
+fn closure_reference(open_m: f64, shut_m: f64) -> [Vec<f64>; 2] {
+    let n = (CLOSE_S / STEP_S).round() as usize + 1;
+    let smooth = |u: f64| {
+        let u = u.clamp(0.0, 1.0);
+        u * u * (3.0 - 2.0 * u)
+    };
+    let closing_s = CLOSING_SHARE * CLOSE_S;
+    let width = (0..n).map(|i| open_m + (shut_m - open_m) * smooth(i as f64 * STEP_S / closing_s)).collect();
+    let lift = (0..n).map(|i| PRE_LIFT_M * smooth((i as f64 * STEP_S - closing_s) / (CLOSE_S - closing_s))).collect();
+    [width, lift]
 }
 
 pub fn lift_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
@@ -586,13 +716,13 @@ pub fn lift_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
 }
 
 pub fn place_back(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    place_held_back(env, cx.in_scene, cx.lift_m)
+    place_held_back(env, cx.in_scene, cx.lift_m + cx.lifted_m)
 }
 
 /// Release object: the fingers open all the way (a pinch refined on an estimate smaller than
 /// the roll may be narrower than the roll; opening to it would push the roll over).
 pub fn release_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    let width_m = circle_model(env).gripper.max_opening_m;
+    let width_m = circle_model(env, cx).gripper.max_opening_m;
     release_held(env, cx.in_scene, width_m)
 }
 

@@ -46,6 +46,11 @@
 //! - P4, eq. 4.8: a circle of known state x_o has a certain surface, ⟨σ(c_i)⟩ = 0, so P4 = 1
 //!   and w4 adds a constant to every feasible grasp; the state's uncertainty enters through
 //!   eq. 5.15 instead. (Set w4 = 0 to drop it.)
+//! - A light roll (section 5.5.3's paper rolls, [`Tipping`]): the push δ must stay within
+//!   the distance that tips the roll over, else P(S|x_o, G) = 0. Section 4.4.3's model
+//!   weighs the displacement only through P2 (weight 0.1), which lets an optimum stand one
+//!   finger near the roll and the other far; closing at equal speeds, that pinch pushes a
+//!   small roll over before the far finger touches.
 //!
 //! # The marginal P(S|G, Z), eq. 5.15
 //!
@@ -179,6 +184,34 @@ impl FingerPair {
 pub struct CircleModel {
     pub gripper: ParallelGripper2d,
     pub criteria: SuccessModel,
+    /// For a light roll that a push knocks over (section 5.5.3): a pinch whose first finger
+    /// pushes it past its tipping point fails. `None` for an object that only slides.
+    pub tipping: Option<Tipping>,
+}
+
+/// A light upright roll, `height_m` tall, pushed by a finger `push_height_m` over its foot,
+/// standing on a table of Coulomb friction `friction`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tipping {
+    pub height_m: f64,
+    pub push_height_m: f64,
+    pub friction: f64,
+}
+
+impl Tipping {
+    /// How far a push may carry a roll of radius `radius_m` before it falls. It slides
+    /// (any distance) when mu h <= r: its foot gives way before the push's moment beats its
+    /// weight. Otherwise it tilts about its far foot edge and falls once its centre of mass
+    /// passes over that edge, at the tilt t = atan(r / (H/2)); the push point has then
+    /// travelled 2r (1 - cos t) + h sin t.
+    pub fn push_limit_m(&self, radius_m: f64) -> f64 {
+        let h = self.push_height_m;
+        if h * self.friction <= radius_m {
+            return f64::INFINITY;
+        }
+        let tilt = (radius_m / (0.5 * self.height_m)).atan();
+        2.0 * radius_m * (1.0 - tilt.cos()) + h * tilt.sin()
+    }
 }
 
 impl CircleModel {
@@ -190,6 +223,15 @@ impl CircleModel {
         }
         if !(g.fingertip_radius_m.is_finite() && g.fingertip_radius_m >= 0.0) {
             return Err(CircleError::BadGripper { name: "fingertip_radius_m", value: g.fingertip_radius_m });
+        }
+        if let Some(t) = &self.tipping {
+            for (name, value) in
+                [("height_m", t.height_m), ("push_height_m", t.push_height_m), ("friction", t.friction)]
+            {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(CircleError::BadTipping { name, value });
+                }
+            }
         }
         // The criteria's own checks, on a pinch that is valid whatever the parameters.
         let contact = |side: f64| Contact {
@@ -211,6 +253,8 @@ impl CircleModel {
 pub enum CircleError {
     #[error("gripper `{name}` is {value}, not a usable length")]
     BadGripper { name: &'static str, value: f64 },
+    #[error("the roll's `{name}` is {value}, not a number greater than 0")]
+    BadTipping { name: &'static str, value: f64 },
     #[error(transparent)]
     Criteria(#[from] CriteriaError),
     #[error("{what} holds {value}, not a finite number")]
@@ -246,6 +290,8 @@ pub enum Infeasible {
     Misses { center_offset_m: f64 },
     /// The circle lies on the closing line but not between the fingertips.
     NotBetween,
+    /// The first finger pushes a light roll `push_m`, past the `limit_m` that tips it over.
+    KnocksOver { push_m: f64, limit_m: f64 },
     /// The criteria ruled the contacts out (not reached by the geometry above).
     Contact(criteria::Infeasible),
 }
@@ -366,6 +412,12 @@ fn score(model: &CircleModel, circle: &Circle, fingers: &FingerPair) -> Result<C
         Ok(g) => g,
         Err(why) => return Ok(CircleSuccess::Infeasible(why)),
     };
+    if let Some(tipping) = &model.tipping {
+        let (push_m, limit_m) = (geometry.displacement_m.abs(), tipping.push_limit_m(circle.radius_m));
+        if push_m > limit_m {
+            return Ok(CircleSuccess::Infeasible(Infeasible::KnocksOver { push_m, limit_m }));
+        }
+    }
     Ok(match evaluate_pinch(&geometry.contacts, &geometry.object, &model.criteria)? {
         Success::Feasible(score) => CircleSuccess::Feasible { score, geometry },
         Success::Infeasible(why) => CircleSuccess::Infeasible(Infeasible::Contact(why)),
@@ -752,7 +804,7 @@ mod tests {
     const GRIPPER: ParallelGripper2d = ParallelGripper2d { max_opening_m: 0.1, fingertip_radius_m: 0.004 };
 
     fn model() -> CircleModel {
-        CircleModel { gripper: GRIPPER, criteria: SuccessModel::default() }
+        CircleModel { gripper: GRIPPER, criteria: SuccessModel::default(), tipping: None }
     }
 
     fn feasible(s: CircleSuccess) -> (Score, PinchGeometry) {

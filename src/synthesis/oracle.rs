@@ -82,13 +82,8 @@ pub fn evaluate(object: &RayCaster, world_from_tool: &Iso3, width_m: f64, finger
         displacement_m: 0.0,
         rotation_rad: 0.0,
     };
-    let (x, y, z) = (
-        world_from_tool.rotation * Vec3::x(),
-        world_from_tool.rotation * Vec3::y(),
-        world_from_tool.rotation * Vec3::z(),
-    );
-    let n = fingers.rays.max(2);
-    let grid = |k: usize, extent: f64| (k as f64 / (n - 1) as f64 - 0.5) * extent;
+    let Rays { x, y, z, n } = Rays::of(world_from_tool, fingers);
+    let grid = |k: usize, extent: f64| Rays::grid(n, k, extent);
     // Approach: rays along z from the finger's cross-section at the pre-grasp pose, as far as
     // the pre-touch pose (and the pad's half height below it, where the fingertip ends).
     for (finger, side) in [(0usize, 1.0), (1, -1.0)] {
@@ -104,11 +99,50 @@ pub fn evaluate(object: &RayCaster, world_from_tool: &Iso3, width_m: f64, finger
             }
         }
     }
-    // Closing: each pad's rays along its closing direction; the finger stops at its first
-    // touch, and the contact is the patch of the pad that touches then (the rays within
-    // `TOUCH_M` of the first): its centre and mean normal.
-    let mut touches = Vec::new();
-    for (finger, side) in [(0usize, 1.0), (1, -1.0)] {
+    let touches = touches(object, world_from_tool, width_m, fingers);
+    match closure(&touches, world_from_tool, fingers) {
+        Ok(evaluation) => evaluation,
+        Err(f) => failed(f),
+    }
+}
+
+/// The tool's axes in the world and the rays per side of a finger's grid.
+struct Rays {
+    x: Vec3,
+    y: Vec3,
+    z: Vec3,
+    n: usize,
+}
+
+impl Rays {
+    fn of(world_from_tool: &Iso3, fingers: &Fingers) -> Rays {
+        let axis = |a: Vec3| world_from_tool.rotation * a;
+        Rays { x: axis(Vec3::x()), y: axis(Vec3::y()), z: axis(Vec3::z()), n: fingers.rays.max(2) }
+    }
+
+    /// Ray `k` of `n` spread over `extent`, centred on 0.
+    fn grid(n: usize, k: usize, extent: f64) -> f64 {
+        (k as f64 / (n - 1) as f64 - 0.5) * extent
+    }
+}
+
+/// Where a finger first touches the object as it closes: how far it travels first, and the
+/// touching patch's centre and mean normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Touch {
+    pub distance_m: f64,
+    pub point: Pt3,
+    pub normal: Vec3,
+}
+
+/// Closing alone: each pad's rays along its closing direction, as far as the other finger's
+/// pad (`width_m`); a finger stops at its first touch, and its contact is the patch of the
+/// pad that touches then (the rays within `TOUCH_M` of the first). `None` for a finger that
+/// closes on nothing. Finger 0 stands at +y.
+pub fn touches(object: &RayCaster, world_from_tool: &Iso3, width_m: f64, fingers: &Fingers) -> [Option<Touch>; 2] {
+    let Rays { x, y, z, n } = Rays::of(world_from_tool, fingers);
+    let grid = |k: usize, extent: f64| Rays::grid(n, k, extent);
+    [1.0, -1.0].map(|side| {
         let closing = -y * side;
         let mut hits = Vec::new();
         for a in 0..n {
@@ -122,36 +156,43 @@ pub fn evaluate(object: &RayCaster, world_from_tool: &Iso3, width_m: f64, finger
                 }
             }
         }
-        let Some(first) = hits.iter().map(|h| h.0).reduce(f64::min) else {
-            return failed(Failure::ClosedOnNothing { finger });
-        };
+        let first = hits.iter().map(|h| h.0).reduce(f64::min)?;
         let touching: Vec<_> = hits.iter().filter(|h| h.0 <= first + TOUCH_M).collect();
         let count = touching.len() as f64;
         let centre = touching.iter().fold(Vec3::zeros(), |s, h| s + h.1.coords) / count;
         let normal = touching.iter().fold(Vec3::zeros(), |s, h| s + h.2).normalize();
-        touches.push((first, Pt3::from(centre), normal));
-    }
-    let (a, b) = (&touches[0], &touches[1]);
-    let line = b.1 - a.1;
+        Some(Touch { distance_m: first, point: Pt3::from(centre), normal })
+    })
+}
+
+/// Whether the fingers' two touches hold the object (force closure), and how far it slides
+/// and turns on the way: the finger that touches first pushes it until the other touches.
+pub fn closure(touches: &[Option<Touch>; 2], world_from_tool: &Iso3, fingers: &Fingers) -> Result<Evaluation, Failure> {
+    let [Some(a), Some(b)] = touches else {
+        let finger = if touches[0].is_none() { 0 } else { 1 };
+        return Err(Failure::ClosedOnNothing { finger });
+    };
+    let y = world_from_tool.rotation * Vec3::y();
+    let line = b.point - a.point;
     let half_angle = fingers.friction.atan();
     let (along, length) = (line.normalize(), line.norm());
     // Finger 0's contact pushes along -normal_a; force closure wants the line a -> b inside
     // the cone around -n_a, and b -> a inside the cone around -n_b.
-    let cone_a = if length > 1e-9 { (-a.2).angle(&along) } else { std::f64::consts::PI };
-    let cone_b = if length > 1e-9 { (-b.2).angle(&-along) } else { std::f64::consts::PI };
+    let cone_a = if length > 1e-9 { (-a.normal).angle(&along) } else { std::f64::consts::PI };
+    let cone_b = if length > 1e-9 { (-b.normal).angle(&-along) } else { std::f64::consts::PI };
     let worst = cone_a.max(cone_b);
     if worst > half_angle {
-        return failed(Failure::NoForceClosure { past_cone_deg: (worst - half_angle).to_degrees() });
+        return Err(Failure::NoForceClosure { past_cone_deg: (worst - half_angle).to_degrees() });
     }
-    let displacement_m = 0.5 * (a.0 - b.0).abs();
+    let displacement_m = 0.5 * (a.distance_m - b.distance_m).abs();
     let rotation_rad = if length > 1e-9 { along.angle(&-y).min(along.angle(&y)) } else { 0.0 };
     let precise = displacement_m < 0.01 && rotation_rad < 30f64.to_radians();
-    Evaluation {
+    Ok(Evaluation {
         verdict: if precise { Verdict::SuccessWithPrecision } else { Verdict::Success },
-        contacts: Some([a.1, b.1]),
+        contacts: Some([a.point, b.point]),
         displacement_m,
         rotation_rad,
-    }
+    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,146 @@
+//! The simulated robot's fingers against light rolls (`object NAME : cylinder`): squeezing in
+//! control cycles, what the pads read, and the pushes that knock a roll over.
+
+use skillasm::assembly::{Assembly, ObjectId};
+use skillasm::backend::sim::SimRobot;
+use skillasm::backend::{Fault, Grasped, Robot as _, Tactile};
+use skillasm::exec::arm_start;
+use skillasm::geom::shape::Shape;
+use skillasm::geom::{Iso3, Rot3, Vec3};
+use skillasm::kinematics::{Budget, IkOptions, Mode, Solver};
+use skillasm::planning::Trajectory;
+use skillasm::robot::Robot;
+use std::path::Path;
+
+const ROLL_AT: [f64; 2] = [0.85, 0.1];
+const ROLL_HEIGHT_M: f64 = 0.12;
+const GRASP_HEIGHT_M: f64 = 0.09;
+
+/// The roll program with its roll `diameter_m` wide.
+fn roll_program(diameter_m: f64) -> (Robot, Assembly) {
+    let mut checked = skillasm::pipeline::check_file(Path::new("programs/roll.asm"));
+    let robot = checked.robot().expect("the robot loads");
+    let mut asm = checked.checked().cloned().expect("roll.asm checks");
+    let world = asm.world.as_mut().expect("a world");
+    let roll = world.objects.first_mut().expect("the roll");
+    roll.shape = Shape::Cylinder { radius_m: 0.5 * diameter_m, half_height_m: 0.5 * ROLL_HEIGHT_M };
+    roll.pose.xy_m = ROLL_AT;
+    (robot, asm)
+}
+
+/// The dry robot with its tool at the side pinch of the roll, `off_m` off the roll's axis
+/// along the closing direction (the tool's y, which is the world's -y here): the tool
+/// approaches along +x, its x up, the fingers wide open.
+fn at_the_roll(robot: &Robot, asm: &Assembly, off_m: f64) -> SimRobot {
+    let top = asm.world.as_ref().expect("a world").table.top_z_m();
+    let basis = nalgebra::Rotation3::from_basis_unchecked(&[Vec3::z(), -Vec3::y(), Vec3::x()]);
+    let rotation = Rot3::from_rotation_matrix(&basis);
+    let tool = |back_m: f64| {
+        Iso3::from_parts(Vec3::new(ROLL_AT[0] - back_m, ROLL_AT[1] - off_m, top + GRASP_HEIGHT_M).into(), rotation)
+    };
+    let mut solver = Solver::new(&robot.chain);
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
+    let options = IkOptions { mode: Mode::WholeBody, budget: Budget::Attempts(60), ..IkOptions::default() };
+    let mut sim = SimRobot::dry(robot, asm, &arm_start(robot)).expect("sim");
+    let start = sim.configuration();
+    let grasp = solver.solve(&tool(0.0), &start, &options, &[], &mut rng).expect("the pinch is in reach").q;
+    let arm_only = IkOptions { mode: Mode::ArmOnly, ..options };
+    let pre = solver.solve(&tool(0.1), &grasp, &arm_only, &[], &mut rng).expect("the pre-grasp is in reach").q;
+    sim.follow(&Trajectory::sampled(vec![start, pre.clone()], 10.0)).expect("to the pre-grasp");
+    sim.follow(&Trajectory::sampled(vec![pre, grasp], 2.0)).expect("in to the roll");
+    sim
+}
+
+/// Closes the fingers at 5 cm/s in 10 ms cycles, the arm still, until they stop moving;
+/// every cycle's reading.
+fn close(sim: &mut SimRobot) -> Vec<Tactile> {
+    let q = sim.configuration();
+    let still = Trajectory::sampled(vec![q.clone(), q], 0.01);
+    let mut felt: Vec<Tactile> = Vec::new();
+    for _ in 0..400 {
+        let t = sim.squeeze(&still, -0.05).expect("a squeeze cycle");
+        let stalled = felt.last().is_some_and(|last| (last.width_m - t.width_m).abs() < 1e-9);
+        felt.push(t);
+        if stalled {
+            break;
+        }
+    }
+    felt
+}
+
+/// The roll's tilt from upright, and its axis' distance from the tool's centre line.
+fn roll_state(sim: &SimRobot) -> (f64, f64, bool) {
+    let truth = sim.truth().expect("truth");
+    let (_, pose, held) = truth.objects[0];
+    let tilt = (pose.rotation * Vec3::z()).angle(&Vec3::z());
+    (tilt, (pose.translation.y - (ROLL_AT[1])).abs(), held)
+}
+
+#[test]
+fn a_centred_roll_is_squeezed_held_and_let_go() {
+    let (robot, asm) = roll_program(0.04);
+    let mut sim = at_the_roll(&robot, &asm, 0.0);
+    let felt = close(&mut sim);
+    let last = felt.last().expect("cycles");
+    // Both pads touch at 40 mm; the fingers squeeze 3 mm more and stall, 10 kPa per mm.
+    assert!((last.width_m - 0.037).abs() < 1e-4, "stalled at {:.1} mm", last.width_m * 1e3);
+    for p in last.pressure_kpa {
+        assert!((p - 30.0).abs() < 0.5, "{last:?}");
+    }
+    assert_eq!(last.holding, Some(Grasped::Object(ObjectId(0))));
+    // Until both pads touch they read next to nothing (centred to the IK's precision, one
+    // may touch a hair before the other); squeezing, the pressure only grows.
+    let touched = felt.iter().position(|t| t.holding.is_some()).expect("held at some cycle");
+    assert!(felt[..touched].iter().all(|t| t.pressure_kpa.iter().all(|p| *p < 1.0)));
+    assert!(felt[touched..].windows(2).all(|w| w[1].pressure_kpa[0] >= w[0].pressure_kpa[0]));
+    let (tilt, off, held) = roll_state(&sim);
+    assert!(held && tilt < 1e-9 && off < 1e-6, "{tilt} {off} {held}");
+    // Opening past the roll lets it go, standing where it stood.
+    let q = sim.configuration();
+    let opened = sim.squeeze(&Trajectory::sampled(vec![q.clone(), q], 0.2), 0.1).expect("opening");
+    assert_eq!(opened.holding, None);
+    assert_eq!(opened.pressure_kpa, [0.0; 2]);
+    let (tilt, off, held) = roll_state(&sim);
+    assert!(!held && tilt < 1e-9 && off < 1e-6, "{tilt} {off} {held}");
+}
+
+#[test]
+fn closing_off_centre_pushes_the_roll_and_knocks_a_small_one_over() {
+    // 2 cm off-centre: the 6 cm roll, pushed 9 cm up, tilts but falls only past 4.7 cm of
+    // push; it is pushed onto the tool's centre line and held. The 2 cm roll falls past 1.5 cm.
+    let (robot, asm) = roll_program(0.06);
+    let mut sim = at_the_roll(&robot, &asm, 0.02);
+    let felt = close(&mut sim);
+    let pushing: Vec<&Tactile> =
+        felt.iter().filter(|t| t.holding.is_none() && t.pressure_kpa.iter().any(|p| *p > 0.0)).collect();
+    assert!(!pushing.is_empty(), "the near finger pushes before the far one touches");
+    for t in &pushing {
+        // One pad pushes a light roll and reads next to nothing; the other touches nothing.
+        let [a, b] = t.pressure_kpa;
+        assert!(a.min(b) == 0.0 && a.max(b) > 0.0 && a.max(b) < 1.0, "{t:?}");
+    }
+    assert_eq!(felt.last().and_then(|t| t.holding), Some(Grasped::Object(ObjectId(0))));
+    let (tilt, off, held) = roll_state(&sim);
+    assert!(held && tilt < 1e-9, "{tilt} {held}");
+    assert!((off - 0.02).abs() < 1e-3, "the roll is pushed onto the tool's centre line: {off}");
+
+    let (robot, asm) = roll_program(0.02);
+    let mut sim = at_the_roll(&robot, &asm, 0.02);
+    let felt = close(&mut sim);
+    let last = felt.last().expect("cycles");
+    assert_eq!(last.holding, None);
+    assert!(last.width_m < 1e-6, "nothing left between the fingers: {last:?}");
+    let (tilt, _, held) = roll_state(&sim);
+    assert!(!held && (tilt - std::f64::consts::FRAC_PI_2).abs() < 1e-6, "the roll lies on its side: {tilt}");
+}
+
+#[test]
+fn a_finger_speed_that_is_not_a_number_is_refused() {
+    let (robot, asm) = roll_program(0.04);
+    let mut sim = SimRobot::dry(&robot, &asm, &arm_start(&robot)).expect("sim");
+    let q = sim.configuration();
+    let before = sim.now_s();
+    let refused = sim.squeeze(&Trajectory::sampled(vec![q.clone(), q], 0.01), f64::NAN);
+    assert!(matches!(refused, Err(Fault::BadCommand(_))), "{refused:?}");
+    assert_eq!(sim.now_s(), before, "a refused command takes no time");
+}
