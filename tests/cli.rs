@@ -535,6 +535,20 @@ fn grasp_unknown_refuses_bad_objects_and_options() {
 }
 
 #[test]
+fn a_hand_camera_that_never_sees_the_roll_ends_the_grasp_motion_cleanly() {
+    // The hand camera sees no farther than 10.5 cm: every scan on the way in is empty.
+    let out = skillasm(&["run", "tests/data/plan/roll_short_sighted.asm"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("step 1 P.T roll > GraspMotionPhase: the hand camera lost the roll (5 scans in a row"),
+        "{stderr}"
+    );
+    // Stopped where it failed: the roll untouched, standing where the world put it.
+    assert!(text(&out.stdout).contains("roll  roll  0.850  0.100"), "{}", text(&out.stdout));
+}
+
+#[test]
 fn a_roll_the_head_camera_cannot_see_ends_the_tracked_pick_cleanly() {
     let out = skillasm(&["run", "tests/data/plan/roll_hidden.asm"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
