@@ -221,7 +221,8 @@ enum ExperimentCommand {
         /// which the open-loop methods lose far less.
         #[arg(long, default_value = "0.03,0.02")]
         odometry: String,
-        /// Where to write every trial (CSV).
+        /// Where to write every trial (CSV: method, diameter, trial, seed, success, whether the roll
+        /// was knocked over, seconds, why it failed).
         #[arg(long, default_value = "closed_loop.csv")]
         csv: PathBuf,
         /// Where to write the bar chart (SVG).

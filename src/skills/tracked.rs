@@ -30,6 +30,7 @@ use super::unknown::{back_off, camera_index, lift_held, place_held_back, release
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
 use crate::backend::{Grasped, Grip};
+use crate::bayes;
 use crate::control::dmp::{CartesianDmp, CoupledDmp, DmpConfig, STEP_S, approach_reference};
 use crate::control::redundancy::{AllocationOptions, FingerGroup, RedundancyOptions, Twist, allocate, resolve};
 use crate::geom::shape::Shape;
@@ -501,7 +502,13 @@ fn refine(env: &Env, cx: &mut TrackedContext) -> Outcome {
     let grid = IntegrationGrid::new(&posterior, 8).map_err(|e| infeasible(e.to_string()))?;
     let angle = pinch.fingers.closing_rad();
     let fingers_of = |g: &[f64; 3]| FingerPair::centred(Point2::new(g[0], g[1]), angle, g[2]);
-    let p_of = |g: &[f64; 3]| circle::marginal_success(&model, &grid, &fingers_of(g)).unwrap_or(0.0);
+    model.check().map_err(|e| infeasible(e.to_string()))?;
+    // φ_i of eq. 2.23, the factor eq. 2.24 multiplies: the posterior after this cycle's scan
+    // carries P(z_i|u_{i-1}, X) P(X); P.T has no task constraint, so P(C=1|u_i, t) = 1.
+    let p_of = |g: &[f64; 3]| {
+        let success = |c: &circle::Circle, f: &FingerPair| circle::success_probability(&model, c, f);
+        bayes::temporal_factor(&grid, success, |_| 1.0, &fingers_of(g))
+    };
     let mid = pinch.fingers.midpoint() + (about - pinch.about);
     let start = [mid.x, mid.y, 0.5 * pinch.fingers.span_m()];
     let options = NelderMeadOptions { max_evaluations: 60, ..NelderMeadOptions::default() };

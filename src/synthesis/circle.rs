@@ -605,10 +605,17 @@ pub fn marginal_success(model: &CircleModel, grid: &IntegrationGrid, fingers: &F
     Ok(marginal_checked(model, grid, fingers))
 }
 
-/// Eq. 5.15 on a checked model: the criteria cannot fail on the geometry's contacts, and
-/// would count as failure if they did.
+/// Eq. 5.15 on a checked model, as eq. 2.18 reads it (`bayes::expected_force_closure`).
 fn marginal_checked(model: &CircleModel, grid: &IntegrationGrid, fingers: &FingerPair) -> f64 {
-    grid.expect(&mut |circle| score(model, circle, fingers).map_or(0.0, |s| s.probability()))
+    crate::bayes::expected_force_closure(grid, |circle, fingers| success_probability(model, circle, fingers), fingers)
+}
+
+/// P(S|x_o, G) as a plain probability, on a model that passed [`CircleModel::check`] (0
+/// where the pinch is infeasible; the criteria cannot fail on the geometry's contacts, and
+/// would count as failure if they did). For objectives that build on it, like eq. 2.23's
+/// factors in `bayes::temporal_factor`.
+pub fn success_probability(model: &CircleModel, circle: &Circle, fingers: &FingerPair) -> f64 {
+    score(model, circle, fingers).map_or(0.0, |s| s.probability())
 }
 
 /// When [`nelder_mead`] stops.
