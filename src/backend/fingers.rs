@@ -34,9 +34,9 @@ pub(super) fn push_limit_m(height_m: f64, radius_m: f64, half_height_m: f64) -> 
     Tipping { height_m: 2.0 * half_height_m, push_height_m: height_m, friction: TABLE_FRICTION }.push_limit_m(radius_m)
 }
 
-/// Coulomb friction between a light roll and the table: a push from higher than r / mu tips
-/// the roll over before its foot slides.
-pub(super) const TABLE_FRICTION: f64 = 0.5;
+/// Coulomb friction between a light roll and the table: a push from higher than r / mu
+/// tilts the roll before its foot slides.
+const TABLE_FRICTION: f64 = 0.5;
 /// How far back from its pad a finger reaches, along the approach (the finger's length as far
 /// as pushing goes).
 const FINGER_LENGTH_M: f64 = 0.05;

@@ -766,6 +766,7 @@ impl RobotTrait for SimRobot {
         self.run(motion, motion.duration_s(), width_rate_m_s)?;
         let holding = self.held.map(|(h, _)| match h {
             Holding::Object(o) => Grasped::Object(self.objects[o].id),
+            // A body held since `Grip::Close` (squeezing never takes one): its first part.
             Holding::Body(b) => Grasped::Part(self.bodies[b].parts[0].0),
         });
         Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa, holding })

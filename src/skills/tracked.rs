@@ -718,12 +718,14 @@ fn closure_reference(open_m: f64, shut_m: f64) -> [Vec<f64>; 2] {
     [width, lift]
 }
 
+/// Lift object: up to the step's `lift` over where the roll stood (the force-closure motion
+/// has lifted it a little already).
 pub fn lift_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    lift_held(env, cx.in_scene, cx.lift_m)
+    lift_held(env, cx.in_scene, (cx.lift_m - cx.lifted_m).max(0.0))
 }
 
 pub fn place_back(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    place_held_back(env, cx.in_scene, cx.lift_m + cx.lifted_m)
+    place_held_back(env, cx.in_scene, cx.lift_m.max(cx.lifted_m))
 }
 
 /// Release object: the fingers open all the way (a pinch refined on an estimate smaller than
