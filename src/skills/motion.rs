@@ -142,23 +142,42 @@ pub const SLOW: f64 = 0.5;
 /// alone, with `allow` added to the scene's allowed contacts. Returns the timed trajectory
 /// without running it.
 pub fn line(env: &mut Env, target: &Iso3, allow: &[(Entity, Entity)]) -> Result<Trajectory, Failure> {
+    line_moving(env, target, allow, Mode::ArmOnly)
+}
+
+/// [`line`], moving what `mode` moves: with the base too (whole-body IK at every step, the
+/// base's share commanded through eq. 3.12) where the arm alone runs out of reach.
+pub fn line_moving(
+    env: &mut Env,
+    target: &Iso3,
+    allow: &[(Entity, Entity)],
+    mode: Mode,
+) -> Result<Trajectory, Failure> {
     let start = env.robot.configuration();
     let mut scene: Scene = env.belief.scene.clone();
     for &(a, b) in allow {
         scene.allow(a, b, env.model);
     }
-    let path = line_path(env, &start, target, &scene)?;
+    let path = line_path(env, &start, target, &scene, mode)?;
     let limits = planning::MotionLimits::of(env.model, SLOW).map_err(|e| infeasible(e.to_string()))?;
-    let space = Space::new(&env.model.chain, arm_group(env), planning::Metric::default());
+    let space = Space::new(&env.model.chain, Group::of_mode(&env.model.chain, mode), planning::Metric::default());
     Ok(Trajectory::along(&space, &path, &limits))
 }
 
-/// The arm-only straight tool line from `start` to `target` in `scene`.
-fn line_path(env: &mut Env, start: &[f64], target: &Iso3, scene: &Scene) -> Result<planning::Path, Failure> {
+/// The straight tool line from `start` to `target` in `scene`, moving what `mode` moves.
+fn line_path(
+    env: &mut Env,
+    start: &[f64],
+    target: &Iso3,
+    scene: &Scene,
+    mode: Mode,
+) -> Result<planning::Path, Failure> {
     let template = open_hand_values(env.model);
-    let mut v = planning::validator(env.model, scene, &template, arm_group(env), &PlanOptions::default())
+    let group = Group::of_mode(&env.model.chain, mode);
+    let mut v = planning::validator(env.model, scene, &template, group, &PlanOptions::default())
         .map_err(|e| infeasible(e.to_string()))?;
-    planning::straight_line(&mut v, &mut env.solver, start, target, &CartesianOptions::default())
+    let options = CartesianOptions { mode, ..CartesianOptions::default() };
+    planning::straight_line(&mut v, &mut env.solver, start, target, &options)
         .map_err(|e| infeasible(format!("the tool cannot move straight there: {e}")))
 }
 
@@ -215,7 +234,7 @@ pub fn approach_config(
         };
         if let Some(at_end) = at_end
             && let Some(q) = solve(env, pre, &at_end, Mode::ArmOnly, pre_scene)
-            && line_path(env, &q, end, end_scene).is_ok()
+            && line_path(env, &q, end, end_scene, Mode::ArmOnly).is_ok()
         {
             return Some(q);
         }

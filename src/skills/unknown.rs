@@ -344,7 +344,9 @@ pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lif
     let world_from_object = env.belief.scene.pose(id).ok_or_else(|| infeasible("the object has no pose"))?;
     env.belief.scene.attach_at(id, env.model.chain.arm.tip, tool_pose(env).inverse() * world_from_object);
     let up = raised(&tool_pose(env), lift_m);
-    let trajectory = line(env, &up, &[(Entity::Object(id), Entity::Object(env.belief.table))])?;
+    let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
+    // At the edge of the arm's reach the base joins in.
+    let trajectory = line(env, &up, &allow).or_else(|_| motion::line_moving(env, &up, &allow, Mode::WholeBody))?;
     motion::follow(env, &trajectory)
 }
 
@@ -352,7 +354,8 @@ pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lif
 pub(super) fn place_held_back(env: &mut Env, in_scene: Option<planning::ObjectId>, lift_m: f64) -> Outcome {
     let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
     let down = raised(&tool_pose(env), -lift_m);
-    let trajectory = line(env, &down, &[(Entity::Object(id), Entity::Object(env.belief.table))])?;
+    let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
+    let trajectory = line(env, &down, &allow).or_else(|_| motion::line_moving(env, &down, &allow, Mode::WholeBody))?;
     motion::follow(env, &trajectory)
 }
 
