@@ -9,7 +9,7 @@
 //! - [`Dmp`]: the 1-D system of eq. 5.1-5.4.
 //! - [`CoupledDmp`]: several 1-D systems driven by one canonical system (one phase), e.g. the
 //!   lift and the eigengrasp finger groups of the force-closure motion.
-//! - [`QuaternionDmp`]: the orientation DMP of Pastor et al. / Ude et al. (thesis ref. [105]),
+//! - [`QuaternionDmp`]: the orientation DMP of Pastor et al. / Ude et al. (thesis ref. \[105\]),
 //!   integrated on the unit sphere with the exponential map.
 //! - [`CartesianDmp`]: three position systems and one quaternion system on one phase, for the
 //!   TCP pose `world_from_tcp`.
@@ -727,7 +727,7 @@ fn finite_rotation(what: &'static str, q: &Rot3) -> Result<(), DmpError> {
     if q.coords.iter().all(|c| c.is_finite()) { Ok(()) } else { Err(DmpError::NonFinite { what }) }
 }
 
-/// A DMP for a rotation, after Pastor et al. 2011 and Ude et al. 2014 (thesis ref. [105]):
+/// A DMP for a rotation, after Pastor et al. 2011 and Ude et al. 2014 (thesis ref. \[105\]):
 /// `tau eta' = k 2 log(g * conj(q)) - d eta + f(s)` and `tau q' = 1/2 eta * q`, with `eta` the
 /// scaled angular velocity in the world frame and `2 log(g * conj(q))` the rotation vector from
 /// `q` to `g`.

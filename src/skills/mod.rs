@@ -3,7 +3,7 @@
 //! Merge assembly parts, Remove part, Update object), the hierarchical ones (Plan platform
 //! locations, Move and locate, Grasp object; figures 3.14 and 3.15) and the assembly skills
 //! P.R and P.I (figures 3.10 and 3.12), and P.U (chapter 4: observe, fuse, synthesize, pick,
-//! place back). [`compile`] turns a checked program into one machine
+//! place back). [`compile`](mod@compile) turns a checked program into one machine
 //! per step; [`StepRunner`] runs one against a [`crate::backend::Robot`].
 //!
 //! **Invariant:** skills command the robot only through the backend trait and decide only on
