@@ -530,14 +530,21 @@ fn summarize_steps(
     steps
 }
 
-/// Time, entries and failures per state name, for every state below a step.
+/// Time, entries and failures per state name, for every state below a step. A state named
+/// like one of the machines it runs in (the LocateObject state of the LocateObject machine)
+/// is named with its parent, `LocateObject > LocateObject`: under the bare name its time would
+/// count twice.
 fn summarize_states(intervals: &[StateInterval]) -> Vec<StateSummary> {
     let mut states: Vec<StateSummary> = Vec::new();
-    let mut index: HashMap<&str, usize> = HashMap::new();
+    let mut index: HashMap<String, usize> = HashMap::new();
     for iv in intervals.iter().filter(|iv| iv.path.len() >= 2) {
-        let Some(name) = iv.path.last() else { continue };
-        let k = *index.entry(name).or_insert_with(|| {
-            states.push(StateSummary { name: name.clone(), total_s: 0.0, count: 0, failures: 0 });
+        let Some((last, ancestors)) = iv.path.split_last() else { continue };
+        let name = match ancestors.iter().any(|a| a == last) {
+            true => format!("{} > {last}", ancestors[ancestors.len() - 1]),
+            false => last.clone(),
+        };
+        let k = *index.entry(name.clone()).or_insert_with(|| {
+            states.push(StateSummary { name, total_s: 0.0, count: 0, failures: 0 });
             states.len() - 1
         });
         let state = &mut states[k];
@@ -687,6 +694,25 @@ pub(crate) mod tests {
         );
         // The final parts are the last `Parts` event's.
         assert_eq!(s.parts.iter().map(|p| p.node.as_str()).collect::<Vec<_>>(), ["ab", "ab"]);
+    }
+
+    #[test]
+    fn a_state_named_like_its_machine_is_counted_apart() {
+        let events = vec![
+            start(),
+            enter(0.0, &[S1]),
+            enter(0.0, &[S1, "LocateObject"]),
+            enter(0.0, &[S1, "LocateObject", "MoveJointGoal"]),
+            ok(2.0, &[S1, "LocateObject", "MoveJointGoal"]),
+            enter(2.0, &[S1, "LocateObject", "LocateObject"]),
+            ok(2.5, &[S1, "LocateObject", "LocateObject"]),
+            ok(2.5, &[S1, "LocateObject"]),
+            ok(2.5, &[S1]),
+        ];
+        let s = Summary::from_events(&events).expect("summary");
+        assert!(close(state(&s, "LocateObject").total_s, 2.5));
+        assert!(close(state(&s, "LocateObject > LocateObject").total_s, 0.5));
+        assert_eq!(state(&s, "LocateObject").count, 1);
     }
 
     #[test]
