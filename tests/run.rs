@@ -62,6 +62,18 @@ fn simulate_states(program: &Program, seed: u64) -> (RunReport, Vec<String>, Sim
 }
 
 /// Whether `states` passes through `order`, in order (other states between them allowed).
+/// [`simulate_states`] on seeds 1 to `seeds` in parallel: per seed, its failure, the states
+/// that succeeded and the simulator.
+fn simulate_seeds(program: &Program, seeds: u64) -> Vec<(u64, Option<String>, Vec<String>, SimRobot)> {
+    (1..=seeds)
+        .into_par_iter()
+        .map(|seed| {
+            let (report, succeeded, sim) = simulate_states(program, seed);
+            (seed, report.failure().map(|f| f.to_string()), succeeded, sim)
+        })
+        .collect()
+}
+
 fn passes_through(states: &[String], order: &[&str]) -> bool {
     let mut at = 0;
     for state in states {
@@ -200,13 +212,7 @@ fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
     let fresh =
         SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), SimOptions::default()).expect("sim");
     let (_, stood, _) = fresh.truth().expect("truth").objects[0];
-    let runs: Vec<(u64, Option<String>, Vec<String>, SimRobot)> = (1..=8u64)
-        .into_par_iter()
-        .map(|seed| {
-            let (report, succeeded, sim) = simulate_states(&program, seed);
-            (seed, report.failure().map(|f| f.to_string()), succeeded, sim)
-        })
-        .collect();
+    let runs = simulate_seeds(&program, 8);
     let completed = runs.iter().filter(|(_, failure, _, _)| failure.is_none()).count();
     let failures: Vec<String> =
         runs.iter().filter_map(|(seed, f, _, _)| f.as_ref().map(|f| format!("seed {seed}: {f}"))).collect();
@@ -237,13 +243,7 @@ fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
 #[test]
 fn a_light_roll_is_tracked_grasped_lifted_and_put_back_standing() {
     let program = load("programs/roll.asm");
-    let runs: Vec<(u64, Option<String>, Vec<String>, SimRobot)> = (1..=4u64)
-        .into_par_iter()
-        .map(|seed| {
-            let (report, succeeded, sim) = simulate_states(&program, seed);
-            (seed, report.failure().map(|f| f.to_string()), succeeded, sim)
-        })
-        .collect();
+    let runs = simulate_seeds(&program, 4);
     for (seed, failure, succeeded, sim) in &runs {
         assert!(failure.is_none(), "seed {seed}: {failure:?}");
         let (_, pose, held) = sim.truth().expect("truth").objects[0];

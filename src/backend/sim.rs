@@ -163,6 +163,25 @@ struct Object {
     pushed_now: bool,
 }
 
+impl Object {
+    /// The height of its lowest point.
+    fn foot_z(&self) -> f64 {
+        let up = Dir3::new_normalize(self.world_from_object.rotation.inverse() * Vec3::z());
+        self.world_from_object.translation.z + self.shape.support_interval(&up).0
+    }
+
+    /// Whether a push of `push_m` at `height_m` over its foot knocks it over: a light roll
+    /// pushed past its tipping point (`fingers::push_limit_m`).
+    fn falls_when_pushed(&self, push_m: f64, height_m: f64) -> bool {
+        match (self.light, &self.shape) {
+            (true, Shape::Cylinder { radius_m, half_height_m }) => {
+                push_m > fingers::push_limit_m(height_m, *radius_m, *half_height_m)
+            }
+            _ => false,
+        }
+    }
+}
+
 /// What the gripper holds: a body of parts or an object, by index.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Holding {
@@ -426,9 +445,7 @@ impl SimRobot {
         let object = &mut self.objects[o];
         object.pushed_now = true;
         object.pushed_m += amount_m;
-        if let (true, Shape::Cylinder { radius_m, half_height_m }) = (object.light, &object.shape)
-            && object.pushed_m > fingers::push_limit_m(height_m, *radius_m, *half_height_m)
-        {
+        if object.falls_when_pushed(object.pushed_m, height_m) {
             self.tip(o, &along);
             return;
         }
@@ -467,8 +484,7 @@ impl SimRobot {
                 if object.tipped {
                     continue;
                 }
-                let up = Dir3::new_normalize(object.world_from_object.rotation.inverse() * Vec3::z());
-                let foot_z = object.world_from_object.translation.z + object.shape.support_interval(&up).0;
+                let foot_z = object.foot_z();
                 let caster = RayCaster::new(&[(object.world_from_object, &object.shape)]);
                 let touches = oracle::touches(&caster, &world_from_tcp, self.opening_m, &pad);
                 let reached = touches.map(|t| t.filter(|t| t.distance_m <= travel));
@@ -645,24 +661,22 @@ impl SimRobot {
             match evaluation.verdict {
                 Verdict::Success | Verdict::SuccessWithPrecision => {
                     let [a, b] = evaluation.contacts.expect("a held object has contacts");
-                    if let (true, Shape::Cylinder { radius_m, half_height_m }) = (object.light, &object.shape) {
-                        // The near finger pushes a light roll until the far one touches.
-                        let height = 0.5 * (a.z + b.z) - (object.world_from_object.translation.z - half_height_m);
-                        if evaluation.displacement_m > fingers::push_limit_m(height, *radius_m, *half_height_m) {
-                            // Off-centre towards +y, the +y finger touches first and pushes to -y.
-                            let off = (world_from_tcp.inverse() * Pt3::from(0.5 * (a.coords + b.coords))).y;
-                            let away = world_from_tcp.rotation * Vec3::y() * -off.signum();
-                            self.tip(o, &away);
-                            return Err(Fault::NoHold {
-                                why: format!(
-                                    "closing, a finger pushed `{}` over before the other touched it",
-                                    self.objects[o].name
-                                ),
-                            });
-                        }
-                    }
                     let middle = 0.5 * (a.coords + b.coords);
                     let offset = world_from_tcp.inverse() * Pt3::from(middle);
+                    // The near finger pushes the object until the far one touches: a light
+                    // roll may fall.
+                    let height = middle.z - object.foot_z();
+                    if object.falls_when_pushed(evaluation.displacement_m, height) {
+                        // Off-centre towards +y, the +y finger touches first and pushes to -y.
+                        let away = world_from_tcp.rotation * Vec3::y() * -offset.y.signum();
+                        self.tip(o, &away);
+                        return Err(Fault::NoHold {
+                            why: format!(
+                                "closing, a finger pushed `{}` over before the other touched it",
+                                self.objects[o].name
+                            ),
+                        });
+                    }
                     // Closing pulls the contacts' midpoint onto the tool's centre along y.
                     let shift = world_from_tcp.rotation * Vec3::new(0.0, -offset.y, 0.0);
                     self.objects[o].world_from_object =

@@ -145,14 +145,14 @@ pub fn line(env: &mut Env, target: &Iso3, allow: &[(Entity, Entity)]) -> Result<
     line_moving(env, target, allow, Mode::ArmOnly)
 }
 
+/// [`line`], with the base joining in where the arm alone runs out of reach.
+pub fn line_reaching(env: &mut Env, target: &Iso3, allow: &[(Entity, Entity)]) -> Result<Trajectory, Failure> {
+    line(env, target, allow).or_else(|_| line_moving(env, target, allow, Mode::WholeBody))
+}
+
 /// [`line`], moving what `mode` moves: with the base too (whole-body IK at every step, the
 /// base's share commanded through eq. 3.12) where the arm alone runs out of reach.
-pub fn line_moving(
-    env: &mut Env,
-    target: &Iso3,
-    allow: &[(Entity, Entity)],
-    mode: Mode,
-) -> Result<Trajectory, Failure> {
+fn line_moving(env: &mut Env, target: &Iso3, allow: &[(Entity, Entity)], mode: Mode) -> Result<Trajectory, Failure> {
     let start = env.robot.configuration();
     let mut scene: Scene = env.belief.scene.clone();
     for &(a, b) in allow {

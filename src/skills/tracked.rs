@@ -32,7 +32,9 @@ use crate::assembly::ObjectId;
 use crate::backend::{Grasped, Grip};
 use crate::bayes;
 use crate::control::dmp::{CartesianDmp, CoupledDmp, DmpConfig, STEP_S, approach_reference};
-use crate::control::redundancy::{AllocationOptions, FingerGroup, RedundancyOptions, Twist, allocate, resolve};
+use crate::control::redundancy::{
+    AllocationOptions, ControlError, FingerCommand, FingerGroup, RedundancyOptions, Twist, allocate, resolve,
+};
 use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Rot3, Vec3};
 use crate::grasp::criteria::SuccessModel;
@@ -566,30 +568,14 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
             for _ in 0..steps_per_sub {
                 dmp.step(STEP_S).map_err(|e| infeasible(e.to_string()))?;
             }
-            let target = dmp.pose();
-            let at = env.model.chain.tip(&q);
-            let error = target.translation.vector - at.translation.vector;
-            let turn = (target.rotation * at.rotation.inverse()).scaled_axis();
-            let v = dmp.linear_velocity() + error * TRACKING_GAIN;
-            let w = dmp.angular_velocity() + turn * TRACKING_GAIN;
-            let twist = Twist::new(v.x, v.y, v.z, w.x, w.y, w.z);
-            let resolution = resolve(&env.model.chain, &q, &twist, &costs, &options)
+            let feed = (dmp.linear_velocity(), dmp.angular_velocity());
+            let step = control_step(env, &q, &dmp.pose(), feed, &costs, &options, &[], &allocation)
                 .map_err(|e| infeasible(format!("the arm cannot follow the approach: {e}")))?;
-            // Command allocation (section 5.4.3): the base's command by eq. 3.12, the arm's
-            // next positions clamped into its limits. A clamp means the approach asks for more
-            // than a joint has.
-            let command = allocate(&env.model.chain, &q, &resolution.q_dot, &[], &allocation)
-                .map_err(|e| infeasible(format!("the arm cannot follow the approach: {e}")))?;
-            let wanted: Vec<f64> = (3..q.len()).map(|k| q[k] + resolution.q_dot[k] * SUB_STEP_S).collect();
-            if wanted.iter().zip(&command.arm_positions_clamped).any(|(w, c)| (w - c).abs() > 1e-12) {
+            // A clamp means the approach asks for more than a joint has.
+            if step.clamped {
                 return Err(infeasible("the pre-touch pose moved out of the arm's reach (a joint limit) mid-motion"));
             }
-            let b = &command.base;
-            let base = crate::robot::virtual_velocity(q[2], [b.v_x_m_s, b.v_y_m_s, b.omega_rad_s]);
-            for (k, v) in base.iter().enumerate() {
-                q[k] += v * SUB_STEP_S;
-            }
-            q[3..].copy_from_slice(&command.arm_positions_clamped);
+            q = step.q;
             waypoints.push(q.clone());
         }
         // Resolved rates know nothing of the table: a cycle that would touch it is not sent.
@@ -619,6 +605,50 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
             )));
         }
     }
+}
+
+/// One control step on the arm (section 5.4): the twist that follows `target` from where the
+/// tool stands at `q` (the feed-forward linear and angular velocity, plus `TRACKING_GAIN`
+/// times the error), resolved by eq. 5.7 and split by command allocation (section 5.4.3:
+/// the base's command by eq. 3.12, the arm's next positions clamped into its limits, the
+/// finger groups' commands), integrated over `SUB_STEP_S`.
+#[allow(clippy::too_many_arguments)]
+fn control_step(
+    env: &Env,
+    q: &[f64],
+    target: &Iso3,
+    (v, w): (Vec3, Vec3),
+    costs: &[&dyn Cost],
+    options: &RedundancyOptions,
+    fingers: &[FingerGroup],
+    allocation: &AllocationOptions,
+) -> Result<ControlStep, ControlError> {
+    let chain = &env.model.chain;
+    let at = chain.tip(q);
+    let error = target.translation.vector - at.translation.vector;
+    let turn = (target.rotation * at.rotation.inverse()).scaled_axis();
+    let (v, w) = (v + error * TRACKING_GAIN, w + turn * TRACKING_GAIN);
+    let resolution = resolve(chain, q, &Twist::new(v.x, v.y, v.z, w.x, w.y, w.z), costs, options)?;
+    let command = allocate(chain, q, &resolution.q_dot, fingers, allocation)?;
+    let clamped = (3..q.len())
+        .zip(&command.arm_positions_clamped)
+        .any(|(k, c)| (q[k] + resolution.q_dot[k] * SUB_STEP_S - c).abs() > 1e-12);
+    let b = &command.base;
+    let base = crate::robot::virtual_velocity(q[2], [b.v_x_m_s, b.v_y_m_s, b.omega_rad_s]);
+    let mut next = q.to_vec();
+    for (k, v) in base.iter().enumerate() {
+        next[k] += v * SUB_STEP_S;
+    }
+    next[3..].copy_from_slice(&command.arm_positions_clamped);
+    Ok(ControlStep { q: next, gripper: command.gripper, clamped })
+}
+
+/// What [`control_step`] sends: the next configuration, the finger groups' commands, and
+/// whether a joint's position was clamped at its limit.
+struct ControlStep {
+    q: Vec<f64>,
+    gripper: Vec<FingerCommand>,
+    clamped: bool,
 }
 
 /// Force closure phase (section 5.4.1 and 5.4.3): arm and gripper together on one coupled
@@ -651,25 +681,17 @@ pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
         }
         let (positions, velocities) = (dmp.positions(), dmp.velocities());
         let (width, lift, lift_rate) = (positions[0], positions[1], velocities[1]);
-        // The arm: straight up to the lift, through eq. 5.7.
-        let target = raised(&start_pose, lift);
-        let at = env.model.chain.tip(&q);
-        let error = target.translation.vector - at.translation.vector;
-        let turn = (target.rotation * at.rotation.inverse()).scaled_axis() * TRACKING_GAIN;
-        let v = Vec3::new(0.0, 0.0, lift_rate) + error * TRACKING_GAIN;
-        let twist = Twist::new(v.x, v.y, v.z, turn.x, turn.y, turn.z);
-        let resolution = resolve(&env.model.chain, &q, &twist, &costs, &options)
-            .map_err(|e| infeasible(format!("the arm cannot lift the roll: {e}")))?;
         // The gripper's one finger group: its eigengrasp coordinate alpha = 1 - width / the
         // widest opening closes it (eq. 4.18 for a parallel gripper). The motion only closes:
         // the DMP's small wobbles about its goal would open a stopped group again.
         let closing_rate = (-(width - width_before) / SUB_STEP_S / max_width_m).max(0.0);
         let group = FingerGroup { alpha_rate_per_s: closing_rate, pressure_kpa };
-        let command = allocate(&env.model.chain, &q, &resolution.q_dot, &[group], &allocation)
+        // The arm: straight up to the lift.
+        let feed = (Vec3::new(0.0, 0.0, lift_rate), Vec3::zeros());
+        let step = control_step(env, &q, &raised(&start_pose, lift), feed, &costs, &options, &[group], &allocation)
             .map_err(|e| infeasible(format!("the arm cannot lift the roll: {e}")))?;
-        let from = q.clone();
-        q[3..].copy_from_slice(&command.arm_positions_clamped);
-        let width_rate = -command.gripper[0].alpha_rate_per_s() * max_width_m;
+        let from = std::mem::replace(&mut q, step.q);
+        let width_rate = -step.gripper[0].alpha_rate_per_s() * max_width_m;
         let felt =
             env.robot.squeeze(&Trajectory::sampled(vec![from, q.clone()], SUB_STEP_S), width_rate).map_err(fault)?;
         // A group moves both fingers: it stops once both are pressed.

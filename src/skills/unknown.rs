@@ -345,8 +345,7 @@ pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lif
     env.belief.scene.attach_at(id, env.model.chain.arm.tip, tool_pose(env).inverse() * world_from_object);
     let up = raised(&tool_pose(env), lift_m);
     let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
-    // At the edge of the arm's reach the base joins in.
-    let trajectory = line(env, &up, &allow).or_else(|_| motion::line_moving(env, &up, &allow, Mode::WholeBody))?;
+    let trajectory = motion::line_reaching(env, &up, &allow)?;
     motion::follow(env, &trajectory)
 }
 
@@ -355,7 +354,7 @@ pub(super) fn place_held_back(env: &mut Env, in_scene: Option<planning::ObjectId
     let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
     let down = raised(&tool_pose(env), -lift_m);
     let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
-    let trajectory = line(env, &down, &allow).or_else(|_| motion::line_moving(env, &down, &allow, Mode::WholeBody))?;
+    let trajectory = motion::line_reaching(env, &down, &allow)?;
     motion::follow(env, &trajectory)
 }
 
