@@ -410,6 +410,53 @@ fn straight_lines_stay_on_the_line_or_say_why_not() {
     assert_eq!(straight_line(&mut v, &mut solver, &start, &nan, &line).unwrap_err(), CartesianError::InvalidTarget);
 }
 
+/// The arm's travel along a path: the sum over edges of its joints' largest change.
+fn arm_travel(path: &planning::Path) -> f64 {
+    path.waypoints.windows(2).map(|w| (3..w[0].len()).map(|i| (w[1][i] - w[0][i]).abs()).fold(0.0, f64::max)).sum()
+}
+
+fn base_length(path: &planning::Path) -> f64 {
+    path.waypoints.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum()
+}
+
+#[test]
+fn shortcuts_take_out_the_arms_swinging_while_the_base_goes_round_the_table() {
+    // The base on a half circle round the table's near end, the arm swinging its first joint
+    // to and fro at every waypoint; the straight whole-body edge crosses the table.
+    let robot = robot();
+    let scene = radio_scene(&robot);
+    let group = Group::of_mode(&robot.chain, Mode::WholeBody);
+    let mut v = planning::validator(&robot, &scene, &robot.zero_values(), group, &PlanOptions::default()).unwrap();
+    let count = 24;
+    let waypoints: Vec<Vec<f64>> = (0..=count)
+        .map(|k| {
+            let phi = std::f64::consts::PI * k as f64 / count as f64;
+            let mut q = home(&robot);
+            q[0] = 0.9 - 1.1 * phi.sin();
+            q[1] = -1.1 * phi.cos();
+            q[3] = match k {
+                0 => -0.3,
+                k if k == count => 0.3,
+                k => 0.5 * if k % 2 == 0 { 1.0 } else { -1.0 },
+            };
+            q
+        })
+        .collect();
+    let mut path = planning::Path { waypoints };
+    assert!(path.waypoints.windows(2).all(|w| v.edge_free(&w[0], &w[1])), "the test's path is free");
+    assert!(!v.edge_free(&path.waypoints[0], &path.waypoints[count]), "the table is in the way");
+    let (arm_before, base_before) = (arm_travel(&path), base_length(&path));
+    let (start, goal) = (path.waypoints[0].clone(), path.waypoints[count].clone());
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    planning::rrt::shortcut(&mut v, &mut path, 300, deadline, &mut StdRng::seed_from_u64(3));
+    assert_eq!((path.waypoints.first(), path.waypoints.last()), (Some(&start), Some(&goal)));
+    assert!(path.waypoints.windows(2).all(|w| v.edge_free(&w[0], &w[1])));
+    let (arm_after, base_after) = (arm_travel(&path), base_length(&path));
+    assert!(base_after <= base_before + 1e-9, "base {base_before:.3} m became {base_after:.3} m");
+    // The first joint turns 0.6 rad from start to goal; it swung 23 rad before.
+    assert!(arm_after < 1.0, "the arm still travels {arm_after:.2} rad (from {arm_before:.2})");
+}
+
 #[test]
 fn the_sequential_mode_moves_the_base_then_the_arm() {
     let robot = robot();

@@ -161,12 +161,21 @@ fn extend(v: &mut Validator, tree: &mut Tree, target: &[f64], step: f64) -> Exte
     if reaches { Extend::Reached(id) } else { Extend::Advanced(id) }
 }
 
-/// Shortens a path: joins random pairs of points anywhere on it (not only waypoints, so
-/// that the detours RRT leaves inside long edges are cut too) whose straight edge is free,
-/// then drops every waypoint its neighbours can do without.
+/// Shortens a path with partial shortcuts (Geraerts and Overmars, "Creating high-quality
+/// paths for motion planning", 2007). Each attempt takes two points anywhere on the path (not
+/// only waypoints, so that the detours RRT leaves inside long edges are cut too) and a set of
+/// coordinates: all of the group's, the base's, the arm's, or a single one. Between the two
+/// points those coordinates move straight, spread over the section in proportion to the
+/// distance the others travel there, while the others keep their course; with all of them
+/// the section becomes one edge. The change stays when the section is free and shorter. In a
+/// whole-body path this can straighten the arm's wandering along a base detour round an
+/// obstacle where every full shortcut would cut the detour and hit it. Then every waypoint its
+/// neighbours can do without is dropped.
 pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: Instant, rng: &mut impl Rng) {
-    let mut a = vec![0.0; path.waypoints.first().map_or(0, Vec::len)];
-    let mut b = a.clone();
+    let n = path.waypoints.first().map_or(0, Vec::len);
+    let group = v.space.group.coordinates().to_vec();
+    let subsets = coordinate_subsets(&group);
+    let (mut a, mut b, mut delta) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for _ in 0..attempts {
         let edges = path.waypoints.len().saturating_sub(1);
         if edges < 2 || Instant::now() >= deadline {
@@ -178,9 +187,42 @@ pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: I
         let (s, t) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
         v.space.interpolate(&path.waypoints[i], &path.waypoints[i + 1], s, &mut a);
         v.space.interpolate(&path.waypoints[j], &path.waypoints[j + 1], t, &mut b);
-        if v.edge_free(&a, &b) {
-            // waypoints 0..=i, a, b, j+1..: the section between a and b becomes one edge.
-            path.waypoints.splice(i + 1..=j, [a.clone(), b.clone()]);
+        let moved = match rng.random_range(0..subsets.len() + 1) {
+            k if k < subsets.len() => &subsets[k],
+            _ => &vec![group[rng.random_range(0..group.len())]],
+        };
+        let mut section = vec![a.clone()];
+        if moved.len() < group.len() {
+            section.extend(path.waypoints[i + 1..=j].iter().cloned());
+        }
+        section.push(b.clone());
+        let before = {
+            let mut old = vec![a.clone()];
+            old.extend(path.waypoints[i + 1..=j].iter().cloned());
+            old.push(b.clone());
+            length(v, &old)
+        };
+        if section.len() > 2 {
+            // The others' progress along the section decides how far the moved ones have come.
+            let others: Vec<usize> = group.iter().copied().filter(|c| !moved.contains(c)).collect();
+            let mut progress = vec![0.0];
+            for w in section.windows(2) {
+                progress.push(progress.last().copied().unwrap_or(0.0) + v.space.distance_over(&w[0], &w[1], &others));
+            }
+            let total = progress.last().copied().unwrap_or(0.0);
+            v.space.difference(&a, &b, &mut delta);
+            let last = section.len() - 1;
+            for (k, q) in section.iter_mut().enumerate().take(last).skip(1) {
+                let lambda = if total > 1e-12 { progress[k] / total } else { k as f64 / last as f64 };
+                for &c in moved {
+                    q[c] = a[c] + lambda * delta[c];
+                }
+                v.space.wrap(q);
+            }
+        }
+        if length(v, &section) < before - 1e-9 && section.windows(2).all(|w| v.edge_free(&w[0], &w[1])) {
+            // waypoints 0..=i, the new section, j+1..
+            path.waypoints.splice(i + 1..=j, section);
         }
     }
     let mut k = 1;
@@ -192,4 +234,21 @@ pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: I
             k += 1;
         }
     }
+}
+
+/// The sets of coordinates a partial shortcut may move together: the whole group, and its
+/// base and arm parts where the group has both.
+fn coordinate_subsets(group: &[usize]) -> Vec<Vec<usize>> {
+    let (base, arm): (Vec<usize>, Vec<usize>) = group.iter().partition(|&&c| c < 3);
+    let mut subsets = vec![group.to_vec()];
+    if !base.is_empty() && !arm.is_empty() {
+        subsets.push(base);
+        subsets.push(arm);
+    }
+    subsets
+}
+
+/// The length of a path through `waypoints` in the space's metric.
+fn length(v: &Validator, waypoints: &[Vec<f64>]) -> f64 {
+    waypoints.windows(2).map(|w| v.space.distance(&w[0], &w[1])).sum()
 }

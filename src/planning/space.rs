@@ -128,8 +128,13 @@ impl<'a> Space<'a> {
 
     /// The weighted distance over the group's coordinates.
     pub fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.distance_over(a, b, self.group.coordinates())
+    }
+
+    /// The weighted distance over `coordinates` alone.
+    pub fn distance_over(&self, a: &[f64], b: &[f64], coordinates: &[usize]) -> f64 {
         let mut sum = 0.0;
-        for &i in self.group.coordinates() {
+        for &i in coordinates {
             let mut d = b[i] - a[i];
             if self.wraps[i] {
                 d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
@@ -144,8 +149,15 @@ impl<'a> Space<'a> {
         self.difference(a, b, out);
         for i in 0..a.len() {
             out[i] = a[i] + s * out[i];
-            if self.wraps[i] {
-                out[i] = (out[i] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        }
+        self.wrap(out);
+    }
+
+    /// Brings the wrapping angles of `q` into [-pi, pi).
+    pub fn wrap(&self, q: &mut [f64]) {
+        for (x, wraps) in q.iter_mut().zip(&self.wraps) {
+            if *wraps {
+                *x = (*x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
             }
         }
     }
