@@ -37,7 +37,7 @@ use super::fingers::{self, MAX_SQUEEZE_M, PUSH_KPA, SQUEEZE_KPA_PER_M};
 use super::{Fault, Grasped, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
 use crate::assembly::{Assembly, ObjectId, PartId};
 use crate::geom::shape::Shape;
-use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3};
+use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3, wrap_angle};
 use crate::parts::Table;
 use crate::perception::{DepthCamera, DepthImage};
 use crate::planning::{RayCaster, Trajectory};
@@ -338,7 +338,7 @@ impl SimRobot {
         let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
         // The displacement in the base frame, as the wheels see it.
         let (fx, fy) = (c * dx + s * dy, -s * dx + c * dy);
-        let dtheta = wrap(to[2] - from[2]);
+        let dtheta = wrap_angle(to[2] - from[2]);
         let distance = (dx * dx + dy * dy).sqrt();
         let scale = 1.0 + self.base_scale_error;
         let heading_sigma = self.options.noise.base_heading_per_m + self.options.faults.base_drift;
@@ -347,7 +347,7 @@ impl SimRobot {
         let (ts, tc) = self.true_base[2].sin_cos();
         self.true_base[0] += scale * (tc * fx - ts * fy);
         self.true_base[1] += scale * (ts * fx + tc * fy);
-        self.true_base[2] = wrap(self.true_base[2] + scale * dtheta + heading_error);
+        self.true_base[2] = wrap_angle(self.true_base[2] + scale * dtheta + heading_error);
         self.odometry = to;
     }
 
@@ -936,12 +936,6 @@ fn gaussian(rng: &mut StdRng, sigma: f64) -> f64 {
         return 0.0;
     }
     Normal::new(0.0, sigma).map(|n| n.sample(rng)).unwrap_or(0.0)
-}
-
-fn wrap(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let a = (angle + PI).rem_euclid(TAU) - PI;
-    if a <= -PI { a + TAU } else { a }
 }
 
 #[cfg(test)]

@@ -24,6 +24,13 @@ pub fn up() -> Dir3 {
     Vec3::z_axis()
 }
 
+/// `angle` in radians brought into (-pi, pi].
+pub fn wrap_angle(angle: Real) -> Real {
+    use std::f64::consts::{PI, TAU};
+    let a = (angle + PI).rem_euclid(TAU) - PI;
+    if a <= -PI { a + TAU } else { a }
+}
+
 /// Angle in radians between two directions, in [0, pi].
 pub fn angle_between(a: &Dir3, b: &Dir3) -> Real {
     a.dot(b).clamp(-1.0, 1.0).acos()
@@ -80,6 +87,22 @@ pub fn resting_rotation(outward_normal: &Dir3) -> Rot3 {
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    #[test]
+    fn wrapped_angles_lie_in_the_half_open_turn_and_keep_their_direction() {
+        use std::f64::consts::PI;
+        assert_eq!(wrap_angle(-PI), PI);
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(0.0), 0.0);
+        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
+        let mut rng = StdRng::seed_from_u64(4);
+        for _ in 0..1000 {
+            let angle = rng.random_range(-50.0..50.0);
+            let w = wrap_angle(angle);
+            assert!(-PI < w && w <= PI, "{angle} -> {w}");
+            assert!((w.sin() - angle.sin()).abs() < 1e-9 && (w.cos() - angle.cos()).abs() < 1e-9);
+        }
+    }
 
     fn random_dir(rng: &mut StdRng) -> Dir3 {
         loop {

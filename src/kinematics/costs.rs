@@ -125,8 +125,7 @@ pub struct BaseNear {
 
 impl BaseNear {
     fn delta(&self, q: &[f64]) -> [f64; 3] {
-        use std::f64::consts::{PI, TAU};
-        let dtheta = (q[2] - self.base[2] + PI).rem_euclid(TAU) - PI;
+        let dtheta = crate::geom::wrap_angle(q[2] - self.base[2]);
         [q[0] - self.base[0], q[1] - self.base[1], dtheta]
     }
 }

@@ -9,7 +9,7 @@
 //! from a random configuration until the budget is spent.
 
 use super::costs::Cost;
-use crate::geom::{Iso3, Vec3};
+use crate::geom::{Iso3, Vec3, wrap_angle};
 use crate::robot::{ChainFrames, WholeBodyChain};
 use nalgebra::{DMatrix, Matrix6, Vector6};
 use rand::Rng;
@@ -316,7 +316,7 @@ impl<'c> Solver<'c> {
                 continue;
             }
             if self.chain.wraps(i) {
-                *v = wrap(*v);
+                *v = wrap_angle(*v);
             } else {
                 *v = self.chain.limits(i).clamp(*v);
             }
@@ -354,12 +354,6 @@ impl<'c> Solver<'c> {
         let mount = self.chain.base_from_arm_root.translation.vector;
         let (s, c) = heading.sin_cos();
         let mount_world = Vec3::new(c * mount.x - s * mount.y, s * mount.x + c * mount.y, 0.0);
-        [t.x - distance * c - mount_world.x, t.y - distance * s - mount_world.y, wrap(heading)]
+        [t.x - distance * c - mount_world.x, t.y - distance * s - mount_world.y, wrap_angle(heading)]
     }
-}
-
-fn wrap(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let a = (angle + PI).rem_euclid(TAU) - PI;
-    if a <= -PI { a + TAU } else { a }
 }

@@ -23,10 +23,9 @@
 //! should cover that; its constant term is there for it.
 
 use super::camera::{DepthCamera, DepthImage};
-use crate::geom::{Iso3, Pt3, Vec3};
+use crate::geom::{Iso3, Pt3, Vec3, wrap_angle};
 use nalgebra::{Isometry2, Matrix3, Matrix4, Matrix4x3, SMatrix, Vector2, Vector3, Vector4};
 use std::collections::BTreeMap;
-use std::f64::consts::{PI, TAU};
 
 /// Why the tracker could not measure or update.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -417,10 +416,6 @@ fn cholesky_checked<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<nalgebra::
     ch.l_dirty().diagonal().iter().all(|l| l * l > PD_RELATIVE * scale).then_some(ch)
 }
 
-fn wrap_angle(a: f64) -> f64 {
-    (a + PI).rem_euclid(TAU) - PI
-}
-
 /// The EKF on a circle `(x_c, y_c, r_c)` in the planar sensor frame of the latest scan.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CircleTracker {
@@ -549,6 +544,7 @@ mod tests {
     use crate::perception::{DepthNoise, looking_at};
     use crate::planning::RayCaster;
     use rand::{Rng, SeedableRng, rngs::StdRng};
+    use std::f64::consts::PI;
 
     const PROCESS: ProcessNoise =
         ProcessNoise { position_sigma_m: 0.0005, position_sigma_per_m: 0.01, radius_sigma_m: 0.0 };

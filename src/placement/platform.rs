@@ -16,6 +16,7 @@
 //! sample satisfies every constraint of eq. 3.1; only how they are drawn differs.
 
 use super::sample::{Constraints, Rejections, Sampler};
+use crate::geom::wrap_angle;
 use crate::kinematics::Mode;
 use rand::Rng;
 
@@ -48,14 +49,8 @@ impl std::fmt::Display for NoPlatform {
 
 /// The cost of eq. 3.1 between two whole-body configurations.
 pub fn base_distance(c1: &[f64], c2: &[f64]) -> f64 {
-    let dtheta = wrap(c2[2] - c1[2]);
+    let dtheta = wrap_angle(c2[2] - c1[2]);
     ((c2[0] - c1[0]).powi(2) + (c2[1] - c1[1]).powi(2) + dtheta * dtheta).sqrt()
-}
-
-fn wrap(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let a = (angle + PI).rem_euclid(TAU) - PI;
-    if a <= -PI { a + TAU } else { a }
 }
 
 /// Alg. 2. `start` is the robot's configuration before the step: the seed of every search.

@@ -3,6 +3,7 @@
 //! checking configurations and edges against the scene.
 
 use super::scene::{Checker, Contact};
+use crate::geom::wrap_angle;
 use crate::kinematics::Mode;
 use crate::robot::{JointKind, JointValues, Robot, WholeBodyChain};
 
@@ -120,7 +121,7 @@ impl<'a> Space<'a> {
         for i in 0..a.len() {
             let mut d = b[i] - a[i];
             if self.wraps[i] {
-                d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                d = wrap_angle(d);
             }
             out[i] = d;
         }
@@ -137,7 +138,7 @@ impl<'a> Space<'a> {
         for &i in coordinates {
             let mut d = b[i] - a[i];
             if self.wraps[i] {
-                d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                d = wrap_angle(d);
             }
             sum += (self.weights[i] * d).powi(2);
         }
@@ -157,7 +158,7 @@ impl<'a> Space<'a> {
     pub fn wrap(&self, q: &mut [f64]) {
         for (x, wraps) in q.iter_mut().zip(&self.wraps) {
             if *wraps {
-                *x = (*x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                *x = wrap_angle(*x);
             }
         }
     }
