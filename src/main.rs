@@ -556,7 +556,11 @@ fn run(
     let mut trace_file = match trace.map(std::fs::File::create).transpose() {
         Ok(f) => f.map(std::io::BufWriter::new),
         Err(e) => {
-            eprintln!("error: cannot write the trace: {}", diag::io_reason(&e));
+            eprintln!(
+                "error: cannot write the trace `{}`: {}",
+                trace.map_or(String::new(), |t| t.display().to_string()),
+                diag::io_reason(&e)
+            );
             return ExitCode::from(1);
         }
     };
@@ -650,9 +654,15 @@ fn grasp_unknown(
     use skillasm::perception::{DepthCamera, objects};
     use skillasm::synthesis::unknown::{UnknownOptions, grasp_json};
     if let Some(out) = report
-        && std::fs::canonicalize(out).ok().is_some_and(|o| std::fs::canonicalize(object).ok() == Some(o))
+        && same_file(out, object)
     {
         eprintln!("error: `--report {}` would write over the object's mesh", out.display());
+        return ExitCode::from(1);
+    }
+    if let Some(out) = report
+        && let Err(message) = refuse_missing_folders(&[("--report", out)])
+    {
+        eprintln!("error: {message}");
         return ExitCode::from(1);
     }
     if !(size.is_finite() && size > 0.0) {
@@ -777,14 +787,42 @@ fn summary_text(events: &[skillasm::report::trace::Event], run: &skillasm::exec:
     }
 }
 
-/// Refuses outputs that would write over a file this run read (the program, its parts, world
-/// and robot) or over each other.
-fn refuse_overwrite(outputs: &[(&str, &Path)], sources: &diag::SourceMap, program: &Path) -> Result<(), String> {
-    let same_file = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+/// Whether two paths name one file: the same file on disk (through symlinks and hard links
+/// too) or, where one does not exist yet, the same absolute path.
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    if let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+        use std::os::unix::fs::MetadataExt;
+        return (ma.dev(), ma.ino()) == (mb.dev(), mb.ino());
+    }
+    match (a.canonicalize(), b.canonicalize()) {
         (Ok(a), Ok(b)) => a == b,
         _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
-    };
-    let inputs: Vec<PathBuf> = sources.names().map(PathBuf::from).chain([program.to_path_buf()]).collect();
+    }
+}
+
+/// Refuses an output whose folder does not exist (before any work is done for it).
+fn refuse_missing_folders(outputs: &[(&str, &Path)]) -> Result<(), String> {
+    for &(flag, out) in outputs {
+        let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !folder.is_dir() {
+            return Err(format!("`{flag} {}`: the folder `{}` does not exist", out.display(), folder.display()));
+        }
+    }
+    Ok(())
+}
+
+/// Every file this process read: the text sources (program, parts, world, robot, URDF) and
+/// the meshes.
+fn files_read(sources: &diag::SourceMap) -> Vec<PathBuf> {
+    sources.names().map(PathBuf::from).chain(skillasm::mesh::files_read()).collect()
+}
+
+/// Refuses outputs that would write over a file this run read (the program, its parts, world,
+/// robot and meshes) or over each other.
+fn refuse_overwrite(outputs: &[(&str, &Path)], sources: &diag::SourceMap, program: &Path) -> Result<(), String> {
+    refuse_missing_folders(outputs)?;
+    let inputs: Vec<PathBuf> = files_read(sources).into_iter().chain([program.to_path_buf()]).collect();
     for &(flag, out) in outputs {
         if let Some(input) = inputs.iter().find(|input| input.exists() && same_file(out, input)) {
             return Err(format!(
@@ -916,8 +954,12 @@ fn experiment_closed_loop(trials: usize, seed: u64, odometry: &str, csv: &Path, 
         eprintln!("error: `--trials` must be at least 1");
         return ExitCode::from(1);
     }
-    if csv == svg {
+    if same_file(csv, svg) {
         eprintln!("error: --csv and --svg name the same file `{}`", csv.display());
+        return ExitCode::from(1);
+    }
+    if let Err(message) = refuse_missing_folders(&[("--csv", csv), ("--svg", svg)]) {
+        eprintln!("error: {message}");
         return ExitCode::from(1);
     }
     let mut sources = diag::SourceMap::new();
@@ -1238,16 +1280,11 @@ fn robot_reach(args: &ReachArgs) -> ExitCode {
             }
         }
     };
-    // Never write over a file this run read (the robot, its URDF, the world): every file
-    // the run read is in `sources`.
-    let same_file = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
-    };
+    // Never write over a file this run read (the robot, its URDF and meshes, the world).
     let outputs: Vec<(&str, &Path)> =
         [("--csv", csv), ("--svg", svg)].into_iter().filter_map(|(flag, path)| Some((flag, path?))).collect();
     for &(flag, out) in &outputs {
-        let input = sources.names().map(PathBuf::from).find(|input| input.exists() && same_file(out, input));
+        let input = files_read(&sources).into_iter().find(|input| input.exists() && same_file(out, input));
         if let Some(input) = input {
             return fail(
                 format!(
@@ -1263,6 +1300,9 @@ fn robot_reach(args: &ReachArgs) -> ExitCode {
         && same_file(a, b)
     {
         return fail(format!("`--csv` and `--svg` both name `{}`", a.display()), "name two different files");
+    }
+    if let Err(message) = refuse_missing_folders(&outputs) {
+        return fail(message, "make the folder first, or name a file in one that exists");
     }
     let options = ReachOptions {
         voxel_m,

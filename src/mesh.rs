@@ -3,13 +3,29 @@
 
 use crate::geom::Pt3;
 use crate::geom::shape::Mesh;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Every mesh file this process has tried to read, so that the command line can refuse to
+/// write an output over one (meshes are not text sources, so `diag::SourceMap` does not list
+/// them).
+static READ: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The mesh files read so far (see [`read_mesh`]).
+pub fn files_read() -> Vec<PathBuf> {
+    READ.lock().map(|r| r.clone()).unwrap_or_default()
+}
 
 /// Reads a mesh file, choosing the format by extension. The error says why in words a user
 /// can act on.
 pub fn read_mesh(path: &Path) -> Result<Mesh, String> {
+    if let Ok(mut read) = READ.lock()
+        && !read.iter().any(|p| p == path)
+    {
+        read.push(path.to_path_buf());
+    }
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let read = || std::fs::read(path).map_err(|e| format!("cannot read it: {}", crate::diag::io_reason(&e)));
+    let read = || crate::diag::read_input(path).map_err(|e| format!("cannot read it: {}", crate::diag::io_reason(&e)));
     let mesh = match extension.as_deref() {
         Some("stl") => read_stl(&read()?)?,
         Some("obj") => read_obj(&read()?)?,

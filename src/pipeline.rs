@@ -58,7 +58,7 @@ impl Checked {
 
 /// Reads and checks a program file.
 pub fn check_file(path: &Path) -> Checked {
-    match std::fs::read(path) {
+    match diag::read_input(path) {
         Ok(bytes) => check_source(path, bytes),
         Err(e) => Checked {
             sources: SourceMap::new(),

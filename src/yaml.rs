@@ -111,7 +111,7 @@ pub fn read_file(
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<Node> {
     let shown = display_name(path);
-    let bytes = match std::fs::read(path) {
+    let bytes = match crate::diag::read_input(path) {
         Ok(b) => b,
         Err(e) => {
             let message = format!("cannot read the {what} `{shown}`: {}", crate::diag::io_reason(&e));

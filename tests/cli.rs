@@ -398,6 +398,54 @@ fn run_refuses_to_write_over_its_inputs_and_bad_faults() {
 }
 
 #[test]
+fn outputs_never_go_over_meshes_or_hard_links_and_need_their_folder() {
+    // A copy of the duck program, so that a regression writes over the copy.
+    let dir = scratch("outputs_over_inputs");
+    for sub in ["programs", "parts/objects", "parts/radio"] {
+        std::fs::create_dir_all(dir.join(sub)).expect("folders");
+    }
+    for file in ["programs/duck.asm", "programs/duck.world.yaml", "parts/objects/duck.obj"] {
+        std::fs::copy(file, dir.join(file)).expect("copy");
+    }
+    for entry in std::fs::read_dir("parts/radio").expect("library") {
+        let path = entry.expect("entry").path();
+        std::fs::copy(&path, dir.join("parts/radio").join(path.file_name().expect("name"))).expect("copy");
+    }
+    let program = dir.join("programs/duck.asm");
+    let mesh = dir.join("parts/objects/duck.obj");
+    let before = std::fs::read(&mesh).expect("mesh");
+    let path = |p: &Path| p.to_str().expect("utf-8").to_string();
+    let out = skillasm(&["run", &path(&program), "--trace", &path(&mesh)]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("duck.obj`, an input of this run"), "{}", text(&out.stderr));
+    assert_eq!(std::fs::read(&mesh).expect("mesh"), before, "the mesh is untouched");
+    // A hard link to the program is the program.
+    let link = dir.join("hard.asm");
+    let _ = std::fs::remove_file(&link);
+    std::fs::hard_link(&program, &link).expect("hard link");
+    let out = skillasm(&["run", &path(&program), "--report", &path(&link)]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("duck.asm`, an input of this run"), "{}", text(&out.stderr));
+    // A report into a folder that does not exist is refused before the run, not after it.
+    let missing = dir.join("no/such/folder/run.html");
+    let out = skillasm(&["run", &path(&program), "--report", &path(&missing)]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("does not exist"), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).is_empty(), "nothing ran: {}", text(&out.stdout));
+    // The experiment's two outputs spelled differently are still one file.
+    let out = skillasm(&["experiment", "closed-loop", "--trials", "1", "--csv", "./same", "--svg", "same"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("name the same file"), "{}", text(&out.stderr));
+}
+
+#[test]
+fn a_device_or_a_pipe_is_not_read_as_a_program() {
+    let out = skillasm(&["check", "/dev/zero"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("cannot read `/dev/zero`: it is not a regular file"), "{}", text(&out.stderr));
+}
+
+#[test]
 fn ctrl_c_stops_the_run_and_keeps_the_trace_so_far() {
     let dir = scratch("run_interrupted");
     let trace = dir.join("cut.jsonl");

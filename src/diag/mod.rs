@@ -133,6 +133,37 @@ impl Diagnostic {
 }
 
 /// Why a file could not be opened, in words for a message.
+/// The largest input file read, in bytes: programs, YAML, URDF and meshes are far smaller.
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
+
+/// Reads an input file whole: only a regular file (not a device, a pipe or a folder) of at
+/// most [`MAX_INPUT_BYTES`]; the error says which it is not (see [`io_reason`]).
+pub fn read_input(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let metadata = std::fs::metadata(path)?;
+    if metadata.is_dir() {
+        return Err(std::io::Error::from(std::io::ErrorKind::IsADirectory));
+    }
+    if !metadata.is_file() {
+        return Err(std::io::Error::other("it is not a regular file (a device or a pipe)"));
+    }
+    let too_big = || std::io::Error::other(format!("it is larger than {} MiB", MAX_INPUT_BYTES >> 20));
+    if metadata.len() > MAX_INPUT_BYTES {
+        return Err(too_big());
+    }
+    let mut bytes = Vec::with_capacity(metadata.len() as usize);
+    std::fs::File::open(path)?.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(too_big());
+    }
+    Ok(bytes)
+}
+
+/// [`read_input`] as UTF-8 text.
+pub fn read_input_text(path: &std::path::Path) -> std::io::Result<String> {
+    String::from_utf8(read_input(path)?).map_err(|_| std::io::Error::from(std::io::ErrorKind::InvalidData))
+}
+
 pub fn io_reason(error: &std::io::Error) -> String {
     match error.kind() {
         std::io::ErrorKind::NotFound => "it does not exist".into(),

@@ -213,7 +213,7 @@ impl Loader<'_> {
         match dir {
             Some(dir) => {
                 let path = dir.join(urdf_name);
-                match std::fs::read_to_string(&path) {
+                match crate::diag::read_input_text(&path) {
                     Ok(text) => {
                         let file = self.sources.add(&path, text.clone());
                         Some((file, text, Some(path.parent().unwrap_or(Path::new("")).to_path_buf())))
@@ -503,6 +503,10 @@ fn read_cameras(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> O
     cameras.into_iter().collect()
 }
 
+/// The most pixels a camera may have (16 megapixels): depth images are rendered and
+/// fused pixel by pixel.
+const MAX_CAMERA_PIXELS: u64 = 1 << 24;
+
 const CAMERA_KEYS: &[&str] = &["link", "fx", "fy", "cx", "cy", "width", "height", "range", "noise"];
 
 fn read_camera(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &Names) -> Option<Camera> {
@@ -562,6 +566,19 @@ fn read_camera(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &
         return None;
     }
     let (width, height) = (width?, height?);
+    if u64::from(width) * u64::from(height) > MAX_CAMERA_PIXELS {
+        r.push(
+            Diagnostic::new(
+                Code::InvalidValue,
+                m.get("width")?.span,
+                format!("camera `{name}` has {width} x {height} pixels, more than {MAX_CAMERA_PIXELS} in all"),
+            )
+            .help(
+                "the simulator renders every pixel of every image; describe the camera at the resolution it is used at",
+            ),
+        );
+        return None;
+    }
     let centre = |r: &mut Reader, key: &str, default: f64| match m.get(key) {
         Some(n) => r.number(n, &path.key(key), Dimension::Unitless),
         None => Some(default),

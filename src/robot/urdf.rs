@@ -70,6 +70,18 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
             .collision
             .iter()
             .filter_map(|c| {
+                if !finite_pose(&c.origin) {
+                    problems.push(Problem {
+                        kind: ProblemKind::Mesh,
+                        element: ("link", link.name.clone()),
+                        message: format!(
+                            "a collision element of link `{}` has a NaN, infinite or huge origin",
+                            link.name
+                        ),
+                        help: format!("write finite numbers in `<origin xyz=... rpy=...>`, within {MAX_OFFSET_M} m"),
+                    });
+                    return None;
+                }
                 let shape = geometry(&c.geometry, &link.name, paths, &mut problems)?;
                 Some(Collision { link_from_shape: pose(&c.origin), shape })
             })
@@ -144,8 +156,8 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
             problems.push(Problem {
                 kind: ProblemKind::Joint,
                 element: ("joint", name.clone()),
-                message: format!("joint `{name}` has a NaN or infinite origin"),
-                help: "write finite numbers in `<origin xyz=... rpy=...>`".into(),
+                message: format!("joint `{name}` has a NaN, infinite or huge origin"),
+                help: format!("write finite numbers in `<origin xyz=... rpy=...>`, within {MAX_OFFSET_M} m"),
             });
             continue;
         }
@@ -177,6 +189,12 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
             Some(id) if !joints[id.0 as usize].kind.is_movable() => {
                 Some(format!("joint `{name}` mimics the fixed joint `{}`", m.joint))
             }
+            _ if [m.multiplier, m.offset].iter().flatten().any(|v| v.is_nan() || v.abs() > MAX_MIMIC) => Some(format!(
+                "joint `{name}` mimics `{}` with multiplier {:?} and offset {:?}: they must be finite and at most {MAX_MIMIC} in size",
+                m.joint,
+                m.multiplier.unwrap_or(1.0),
+                m.offset.unwrap_or(0.0)
+            )),
             Some(_) => None,
         };
         match (problem, master) {
@@ -251,8 +269,16 @@ fn limits(kind: JointKind, limit: &urdf_rs::JointLimit, name: &str, problems: &m
     Some(Limits { lower, upper, velocity, acceleration })
 }
 
+/// The farthest a URDF origin may place a joint or a collision element, in metres: beyond it
+/// a pose is a mistake (a unit slip), and the collision geometry's bounds lose precision.
+const MAX_OFFSET_M: f64 = 1e4;
+
+/// The largest mimic multiplier or offset taken.
+const MAX_MIMIC: f64 = 1e3;
+
+/// Finite, with the translation within [`MAX_OFFSET_M`] on every axis.
 fn finite_pose(p: &urdf_rs::Pose) -> bool {
-    p.xyz.0.iter().chain(p.rpy.0.iter()).all(|c| c.is_finite())
+    p.xyz.0.iter().all(|c| c.abs() <= MAX_OFFSET_M) && p.rpy.0.iter().all(|c| c.is_finite())
 }
 
 /// A URDF pose: translation `xyz`, rotation roll about x, pitch about y, yaw about z (fixed
