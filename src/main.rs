@@ -330,7 +330,15 @@ enum GraphFormat {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // A command line clap rejects is the user's input being wrong: exit 1 (clap would say 2,
+    // which here means a run failed); `--help` and `--version` print and exit 0.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 1 } else { 0 });
+        }
+    };
     match cli.command {
         Command::Check { file, format } => check(&file, format),
         Command::Graph { file, format, hsm } => graph(&file, format, hsm),
@@ -754,7 +762,7 @@ fn grasp_unknown(
                     b.width_m
                 );
                 println!(
-                    "  oracle on the true shape: {:?} (slid {:.1} mm, turned {:.1} deg)",
+                    "  oracle on the true shape: {} (slid {:.1} mm, turned {:.1} deg)",
                     e.verdict,
                     e.displacement_m * 1e3,
                     e.rotation_rad.to_degrees()
@@ -763,7 +771,17 @@ fn grasp_unknown(
                     println!("report: {}", out.display());
                 }
             }
+            // The grasp came out but fails on the object's true shape: the run failed.
+            if let skillasm::synthesis::oracle::Verdict::Failure(f) = &found.evaluation.verdict {
+                eprintln!("error: the synthesized grasp fails on the true shape: {f}");
+                return ExitCode::from(2);
+            }
             ExitCode::SUCCESS
+        }
+        Err(e @ skillasm::synthesis::unknown::UnknownError::Grid(_)) => {
+            eprintln!("error: {e}");
+            eprintln!("  = help: `--size` sets the object's largest side in metres; try a smaller one");
+            ExitCode::from(1)
         }
         Err(e) => {
             eprintln!("error: {e}");
@@ -877,6 +895,14 @@ fn grasps(file: &Path, only: Option<usize>, options: &skillasm::placement::Place
             eprintln!("  = help: `skillasm grasps` explains P.R and P.I steps");
             return ExitCode::from(1);
         }
+    }
+    if tasks.is_empty() {
+        println!(
+            "`{}` has no P.R or P.I step: there are no grasp or platform decisions to explain",
+            diag::display_name(file)
+        );
+        println!("  (P.U and P.T find their grasps at run time; `skillasm grasp-unknown` shows how)");
+        return ExitCode::SUCCESS;
     }
     let mut sampler = match Sampler::new(&robot, options) {
         Ok(s) => s,
@@ -1186,6 +1212,10 @@ fn robot_ik(args: &RobotArgs, samples: usize, seed: u64, arm_only: bool, budget_
     let robot = robot.expect("loaded");
     if !(budget_ms.is_finite() && budget_ms > 0.0) {
         eprintln!("error: `--budget-ms` must be a positive number of milliseconds");
+        return ExitCode::from(1);
+    }
+    if samples == 0 {
+        eprintln!("error: `--samples` must be at least 1");
         return ExitCode::from(1);
     }
     let budget = Budget::Time(std::time::Duration::from_secs_f64(budget_ms / 1000.0));

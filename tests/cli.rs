@@ -532,7 +532,7 @@ fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
     let over = skillasm(&["grasp-unknown", "--object", path, "--report", path]);
     assert_eq!(over.status.code(), Some(1));
     assert!(text(&over.stderr).contains("would write over the object's mesh"), "{}", text(&over.stderr));
-    assert!(stdout.contains("oracle on the true shape: SuccessWithPrecision"), "{stdout}");
+    assert!(stdout.contains("oracle on the true shape: success with precision"), "{stdout}");
     let json = skillasm(&["grasp-unknown", "--object", path, "--json"]);
     assert_eq!(json.status.code(), Some(0));
     let value: serde_json::Value = serde_json::from_slice(&json.stdout).expect("JSON on stdout");

@@ -63,6 +63,9 @@ impl<'a> Checker<'a> {
         let placements: HashMap<&str, &PartPlacement> = world.parts.iter().map(|p| (p.name.as_str(), p)).collect();
         for part in &asm.parts {
             let Some(placement) = placements.get(part.name.as_str()) else {
+                if world.rejected.contains(&part.name) {
+                    continue;
+                }
                 self.diagnostics.push(
                     Diagnostic::new(
                         Code::ProgramStructure,
@@ -126,9 +129,22 @@ impl<'a> Checker<'a> {
             }
         }
         self.overlaps(world, world_name, &placements);
+        for truth in &world.objects {
+            if !world.table.covers(truth.pose.xy_m) {
+                let [x, y] = truth.pose.xy_m;
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        Code::InvalidValue,
+                        truth.name_span,
+                        format!("object `{}` at [{x}, {y}] is not on the table", truth.name),
+                    )
+                    .help("objects stand on the table top; put its `at` inside the table's outline"),
+                );
+            }
+        }
         let truths: HashSet<&str> = world.objects.iter().map(|o| o.name.as_str()).collect();
         for object in &asm.objects {
-            if !truths.contains(object.name.as_str()) {
+            if !truths.contains(object.name.as_str()) && !world.rejected.contains(&object.name) {
                 self.diagnostics.push(
                     Diagnostic::new(Code::ProgramStructure, object.decl_span, format!("object `{}` has no entry under `objects:` in {world_name}", object.name))
                         .help(format!("the simulator needs its true shape: add `{}: {{ shape: {{ mesh: FILE }}, at: [x, y] }}` under `objects:`", object.name)),

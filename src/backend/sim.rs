@@ -29,7 +29,7 @@
 //!   Squeezing models objects only: the fingers pass through parts, which `Grip::Close`
 //!   closes on in one go (as on objects).
 //! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
-//!   view is not detected) and `base_drift` (extra heading drift per metre driven).
+//!   view is not detected) and `base_drift` (extra heading drift per square root of a metre driven).
 //!
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
@@ -81,7 +81,11 @@ impl Faults {
                 return Err(format!(
                     "`{entry}`: {} must be {}",
                     key.trim(),
-                    if probability { "a probability from 0 to 1" } else { "0 or more (radians per metre)" }
+                    if probability {
+                        "a probability from 0 to 1"
+                    } else {
+                        "0 or more (radians per square root of a metre)"
+                    }
                 ));
             }
             *slot = v;

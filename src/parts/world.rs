@@ -1,7 +1,7 @@
 //! World files: the initial scene for dry runs and the simulator (LANGUAGE.md "World files").
 
 use super::read_shape;
-use crate::diag::Span;
+use crate::diag::{Code, Diagnostic, Span};
 use crate::geom::shape::Shape;
 use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
@@ -24,6 +24,13 @@ impl Table {
     pub fn covers(&self, xy: [f64; 2]) -> bool {
         (xy[0] - self.center_xy_m[0]).abs() <= 0.5 * self.size_m.x
             && (xy[1] - self.center_xy_m[1]).abs() <= 0.5 * self.size_m.y
+    }
+
+    /// How far `xy` lies from the table top's outline (0 on or over it).
+    pub fn gap_m(&self, xy: [f64; 2]) -> f64 {
+        let dx = ((xy[0] - self.center_xy_m[0]).abs() - 0.5 * self.size_m.x).max(0.0);
+        let dy = ((xy[1] - self.center_xy_m[1]).abs() - 0.5 * self.size_m.y).max(0.0);
+        dx.hypot(dy)
     }
 }
 
@@ -81,9 +88,16 @@ pub struct World {
     pub parts: Vec<PartPlacement>,
     pub objects: Vec<ObjectTruth>,
     pub obstacles: Vec<Obstacle>,
+    /// Names of the part and object entries written but left out for a bad value (already
+    /// reported), so that nobody also says they are missing.
+    pub rejected: Vec<String>,
 }
 
 const WORLD_KEYS: &[&str] = &["table", "robot", "parts", "objects", "obstacles"];
+
+/// The farthest the robot may start from the table's edge, in metres: the base drives to the
+/// table through planned motions, and a start kilometres off (a unit slip) would take hours.
+pub const MAX_START_FROM_TABLE_M: f64 = 20.0;
 
 /// Reads a world from its parsed file; `dir` resolves mesh paths.
 pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
@@ -100,20 +114,40 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
         None => Some(PlanarPose { xy_m: [0.0, 0.0], yaw_rad: 0.0 }),
         Some(n) => {
             let path = file.key("robot");
-            r.mapping(n, &path, &["at", "yaw"], &["at"]).and_then(|m| planar(r, &m, &path))
+            let start = r.mapping(n, &path, &["at", "yaw"], &["at"]).and_then(|m| planar(r, &m, &path));
+            match (start, &table) {
+                (Some(start), Some(table)) if table.gap_m(start.xy_m) > MAX_START_FROM_TABLE_M => {
+                    let [x, y] = start.xy_m;
+                    r.push(
+                        Diagnostic::new(
+                            Code::InvalidValue,
+                            n.span,
+                            format!("the robot starts at [{x}, {y}], {:.0} m from the table", table.gap_m(start.xy_m)),
+                        )
+                        .help(format!(
+                            "start it within {MAX_START_FROM_TABLE_M} m of the table (positions are in metres)"
+                        )),
+                    );
+                    None
+                }
+                (start, _) => start,
+            }
         }
     };
     let mut parts = Vec::new();
+    let mut rejected = Vec::new();
     let parts_path = file.key("parts");
     if let Some(m) = top.get("parts").and_then(|n| r.mapping(n, &parts_path, &[], &[])) {
         for (name, name_span, value) in m.entries() {
             let path = parts_path.key(name);
             let Some(e) = r.mapping(value, &path, &["rest", "at", "yaw"], &["rest", "at"]) else {
+                rejected.push(name.to_string());
                 continue;
             };
             let rest = e.get("rest").and_then(|n| Some((r.string(n, &path.key("rest"))?, n.span)));
             let pose = planar(r, &e, &path);
             let (Some((rest, rest_span)), Some(pose), Some(at)) = (rest, pose, e.get("at")) else {
+                rejected.push(name.to_string());
                 continue;
             };
             parts.push(PartPlacement { name: name.to_string(), name_span, rest, rest_span, pose, at_span: at.span });
@@ -125,12 +159,16 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
         for (name, name_span, value) in m.entries() {
             let path = objects_path.key(name);
             let Some(e) = r.mapping(value, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
+                rejected.push(name.to_string());
                 continue;
             };
             let shape = e.get("shape").and_then(|n| read_shape(r, n, &path.key("shape"), dir));
             let pose = planar(r, &e, &path);
-            if let (Some(shape), Some(pose)) = (shape, pose) {
-                objects.push(ObjectTruth { name: name.to_string(), name_span, shape, pose });
+            match (shape, pose) {
+                (Some(shape), Some(pose)) => {
+                    objects.push(ObjectTruth { name: name.to_string(), name_span, shape, pose })
+                }
+                _ => rejected.push(name.to_string()),
             }
         }
     }
@@ -152,7 +190,7 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
             }
         }
     }
-    Some(World { table: table?, robot_start: robot_start?, parts, objects, obstacles })
+    Some(World { table: table?, robot_start: robot_start?, parts, objects, obstacles, rejected })
 }
 
 fn positive3(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<Vec3> {

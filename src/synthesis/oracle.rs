@@ -62,6 +62,28 @@ pub enum Verdict {
     Failure(Failure),
 }
 
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::ApproachCollision { finger } => write!(f, "finger {finger} hits the object on the way in"),
+            Failure::ClosedOnNothing { finger } => write!(f, "finger {finger} closes on nothing"),
+            Failure::NoForceClosure { past_cone_deg } => {
+                write!(f, "no force closure (the contact line leaves a friction cone by {past_cone_deg:.0} deg)")
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Verdict::SuccessWithPrecision => write!(f, "success with precision"),
+            Verdict::Success => write!(f, "success"),
+            Verdict::Failure(failure) => write!(f, "failure: {failure}"),
+        }
+    }
+}
+
 /// What closing the fingers did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {

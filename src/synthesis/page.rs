@@ -2,7 +2,6 @@
 //! fused p-SDF (the mean, eq. 4.10's mu, and its sigma) through the chosen grasp, the contacts
 //! and fingertips drawn on them, and the grasp's numbers.
 
-use super::oracle::Verdict;
 use super::unknown::UnknownReport;
 use crate::geom::{Pt3, Vec3};
 use std::fmt::Write;
@@ -20,11 +19,7 @@ pub fn render(report: &UnknownReport, title: &str) -> String {
          .slices{{display:flex;flex-wrap:wrap;gap:18px}}figure{{margin:0}}figcaption{{font-size:.85em;color:#555}}</style></head><body>",
         escape(title)
     );
-    let verdict = match &report.evaluation.verdict {
-        Verdict::SuccessWithPrecision => "success with precision".to_string(),
-        Verdict::Success => "success".to_string(),
-        Verdict::Failure(f) => format!("failure: {f:?}"),
-    };
+    let verdict = report.evaluation.verdict.to_string();
     let _ = write!(out, "<h1>Grasping an unknown object: {}</h1><table>", escape(title));
     let rows = [
         ("views", report.views.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", ")),
