@@ -714,6 +714,10 @@ fn grasp_unknown(
     };
     let mut cameras = Vec::new();
     for wanted in sensors.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        if cameras.iter().any(|(name, _)| name == wanted) {
+            eprintln!("error: `--sensors {sensors}` names `{wanted}` twice");
+            return ExitCode::from(1);
+        }
         match robot.cameras.iter().find(|c| c.name == wanted) {
             Some(c) => cameras.push((c.name.clone(), DepthCamera::of(c))),
             None => {
@@ -865,6 +869,11 @@ fn grasps(file: &Path, only: Option<usize>, options: &skillasm::placement::Place
     if !(options.min_manipulability.is_finite() && options.min_manipulability >= 0.0) {
         eprintln!("error: `--epsilon` must be a manipulability of 0 or more, not {}", options.min_manipulability);
         eprintln!("  = help: the default is {}", skillasm::placement::PlacementOptions::default().min_manipulability);
+        return ExitCode::from(1);
+    }
+    if options.samples < 2 {
+        eprintln!("error: `--samples {}`: Alg. 2 needs at least 2 samples, one per side", options.samples);
+        eprintln!("  = help: the default is {}", skillasm::placement::PlacementOptions::default().samples);
         return ExitCode::from(1);
     }
     let mut result = pipeline::check_file(file);
@@ -1073,6 +1082,12 @@ fn load_robot(args: &RobotArgs) -> (Option<skillasm::robot::Robot>, diag::Source
     let mut sources = diag::SourceMap::new();
     let (robot, mut diagnostics) = match &args.robot {
         Some(path) => {
+            if let Some(missing) = args.package_paths.iter().find(|p| !p.is_dir()) {
+                let message = format!("`--package-path {}` is not a folder", missing.display());
+                let d = diag::Diagnostic::unplaced(diag::Code::ProgramStructure, message)
+                    .help("name a folder that holds ROS packages (each a folder with the package's name)");
+                return (None, sources, vec![d]);
+            }
             let options = skillasm::robot::LoadOptions { package_paths: args.package_paths.clone() };
             skillasm::robot::load(path, &options, &mut sources)
         }

@@ -439,6 +439,27 @@ fn outputs_never_go_over_meshes_or_hard_links_and_need_their_folder() {
 }
 
 #[test]
+fn bad_arguments_are_refused_with_exit_1_and_say_what_to_change() {
+    for (args, says) in [
+        (&["run", "programs/radio.asm", "--seed", "-1"][..], "unexpected argument"),
+        (&["run", "programs/radio.asm", "--faults", "grasp_slip=0.1,grasp_slip=0.9"], "`grasp_slip` is given twice"),
+        (&["grasps", "programs/radio.asm", "--samples", "0"], "`--samples 0`"),
+        (&["robot", "ik", "--samples", "0"], "`--samples` must be at least 1"),
+        (&["robot", "check", "--robot", "robots/default/robot.urdf"], "is a URDF; a robot is named by its YAML"),
+        (&["robot", "check", "--robot", "robots/default/robot.yaml", "--package-path", "no/such"], "is not a folder"),
+        (&["grasp-unknown", "--object", "parts/objects/duck.obj", "--sensors", "head,head"], "names `head` twice"),
+    ] {
+        let out = skillasm(args);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+    }
+    let out = skillasm(&["grasps", "programs/duck.asm"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(text(&out.stdout).contains("has no P.R or P.I step"), "{}", text(&out.stdout));
+}
+
+#[test]
 fn a_device_or_a_pipe_is_not_read_as_a_program() {
     let out = skillasm(&["check", "/dev/zero"]);
     assert_eq!(out.status.code(), Some(1));

@@ -18,6 +18,10 @@ use crate::geom::units::{Dimension, QuantityError, parse_quantity};
 use crate::parts::{FeatureId, Inputs};
 use std::collections::HashMap;
 
+/// The highest `lift` a P.U or P.T step takes, in metres: a straight move of the tool up, which
+/// no arm stretches much further.
+pub const MAX_LIFT_M: f64 = 1.0;
+
 /// What a name stands for at a point of the program.
 #[derive(Clone, Copy, Debug)]
 enum Binding {
@@ -505,9 +509,17 @@ impl<'p> Builder<'_, 'p> {
         })
     }
 
+    /// `lift LENGTH` of P.U and P.T: a positive length of at most [`MAX_LIFT_M`].
     fn lift(&mut self, q: &ast::Quantity) -> Option<f64> {
         let text = format!("{}{}", q.number, q.unit.as_deref().unwrap_or(""));
         match parse_quantity(&text, Dimension::Length) {
+            Ok(v) if v > MAX_LIFT_M => {
+                self.diagnostics.push(
+                    Diagnostic::new(Code::WrongKind, q.span, format!("`lift {text}` is higher than a lift goes"))
+                        .help(format!("a lift is a short straight move up, at most {MAX_LIFT_M} m; like `lift 10cm`")),
+                );
+                None
+            }
             Ok(v) if v > 0.0 => Some(v),
             Ok(_) => {
                 self.diagnostics.push(

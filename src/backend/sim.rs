@@ -63,8 +63,13 @@ impl Faults {
     /// Parses `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`; the error names the entry.
     pub fn parse(spec: &str) -> Result<Faults, String> {
         let mut faults = Faults::default();
+        let mut given: Vec<&str> = Vec::new();
         for entry in spec.split(',').map(str::trim).filter(|e| !e.is_empty()) {
             let (key, value) = entry.split_once('=').ok_or_else(|| format!("`{entry}` is not KEY=VALUE"))?;
+            if given.contains(&key.trim()) {
+                return Err(format!("`{}` is given twice", key.trim()));
+            }
+            given.push(key.trim());
             let v: f64 = value.trim().parse().map_err(|_| format!("`{value}` in `{entry}` is not a number"))?;
             let slot = match key.trim() {
                 "grasp_slip" => &mut faults.grasp_slip,
@@ -956,5 +961,6 @@ mod tests {
         assert!(Faults::parse("grasp_slip=1.5").unwrap_err().contains("probability"));
         assert!(Faults::parse("detect_fail=x").unwrap_err().contains("not a number"));
         assert!(Faults::parse("base_drift=NaN").is_err());
+        assert_eq!(Faults::parse("grasp_slip=0.1,grasp_slip=0.9").unwrap_err(), "`grasp_slip` is given twice");
     }
 }

@@ -37,6 +37,15 @@ pub fn load_named(
     sources: &mut SourceMap,
 ) -> (Option<Robot>, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf") || e.eq_ignore_ascii_case("xml")) {
+        let message = format!("`{}` is a URDF; a robot is named by its YAML description", display_name(path));
+        let help = "name the `.yaml` file whose `urdf:` points at this URDF (see docs/robots.md)";
+        let d = match named_at {
+            Some(span) => Diagnostic::new(Code::ProgramStructure, span, message),
+            None => Diagnostic::unplaced(Code::ProgramStructure, message),
+        };
+        return (None, vec![d.help(help)]);
+    }
     let Some(root) = yaml::read_file(path, named_at, "robot description", sources, &mut diagnostics) else {
         return (None, diagnostics);
     };
@@ -333,6 +342,13 @@ fn read_base(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<([String; 3]
             Some(items) if items.len() == 3 => {
                 for (i, item) in items.iter().enumerate() {
                     match r.string(item, &p.index(i)) {
+                        Some(name) if names[..i].contains(&name) => {
+                            r.push(
+                                Diagnostic::new(Code::Schema, item.span, format!("`{p}` names `{name}` twice"))
+                                    .help("the base's three virtual joints need three different names"),
+                            );
+                            ok = false;
+                        }
                         Some(name) => names[i] = name,
                         None => ok = false,
                     }

@@ -22,4 +22,5 @@ assembly radio {
     P.T roll lift 10in
     P.U duck lift -5cm
     P.U duck lift 30deg
+    P.U duck lift 100m
 }
