@@ -105,14 +105,21 @@ impl Loader<'_> {
         let description = match urdf::parse(&urdf_text) {
             Ok(d) => d,
             Err(why) => {
-                self.push(
-                    Diagnostic::new(
+                let d = match urdf::locate_bad_number(&urdf_text) {
+                    Some((start, end, what)) => Diagnostic::new(
+                        Code::UrdfSyntax,
+                        Span::new(urdf_file, start, end),
+                        format!("the URDF does not parse: {what}"),
+                    )
+                    .help("numeric attributes take numbers in metres and radians, separated by spaces"),
+                    None => Diagnostic::new(
                         Code::UrdfSyntax,
                         Span::new(urdf_file, 0, 0),
                         format!("the URDF does not parse: {why}"),
                     )
                     .help("check that it is well-formed XML with `<robot>`, `<link>` and `<joint>` elements"),
-                );
+                };
+                self.push(d);
                 return None;
             }
         };

@@ -48,7 +48,54 @@ pub struct MeshPaths<'a> {
 }
 
 pub fn parse(text: &str) -> Result<urdf_rs::Robot, String> {
-    urdf_rs::read_from_string(text).map_err(|e| e.to_string())
+    urdf_rs::read_from_string(text).map_err(|e| e.to_string().trim_start_matches("custom: ").to_string())
+}
+
+/// Attributes a URDF fills with numbers, and how many each takes (`None`: one or more).
+const NUMERIC_ATTRIBUTES: &[(&str, Option<usize>)] = &[
+    ("xyz", Some(3)),
+    ("rpy", Some(3)),
+    ("size", Some(3)),
+    ("scale", Some(3)),
+    ("rgba", Some(4)),
+    ("lower", Some(1)),
+    ("upper", Some(1)),
+    ("effort", Some(1)),
+    ("velocity", Some(1)),
+    ("acceleration", Some(1)),
+    ("multiplier", Some(1)),
+    ("offset", Some(1)),
+    ("radius", Some(1)),
+    ("length", Some(1)),
+    ("damping", Some(1)),
+    ("friction", Some(1)),
+];
+
+/// The first numeric attribute of `text` that is not a number or has the wrong count of
+/// them: its value's byte range and what is wrong, for a parse error the URDF reader gives no
+/// place for.
+pub fn locate_bad_number(text: &str) -> Option<(usize, usize, String)> {
+    let mut from = 0;
+    while let Some(eq) = text[from..].find("=\"").map(|i| from + i) {
+        let name_start = text[..eq].rfind(|c: char| c.is_whitespace() || c == '<').map_or(0, |i| i + 1);
+        let name = &text[name_start..eq];
+        let value_start = eq + 2;
+        let Some(len) = text[value_start..].find('"') else { break };
+        let value = &text[value_start..value_start + len];
+        from = value_start + len + 1;
+        let Some(&(_, count)) = NUMERIC_ATTRIBUTES.iter().find(|(n, _)| *n == name) else { continue };
+        let tokens: Vec<&str> = value.split_whitespace().collect();
+        if let Some(bad) = tokens.iter().find(|t| t.parse::<f64>().is_err()) {
+            return Some((value_start, value_start + len, format!("`{name}=\"{value}\"`: `{bad}` is not a number")));
+        }
+        if let Some(n) = count
+            && tokens.len() != n
+        {
+            let found = tokens.len();
+            return Some((value_start, value_start + len, format!("`{name}` takes {n} numbers, found {found}")));
+        }
+    }
+    None
 }
 
 pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
