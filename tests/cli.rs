@@ -460,6 +460,20 @@ fn bad_arguments_are_refused_with_exit_1_and_say_what_to_change() {
 }
 
 #[test]
+fn a_robot_starting_in_collision_is_refused_naming_the_world_file() {
+    for command in ["plan", "run"] {
+        let out = skillasm(&[command, "tests/data/plan/robot_in_table.asm"]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{command}: {stderr}");
+        assert!(
+            stderr.contains("the robot starts in collision (link `base_link` touches `table`)")
+                && stderr.contains("tests/data/plan/robot_in_table.world.yaml"),
+            "{command}: {stderr}"
+        );
+    }
+}
+
+#[test]
 fn a_device_or_a_pipe_is_not_read_as_a_program() {
     let out = skillasm(&["check", "/dev/zero"]);
     assert_eq!(out.status.code(), Some(1));

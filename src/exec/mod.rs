@@ -132,6 +132,17 @@ pub fn execute(
         planned_s: 0.0,
         tracking: options.tracking,
     };
+    // A start in collision fails the first motion with a planner's message; say where to fix it.
+    let mut values = crate::placement::open_hand_values(model);
+    model.set_chain_config(&mut values, &env.robot.configuration());
+    let mut checker = env.belief.scene.checker(model);
+    if let Some(contact) = checker.first_contact(&values) {
+        let (a, b) = checker.describe(&contact);
+        let world = asm.world_name.as_deref().unwrap_or("the world file");
+        return Err(ExecError::Setup(format!(
+            "the robot starts in collision ({a} touches {b}): move its start (`robot: {{ at: ... }}`) in {world}"
+        )));
+    }
     sink(&start_event(model, asm, texts, options));
     sink(&parts_event(&env, None));
     let mut steps = Vec::new();
