@@ -1,5 +1,6 @@
 //! The simulated robot's fingers against light rolls (`object NAME : cylinder`): squeezing in
-//! control cycles, what the pads read, and the pushes that knock a roll over.
+//! control cycles, what the pads read, and the pushes that knock a roll over; and the base
+//! running into the table, which the simulator records.
 
 use skillasm::assembly::{Assembly, ObjectId};
 use skillasm::backend::sim::SimRobot;
@@ -143,4 +144,27 @@ fn a_finger_speed_that_is_not_a_number_is_refused() {
     let refused = sim.squeeze(&Trajectory::sampled(vec![q.clone(), q], 0.01), f64::NAN);
     assert!(matches!(refused, Err(Fault::BadCommand(_))), "{refused:?}");
     assert_eq!(sim.now_s(), before, "a refused command takes no time");
+}
+
+#[test]
+fn the_base_driven_into_the_table_is_recorded_with_its_depth() {
+    let (robot, asm) = roll_program(0.04);
+    let mut sim = SimRobot::dry(&robot, &asm, &arm_start(&robot)).expect("sim");
+    let start = sim.configuration();
+    assert!(sim.truth().expect("truth").base_bumps.is_empty());
+    // The base's front (0.3 m ahead of its centre) 5 cm past the table's near edge at x = 0.6,
+    // and back out.
+    let mut into = start.clone();
+    into[0] = 0.35;
+    sim.follow(&Trajectory::sampled(vec![start.clone(), into.clone()], 4.0)).expect("in");
+    sim.follow(&Trajectory::sampled(vec![into, start.clone()], 4.0)).expect("out");
+    let bumps = sim.truth().expect("truth").base_bumps;
+    assert_eq!(bumps.len(), 1, "{bumps:?}");
+    assert_eq!(bumps[0].into, "the table");
+    assert!((bumps[0].depth_m - 0.05).abs() < 2e-3, "{:?}", bumps[0]);
+    // Driving clear of it records nothing more.
+    let mut aside = start.clone();
+    aside[1] = -0.3;
+    sim.follow(&Trajectory::sampled(vec![start, aside], 2.0)).expect("aside");
+    assert_eq!(sim.truth().expect("truth").base_bumps.len(), 1);
 }

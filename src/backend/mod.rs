@@ -93,6 +93,18 @@ pub struct Truth {
     pub bodies: Vec<Vec<PartId>>,
     /// (object, world pose, held by the gripper).
     pub objects: Vec<(ObjectId, Iso3, bool)>,
+    /// Every time the true base ran into the table or an obstacle (where it believed itself
+    /// clear: its belief drifts from the truth), the deepest point of each.
+    pub base_bumps: Vec<Bump>,
+}
+
+/// The true base inside the table or an obstacle, once: when it began and how deep it went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bump {
+    pub t_s: f64,
+    /// `the table`, or `obstacle N` (from 1, in the world file's order).
+    pub into: String,
+    pub depth_m: f64,
 }
 
 pub trait Robot {

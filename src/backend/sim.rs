@@ -28,13 +28,16 @@
 //!   with the tool); out of force closure the squeeze drives it out of the hand.
 //!   Squeezing models objects only: the fingers pass through parts, which `Grip::Close`
 //!   closes on in one go (as on objects).
+//! - The base is not stopped by what it runs into: where its true shapes enter the table or an
+//!   obstacle deeper than 1 mm (its odometry drifted; plans keep the believed base clear),
+//!   the bump is recorded with its depth (`Truth::base_bumps`).
 //! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
 //!   view is not detected) and `base_drift` (extra heading drift per square root of a metre driven).
 //!
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
 use super::fingers::{self, MAX_SQUEEZE_M, PUSH_KPA, SQUEEZE_KPA_PER_M};
-use super::{Fault, Grasped, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
+use super::{Bump, Fault, Grasped, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
 use crate::assembly::{Assembly, ObjectId, PartId};
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3, wrap_angle};
@@ -229,6 +232,11 @@ pub struct SimRobot {
     pressure_kpa: [f64; 2],
     table: Table,
     samples: Vec<(f64, [f64; 3])>,
+    /// The base's collision shapes (the root link and what is fixed to it) in the base frame.
+    base_shapes: Vec<(Iso3, Shape)>,
+    bumps: Vec<Bump>,
+    /// Whether the base is inside something now (the last bump goes on).
+    bumping: bool,
 }
 
 /// The time step trajectories are followed at.
@@ -311,7 +319,37 @@ impl SimRobot {
             ),
             table: world.table.clone(),
             samples: vec![(0.0, start)],
+            base_shapes: base_shapes(model),
+            bumps: Vec::new(),
+            bumping: false,
         })
+    }
+
+    /// Records the true base running into the table or an obstacle (deeper than 1 mm).
+    fn check_bumps(&mut self, t_s: f64) {
+        let [x, y, theta] = self.true_base;
+        let world_from_base =
+            Iso3::from_parts(Vec3::new(x, y, 0.0).into(), Rot3::from_axis_angle(&Vec3::z_axis(), theta));
+        let mut solids: Vec<(Iso3, &Shape)> = vec![(self.table_solid.0, &self.table_solid.1)];
+        solids.extend(self.obstacles.iter().map(|(pose, shape)| (*pose, shape)));
+        let fixed = solids.len();
+        solids.extend(self.base_shapes.iter().map(|(pose, shape)| (world_from_base * pose, shape)));
+        let deepest = crate::planning::overlapping_pairs(&solids, 1e-3)
+            .into_iter()
+            .filter(|o| o.a < fixed && o.b >= fixed)
+            .map(|o| (o.a, o.depth_m.unwrap_or(0.0)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        match deepest {
+            Some((k, depth_m)) => {
+                let into = if k == 0 { "the table".to_string() } else { format!("obstacle {k}") };
+                match self.bumps.last_mut() {
+                    Some(bump) if self.bumping => bump.depth_m = bump.depth_m.max(depth_m),
+                    _ => self.bumps.push(Bump { t_s, into, depth_m }),
+                }
+                self.bumping = true;
+            }
+            None => self.bumping = false,
+        }
     }
 
     /// The dry-run robot: the same world, no noise, no faults.
@@ -376,8 +414,12 @@ impl SimRobot {
             let last = t >= until_s;
             let state = trajectory.sample(t.min(until_s));
             let commanded = [state.q[0], state.q[1], state.q[2]];
+            let base_moves = commanded != previous;
             self.drive(previous, commanded);
             previous = commanded;
+            if base_moves {
+                self.check_bumps(self.clock_s + t.min(until_s));
+            }
             self.arm.copy_from_slice(&state.q[3..]);
             self.carry_held();
             for o in &mut self.objects {
@@ -936,8 +978,25 @@ impl RobotTrait for SimRobot {
             .enumerate()
             .map(|(i, o)| (o.id, o.world_from_object, held == Some(Holding::Object(i))))
             .collect();
-        Some(Truth { base: self.true_base, parts, bodies, objects })
+        Some(Truth { base: self.true_base, parts, bodies, objects, base_bumps: self.bumps.clone() })
     }
+}
+
+/// The collision shapes of the robot's root link and everything rigidly fixed to it, in the
+/// root's frame (the base frame: the floor under the base centre).
+fn base_shapes(model: &Robot) -> Vec<(Iso3, Shape)> {
+    let mut values = model.zero_values();
+    model.set_chain_config(&mut values, &vec![0.0; model.chain.dof()]);
+    let poses = model.link_poses(&values);
+    let root_pose = poses[model.root.0 as usize];
+    model
+        .rigid_group(model.root)
+        .into_iter()
+        .flat_map(|link| {
+            let base_from_link = root_pose.inverse() * poses[link.0 as usize];
+            model.link(link).collisions.iter().map(move |c| (base_from_link * c.link_from_shape, c.shape.clone()))
+        })
+        .collect()
 }
 
 fn gaussian(rng: &mut StdRng, sigma: f64) -> f64 {
