@@ -232,8 +232,10 @@ pub struct SimRobot {
     pressure_kpa: [f64; 2],
     table: Table,
     samples: Vec<(f64, [f64; 3])>,
-    /// The base's collision shapes (the root link and what is fixed to it) in the base frame.
+    /// The base's collision shapes (the root link and what is fixed to it) in the base frame,
+    /// and how far they reach from its centre in the floor plane.
     base_shapes: Vec<(Iso3, Shape)>,
+    base_reach_m: f64,
     bumps: Vec<Bump>,
     /// Whether the base is inside something now (the last bump goes on).
     bumping: bool,
@@ -319,6 +321,7 @@ impl SimRobot {
             ),
             table: world.table.clone(),
             samples: vec![(0.0, start)],
+            base_reach_m: base_shapes(model).iter().map(|(pose, shape)| reach_xy(pose, shape)).fold(0.0, f64::max),
             base_shapes: base_shapes(model),
             bumps: Vec::new(),
             bumping: false,
@@ -328,6 +331,15 @@ impl SimRobot {
     /// Records the true base running into the table or an obstacle (deeper than 1 mm).
     fn check_bumps(&mut self, t_s: f64) {
         let [x, y, theta] = self.true_base;
+        // Far from the table and every obstacle (by their bounding circles), nothing to test.
+        let near = |(pose, shape): (&Iso3, &Shape)| {
+            let centre = pose.translation.vector;
+            (centre.x - x).hypot(centre.y - y) <= reach_xy(&Iso3::identity(), shape) + self.base_reach_m
+        };
+        if !near((&self.table_solid.0, &self.table_solid.1)) && !self.obstacles.iter().any(|(p, s)| near((p, s))) {
+            self.bumping = false;
+            return;
+        }
         let world_from_base =
             Iso3::from_parts(Vec3::new(x, y, 0.0).into(), Rot3::from_axis_angle(&Vec3::z_axis(), theta));
         let mut solids: Vec<(Iso3, &Shape)> = vec![(self.table_solid.0, &self.table_solid.1)];
@@ -980,6 +992,17 @@ impl RobotTrait for SimRobot {
             .collect();
         Some(Truth { base: self.true_base, parts, bodies, objects, base_bumps: self.bumps.clone() })
     }
+}
+
+/// How far `shape` placed at `pose` reaches from the origin in the floor plane, at most (the
+/// corners of its bounds along x and y).
+fn reach_xy(pose: &Iso3, shape: &Shape) -> f64 {
+    let along = |axis: Vec3| {
+        let (lo, hi) = shape.support_interval(&Dir3::new_normalize(pose.rotation.inverse() * axis));
+        lo.abs().max(hi.abs())
+    };
+    let t = pose.translation.vector;
+    (t.x.abs() + along(Vec3::x())).hypot(t.y.abs() + along(Vec3::y()))
 }
 
 /// The collision shapes of the robot's root link and everything rigidly fixed to it, in the
