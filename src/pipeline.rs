@@ -79,7 +79,7 @@ pub fn check_file(path: &Path) -> Checked {
 pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
     let mut sources = SourceMap::new();
     let mut diagnostics = Vec::new();
-    let text = match String::from_utf8(bytes) {
+    let text = match String::from_utf8(diag::without_bom(bytes)) {
         Ok(text) => text,
         Err(e) => {
             let at = e.utf8_error().valid_up_to();

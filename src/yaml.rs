@@ -123,7 +123,7 @@ pub fn read_file(
             return None;
         }
     };
-    let (text, bad_utf8) = match String::from_utf8(bytes) {
+    let (text, bad_utf8) = match String::from_utf8(crate::diag::without_bom(bytes)) {
         Ok(t) => (t, None),
         Err(e) => {
             let at = e.utf8_error().valid_up_to();

@@ -474,6 +474,19 @@ fn a_robot_starting_in_collision_is_refused_naming_the_world_file() {
 }
 
 #[test]
+fn a_program_saved_with_a_byte_order_mark_checks() {
+    let here = std::env::current_dir().expect("cwd");
+    let radio = std::fs::read_to_string("programs/radio.asm").expect("radio");
+    let radio = radio
+        .replace("\"../parts/radio\"", &format!("{:?}", here.join("parts/radio")))
+        .replace("\"radio.world.yaml\"", &format!("{:?}", here.join("programs/radio.world.yaml")));
+    let file = scratch("bom").join("radio.asm");
+    std::fs::write(&file, [&[0xEF, 0xBB, 0xBF][..], radio.as_bytes()].concat()).expect("write");
+    let out = skillasm(&["check", file.to_str().expect("utf-8")]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+}
+
+#[test]
 fn a_device_or_a_pipe_is_not_read_as_a_program() {
     let out = skillasm(&["check", "/dev/zero"]);
     assert_eq!(out.status.code(), Some(1));

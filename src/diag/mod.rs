@@ -159,9 +159,17 @@ pub fn read_input(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// [`read_input`] as UTF-8 text.
+/// [`read_input`] as UTF-8 text, a leading byte-order mark dropped.
 pub fn read_input_text(path: &std::path::Path) -> std::io::Result<String> {
-    String::from_utf8(read_input(path)?).map_err(|_| std::io::Error::from(std::io::ErrorKind::InvalidData))
+    String::from_utf8(without_bom(read_input(path)?)).map_err(|_| std::io::Error::from(std::io::ErrorKind::InvalidData))
+}
+
+/// Text bytes without the UTF-8 byte-order mark some editors put first.
+pub fn without_bom(mut bytes: Vec<u8>) -> Vec<u8> {
+    if bytes.starts_with(&[0xEF, 0xBB, 0xBF]) {
+        bytes.drain(..3);
+    }
+    bytes
 }
 
 pub fn io_reason(error: &std::io::Error) -> String {
