@@ -296,6 +296,7 @@ impl SimRobot {
         if arm.len() != n_arm {
             return Err(format!("the arm has {n_arm} joints; {} were given", arm.len()));
         }
+        let base = base_shapes(model);
         Ok(SimRobot {
             model: model.clone(),
             options,
@@ -321,8 +322,8 @@ impl SimRobot {
             ),
             table: world.table.clone(),
             samples: vec![(0.0, start)],
-            base_reach_m: base_shapes(model).iter().map(|(pose, shape)| reach_xy(pose, shape)).fold(0.0, f64::max),
-            base_shapes: base_shapes(model),
+            base_reach_m: base.iter().map(|(pose, shape)| reach_xy(pose, shape)).fold(0.0, f64::max),
+            base_shapes: base,
             bumps: Vec::new(),
             bumping: false,
         })
