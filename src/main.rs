@@ -615,15 +615,6 @@ fn run(
         Err(e) => return exec_failed(&e),
     };
     print!("{}", summary_text(&events, &run_report));
-    use skillasm::backend::Robot as _;
-    for bump in sim.truth().map(|t| t.base_bumps).unwrap_or_default() {
-        eprintln!(
-            "warning: at {:.1} s the simulated base ran {:.0} mm into {}: its odometry had drifted from where it truly was (nothing corrects it yet)",
-            bump.t_s,
-            bump.depth_m * 1e3,
-            bump.into
-        );
-    }
     if let Some(e) = write_failed {
         eprintln!("error: cannot write the trace: {}", diag::io_reason(&e));
         return ExitCode::from(2);

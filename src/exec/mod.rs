@@ -193,6 +193,9 @@ pub fn execute(
     for (t_s, pose) in env.robot.base_samples() {
         sink(&Event::Base { t_s, pose });
     }
+    for bump in env.robot.truth().map(|t| t.base_bumps).unwrap_or_default() {
+        sink(&Event::Bump { t_s: report.total_s, began_s: bump.t_s, into: bump.into, depth_m: bump.depth_m });
+    }
     sink(&Event::End { t_s: report.total_s, moving_s: Some(report.moving_s), outcome, interrupted });
     Ok(report)
 }

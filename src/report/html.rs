@@ -180,6 +180,17 @@ fn header(out: &mut String, summary: &Summary) {
             if summary.faults.is_empty() { "none".to_string() } else { esc(&summary.faults.replace(',', ", ")) },
         ),
     ]);
+    if let Some(deepest) = summary.bumps.iter().max_by(|a, b| a.depth_m.total_cmp(&b.depth_m)) {
+        // The true base ran into something: odometry drift the robot does not know of.
+        let value = format!(
+            "{} <small>(deepest {:.0} mm into {} at {:.1} s; odometry drift)</small>",
+            summary.bumps.len(),
+            deepest.depth_m * 1e3,
+            esc(&deepest.into),
+            deepest.began_s
+        );
+        items.push(("base bumps", value));
+    }
     for (key, value) in items {
         let _ = write!(out, "<div><dt>{key}</dt><dd>{value}</dd></div>");
     }

@@ -38,6 +38,16 @@ pub struct Summary {
     /// Unless the run succeeded: the deepest state of the last chain of failures that no
     /// later success of it or an ancestor recovered.
     pub failure: Option<Failure>,
+    /// Every time the true base ran into the table or an obstacle, in order.
+    pub bumps: Vec<Bump>,
+}
+
+/// The true base inside the table or an obstacle, once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bump {
+    pub began_s: f64,
+    pub into: String,
+    pub depth_m: f64,
 }
 
 /// Distance the base travelled: the sum over consecutive `Base` samples.
@@ -170,6 +180,7 @@ impl Summary {
             parts: scan.parts.map(<[PartState]>::to_vec).unwrap_or_default(),
             outcome,
             failure,
+            bumps: scan.bumps,
         })
     }
 
@@ -208,6 +219,16 @@ impl Summary {
             self.total_s,
             traverse_text(&self.traverse)
         );
+        if let Some(deepest) = self.bumps.iter().max_by(|a, b| a.depth_m.total_cmp(&b.depth_m)) {
+            let _ = writeln!(
+                out,
+                "  the base ran into something {} (deepest {:.0} mm into {} at {:.1} s): its odometry drifts, and nothing corrects it yet",
+                times(self.bumps.len()),
+                deepest.depth_m * 1e3,
+                deepest.into,
+                deepest.began_s
+            );
+        }
         if let Some(f) = &self.failure {
             let _ = writeln!(out, "  failed in {}: {}", f.path.join(" > "), f.reason);
         } else if let RunOutcome::Failed { reason } = &self.outcome {
@@ -333,6 +354,7 @@ struct Scan<'a> {
     moving_s: Option<f64>,
     last_t: f64,
     failure: Option<Failure>,
+    bumps: Vec<Bump>,
 }
 
 /// Pairs every `Enter` with its `Leave` and checks the trace as it goes; `events` follow the
@@ -346,6 +368,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
         moving_s: None,
         last_t: 0.0,
         failure: None,
+        bumps: Vec::new(),
     };
     // Indices into `s.intervals` of the states active now, outermost first.
     let mut open: Vec<usize> = Vec::new();
@@ -360,6 +383,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
             | Event::Leave { t_s, .. }
             | Event::Base { t_s, .. }
             | Event::Parts { t_s, .. }
+            | Event::Bump { t_s, .. }
             | Event::End { t_s, .. } => *t_s,
         };
         if !t.is_finite() {
@@ -405,6 +429,12 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
                 }
                 s.parts = Some(parts);
             }
+            Event::Bump { began_s, into, depth_m, .. } => {
+                if !(began_s.is_finite() && depth_m.is_finite()) {
+                    return Err(format!("event {n}: the bump's time or depth is not finite"));
+                }
+                s.bumps.push(Bump { began_s: *began_s, into: into.clone(), depth_m: *depth_m });
+            }
             Event::End { outcome, interrupted, moving_s, .. } => {
                 s.end = Some((outcome, *interrupted));
                 s.moving_s = moving_s.filter(|m| m.is_finite());
@@ -433,6 +463,15 @@ fn track_failure(failure: &mut Option<Failure>, path: &[String], outcome: &Outco
                 *failure = None;
             }
         }
+    }
+}
+
+/// `once`, `twice`, `N times`.
+fn times(n: usize) -> String {
+    match n {
+        1 => "once".to_string(),
+        2 => "twice".to_string(),
+        n => format!("{n} times"),
     }
 }
 
@@ -656,6 +695,23 @@ pub(crate) mod tests {
 
     fn state<'a>(s: &'a Summary, name: &str) -> &'a StateSummary {
         s.states.iter().find(|st| st.name == name).expect("state in summary")
+    }
+
+    #[test]
+    fn bumps_are_counted_and_the_deepest_is_named() {
+        let mut events = synthetic("a");
+        let end = events.pop().expect("end");
+        assert!(Summary::from_events(&events).expect("summary").bumps.is_empty());
+        for (began_s, into, depth_m) in [(2.0, "the table", 0.012), (8.5, "obstacle 1", 0.031)] {
+            events.push(Event::Bump { t_s: 10.0, began_s, into: into.to_string(), depth_m });
+        }
+        events.push(end);
+        let s = Summary::from_events(&events).expect("summary");
+        assert_eq!(s.bumps.len(), 2);
+        let text = s.render_text();
+        assert!(text.contains("the base ran into something twice (deepest 31 mm into obstacle 1 at 8.5 s)"), "{text}");
+        events.insert(events.len() - 1, Event::Bump { t_s: 10.0, began_s: f64::NAN, into: "x".into(), depth_m: 0.0 });
+        assert!(Summary::from_events(&events).unwrap_err().contains("not finite"));
     }
 
     #[test]

@@ -35,6 +35,9 @@ pub enum Event {
     Base { t_s: f64, pose: [f64; 3] },
     /// Where every part truly is: at the start and after every step.
     Parts { t_s: f64, after_step: Option<usize>, parts: Vec<PartState> },
+    /// The true base ran into the table or an obstacle (its odometry had drifted from where
+    /// it truly was): from `began_s`, into what, how deep at the deepest. Written before `end`.
+    Bump { t_s: f64, began_s: f64, into: String, depth_m: f64 },
     /// The last line. `moving_s`: the seconds spent following trajectories (absent in traces
     /// of older versions).
     End {
