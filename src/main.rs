@@ -547,7 +547,8 @@ fn run(
     };
     let outputs: Vec<(&str, &Path)> =
         [("--trace", trace), ("--report", report_path)].into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
-    if let Err(message) = refuse_overwrite(&outputs, &loaded.sources, file) {
+    let inputs: Vec<PathBuf> = files_read(&loaded.sources).into_iter().chain([file.to_path_buf()]).collect();
+    if let Err(message) = refuse_overwrite(&outputs, &inputs) {
         eprintln!("error: {message}");
         eprintln!("  = help: name another file");
         return ExitCode::from(1);
@@ -661,17 +662,15 @@ fn grasp_unknown(
 ) -> ExitCode {
     use skillasm::perception::{DepthCamera, objects};
     use skillasm::synthesis::unknown::{UnknownOptions, grasp_json};
-    if let Some(out) = report
-        && same_file(out, object)
-    {
-        eprintln!("error: `--report {}` would write over the object's mesh", out.display());
-        return ExitCode::from(1);
-    }
-    if let Some(out) = report
-        && let Err(message) = refuse_missing_folders(&[("--report", out)])
-    {
-        eprintln!("error: {message}");
-        return ExitCode::from(1);
+    if let Some(out) = report {
+        if same_file(out, object) {
+            eprintln!("error: `--report {}` would write over the object's mesh", out.display());
+            return ExitCode::from(1);
+        }
+        if let Err(message) = refuse_missing_folders(&[("--report", out)]) {
+            eprintln!("error: {message}");
+            return ExitCode::from(1);
+        }
     }
     if !(size.is_finite() && size > 0.0) {
         eprintln!("error: `--size {size}` must be a positive number of metres");
@@ -840,11 +839,10 @@ fn files_read(sources: &diag::SourceMap) -> Vec<PathBuf> {
     sources.names().map(PathBuf::from).chain(skillasm::mesh::files_read()).collect()
 }
 
-/// Refuses outputs that would write over a file this run read (the program, its parts, world,
-/// robot and meshes) or over each other.
-fn refuse_overwrite(outputs: &[(&str, &Path)], sources: &diag::SourceMap, program: &Path) -> Result<(), String> {
+/// Refuses outputs in a folder that does not exist, or that would write over one of `inputs`
+/// (the files this run read: see [`files_read`]) or over each other.
+fn refuse_overwrite(outputs: &[(&str, &Path)], inputs: &[PathBuf]) -> Result<(), String> {
     refuse_missing_folders(outputs)?;
-    let inputs: Vec<PathBuf> = files_read(sources).into_iter().chain([program.to_path_buf()]).collect();
     for &(flag, out) in outputs {
         if let Some(input) = inputs.iter().find(|input| input.exists() && same_file(out, input)) {
             return Err(format!(
@@ -1328,26 +1326,8 @@ fn robot_reach(args: &ReachArgs) -> ExitCode {
     // Never write over a file this run read (the robot, its URDF and meshes, the world).
     let outputs: Vec<(&str, &Path)> =
         [("--csv", csv), ("--svg", svg)].into_iter().filter_map(|(flag, path)| Some((flag, path?))).collect();
-    for &(flag, out) in &outputs {
-        let input = files_read(&sources).into_iter().find(|input| input.exists() && same_file(out, input));
-        if let Some(input) = input {
-            return fail(
-                format!(
-                    "`{flag} {}` would write over `{}`, an input of this run",
-                    out.display(),
-                    diag::display_name(&input)
-                ),
-                "name another file for the map",
-            );
-        }
-    }
-    if let [(_, a), (_, b)] = outputs[..]
-        && same_file(a, b)
-    {
-        return fail(format!("`--csv` and `--svg` both name `{}`", a.display()), "name two different files");
-    }
-    if let Err(message) = refuse_missing_folders(&outputs) {
-        return fail(message, "make the folder first, or name a file in one that exists");
+    if let Err(message) = refuse_overwrite(&outputs, &files_read(&sources)) {
+        return fail(message, "name other files for the map, in folders that exist");
     }
     let options = ReachOptions {
         voxel_m,

@@ -54,6 +54,25 @@ impl<'a> Checker<'a> {
         self.asm.part_type(self.asm.owner(node))
     }
 
+    /// A part or an object (`what`) placed at `xy` must stand on the table top; the error is at
+    /// `span`.
+    fn on_table(&mut self, table: &crate::parts::Table, what: &str, name: &str, xy: [f64; 2], span: Span) {
+        if table.covers(xy) {
+            return;
+        }
+        let [x, y] = xy;
+        self.diagnostics.push(
+            Diagnostic::new(Code::InvalidValue, span, format!("{what} `{name}` at [{x}, {y}] is not on the table"))
+                .help(format!(
+                    "the table top spans x {:.3}..{:.3} and y {:.3}..{:.3}",
+                    table.center_xy_m[0] - 0.5 * table.size_m.x,
+                    table.center_xy_m[0] + 0.5 * table.size_m.x,
+                    table.center_xy_m[1] - 0.5 * table.size_m.y,
+                    table.center_xy_m[1] + 0.5 * table.size_m.y
+                )),
+        );
+    }
+
     /// Rules 4 and 5 for the world file: every part and object has an entry, resting on a
     /// stable plane of its type, on the table.
     fn world(&mut self) {
@@ -76,23 +95,7 @@ impl<'a> Checker<'a> {
                 );
                 continue;
             };
-            if !world.table.covers(placement.pose.xy_m) {
-                let [x, y] = placement.pose.xy_m;
-                self.diagnostics.push(
-                    Diagnostic::new(
-                        Code::InvalidValue,
-                        placement.at_span,
-                        format!("part `{}` at [{x}, {y}] is not on the table", part.name),
-                    )
-                    .help(format!(
-                        "the table top spans x {:.3}..{:.3} and y {:.3}..{:.3}",
-                        world.table.center_xy_m[0] - 0.5 * world.table.size_m.x,
-                        world.table.center_xy_m[0] + 0.5 * world.table.size_m.x,
-                        world.table.center_xy_m[1] - 0.5 * world.table.size_m.y,
-                        world.table.center_xy_m[1] + 0.5 * world.table.size_m.y
-                    )),
-                );
-            }
+            self.on_table(&world.table, "part", &part.name, placement.pose.xy_m, placement.at_span);
             let Some(ty) = part.type_id.map(|t| &asm.types[t.0 as usize]) else {
                 continue;
             };
@@ -130,17 +133,7 @@ impl<'a> Checker<'a> {
         }
         self.overlaps(world, world_name, &placements);
         for truth in &world.objects {
-            if !world.table.covers(truth.pose.xy_m) {
-                let [x, y] = truth.pose.xy_m;
-                self.diagnostics.push(
-                    Diagnostic::new(
-                        Code::InvalidValue,
-                        truth.name_span,
-                        format!("object `{}` at [{x}, {y}] is not on the table", truth.name),
-                    )
-                    .help("objects stand on the table top; put its `at` inside the table's outline"),
-                );
-            }
+            self.on_table(&world.table, "object", &truth.name, truth.pose.xy_m, truth.name_span);
         }
         let truths: HashSet<&str> = world.objects.iter().map(|o| o.name.as_str()).collect();
         for object in &asm.objects {

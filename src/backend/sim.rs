@@ -236,6 +236,8 @@ pub struct SimRobot {
     /// and how far they reach from its centre in the floor plane.
     base_shapes: Vec<(Iso3, Shape)>,
     base_reach_m: f64,
+    /// The table's and every obstacle's bounding circle in the floor plane: centre, radius.
+    static_circles: Vec<([f64; 2], f64)>,
     bumps: Vec<Bump>,
     /// Whether the base is inside something now (the last bump goes on).
     bumping: bool,
@@ -297,6 +299,17 @@ impl SimRobot {
             return Err(format!("the arm has {n_arm} joints; {} were given", arm.len()));
         }
         let base = base_shapes(model);
+        let table_solid = (
+            Iso3::translation(world.table.center_xy_m[0], world.table.center_xy_m[1], 0.5 * world.table.size_m.z),
+            Shape::Box { half_extents_m: world.table.size_m * 0.5 },
+        );
+        let static_circles = std::iter::once(&table_solid)
+            .chain(&obstacles)
+            .map(|(pose, shape)| {
+                let centre = pose.translation.vector;
+                ([centre.x, centre.y], reach_xy(&Iso3::identity(), shape))
+            })
+            .collect();
         Ok(SimRobot {
             model: model.clone(),
             options,
@@ -316,14 +329,12 @@ impl SimRobot {
             opening_m: model.gripper.as_ref().map_or(0.0, |g| g.max_width_m),
             grip_width_m: None,
             pressure_kpa: [0.0; 2],
-            table_solid: (
-                Iso3::translation(world.table.center_xy_m[0], world.table.center_xy_m[1], 0.5 * world.table.size_m.z),
-                Shape::Box { half_extents_m: world.table.size_m * 0.5 },
-            ),
+            table_solid,
             table: world.table.clone(),
             samples: vec![(0.0, start)],
             base_reach_m: base.iter().map(|(pose, shape)| reach_xy(pose, shape)).fold(0.0, f64::max),
             base_shapes: base,
+            static_circles,
             bumps: Vec::new(),
             bumping: false,
         })
@@ -333,11 +344,8 @@ impl SimRobot {
     fn check_bumps(&mut self, t_s: f64) {
         let [x, y, theta] = self.true_base;
         // Far from the table and every obstacle (by their bounding circles), nothing to test.
-        let near = |(pose, shape): (&Iso3, &Shape)| {
-            let centre = pose.translation.vector;
-            (centre.x - x).hypot(centre.y - y) <= reach_xy(&Iso3::identity(), shape) + self.base_reach_m
-        };
-        if !near((&self.table_solid.0, &self.table_solid.1)) && !self.obstacles.iter().any(|(p, s)| near((p, s))) {
+        let near = |&([cx, cy], r): &([f64; 2], f64)| (cx - x).hypot(cy - y) <= r + self.base_reach_m;
+        if !self.static_circles.iter().any(near) {
             self.bumping = false;
             return;
         }

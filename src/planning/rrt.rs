@@ -191,17 +191,11 @@ pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: I
             k if k < subsets.len() => &subsets[k],
             _ => &vec![group[rng.random_range(0..group.len())]],
         };
-        let mut section = vec![a.clone()];
-        if moved.len() < group.len() {
-            section.extend(path.waypoints[i + 1..=j].iter().cloned());
-        }
-        section.push(b.clone());
-        let before = {
-            let mut old = vec![a.clone()];
-            old.extend(path.waypoints[i + 1..=j].iter().cloned());
-            old.push(b.clone());
-            length(v, &old)
-        };
+        let mut old = vec![a.clone()];
+        old.extend(path.waypoints[i + 1..=j].iter().cloned());
+        old.push(b.clone());
+        let before = length(v, &old);
+        let mut section = if moved.len() < group.len() { old } else { vec![a.clone(), b.clone()] };
         if section.len() > 2 {
             // The others' progress along the section decides how far the moved ones have come.
             let others: Vec<usize> = group.iter().copied().filter(|c| !moved.contains(c)).collect();
