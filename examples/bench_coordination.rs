@@ -16,8 +16,9 @@
 mod common;
 
 use rayon::prelude::*;
-use skillasm::backend::sim::{SimOptions, SimRobot};
-use skillasm::exec::{ExecOptions, RunReport, arm_start, execute};
+use skillasm::backend::sim::SimOptions;
+use skillasm::exec::{ExecOptions, RunReport};
+use skillasm::pipeline::On;
 use skillasm::skills::Coordination;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
@@ -30,22 +31,20 @@ fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let mut checked = skillasm::pipeline::check_file(&program);
-    let Some(robot) = checked.robot() else {
-        eprint!("{}", skillasm::diag::render_text(&checked.diagnostics, &checked.sources));
-        return ExitCode::from(1);
+    let checked = match skillasm::pipeline::check_file(&program).into_program() {
+        Ok((checked, _)) => checked,
+        Err(failed) => {
+            eprint!("{}", skillasm::diag::render_text(&failed.diagnostics, &failed.sources));
+            return ExitCode::from(1);
+        }
     };
-    let Some(asm) = checked.checked().cloned() else {
-        eprint!("{}", skillasm::diag::render_text(&checked.diagnostics, &checked.sources));
-        return ExitCode::from(1);
-    };
-    let texts = checked.step_texts();
 
     let run = |coordination: Coordination, seed: u64| -> Result<RunReport, String> {
-        let options = SimOptions { seed, ..SimOptions::default() };
-        let mut sim = SimRobot::new(&robot, &asm, &arm_start(&robot), options)?;
         let exec = ExecOptions::new(coordination, seed, "", "");
-        execute(&robot, &asm, &texts, &mut sim, &exec, &AtomicBool::new(false), &mut |_| {}).map_err(|e| e.to_string())
+        let sim = checked.setup(On::Simulator(SimOptions { seed, ..SimOptions::default() }));
+        let run =
+            sim.and_then(|sim| skillasm::pipeline::run(&checked, sim, &exec, &AtomicBool::new(false), &mut |_| {}));
+        run.map(|run| run.report).map_err(|e| e.to_string())
     };
     let jobs: Vec<(Coordination, u64)> = [Coordination::Coordinated, Coordination::Sequential]
         .into_iter()

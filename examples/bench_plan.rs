@@ -10,9 +10,9 @@
 
 mod common;
 
-use skillasm::backend::sim::SimRobot;
-use skillasm::exec::{ExecOptions, arm_start, execute};
+use skillasm::exec::ExecOptions;
 use skillasm::kinematics::bench::percentile;
+use skillasm::pipeline::On;
 use skillasm::skills::Coordination;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
@@ -31,22 +31,19 @@ fn main() -> ExitCode {
     let mut times = Vec::new();
     for run in 0..runs {
         let began = Instant::now();
-        let mut checked = skillasm::pipeline::check_file(&program);
-        let (Some(robot), Some(asm)) = (checked.robot(), checked.checked().cloned()) else {
-            eprint!("{}", skillasm::diag::render_text(&checked.diagnostics, &checked.sources));
-            return ExitCode::from(1);
-        };
-        let texts = checked.step_texts();
-        let mut dry = match SimRobot::dry(&robot, &asm, &arm_start(&robot)) {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("error: {e}");
+        let checked = match skillasm::pipeline::check_file(&program).into_program() {
+            Ok((checked, _)) => checked,
+            Err(failed) => {
+                eprint!("{}", skillasm::diag::render_text(&failed.diagnostics, &failed.sources));
                 return ExitCode::from(1);
             }
         };
         let options = ExecOptions::new(Coordination::Coordinated, 1, "dry", "");
-        let report = match execute(&robot, &asm, &texts, &mut dry, &options, &AtomicBool::new(false), &mut |_| {}) {
-            Ok(r) => r,
+        let result = checked
+            .setup(On::DryRun)
+            .and_then(|dry| skillasm::pipeline::run(&checked, dry, &options, &AtomicBool::new(false), &mut |_| {}));
+        let report = match result {
+            Ok(run) => run.report,
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::from(1);

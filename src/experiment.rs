@@ -5,12 +5,12 @@
 //! its own seed; it succeeds when the run completes and the roll stands upright on the table
 //! again, out of the gripper (it was lifted by 10 cm and put back).
 
-use crate::assembly::Assembly;
 use crate::backend::Robot as _;
-use crate::backend::sim::{Noise, SimOptions, SimRobot};
-use crate::exec::{ExecOptions, arm_start, execute};
+use crate::backend::sim::{Noise, SimOptions};
+use crate::exec::ExecOptions;
 use crate::geom::Vec3;
 use crate::geom::shape::Shape;
+use crate::pipeline::{On, Program};
 use crate::robot::Robot;
 use crate::skills::Coordination;
 use crate::skills::tracked::Tracking;
@@ -55,9 +55,9 @@ pub enum ExperimentError {
     Setup(String),
 }
 
-/// The experiment's assembly, read from its program and world (written to a scratch folder
-/// that is removed again).
-fn template() -> Result<Assembly, ExperimentError> {
+/// The experiment's program on `model`, read from its program and world (written to a
+/// scratch folder that is removed again).
+fn template(model: &Robot) -> Result<Program, ExperimentError> {
     let dir = std::env::temp_dir().join(format!("skillasm-closed-loop-{}", std::process::id()));
     let setup = |e: std::io::Error| ExperimentError::Setup(format!("{}: {e}", dir.display()));
     std::fs::create_dir_all(dir.join("parts")).map_err(setup)?;
@@ -65,10 +65,10 @@ fn template() -> Result<Assembly, ExperimentError> {
     let program = dir.join("closed_loop.asm");
     let checked = crate::pipeline::check_source(&program, PROGRAM.as_bytes().to_vec());
     let _ = std::fs::remove_dir_all(&dir);
-    checked
-        .checked()
-        .cloned()
-        .ok_or_else(|| ExperimentError::Setup(crate::diag::render_text(&checked.diagnostics, &checked.sources)))
+    match checked.checked() {
+        Some(asm) => Ok(Program { asm: asm.clone(), robot: model.clone(), texts: checked.step_texts() }),
+        None => Err(ExperimentError::Setup(crate::diag::render_text(&checked.diagnostics, &checked.sources))),
+    }
 }
 
 /// Runs every trial (`trials` per method and diameter, in parallel), calling `done` after each.
@@ -79,7 +79,7 @@ pub fn closed_loop(
     noise: Noise,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Trial>, ExperimentError> {
-    let base = template()?;
+    let base = template(model)?;
     let mut jobs = Vec::new();
     for method in Tracking::ALL {
         for diameter_m in DIAMETERS_M {
@@ -94,25 +94,17 @@ pub fn closed_loop(
             // The same roll places and seeds for every method: the methods meet the same trials.
             let d = DIAMETERS_M.iter().position(|x| *x == diameter_m).unwrap_or(0) as u64;
             let trial_seed = seed.wrapping_mul(1_000_003).wrapping_add(d * 100_000 + index as u64);
-            let trial = run_trial(model, &base, method, diameter_m, index, trial_seed, noise);
+            let trial = run_trial(&base, method, diameter_m, index, trial_seed, noise);
             done();
             trial
         })
         .collect())
 }
 
-fn run_trial(
-    model: &Robot,
-    base: &Assembly,
-    method: Tracking,
-    diameter_m: f64,
-    index: usize,
-    seed: u64,
-    noise: Noise,
-) -> Trial {
+fn run_trial(base: &Program, method: Tracking, diameter_m: f64, index: usize, seed: u64, noise: Noise) -> Trial {
     let mut rng = StdRng::seed_from_u64(seed);
-    let mut asm = base.clone();
-    if let Some(world) = asm.world.as_mut()
+    let mut program = base.clone();
+    if let Some(world) = program.asm.world.as_mut()
         && let Some(roll) = world.objects.first_mut()
     {
         roll.shape = Shape::Cylinder { radius_m: 0.5 * diameter_m, half_height_m: 0.5 * ROLL_HEIGHT_M };
@@ -128,16 +120,15 @@ fn run_trial(
         knocked_over: false,
         duration_s: 0.0,
     };
-    let options = SimOptions { seed, noise, ..SimOptions::default() };
-    let mut sim = match SimRobot::new(model, &asm, &arm_start(model), options) {
-        Ok(sim) => sim,
-        Err(e) => return failed(e),
-    };
     let mut exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", "");
     exec.tracking = method;
-    let texts = vec!["P.T roll lift 10cm".to_string()];
-    let report = match execute(model, &asm, &texts, &mut sim, &exec, &AtomicBool::new(false), &mut |_| {}) {
-        Ok(report) => report,
+    let sim = match program.setup(On::Simulator(SimOptions { seed, noise, ..SimOptions::default() })) {
+        Ok(sim) => sim,
+        Err(crate::pipeline::RunError::Simulator(why)) => return failed(why),
+        Err(e) => return failed(e.to_string()),
+    };
+    let (report, sim) = match crate::pipeline::run(&program, sim, &exec, &AtomicBool::new(false), &mut |_| {}) {
+        Ok(run) => (run.report, run.robot),
         Err(e) => return failed(e.to_string()),
     };
     let duration_s = report.total_s;

@@ -2,29 +2,34 @@
 //! seeds, with faults, and refused or stopped cleanly when they cannot run.
 
 use rayon::prelude::*;
-use skillasm::assembly::{Assembly, PartId};
+use skillasm::assembly::PartId;
 use skillasm::backend::Robot as _;
 use skillasm::backend::sim::{Faults, SimOptions, SimRobot};
-use skillasm::exec::{ExecOptions, RunReport, arm_start, execute};
-use skillasm::robot::Robot;
+use skillasm::exec::{ExecOptions, RunReport};
+use skillasm::pipeline::{On, Program};
 use skillasm::skills::Coordination;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-struct Program {
-    asm: Assembly,
-    robot: Robot,
-    texts: Vec<String>,
+fn load(path: &str) -> Program {
+    match skillasm::pipeline::check_file(Path::new(path)).into_program() {
+        Ok((program, _)) => program,
+        Err(checked) => {
+            panic!("{path} checks:\n{}", skillasm::diag::render_text(&checked.diagnostics, &checked.sources))
+        }
+    }
 }
 
-fn load(path: &str) -> Program {
-    let mut checked = skillasm::pipeline::check_file(Path::new(path));
-    let robot = checked.robot().expect("the robot loads");
-    let asm = checked.checked().cloned().unwrap_or_else(|| {
-        panic!("{path} checks:\n{}", skillasm::diag::render_text(&checked.diagnostics, &checked.sources))
-    });
-    let texts = checked.step_texts();
-    Program { asm, robot, texts }
+/// Runs `program` on the simulator with `options`, `sink` hearing the trace.
+fn run_on_sim(
+    program: &Program,
+    options: SimOptions,
+    exec: &ExecOptions,
+    sink: &mut dyn FnMut(&skillasm::report::trace::Event),
+) -> (RunReport, SimRobot) {
+    let sim = program.setup(On::Simulator(options)).expect("sim");
+    let run = skillasm::pipeline::run(program, sim, exec, &AtomicBool::new(false), sink).expect("the program runs");
+    (run.report, run.robot)
 }
 
 /// Runs `program` on the simulator; returns the report and the simulator (for its truth).
@@ -40,11 +45,8 @@ fn simulate_traced(
     sink: &mut dyn FnMut(&skillasm::report::trace::Event),
 ) -> (RunReport, SimRobot) {
     let options = SimOptions { seed, faults: Faults::parse(faults).expect("faults parse"), ..SimOptions::default() };
-    let mut sim = SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), options).expect("sim");
     let exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", faults);
-    let report = execute(&program.robot, &program.asm, &program.texts, &mut sim, &exec, &AtomicBool::new(false), sink)
-        .expect("the program runs");
-    (report, sim)
+    run_on_sim(program, options, &exec, sink)
 }
 
 /// [`simulate`], with the states of the step's machine that succeeded, in order.
@@ -143,8 +145,6 @@ fn with_slips_and_missed_detections_recovery_completes_at_least_18_of_20_runs_an
         .map(|seed| {
             let options =
                 SimOptions { seed, faults: Faults::parse(faults).expect("faults parse"), ..SimOptions::default() };
-            let mut sim =
-                SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), options).expect("sim");
             let exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", faults);
             let mut last_parts = None;
             let mut recovered = 0;
@@ -153,16 +153,7 @@ fn with_slips_and_missed_detections_recovery_completes_at_least_18_of_20_runs_an
                 Event::Leave { outcome: skillasm::report::trace::Outcome::Failed { .. }, .. } => recovered += 1,
                 _ => {}
             };
-            let report = execute(
-                &program.robot,
-                &program.asm,
-                &program.texts,
-                &mut sim,
-                &exec,
-                &AtomicBool::new(false),
-                &mut sink,
-            )
-            .expect("the program runs");
+            let (report, sim) = run_on_sim(&program, options, &exec, &mut sink);
             let mut problems = Vec::new();
             let truth = sim.truth().expect("truth");
             let parts = last_parts.unwrap_or_default();
@@ -209,8 +200,7 @@ fn with_slips_and_missed_detections_recovery_completes_at_least_18_of_20_runs_an
 #[test]
 fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
     let program = load("programs/duck.asm");
-    let fresh =
-        SimRobot::new(&program.robot, &program.asm, &arm_start(&program.robot), SimOptions::default()).expect("sim");
+    let fresh = program.setup(On::Simulator(SimOptions::default())).expect("sim");
     let (_, stood, _) = fresh.truth().expect("truth").objects[0];
     let runs = simulate_seeds(&program, 8);
     let completed = runs.iter().filter(|(_, failure, _, _)| failure.is_none()).count();

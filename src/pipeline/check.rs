@@ -1,10 +1,11 @@
-//! The pipeline from a program file to a checked assembly:
-//! `parse -> load -> build -> check`. Later stages (compile, execute) start from its result.
+//! The front half of the pipeline, from a program file to a checked assembly:
+//! `parse -> load -> build -> check`. [`super::run`] starts from its result.
 
+use super::Program;
 use crate::assembly::{self, Assembly};
 use crate::diag::{self, Code, Diagnostic, SourceMap, Span, display_name};
 use crate::dsl;
-use crate::dsl::ast::{Item, Program, RobotSpec};
+use crate::dsl::ast::{self, Item, RobotSpec};
 use crate::parts::{self, Inputs, Library};
 use crate::robot::{self, Robot};
 use std::path::Path;
@@ -39,6 +40,21 @@ impl Checked {
                 self.diagnostics.extend(diagnostics);
                 robot
             }
+        }
+    }
+
+    /// The checked program with its robot, ready to [`run`](super::run), and the files the
+    /// check read; or the check itself when it found errors or the built-in robot does not
+    /// load (its diagnostics then say why).
+    pub fn into_program(mut self) -> Result<(Program, SourceMap), Box<Checked>> {
+        if self.has_errors() {
+            return Err(Box::new(self));
+        }
+        let Some(robot) = self.robot() else { return Err(Box::new(self)) };
+        let texts = self.step_texts();
+        match self.assembly.take() {
+            Some(asm) => Ok((Program { asm, robot, texts }, self.sources)),
+            None => Err(Box::new(self)),
         }
     }
 
@@ -112,7 +128,7 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
 /// `library` and `world` statements count; repeated or missing ones are the checker's to
 /// report.
 fn load_inputs(
-    program: &Program,
+    program: &ast::Program,
     program_path: &Path,
     sources: &mut SourceMap,
 ) -> (Inputs, Option<Robot>, Vec<Diagnostic>) {

@@ -1,0 +1,351 @@
+//! The command line's arguments: one clap type per command, its doc comments the `--help`
+//! text.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Assembly skill programs for mobile manipulators.
+///
+/// A `.asm` program names the parts of a product and the steps that assemble it (P.R: pick
+/// and reconfigure, P.I: pick and insert; P.U and P.T pick objects nobody modelled). skillasm
+/// checks programs like a compiler, draws their assembly trees and state machines, plans them
+/// on the dry-run robot and runs them on the simulated one; `grasp-unknown` grasps an object
+/// nobody described; `experiment closed-loop` reproduces the thesis's fig. 5.15. Exit codes: 0 ok, 1
+/// the program or its inputs are wrong (diagnostics printed), 2 a run failed (the failing
+/// state path printed), 130 interrupted.
+#[derive(Parser)]
+#[command(name = "skillasm", version, about, long_about)]
+pub struct Cli {
+    /// When to colour diagnostics: `auto` colours them on a terminal unless NO_COLOR is set.
+    #[arg(long, value_enum, global = true, default_value_t = ColorArg::Auto)]
+    pub color: ColorArg,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Check a program and the part library and world it names; print every problem.
+    ///
+    /// A clean program prints a one-line summary (parts, steps, depth of the assembly tree)
+    /// and exits 0; warnings are printed but do not fail the check. A wrong one prints every
+    /// problem at once and exits 1. Codes like E0006 are explained in docs/diagnostics.md.
+    Check(CheckArgs),
+    /// Print the assembly tree (leaves are parts, inner nodes subproducts, edges the mates), or
+    /// with --hsm the state machines the steps compile to.
+    Graph(GraphArgs),
+    /// Explain the grasp and platform decisions of the pick steps (thesis sections 3.6, 3.7).
+    ///
+    /// For each P.R and P.I step (or only --step N): the task-constraint planes the step
+    /// derives (eq. 3.6), every grasp of the picked part ranked by P(C=1|u,t) with its closing
+    /// and approach terms (eq. 3.7-3.10), which of the top candidates have a valid robot
+    /// configuration at both the pick and the place or insert pose (whole-body IK, the part in
+    /// view of the head camera, manipulability at least --epsilon, no collision; eq. 3.1) and
+    /// why the others fail, and the platform locations chosen by Alg. 2 with their cost.
+    /// Exit codes: 0 every step has a grasp, 1 the program is wrong, 2 some step has none.
+    Grasps(GraspsArgs),
+    /// Grasp an object nobody described (thesis chapter 4): fuse views, synthesize, judge.
+    ///
+    /// The mesh (STL or OBJ, closed) is scaled so that its largest side is --size metres and
+    /// stood upright on the table; the built-in robot's head and hand depth cameras look at it
+    /// from --views views around it, the views are fused into a p-SDF (eq. 4.10-4.17), the
+    /// table is removed (RANSAC), a pinch is synthesized (section 4.6.3) and judged on the
+    /// object's true shape. Exit codes: 0 a grasp was found, 1 bad input, 2 no grasp found.
+    GraspUnknown(GraspUnknownArgs),
+    /// Dry-run every step against the robot model: is the program feasible?
+    ///
+    /// Each step's state machine runs against the dry-run robot (every motion exact, every
+    /// detection true). Per step it prints feasible or the failing state path with its reason,
+    /// the chosen grasp and its P(C), the platform locations and the estimated time.
+    /// Exit codes: 0 every step is feasible, 1 the program is wrong, 2 a step is not.
+    Plan(PlanArgs),
+    /// Execute a program on the simulated robot.
+    ///
+    /// The simulated robot has odometry and actuation error, noisy detections, a gripper that
+    /// closes only on what is between its fingers and inserts that jam off the chamfer; the
+    /// skills recover where the thesis implies. A progress line shows the state running; the
+    /// end prints the total simulated time, the platform traverse, every step's time and where
+    /// every part is. The same seed gives the same run. Ctrl-C stops the robot and writes the
+    /// trace so far. Exit codes: 0 done, 1 the program is wrong, 2 a step failed, 130 stopped.
+    Run(RunArgs),
+    /// Load, inspect and benchmark a robot description.
+    Robot {
+        #[command(subcommand)]
+        command: RobotCommand,
+    },
+    /// Reproduce one of the thesis's experiments on the simulated robot.
+    Experiment {
+        #[command(subcommand)]
+        command: ExperimentCommand,
+    },
+    /// Print a shell completion script, e.g. `skillasm completions bash > ~/.local/share/bash-completion/completions/skillasm`.
+    Completions(CompletionsArgs),
+    /// Print a man page in roff: `skillasm man | man -l -`, or `skillasm man run` for one command's page.
+    Man(ManArgs),
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ColorArg {
+    Auto,
+    Always,
+    Never,
+}
+
+#[derive(clap::Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for.
+    pub shell: clap_complete::Shell,
+}
+
+#[derive(clap::Args)]
+pub struct ManArgs {
+    /// The command whose page to print (`run`, `robot reach`); the whole tool's when left out.
+    pub command: Vec<String>,
+}
+
+#[derive(Subcommand)]
+pub enum ExperimentCommand {
+    /// Closed-loop grasping of light paper rolls (thesis section 5.5.3, fig. 5.15).
+    ///
+    /// Three methods (closed loop with uncertainty; open loop with the same uncertainty-aware
+    /// pre-touch computed once at the pre-grasp; open loop from a random approach direction)
+    /// times three roll diameters (2, 4 and 6 cm) times --trials, each a whole `P.T` run of
+    /// the built-in robot from 1.5 m before the table, the roll at a random place. A trial
+    /// succeeds when the roll was lifted 10 cm and stands upright on the table again. Prints
+    /// the success table and writes every trial to --csv and the bar chart to --svg. The same
+    /// seed gives the same trials on any number of threads.
+    ClosedLoop(ClosedLoopArgs),
+}
+
+#[derive(Subcommand)]
+pub enum RobotCommand {
+    /// Load a robot and print its whole-body chain, gripper and cameras, and every problem.
+    ///
+    /// The description is a sidecar YAML naming a URDF (see robots/default/robot.yaml).
+    /// Exits 0 when the robot loads (warnings allowed), 1 otherwise.
+    Check(RobotCheckArgs),
+    /// Benchmark IK on random reachable targets and print success rate and solve times.
+    ///
+    /// Arm only: targets are the tip poses of random arm configurations, the base frozen,
+    /// each solved from the arm's mid-range configuration. Whole body: random tip poses in
+    /// front of the robot, base and arm moving. Tolerance 1e-5 m and 1e-4 rad.
+    Ik(IkArgs),
+    /// Compute the arm's capability map (thesis section 3.9.2) and print where it reaches best.
+    ///
+    /// The space around the robot, 2 m x 2 m x 2.6 m as in thesis fig. 3.29 (x and y within 1 m
+    /// of the base, z from the floor up to 2.6 m), is cut into cubic voxels with a sphere
+    /// inscribed in each. Poses are spread evenly over every sphere (a Fibonacci lattice), the
+    /// tool's approach axis pointing at the centre. Each pose gets arm-only IK, the base
+    /// frozen; it is reachable when IK converges and the robot is free of self-collisions and,
+    /// with --world, of the world's table and obstacles. A voxel's reachability index is
+    /// reachable / total poses (eq. 3.13). Voxels beyond the arm's reach count as 0 without
+    /// IK. The summary names the best voxel; --csv writes every voxel, --svg a top view of the
+    /// layer at --height. The same seed gives the same map on any number of threads.
+    Reach(ReachArgs),
+}
+
+#[derive(clap::Args)]
+pub struct ReachArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    /// A world file: its table and obstacles are collision objects (its parts are left
+    /// out), and the robot stands at the world's start pose.
+    #[arg(long)]
+    pub world: Option<PathBuf>,
+    /// Edge of a voxel, in metres (the spheres' diameter).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub voxel: f64,
+    /// Poses per sphere.
+    #[arg(long, default_value_t = 200)]
+    pub poses: usize,
+    /// Seed of the IK restarts; the same seed gives the same map.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// IK attempts per pose (the first from the voxel's latest solution, then restarts).
+    #[arg(long, default_value_t = skillasm::reach::DEFAULT_IK_ATTEMPTS)]
+    pub attempts: usize,
+    /// Height of the layer --svg draws, in metres (thesis fig. 3.31 shows 0.75 m).
+    #[arg(long, default_value_t = 0.75, allow_negative_numbers = true)]
+    pub height: f64,
+    /// Write every voxel (centre, reachable and total poses, index) as CSV to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Draw the layer at --height as SVG to this file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct RobotArgs {
+    /// The robot description (sidecar YAML); the built-in robot when left out.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// A folder in which `package://NAME/...` paths are looked for as NAME/...; repeatable.
+    #[arg(long = "package-path")]
+    pub package_paths: Vec<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum CheckFormat {
+    Text,
+    Json,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum GraphFormat {
+    Dot,
+    Text,
+}
+
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// The `.asm` program.
+    pub file: PathBuf,
+    /// `text` for people, `json` for editors and CI (an array of diagnostics on stdout).
+    #[arg(long, value_enum, default_value_t = CheckFormat::Text)]
+    pub format: CheckFormat,
+}
+
+#[derive(clap::Args)]
+pub struct GraphArgs {
+    /// The `.asm` program.
+    pub file: PathBuf,
+    /// `dot` for Graphviz (`skillasm graph p.asm | dot -Tsvg > tree.svg`), `text` for an outline.
+    #[arg(long, value_enum, default_value_t = GraphFormat::Dot)]
+    pub format: GraphFormat,
+    /// Draw the state machines the steps compile to instead (thesis figures 3.10-3.15):
+    /// one per step, sub-machines nested, recovery transitions dashed with their limits.
+    #[arg(long)]
+    pub hsm: bool,
+}
+
+#[derive(clap::Args)]
+pub struct GraspsArgs {
+    /// The `.asm` program.
+    pub file: PathBuf,
+    /// Only this step (numbered from 1 in program order).
+    #[arg(long)]
+    pub step: Option<usize>,
+    /// n of Alg. 2: configurations drawn per platform search.
+    #[arg(long, default_value_t = skillasm::placement::PlacementOptions::default().samples)]
+    pub samples: usize,
+    /// The least manipulability sqrt(det(J J^T)) of the arm (epsilon of eq. 3.1).
+    #[arg(long, default_value_t = skillasm::placement::PlacementOptions::default().min_manipulability)]
+    pub epsilon: f64,
+    /// How many ranked candidates to check at least (checking goes on until one works).
+    #[arg(long, default_value_t = skillasm::placement::PlacementOptions::default().report_top)]
+    pub top: usize,
+    /// Seed of the IK restarts; the same seed gives the same decisions.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+#[derive(clap::Args)]
+pub struct GraspUnknownArgs {
+    /// The object's mesh (STL or OBJ), in any unit: it is scaled to --size.
+    #[arg(long)]
+    pub object: PathBuf,
+    /// The object's largest side after scaling, in metres.
+    #[arg(long, default_value_t = 0.12)]
+    pub size: f64,
+    /// How many views the cameras take, in turn, on a ring around the object.
+    #[arg(long, default_value_t = 8)]
+    pub views: usize,
+    /// Depth noise (standard deviation, metres) for every camera instead of its own.
+    #[arg(long)]
+    pub noise: Option<f64>,
+    /// The cameras to use, by name, comma-separated.
+    #[arg(long, default_value = "head,hand")]
+    pub sensors: String,
+    /// Seed of the camera noise and the search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print the chosen grasp as JSON (in the object's mesh frame, after scaling).
+    #[arg(long)]
+    pub json: bool,
+    /// Write an HTML page with slices of the fused model (mean and sigma) through the grasp.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// The `.asm` program.
+    pub file: PathBuf,
+    /// Move the base, then the arm (thesis section 3.9.1), instead of both together.
+    #[arg(long)]
+    pub sequential: bool,
+    /// Seed of the skills' sampling (IK restarts, planners).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The `.asm` program.
+    pub file: PathBuf,
+    /// Seed of the simulation and of the skills' sampling.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Move the base, then the arm (thesis section 3.9.1), instead of both together.
+    #[arg(long)]
+    pub sequential: bool,
+    /// Injected faults, e.g. `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`
+    /// (probabilities per grasp and per detection; heading drift in rad per sqrt(m)).
+    #[arg(long, default_value = "")]
+    pub faults: String,
+    /// Write the trace (JSON lines: every state entered and left, base path, parts).
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Write a one-page HTML report (pictures of every step, timeline, tables).
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct ClosedLoopArgs {
+    /// Trials per method and diameter.
+    #[arg(long, default_value_t = 100)]
+    pub trials: usize,
+    /// Seed of the roll places and of every run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The base's odometry error as SCALE,HEADING: the standard deviation of its
+    /// displacement scale error (drawn once per run) and of its heading's random walk, in
+    /// rad per sqrt(m). The default, 3% and 0.02 (about 1 degree over the 1.5 m drive to
+    /// the table), is a real omnidirectional base's; `run`'s own default is 0.01,0.005, with
+    /// which the open-loop methods lose far less.
+    #[arg(long, default_value = "0.03,0.02")]
+    pub odometry: String,
+    /// Where to write every trial (CSV: method, diameter, trial, seed, success, whether the roll
+    /// was knocked over, seconds, why it failed).
+    #[arg(long, default_value = "closed_loop.csv")]
+    pub csv: PathBuf,
+    /// Where to write the bar chart (SVG).
+    #[arg(long, default_value = "closed_loop.svg")]
+    pub svg: PathBuf,
+}
+
+#[derive(clap::Args)]
+pub struct RobotCheckArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+}
+
+#[derive(clap::Args)]
+pub struct IkArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    /// Number of targets per mode.
+    #[arg(long, default_value_t = 1000)]
+    pub samples: usize,
+    /// Seed of the random targets and restarts; the same seed gives the same targets.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Only the arm-only benchmark.
+    #[arg(long)]
+    pub arm_only: bool,
+    /// Time budget per target, in milliseconds.
+    #[arg(long, default_value_t = 5.0)]
+    pub budget_ms: f64,
+}

@@ -1,0 +1,125 @@
+//! `skillasm grasp-unknown`: an object nobody described, seen by the built-in robot's depth
+//! cameras, fused, grasped and judged on its true shape (thesis chapter 4).
+
+use super::CliError;
+use super::args::GraspUnknownArgs;
+use super::outputs::{refuse_missing_folders, same_file};
+use skillasm::diag;
+use skillasm::geom::shape::Mesh;
+use skillasm::perception::{DepthCamera, objects};
+use skillasm::synthesis::oracle::Verdict;
+use skillasm::synthesis::unknown::{UnknownError, UnknownOptions, UnknownReport, grasp_json};
+use std::process::ExitCode;
+
+pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
+    let GraspUnknownArgs { object, size, views, noise, sensors, seed, json, report } = args;
+    if let Some(out) = report {
+        if same_file(out, object) {
+            return Err(CliError::input(format!("`--report {}` would write over the object's mesh", out.display())));
+        }
+        refuse_missing_folders(&[("--report", out)]).map_err(CliError::input)?;
+    }
+    if !(size.is_finite() && *size > 0.0) {
+        return Err(CliError::input(format!("`--size {size}` must be a positive number of metres")));
+    }
+    if *views == 0 {
+        return Err(CliError::input("`--views` must be at least 1"));
+    }
+    if let Some(n) = noise
+        && !(n.is_finite() && *n >= 0.0)
+    {
+        return Err(CliError::input(format!("`--noise {n}` must be 0 or more metres")));
+    }
+    let name = object.display().to_string();
+    let mesh = read_object(object, &name, *size)?;
+    let cameras = cameras(sensors)?;
+    let options =
+        UnknownOptions { views: *views, noise_m: *noise, seed: *seed, ..UnknownOptions::with_sensors(cameras) };
+    let found = match skillasm::synthesis::unknown::grasp_unknown(&mesh, &options) {
+        Ok(found) => found,
+        Err(e @ UnknownError::Grid(_)) => {
+            return Err(CliError::input(e.to_string())
+                .help("`--size` sets the object's largest side in metres; try a smaller one"));
+        }
+        Err(e) => return Err(CliError::failed(e.to_string())),
+    };
+    if let Some(out) = report {
+        let page = skillasm::synthesis::page::render(&found, &name);
+        std::fs::write(out, page).map_err(|e| {
+            CliError::input(format!("cannot write the report `{}`: {}", out.display(), diag::io_reason(&e)))
+        })?;
+    }
+    if *json {
+        println!("{}", serde_json::to_string_pretty(&grasp_json(&found)).unwrap_or_default());
+    } else {
+        print_found(&found, args);
+    }
+    // The grasp came out but fails on the object's true shape: the run failed.
+    if let Verdict::Failure(f) = &found.evaluation.verdict {
+        return Err(CliError::failed(format!("the synthesized grasp fails on the true shape: {f}")));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The object's mesh, welded, closed, outward and stood upright at `size` metres.
+fn read_object(object: &std::path::Path, name: &str, size: f64) -> Result<Mesh, CliError> {
+    let mesh = skillasm::mesh::read_mesh(object)
+        .map(|m| objects::welded(&m))
+        .map_err(|e| CliError::input(format!("cannot read the object `{name}`: {e}")))?;
+    objects::check_closed(&mesh).map_err(|problem| {
+        CliError::input(format!("the object `{name}` cannot be grasped as a solid: {problem}"))
+            .help("the simulated cameras and the oracle need a closed, consistently oriented mesh")
+    })?;
+    objects::upright_scaled(&objects::outward(mesh), size)
+        .map_err(|problem| CliError::input(format!("cannot scale the object `{name}`: {problem}")))
+}
+
+/// The built-in robot's cameras `--sensors` names, each once.
+fn cameras(sensors: &str) -> Result<Vec<(String, DepthCamera)>, CliError> {
+    let mut sources = diag::SourceMap::new();
+    let (Some(robot), _) = skillasm::robot::load_builtin(&mut sources) else {
+        return Err(CliError::input("the built-in robot does not load"));
+    };
+    let mut cameras: Vec<(String, DepthCamera)> = Vec::new();
+    for wanted in sensors.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        if cameras.iter().any(|(name, _)| name == wanted) {
+            return Err(CliError::input(format!("`--sensors {sensors}` names `{wanted}` twice")));
+        }
+        let Some(camera) = robot.cameras.iter().find(|c| c.name == wanted) else {
+            let known: Vec<&str> = robot.cameras.iter().map(|c| c.name.as_str()).collect();
+            return Err(CliError::input(format!("the robot has no camera `{wanted}`; it has {}", known.join(", "))));
+        };
+        cameras.push((camera.name.clone(), DepthCamera::of(camera)));
+    }
+    if cameras.is_empty() {
+        return Err(CliError::input("`--sensors` names no camera"));
+    }
+    Ok(cameras)
+}
+
+fn print_found(found: &UnknownReport, args: &GraspUnknownArgs) {
+    let (b, e) = (&found.synthesis.best, &found.evaluation);
+    println!("`{}` scaled to {} m, seen in {} views ({})", args.object.display(), args.size, args.views, args.sensors);
+    println!(
+        "  p-SDF: {} of {} voxels observed at {} mm",
+        found.model.observed(),
+        found.model.dims.iter().product::<usize>(),
+        found.model.voxel_m * 1e3
+    );
+    let h = found.object_box.half_extents * 2.0;
+    println!("  object box (table removed): {:.3} x {:.3} x {:.3} m", h.x, h.y, h.z);
+    let stages = &found.synthesis.stages;
+    println!(
+        "  grasp: P(S) = {:.3} after {} candidates (coarse {:.3}, fine {:.3}, annealing {:.3}, posture {:.3}), width {:.3} m",
+        b.probability, found.synthesis.evaluated, stages[0], stages[1], stages[2], stages[3], b.width_m
+    );
+    println!(
+        "  oracle on the true shape: {} (slid {:.1} mm, turned {:.1} deg)",
+        e.verdict,
+        e.displacement_m * 1e3,
+        e.rotation_rad.to_degrees()
+    );
+    if let Some(out) = &args.report {
+        println!("report: {}", out.display());
+    }
+}

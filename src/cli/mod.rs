@@ -1,0 +1,176 @@
+//! The command line: one file per command, each a handler from its arguments to an exit
+//! code or a [`CliError`]. Only this module prints and picks exit codes: 0 ok, 1 the program
+//! or its inputs are wrong, 2 a run failed, 130 interrupted.
+
+// Standard output that may be closed early (`skillasm run ... | head`): a closed pipe ends the
+// process quietly, as for any command-line tool, instead of panicking in `println!`. Defined
+// before the command modules so that they print through these.
+macro_rules! print {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = write!(std::io::stdout(), $($arg)*) {
+            $crate::cli::stdout_failed(e);
+        }
+    }};
+}
+
+macro_rules! println {
+    () => { print!("\n") };
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($arg)*) {
+            $crate::cli::stdout_failed(e);
+        }
+    }};
+}
+
+pub mod args;
+mod check;
+mod experiment;
+mod grasp_unknown;
+mod grasps;
+mod man;
+mod outputs;
+mod plan;
+mod robot;
+mod run;
+
+use args::{Command, ExperimentCommand, RobotCommand};
+use skillasm::diag::{self, Diagnostic, SourceMap};
+use skillasm::pipeline::{Checked, Program};
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Runs one command.
+pub fn dispatch(command: Command) -> Result<ExitCode, CliError> {
+    match command {
+        Command::Check(args) => check::check(&args),
+        Command::Graph(args) => check::graph(&args),
+        Command::Grasps(args) => grasps::grasps(&args),
+        Command::GraspUnknown(args) => grasp_unknown::grasp_unknown(&args),
+        Command::Plan(args) => plan::plan(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Robot { command: RobotCommand::Check(args) } => robot::check(&args.robot),
+        Command::Robot { command: RobotCommand::Ik(args) } => robot::ik(&args),
+        Command::Robot { command: RobotCommand::Reach(args) } => robot::reach(&args),
+        Command::Experiment { command: ExperimentCommand::ClosedLoop(args) } => experiment::closed_loop(&args),
+        Command::Completions(args) => man::completions(&args),
+        Command::Man(args) => man::man(&args),
+    }
+}
+
+/// Why a command stopped: a message and help lines to print, or nothing more to print (the
+/// diagnostics are out already), and the exit code.
+#[derive(Debug)]
+pub struct CliError {
+    message: Option<String>,
+    help: Vec<String>,
+    code: u8,
+}
+
+impl CliError {
+    /// The user's input is wrong (exit 1).
+    pub fn input(message: impl Into<String>) -> CliError {
+        CliError { message: Some(message.into()), help: Vec::new(), code: 1 }
+    }
+
+    /// The run, search or write failed (exit 2).
+    pub fn failed(message: impl Into<String>) -> CliError {
+        CliError { message: Some(message.into()), help: Vec::new(), code: 2 }
+    }
+
+    /// The input is wrong and its diagnostics were printed (exit 1).
+    pub fn reported() -> CliError {
+        CliError { message: None, help: Vec::new(), code: 1 }
+    }
+
+    pub fn help(mut self, help: impl Into<String>) -> CliError {
+        self.help.push(help.into());
+        self
+    }
+
+    /// Prints the error (nothing for [`CliError::reported`]) and gives its exit code.
+    pub fn print(&self) -> ExitCode {
+        if let Some(message) = &self.message {
+            eprintln!("error: {message}");
+            for help in &self.help {
+                eprintln!("  = help: {help}");
+            }
+        }
+        ExitCode::from(self.code)
+    }
+}
+
+/// Ends the process when standard output cannot take more: silently (exit 141, as a shell
+/// reports SIGPIPE) when the reader went away, else with the reason.
+pub fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() != std::io::ErrorKind::BrokenPipe {
+        eprintln!("error: cannot write to standard output: {e}");
+    }
+    std::process::exit(if e.kind() == std::io::ErrorKind::BrokenPipe { 141 } else { 1 })
+}
+
+/// Prints diagnostics to standard error, a blank line after them.
+fn print_diagnostics(diagnostics: &[Diagnostic], sources: &SourceMap) {
+    if !diagnostics.is_empty() {
+        eprint!("{}", diag::render_text(diagnostics, sources));
+        eprintln!();
+    }
+}
+
+/// Prints a check's diagnostics and, when there are errors, a closing count.
+fn report(result: &Checked, file: &Path) {
+    print_diagnostics(&result.diagnostics, &result.sources);
+    let (errors, warnings) = diag::count(&result.diagnostics);
+    if errors > 0 {
+        let mut counts = plural(errors, "error");
+        if warnings > 0 {
+            counts.push_str(&format!(" and {}", plural(warnings, "warning")));
+        }
+        eprintln!("error: `{}` has {counts}", diag::display_name(file));
+    }
+}
+
+/// Checks a program for a command that goes on to work with it: its diagnostics printed,
+/// and the checked program with its robot, or [`CliError::reported`].
+fn load_program(file: &Path) -> Result<(Program, SourceMap), CliError> {
+    let result = skillasm::pipeline::check_file(file);
+    report(&result, file);
+    if result.has_errors() {
+        return Err(CliError::reported());
+    }
+    result.into_program().map_err(|unloaded| {
+        // The program checked, but the built-in robot it runs on did not load.
+        print_diagnostics(&unloaded.diagnostics, &unloaded.sources);
+        CliError::reported()
+    })
+}
+
+/// `1 step`, `6 steps`.
+fn plural(n: usize, noun: &str) -> String {
+    if n == 1 { format!("1 {noun}") } else { format!("{n} {noun}s") }
+}
+
+/// A progress bar on standard error with an indicatif `template` (`{bar:30}`, `{pos}`,
+/// `{len}`, `{msg}`...): a spinner without `len`. Hidden when standard error is no terminal.
+fn progress(len: Option<u64>, template: &str) -> indicatif::ProgressBar {
+    let bar = match len {
+        Some(len) => indicatif::ProgressBar::new(len),
+        None => indicatif::ProgressBar::new_spinner(),
+    };
+    // The templates are literals of this module; a bad one would fail every run of its command.
+    let style = indicatif::ProgressStyle::with_template(template).expect("a valid progress template");
+    bar.set_style(style.progress_chars("=> "));
+    bar
+}
+
+/// Sets how everything printed through `anstream` is coloured: `auto` colours a terminal
+/// unless `NO_COLOR` (or `CLICOLOR=0`) says otherwise; `always` and `never` are as said.
+pub fn set_color(choice: args::ColorArg) {
+    let choice = match choice {
+        args::ColorArg::Auto => anstream::ColorChoice::Auto,
+        args::ColorArg::Always => anstream::ColorChoice::Always,
+        args::ColorArg::Never => anstream::ColorChoice::Never,
+    };
+    choice.write_global();
+}

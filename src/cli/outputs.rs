@@ -1,0 +1,65 @@
+//! What protects the user's files: an output never goes over a file the command read (the
+//! program, parts, world, robot, URDF, meshes), over another output, or into a folder that
+//! does not exist; all checked before any work is done.
+
+use skillasm::diag::{self, SourceMap};
+use std::path::{Path, PathBuf};
+
+/// Whether two paths name one file: the same file on disk (through symlinks and hard links
+/// too) or, where one does not exist yet, the same absolute path.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    if let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+        use std::os::unix::fs::MetadataExt;
+        return (ma.dev(), ma.ino()) == (mb.dev(), mb.ino());
+    }
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
+    }
+}
+
+/// Refuses an output whose folder does not exist (before any work is done for it).
+pub fn refuse_missing_folders(outputs: &[(&str, &Path)]) -> Result<(), String> {
+    for &(flag, out) in outputs {
+        let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !folder.is_dir() {
+            return Err(format!("`{flag} {}`: the folder `{}` does not exist", out.display(), folder.display()));
+        }
+    }
+    Ok(())
+}
+
+/// Every file this process read: the text sources (program, parts, world, robot, URDF) and
+/// the meshes.
+pub fn files_read(sources: &SourceMap) -> Vec<PathBuf> {
+    sources.names().map(PathBuf::from).chain(skillasm::mesh::files_read()).collect()
+}
+
+/// Refuses outputs in a folder that does not exist, or that would write over one of `inputs`
+/// (the files this run read: see [`files_read`]) or over each other.
+pub fn refuse_overwrite(outputs: &[(&str, &Path)], inputs: &[PathBuf]) -> Result<(), String> {
+    refuse_missing_folders(outputs)?;
+    for &(flag, out) in outputs {
+        if let Some(input) = inputs.iter().find(|input| input.exists() && same_file(out, input)) {
+            return Err(format!(
+                "`{flag} {}` would write over `{}`, an input of this run",
+                out.display(),
+                diag::display_name(input)
+            ));
+        }
+    }
+    for (i, &(fa, a)) in outputs.iter().enumerate() {
+        for &(fb, b) in &outputs[i + 1..] {
+            if same_file(a, b) {
+                return Err(format!("`{fa}` and `{fb}` both name `{}`", a.display()));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The `(flag, path)` pairs of the outputs a user named, in order.
+pub fn named<'a>(outputs: &[(&'a str, Option<&'a Path>)]) -> Vec<(&'a str, &'a Path)> {
+    outputs.iter().filter_map(|&(flag, path)| Some((flag, path?))).collect()
+}

@@ -1,0 +1,105 @@
+//! `skillasm run`: the program on the simulated robot, with a progress line, Ctrl-C, the
+//! trace, the summary and the HTML report.
+
+use super::args::RunArgs;
+use super::outputs::{files_read, named, refuse_overwrite};
+use super::plan::{exec_options, run_error};
+use super::{CliError, load_program, progress};
+use skillasm::backend::sim::{Faults, SimOptions};
+use skillasm::diag;
+use skillasm::pipeline::{self, On};
+use skillasm::report::trace::{self, Event};
+use std::io::Write;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
+    let faults = Faults::parse(&args.faults).map_err(|e| {
+        CliError::input(format!("`--faults {}`: {e}", args.faults))
+            .help("for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`")
+    })?;
+    let (program, sources) = load_program(&args.file)?;
+    let (trace_path, report_path) = (args.trace.as_deref(), args.report.as_deref());
+    let outputs = named(&[("--trace", trace_path), ("--report", report_path)]);
+    let inputs: Vec<_> = files_read(&sources).into_iter().chain([args.file.clone()]).collect();
+    refuse_overwrite(&outputs, &inputs).map_err(|message| CliError::input(message).help("name another file"))?;
+    let sim = program.setup(On::Simulator(SimOptions { seed: args.seed, faults, ..SimOptions::default() }));
+    let sim = sim.map_err(run_error)?;
+    let mut trace_file = match trace_path.map(std::fs::File::create).transpose() {
+        Ok(file) => file.map(std::io::BufWriter::new),
+        Err(e) => {
+            let path = trace_path.map_or(String::new(), |t| t.display().to_string());
+            return Err(CliError::input(format!("cannot write the trace `{path}`: {}", diag::io_reason(&e))));
+        }
+    };
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+
+    let mode = if args.sequential { "sequential" } else { "coordinated" };
+    let options = exec_options(args.sequential, args.seed, mode, &args.faults);
+    let bar = progress(None, "{spinner} {msg}");
+    let steps = program.asm.steps.len();
+    let mut write_failed = None;
+    let result = pipeline::run(&program, sim, &options, &interrupt, &mut |event| {
+        if let Event::Enter { t_s, path } = event {
+            bar.set_message(format!("{}  ({t_s:.1} s)", state_line(path, steps)));
+            bar.tick();
+        }
+        if let Some(out) = trace_file.as_mut()
+            && let Err(e) = writeln!(out, "{}", trace::to_line(event))
+        {
+            write_failed.get_or_insert(e);
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(mut out) = trace_file
+        && let Err(e) = out.flush()
+    {
+        write_failed.get_or_insert(e);
+    }
+    let run = result.map_err(run_error)?;
+    match run.summary() {
+        Ok(summary) => print!("{}", summary.render_text()),
+        Err(e) => print!("(no summary: {e}); total {:.1} s\n", run.report.total_s),
+    }
+    if let Some(e) = write_failed {
+        return Err(CliError::failed(format!("cannot write the trace: {}", diag::io_reason(&e))));
+    }
+    if let Some(path) = report_path {
+        match run.html() {
+            Ok(html) => {
+                std::fs::write(path, html).map_err(|e| {
+                    CliError::failed(format!("cannot write the report `{}`: {}", path.display(), diag::io_reason(&e)))
+                })?;
+                println!("report: {}", path.display());
+            }
+            Err(e) => eprintln!("error: no report: {e}"),
+        }
+    }
+    if let Some(path) = trace_path {
+        println!("trace: {}", path.display());
+    }
+    if run.report.interrupted {
+        eprintln!("stopped: the robot was halted; the trace holds everything up to here");
+        return Ok(ExitCode::from(130));
+    }
+    match run.report.failure() {
+        None => Ok(ExitCode::SUCCESS),
+        Some(f) => Err(CliError::failed(format!("the run failed at {f}"))),
+    }
+}
+
+/// The progress line of a state entered: `step 3/9 P.I ... > PickObjectA > GraspObject`.
+fn state_line(path: &[String], steps: usize) -> String {
+    let (step, rest) = path.split_first().map_or(("", &[][..]), |(s, r)| (s.as_str(), r));
+    let number = step.split_whitespace().nth(1).unwrap_or("?");
+    let label = step.splitn(3, ' ').nth(2).unwrap_or(step);
+    let mut line = format!("step {number}/{steps} {label}");
+    for state in rest {
+        line.push_str(" > ");
+        line.push_str(state);
+    }
+    line
+}

@@ -1,0 +1,91 @@
+//! The back half of the pipeline: a checked program run on the dry-run or the simulated robot,
+//! every trace event collected, the run's report, and the summary and HTML page computed from
+//! the events alone (as `report` computes them from a trace file).
+
+use crate::assembly::Assembly;
+use crate::backend::sim::{SimOptions, SimRobot};
+use crate::exec::{self, ExecError, ExecOptions, RunReport};
+use crate::report::trace::Event;
+use crate::report::{html, summary::Summary};
+use crate::robot::Robot;
+use std::sync::atomic::AtomicBool;
+
+/// A program that checked clean, with the robot it names and the text of every step (how
+/// traces name steps).
+#[derive(Clone, Debug)]
+pub struct Program {
+    pub asm: Assembly,
+    pub robot: Robot,
+    pub texts: Vec<String>,
+}
+
+/// The robot a program runs on.
+#[derive(Clone, Debug)]
+pub enum On {
+    /// Every motion exact, every detection true: is the program feasible?
+    DryRun,
+    /// The simulated robot, with its noise, faults and seed.
+    Simulator(SimOptions),
+}
+
+/// A finished (or interrupted) run: its report, every event in order, and the robot, whose
+/// ground truth tests and experiments judge by.
+pub struct Run {
+    pub report: RunReport,
+    pub events: Vec<Event>,
+    pub robot: SimRobot,
+}
+
+impl Run {
+    /// The summary of the run's events (what `run` prints), or why the events give none.
+    pub fn summary(&self) -> Result<Summary, String> {
+        Summary::from_events(&self.events)
+    }
+
+    /// The one-page HTML report of the run's events.
+    pub fn html(&self) -> Result<String, String> {
+        self.summary().map(|summary| html::render_html(&self.events, &summary))
+    }
+}
+
+/// Why a program could not run at all (a step that fails is a [`RunReport`] outcome, not this).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("cannot set up the dry run: {0}")]
+    DryRun(String),
+    #[error("cannot set up the simulation: {0}")]
+    Simulator(String),
+    #[error(transparent)]
+    Exec(#[from] ExecError),
+}
+
+impl Program {
+    /// The robot `on` names, set up for this program: the world's bodies where the world file
+    /// puts them, the arm at its start ([`exec::arm_start`]). Refused when the robot starts in
+    /// collision or the world has no collision model.
+    pub fn setup(&self, on: On) -> Result<SimRobot, RunError> {
+        let arm = exec::arm_start(&self.robot);
+        match on {
+            On::DryRun => SimRobot::dry(&self.robot, &self.asm, &arm).map_err(RunError::DryRun),
+            On::Simulator(options) => SimRobot::new(&self.robot, &self.asm, &arm, options).map_err(RunError::Simulator),
+        }
+    }
+}
+
+/// Runs `program` on `robot` (from [`Program::setup`]); every event goes to `listen` as it
+/// happens and into [`Run::events`]. `interrupt` stops the robot between states (Ctrl-C).
+pub fn run(
+    program: &Program,
+    mut robot: SimRobot,
+    options: &ExecOptions,
+    interrupt: &AtomicBool,
+    listen: &mut dyn FnMut(&Event),
+) -> Result<Run, RunError> {
+    let Program { asm, robot: model, texts } = program;
+    let mut events = Vec::new();
+    let report = exec::execute(model, asm, texts, &mut robot, options, interrupt, &mut |event| {
+        listen(event);
+        events.push(event.clone());
+    })?;
+    Ok(Run { report, events, robot })
+}
