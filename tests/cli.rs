@@ -656,3 +656,50 @@ fn a_roll_the_head_camera_cannot_see_ends_the_tracked_pick_cleanly() {
         "{stderr}"
     );
 }
+
+#[test]
+fn completions_and_man_pages_come_from_the_same_definition_as_help() {
+    let bash = skillasm(&["completions", "bash"]);
+    assert_eq!(bash.status.code(), Some(0), "{}", text(&bash.stderr));
+    let script = text(&bash.stdout);
+    for word in ["skillasm", "grasp-unknown", "--sequential", "closed-loop"] {
+        assert!(script.contains(word), "the bash completion lacks `{word}`");
+    }
+    for shell in ["zsh", "fish", "elvish", "powershell"] {
+        let out = skillasm(&["completions", shell]);
+        assert_eq!(out.status.code(), Some(0), "{shell}: {}", text(&out.stderr));
+        assert!(text(&out.stdout).contains("grasp-unknown"), "{shell}");
+    }
+    let unknown = skillasm(&["completions", "tcsh"]);
+    assert_eq!(unknown.status.code(), Some(1));
+    assert!(text(&unknown.stderr).contains("possible values"), "{}", text(&unknown.stderr));
+
+    let page = skillasm(&["man"]);
+    assert_eq!(page.status.code(), Some(0), "{}", text(&page.stderr));
+    let roff = text(&page.stdout);
+    assert!(roff.starts_with(".ie") || roff.contains(".TH skillasm"), "{roff}");
+    assert!(roff.contains("grasp\\-unknown"), "the page lists the commands: {roff}");
+    let reach = text(&skillasm(&["man", "robot", "reach"]).stdout);
+    assert!(reach.contains(".TH skillasm-robot-reach 1  \"skillasm-robot-reach 0.1.0\""), "{reach}");
+    assert!(reach.contains("\\-\\-voxel"), "{reach}");
+    let wrong = skillasm(&["man", "robot", "fly"]);
+    assert_eq!(wrong.status.code(), Some(1));
+    assert!(text(&wrong.stderr).contains("`skillasm robot` has no command `fly`"), "{}", text(&wrong.stderr));
+    assert!(text(&wrong.stderr).contains("check, ik, reach"), "{}", text(&wrong.stderr));
+}
+
+#[test]
+fn color_is_a_choice_of_three_and_a_bad_one_is_a_usage_error() {
+    let bad = skillasm(&["--color", "sometimes", "check", "programs/radio.asm"]);
+    assert_eq!(bad.status.code(), Some(1));
+    let stderr = text(&bad.stderr);
+    for value in ["auto", "always", "never"] {
+        assert!(stderr.contains(value), "{stderr}");
+    }
+    // Never: the same bytes as a pipe gets under auto (no terminal here).
+    let never = skillasm(&["check", "tests/data/check/err/d01_duplicate_part.asm", "--color", "never"]);
+    let auto = skillasm(&["check", "tests/data/check/err/d01_duplicate_part.asm"]);
+    assert_eq!(never.status.code(), Some(1));
+    assert_eq!(text(&never.stderr), text(&auto.stderr));
+    assert!(!text(&never.stderr).contains('\u{1b}'), "no escape codes without colour");
+}

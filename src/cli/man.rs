@@ -26,12 +26,12 @@ pub fn man(args: &ManArgs) -> Result<ExitCode, CliError> {
                 .help(format!("its commands are {}", known.join(", "))));
         };
         name.push(wanted.clone());
-        command = sub;
+        command = sub.version(env!("CARGO_PKG_VERSION"));
     }
-    // A subcommand's page is titled as man names them: `skillasm-robot-reach(1)`.
+    // A subcommand's page is named as man names them: `skillasm-robot-reach(1)`.
+    let command = command.name(name.join("-"));
     let mut page = Vec::new();
     clap_mangen::Man::new(command)
-        .title(name.join("-"))
         .render(&mut page)
         .map_err(|e| CliError::failed(format!("cannot render the man page: {e}")))?;
     print!("{}", String::from_utf8_lossy(&page));
