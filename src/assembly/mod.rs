@@ -18,9 +18,11 @@ pub mod tasks;
 pub use build::build;
 pub use check::check;
 pub use dot::{to_dot, to_text};
+// An object's declared kind is part of what the tree answers, so the stages after checking
+// read it here instead of reaching into the syntax tree.
+pub use crate::dsl::ast::ObjectKind;
 
 use crate::diag::Span;
-use crate::dsl::ast::ObjectKind;
 use crate::geom::{Dir3, Iso3, Pt3};
 use crate::parts::{FeatureId, PartType, PartTypeId, PlaneId, World};
 use petgraph::graph::{DiGraph, NodeIndex};

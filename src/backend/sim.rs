@@ -285,7 +285,7 @@ impl SimRobot {
                     name: o.name.clone(),
                     shape: truth.shape.clone(),
                     world_from_object: pose,
-                    light: o.kind == crate::dsl::ast::ObjectKind::Cylinder,
+                    light: o.kind == crate::assembly::ObjectKind::Cylinder,
                     tipped: false,
                     pushed_m: 0.0,
                     pushed_now: false,
