@@ -1202,3 +1202,81 @@ mod made_up {
         assert_eq!(broken.iter().map(Written::text).collect::<Vec<_>>(), ["a::b", "crate::c::d"]);
     }
 }
+
+// The CLI stays thin: `main.rs` a screen long, every command handler short enough to read at
+// once (issue 15); the work is in the library.
+
+const MAIN_MAX_LINES: usize = 150;
+const CLI_FN_MAX_LINES: usize = 80;
+
+/// Every `fn` with a body in `text`: its name, first line and number of lines (signature to
+/// closing brace), by the braces of the token stream (strings and comments hold none).
+fn function_lengths(text: &str) -> Vec<(String, usize, usize)> {
+    let toks = tokens(text);
+    let mut out = Vec::new();
+    for (i, t) in toks.iter().enumerate() {
+        if t.text != "fn" || !toks.get(i + 1).is_some_and(|n| is_ident(&n.text)) {
+            continue;
+        }
+        // The body opens at the first `{` before any `;` (a declaration without body).
+        let Some(open) = toks[i..].iter().position(|t| t.text == "{" || t.text == ";").map(|k| i + k) else {
+            continue;
+        };
+        if toks[open].text == ";" {
+            continue;
+        }
+        let mut depth = 0usize;
+        for close in &toks[open..] {
+            match close.text.as_str() {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                _ => {}
+            }
+            if depth == 0 {
+                out.push((toks[i + 1].text.clone(), t.line, close.line + 1 - t.line));
+                break;
+            }
+        }
+    }
+    out
+}
+
+fn check_cli_size(main: &Source, cli: &[Source]) -> Vec<String> {
+    let mut problems = Vec::new();
+    let lines = main.text.lines().count();
+    if lines >= MAIN_MAX_LINES {
+        problems
+            .push(format!("{}: {lines} lines; keep it under {MAIN_MAX_LINES} (commands go in src/cli/)", main.path));
+    }
+    for file in cli {
+        for (name, line, length) in function_lengths(&file.text) {
+            if length > CLI_FN_MAX_LINES {
+                problems.push(format!(
+                    "{}:{line}: `fn {name}` is {length} lines; split it under {CLI_FN_MAX_LINES}, or move the work into the library",
+                    file.path
+                ));
+            }
+        }
+    }
+    problems
+}
+
+#[test]
+fn main_is_a_screen_long_and_cli_functions_are_short() {
+    assert_tidy("CLI size", check_cli_size(&read("src/main.rs"), &files_under("src/cli", "rs")));
+}
+
+#[test]
+fn a_long_cli_function_or_main_is_found() {
+    let long_body = "    let x = 1;\n".repeat(CLI_FN_MAX_LINES);
+    let file = source("src/cli/x.rs", &format!("//! x\nfn short() {{ }}\n\npub fn long() {{\n{long_body}}}\n"));
+    let main = source("src/main.rs", &"//! m\n".repeat(MAIN_MAX_LINES));
+    let problems = check_cli_size(&main, &[file]);
+    assert_eq!(problems.len(), 2, "{problems:?}");
+    assert!(problems[0].starts_with("src/main.rs: 150 lines"), "{problems:?}");
+    assert!(problems[1].starts_with("src/cli/x.rs:4: `fn long` is 82 lines"), "{problems:?}");
+    // Braces in strings and comments do not count, nor do bodiless declarations.
+    let tricky = source("src/cli/y.rs", "//! y\ntrait T { fn f(&self); }\nfn g() { let s = \"}}}{\"; // }\n}\n");
+    assert_eq!(function_lengths(&tricky.text), vec![("g".to_string(), 3, 2)]);
+    assert!(check_cli_size(&source("src/main.rs", "//! m\n"), &[tricky]).is_empty());
+}
