@@ -2,22 +2,23 @@
 //! trace of every state entered and left, the base's path and where the parts are after every
 //! step. `plan` runs it on the dry-run robot, `run` on the simulated one.
 
-use crate::assembly::tasks::replay;
+use crate::assembly::tasks::{ReplayError, replay};
 use crate::assembly::{Assembly, PartId, StepOp};
 use crate::backend::Robot as Backend;
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Vec3};
 use crate::kinematics::Solver;
+use crate::placement::PlacementError;
 use crate::placement::PlacementOptions;
 use crate::placement::platform::PlatformPlan;
 use crate::placement::sample::Sampler;
-use crate::planning::MotionLimits;
+use crate::planning::{BadLimit, MotionLimits};
 use crate::report::trace::{self, Event, PartState, Rect, StepInfo};
 use crate::robot::Robot;
 use crate::skills::hsm::{self, Failure, FailureKind};
 use crate::skills::tracked::{TrackedContext, Tracking};
 use crate::skills::unknown::UnknownContext;
-use crate::skills::{Belief, Chosen, Context, Coordination, Env, StepContext, StepRunner, compile};
+use crate::skills::{Belief, BeliefError, Chosen, Context, Coordination, Env, StepContext, StepRunner, compile};
 use crate::synthesis::PreTouch;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -95,9 +96,24 @@ pub enum ExecError {
     #[error(transparent)]
     Compile(#[from] crate::skills::compile::CompileError),
     #[error("cannot replay the steps: {0}")]
-    Replay(String),
+    Replay(#[from] ReplayError),
     #[error("cannot set up the run: {0}")]
-    Setup(String),
+    Placement(#[from] PlacementError),
+    #[error("cannot set up the run: {0}")]
+    Belief(#[from] BeliefError),
+    #[error("cannot set up the run: {0}")]
+    Limits(BadLimit),
+    #[error(
+        "cannot set up the run: the robot starts in collision ({a} touches {b}): move its start (`robot: {{ at: ... }}`) in {world}"
+    )]
+    StartsInCollision { a: String, b: String, world: String },
+}
+
+// `BadLimit` has a message but is no `std::error::Error`, so it cannot be a `#[from]` source.
+impl From<BadLimit> for ExecError {
+    fn from(e: BadLimit) -> ExecError {
+        ExecError::Limits(e)
+    }
 }
 
 /// Runs every step of `asm` (whose step texts are `texts`) on `robot`; `sink` hears every
@@ -112,10 +128,10 @@ pub fn execute(
     sink: &mut dyn FnMut(&Event),
 ) -> Result<RunReport, ExecError> {
     let machines = compile(asm)?;
-    let tasks = replay(asm).map_err(|e| ExecError::Replay(e.to_string()))?;
-    let sampler = Sampler::new(model, &options.placement).map_err(|e| ExecError::Setup(e.to_string()))?;
-    let belief = Belief::new(model, asm).map_err(ExecError::Setup)?;
-    let limits = MotionLimits::of(model, 1.0).map_err(|e| ExecError::Setup(e.to_string()))?;
+    let tasks = replay(asm)?;
+    let sampler = Sampler::new(model, &options.placement)?;
+    let belief = Belief::new(model, asm)?;
+    let limits = MotionLimits::of(model, 1.0)?;
     let arm_camera = (0..model.cameras.len())
         .find(|&i| model.chain.attachment(model, model.cameras[i].link).is_some_and(|a| a.after > 3));
     let mut env = Env {
@@ -138,10 +154,8 @@ pub fn execute(
     let mut checker = env.belief.scene.checker(model);
     if let Some(contact) = checker.first_contact(&values) {
         let (a, b) = checker.describe(&contact);
-        let world = asm.world_name.as_deref().unwrap_or("the world file");
-        return Err(ExecError::Setup(format!(
-            "the robot starts in collision ({a} touches {b}): move its start (`robot: {{ at: ... }}`) in {world}"
-        )));
+        let world = asm.world_name.as_deref().unwrap_or("the world file").to_string();
+        return Err(ExecError::StartsInCollision { a, b, world });
     }
     sink(&start_event(model, asm, texts, options));
     sink(&parts_event(&env, None));

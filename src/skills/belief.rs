@@ -6,8 +6,53 @@
 use crate::assembly::tasks::{StepTask, node_shape};
 use crate::assembly::{Assembly, NodeId, StepOp, TreeNode};
 use crate::geom::Iso3;
-use crate::planning::{self, ObjectId, ObjectKind, Scene};
+use crate::planning::{self, ObjectId, ObjectKind, Scene, SceneError};
 use crate::robot::Robot;
+
+/// Why the world file gives no belief to start a run from (a program that checked has one).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BeliefError {
+    #[error("the program has no world file")]
+    NoWorld,
+    #[error("`{part}` has no type")]
+    Untyped { part: String },
+    #[error("`{part}` is not placed")]
+    Unplaced { part: String },
+    #[error("`{part}` rests on no plane")]
+    NoRestingPlane { part: String },
+    #[error("{0}")]
+    Scene(SceneError),
+}
+
+/// Why Merge assembly parts cannot make the new node's object.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MergeError {
+    #[error("the base node has no believed pose")]
+    NoBasePose,
+    #[error("the new node has no shape")]
+    Unshaped,
+    #[error("{0}")]
+    Scene(SceneError),
+}
+
+/// Why a step cannot be brought up to date with the belief.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TaskError {
+    #[error("no world")]
+    NoWorld,
+    #[error("`{node}` has no believed pose")]
+    Unlocated { node: String },
+    #[error("cannot compute where the node comes to rest")]
+    NoRestingPose,
+    #[error("unknown step")]
+    UnknownStep,
+    #[error("not an insert")]
+    NotAnInsert,
+    #[error("no mate")]
+    NoMate,
+    #[error("no base feature")]
+    NoBaseFeature,
+}
 
 #[derive(Clone)]
 pub struct Belief {
@@ -23,26 +68,27 @@ pub struct Belief {
 
 impl Belief {
     /// The world file's scene: every part on the table where the file puts it.
-    pub fn new(model: &Robot, asm: &Assembly) -> Result<Belief, String> {
-        let world = asm.world.as_ref().ok_or("the program has no world file")?;
-        let (mut scene, table) = planning::fixtures_scene(model, world).map_err(|e| e.to_string())?;
+    pub fn new(model: &Robot, asm: &Assembly) -> Result<Belief, BeliefError> {
+        let world = asm.world.as_ref().ok_or(BeliefError::NoWorld)?;
+        let (mut scene, table) = planning::fixtures_scene(model, world).map_err(BeliefError::Scene)?;
         let n = asm.tree.node_count();
         let mut objects = vec![None; n];
         let mut poses = vec![None; n];
         for part in &asm.parts {
+            let named = || part.name.clone();
             let ty =
-                part.type_id.map(|t| &asm.types[t.0 as usize]).ok_or_else(|| format!("`{}` has no type", part.name))?;
+                part.type_id.map(|t| &asm.types[t.0 as usize]).ok_or_else(|| BeliefError::Untyped { part: named() })?;
             let placement = world
                 .parts
                 .iter()
                 .find(|w| w.name == part.name)
-                .ok_or_else(|| format!("`{}` is not placed", part.name))?;
-            let plane = ty.plane_id(&placement.rest).ok_or_else(|| format!("`{}` rests on no plane", part.name))?;
+                .ok_or_else(|| BeliefError::Unplaced { part: named() })?;
+            let plane = ty.plane_id(&placement.rest).ok_or_else(|| BeliefError::NoRestingPlane { part: named() })?;
             let pose =
                 crate::parts::world::resting_pose(&ty.shape, &ty.plane(plane).normal, &placement.pose, &world.table);
             let id = scene
                 .add(&part.name, ObjectKind::Part, &ty.shape, planning::lifted(pose))
-                .map_err(|e| e.to_string())?;
+                .map_err(BeliefError::Scene)?;
             objects[part.leaf.0.index()] = Some(id);
             poses[part.leaf.0.index()] = Some(pose);
         }
@@ -97,16 +143,16 @@ impl Belief {
 
     /// Merge assembly parts: after the insert of step `result`'s `P.I`, the base node's
     /// object becomes the new node's, its shape the union of both.
-    pub fn merge(&mut self, asm: &Assembly, result: NodeId, base: NodeId) -> Result<(), String> {
-        let pose = self.pose(base).ok_or("the base node has no believed pose")?;
+    pub fn merge(&mut self, asm: &Assembly, result: NodeId, base: NodeId) -> Result<(), MergeError> {
+        let pose = self.pose(base).ok_or(MergeError::NoBasePose)?;
         if let Some(id) = self.objects[base.0.index()].take() {
             self.scene.remove(id);
         }
-        let shape = node_shape(asm, result).ok_or("the new node has no shape")?;
+        let shape = node_shape(asm, result).ok_or(MergeError::Unshaped)?;
         let id = self
             .scene
             .add(asm.node_name(result), ObjectKind::Part, &shape, planning::lifted(pose))
-            .map_err(|e| e.to_string())?;
+            .map_err(MergeError::Scene)?;
         self.objects[result.0.index()] = Some(id);
         self.poses[result.0.index()] = Some(pose);
         Ok(())
@@ -114,12 +160,13 @@ impl Belief {
 
     /// The step as it stands now: `planned` (from replaying the program) with the poses the
     /// belief holds.
-    pub fn current_task(&self, asm: &Assembly, planned: &StepTask) -> Result<StepTask, String> {
-        let world = asm.world.as_ref().ok_or("no world")?;
+    pub fn current_task(&self, asm: &Assembly, planned: &StepTask) -> Result<StepTask, TaskError> {
+        let world = asm.world.as_ref().ok_or(TaskError::NoWorld)?;
+        let located = |node: NodeId| {
+            self.pose(node).ok_or_else(|| TaskError::Unlocated { node: asm.node_name(node).to_string() })
+        };
         let mut task = planned.clone();
-        task.world_from_picked = self
-            .pose(planned.picked)
-            .ok_or_else(|| format!("`{}` has no believed pose", asm.node_name(planned.picked)))?;
+        task.world_from_picked = located(planned.picked)?;
         match &mut task.placing {
             crate::assembly::tasks::Placing::Reconfigure { plane } => {
                 task.world_from_placed = crate::assembly::tasks::reconfigured_pose(
@@ -129,15 +176,14 @@ impl Belief {
                     plane,
                     &world.table,
                 )
-                .ok_or("cannot compute where the node comes to rest")?;
+                .ok_or(TaskError::NoRestingPose)?;
             }
             crate::assembly::tasks::Placing::Insert { base, world_from_base, direction } => {
-                let base_pose =
-                    self.pose(*base).ok_or_else(|| format!("`{}` has no believed pose", asm.node_name(*base)))?;
-                let step = asm.steps.iter().find(|s| s.id == planned.step).ok_or("unknown step")?;
-                let StepOp::Insert { result, base_feature, .. } = &step.op else { return Err("not an insert".into()) };
-                let TreeNode::Subproduct { mate, .. } = &asm.tree[result.0] else { return Err("no mate".into()) };
-                let (normal, _) = asm.feature_in(*base, base_feature).ok_or("no base feature")?;
+                let base_pose = located(*base)?;
+                let step = asm.steps.iter().find(|s| s.id == planned.step).ok_or(TaskError::UnknownStep)?;
+                let StepOp::Insert { result, base_feature, .. } = &step.op else { return Err(TaskError::NotAnInsert) };
+                let TreeNode::Subproduct { mate, .. } = &asm.tree[result.0] else { return Err(TaskError::NoMate) };
+                let (normal, _) = asm.feature_in(*base, base_feature).ok_or(TaskError::NoBaseFeature)?;
                 *world_from_base = base_pose;
                 *direction = base_pose.rotation * normal;
                 task.world_from_placed = base_pose * mate.base_from_inserted;

@@ -3,7 +3,7 @@
 //! (Locate object B is Move and locate; Release and Detach are shared with P.R.)
 
 use super::hsm::{Failure, FailureKind, Outcome};
-use super::motion::{approach_config, fault, line};
+use super::motion::{approach_config, line};
 use super::{Env, PRE_INSERT_M, StepContext, infeasible};
 use crate::assembly::tasks::Placing;
 use crate::assembly::{StepOp, TreeNode};
@@ -24,7 +24,7 @@ pub(super) fn insert_poses(cx: &StepContext) -> Result<(Iso3, Iso3), Failure> {
 /// Compute pre-insert IK: the pre-insert pose, 5 cm out along the base feature's normal, must
 /// be reachable from the planned place location.
 pub fn compute_pre_insert_ik(env: &mut Env, cx: &mut StepContext) -> Outcome {
-    cx.task = env.belief.current_task(env.asm, &cx.planned).map_err(infeasible)?;
+    cx.task = env.belief.current_task(env.asm, &cx.planned)?;
     let (insert, pre_insert) = insert_poses(cx)?;
     let seed = cx.platform.as_ref().map(|p| p.place.clone()).unwrap_or_else(|| env.robot.configuration());
     let scene = env.belief.scene.clone();
@@ -47,7 +47,7 @@ fn seated_scene(env: &Env, cx: &StepContext) -> Result<crate::planning::Scene, F
 /// Compute insert pose: with the base part located, the insert and pre-insert poses again,
 /// and IK for the pre-insert pose from where the robot stands.
 pub fn compute_insert_pose(env: &mut Env, cx: &mut StepContext) -> Outcome {
-    cx.task = env.belief.current_task(env.asm, &cx.planned).map_err(infeasible)?;
+    cx.task = env.belief.current_task(env.asm, &cx.planned)?;
     let (insert, pre_insert) = insert_poses(cx)?;
     let current = env.robot.configuration();
     let scene = env.belief.scene.clone();
@@ -88,7 +88,7 @@ pub fn move_to_insert(env: &mut Env, cx: &mut StepContext) -> Outcome {
     );
     let trajectory = line(env, &target, &[(Entity::Object(held_object), Entity::Object(base_object))])?;
     let mate = mate(env, cx)?;
-    env.robot.insert(&trajectory, &mate).map_err(fault)
+    Ok(env.robot.insert(&trajectory, &mate)?)
 }
 
 fn nodes(env: &Env, cx: &StepContext) -> Result<(crate::assembly::NodeId, crate::assembly::NodeId), Failure> {
@@ -129,7 +129,7 @@ pub fn update_sub_product(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let (_, base) = nodes(env, cx)?;
     let step = env.asm.steps.iter().find(|s| s.id == cx.planned.step).ok_or_else(|| infeasible("unknown step"))?;
     let StepOp::Insert { result, .. } = &step.op else { return Err(infeasible("not an insert")) };
-    env.belief.merge(env.asm, *result, base).map_err(|e| Failure::new(FailureKind::Unsupported, e))
+    Ok(env.belief.merge(env.asm, *result, base)?)
 }
 
 /// Lift: back out along the insertion axis to the pre-insert pose, away from the new

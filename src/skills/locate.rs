@@ -4,7 +4,7 @@
 //! itself (which Plan platform locations chose so that it sees the part).
 
 use super::hsm::{Failure, FailureKind, Outcome};
-use super::motion::{fault, solve};
+use super::motion::solve;
 use super::{Env, StepContext, Target, infeasible};
 use crate::assembly::NodeId;
 use crate::assembly::tasks::Placing;
@@ -111,7 +111,7 @@ pub fn locate_object(env: &mut Env, cx: &mut StepContext, target: Target) -> Out
         .or_else(|| env.sampler.camera().map(|c| c.index))
         .ok_or_else(|| Failure::new(FailureKind::Unsupported, "the robot has no camera to locate parts with"))?;
     let part = env.asm.owner(node);
-    let camera_from_part = env.robot.detect(part, camera).map_err(fault)?;
+    let camera_from_part = env.robot.detect(part, camera)?;
     let mut values = open_hand_values(env.model);
     env.model.set_chain_config(&mut values, &env.robot.configuration());
     let world_from_camera = env.model.link_poses(&values)[env.model.cameras[camera].link.0 as usize];

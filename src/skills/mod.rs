@@ -11,6 +11,8 @@
 
 mod belief;
 pub mod compile;
+mod failure;
+mod gripper;
 pub mod hsm;
 mod insert;
 mod locate;
@@ -20,8 +22,9 @@ mod place;
 pub mod tracked;
 pub mod unknown;
 
-pub use belief::Belief;
+pub use belief::{Belief, BeliefError, MergeError, TaskError};
 pub use compile::compile;
+pub use gripper::NotHeld;
 
 use crate::assembly::tasks::StepTask;
 use crate::assembly::{Assembly, NodeId};
@@ -32,6 +35,7 @@ use crate::placement::platform::PlatformPlan;
 use crate::placement::sample::Sampler;
 use crate::planning::MotionLimits;
 use crate::robot::Robot;
+use failure::infeasible;
 use hsm::{Failure, FailureKind, Outcome};
 use rand::rngs::StdRng;
 
@@ -330,8 +334,4 @@ fn pick_tracked(env: &mut Env, cx: &mut tracked::TrackedContext, skill: Skill) -
 /// A skill compiled into a step it does not belong to: a bug of the compiler, reported.
 fn not_in_step(skill: Skill, step: &str) -> Failure {
     Failure::new(FailureKind::Unsupported, format!("the state {} has no meaning in {step}", skill.name()))
-}
-
-fn infeasible(reason: impl Into<String>) -> Failure {
-    Failure::new(FailureKind::Infeasible, reason)
 }

@@ -7,7 +7,6 @@
 
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::{Coordination, Env, StepContext, infeasible};
-use crate::backend::Fault;
 use crate::geom::Iso3;
 use crate::kinematics::{Budget, IkOptions, Mode};
 use crate::placement::open_hand_values;
@@ -71,8 +70,9 @@ pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
                 }
                 return Ok(());
             }
-            Err(e @ PlanError::Exhausted { .. }) => failure = Some(Failure::new(FailureKind::NoPath, e.to_string())),
-            Err(e) => return Err(Failure::new(FailureKind::Infeasible, e.to_string())),
+            // Out of budget: once more with a longer one.
+            Err(e @ PlanError::Exhausted { .. }) => failure = Some(e.into()),
+            Err(e) => return Err(e.into()),
         }
     }
     Err(failure.unwrap_or_else(|| Failure::new(FailureKind::NoPath, "no path")))
@@ -121,18 +121,7 @@ fn arm_group(env: &Env) -> Group {
 }
 
 pub fn follow(env: &mut Env, trajectory: &Trajectory) -> Outcome {
-    env.robot.follow(trajectory).map_err(fault)
-}
-
-/// A backend fault as a failure of the skill that met it.
-pub fn fault(f: Fault) -> Failure {
-    let kind = match f {
-        Fault::Jammed { .. } => FailureKind::Jammed,
-        Fault::Empty { .. } | Fault::NoHold { .. } => FailureKind::Slipped,
-        Fault::NotDetected { .. } => FailureKind::NotDetected,
-        Fault::BadTrajectory { .. } | Fault::BadCommand(_) | Fault::NoCamera(_) => FailureKind::Unsupported,
-    };
-    Failure::new(kind, f.to_string())
+    Ok(env.robot.follow(trajectory)?)
 }
 
 /// Speed scale of motions in contact or near it (approach, insert, lift).
@@ -159,7 +148,7 @@ fn line_moving(env: &mut Env, target: &Iso3, allow: &[(Entity, Entity)], mode: M
         scene.allow(a, b, env.model);
     }
     let path = line_path(env, &start, target, &scene, mode)?;
-    let limits = planning::MotionLimits::of(env.model, SLOW).map_err(|e| infeasible(e.to_string()))?;
+    let limits = planning::MotionLimits::of(env.model, SLOW)?;
     let space = Space::new(&env.model.chain, Group::of_mode(&env.model.chain, mode), planning::Metric::default());
     Ok(Trajectory::along(&space, &path, &limits))
 }
@@ -174,8 +163,7 @@ fn line_path(
 ) -> Result<planning::Path, Failure> {
     let template = open_hand_values(env.model);
     let group = Group::of_mode(&env.model.chain, mode);
-    let mut v = planning::validator(env.model, scene, &template, group, &PlanOptions::default())
-        .map_err(|e| infeasible(e.to_string()))?;
+    let mut v = planning::validator(env.model, scene, &template, group, &PlanOptions::default())?;
     let options = CartesianOptions { mode, ..CartesianOptions::default() };
     planning::straight_line(&mut v, &mut env.solver, start, target, &options)
         .map_err(|e| infeasible(format!("the tool cannot move straight there: {e}")))

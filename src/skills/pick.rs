@@ -2,8 +2,9 @@
 //! Compute pick condition, Control gripper pre-grasp, Grasp strategy, Lift object. (Locate
 //! object and Move joint goal are in `locate` and `motion`.)
 
+use super::gripper::close_on;
 use super::hsm::{Failure, FailureKind, Outcome};
-use super::motion::{self, approach_config, fault, line, raised, tool_pose};
+use super::motion::{self, approach_config, line, raised, tool_pose};
 use super::{Chosen, Env, LIFT_M, PRE_GRASP_M, StepContext, infeasible};
 use crate::assembly::tasks::parts_below;
 use crate::backend::{Grasped, Grip};
@@ -16,11 +17,11 @@ use rand::Rng;
 /// Plan platform locations (Alg. 2 with the grasp selection of section 3.7) on what the
 /// robot believes now.
 pub fn plan_platform_locations(env: &mut Env, cx: &mut StepContext) -> Outcome {
-    cx.task = env.belief.current_task(env.asm, &cx.planned).map_err(infeasible)?;
+    cx.task = env.belief.current_task(env.asm, &cx.planned)?;
     let start = env.robot.configuration();
     // Every planning (and every retry) draws its own samples.
     env.sampler.reseed(env.rng.random());
-    let selection = select(&mut env.sampler, env.asm, &cx.task, &start).map_err(|e| infeasible(e.to_string()))?;
+    let selection = select(&mut env.sampler, env.asm, &cx.task, &start)?;
     cx.candidates = selection.ranked.iter().filter(|r| r.passes).map(|r| (r.index, r.score.p)).collect();
     let name = env.asm.node_name(cx.picked()).to_string();
     let Some((index, flipped, plan)) = selection.chosen else {
@@ -124,7 +125,8 @@ pub fn compute_pick_condition(env: &mut Env, cx: &mut StepContext) -> Outcome {
 
 /// Control gripper: open to the pre-grasp posture.
 pub fn control_gripper_pre_grasp(env: &mut Env) -> Outcome {
-    env.robot.grip(Grip::Open).map(|_| ()).map_err(fault)
+    env.robot.grip(Grip::Open)?;
+    Ok(())
 }
 
 /// Grasp strategy: move straight to the grasp pose, close the gripper. When it closes on
@@ -139,23 +141,13 @@ pub fn grasp_strategy(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let approach = line(env, &target, &allow)?;
     motion::follow(env, &approach)?;
     let parts = parts_below(env.asm, node);
-    match env.robot.grip(Grip::Close) {
-        Ok(Some(Grasped::Part(part))) if parts.contains(&part) => Ok(()),
-        result => {
-            let why = match result {
-                Ok(Some(Grasped::Part(part))) => format!("the gripper closed on `{}` instead", env.asm.part(part).name),
-                Ok(Some(Grasped::Object(object))) => {
-                    format!("the gripper closed on `{}` instead", env.asm.object(object).name)
-                }
-                Ok(None) => "the gripper closed on nothing".to_string(),
-                Err(f) => f.to_string(),
-            };
-            env.robot.grip(Grip::Open).map_err(fault)?;
-            let back = line(env, &pre_grasp, &allow)?;
-            motion::follow(env, &back)?;
-            Err(Failure::new(FailureKind::Slipped, why))
-        }
-    }
+    let Err(why) = close_on(env, |held| matches!(held, Grasped::Part(part) if parts.contains(&part))) else {
+        return Ok(());
+    };
+    env.robot.grip(Grip::Open)?;
+    let back = line(env, &pre_grasp, &allow)?;
+    motion::follow(env, &back)?;
+    Err(Failure::new(FailureKind::Slipped, why.to_string()))
 }
 
 /// Lift object: the part now moves with the gripper (in the belief too); lift it straight up.

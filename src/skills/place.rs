@@ -2,7 +2,7 @@
 //! Release object, Detach object, Update object pose, Move to pre-place linear.
 
 use super::hsm::Outcome;
-use super::motion::{self, approach_config, fault, line, move_to, raised, tool_pose};
+use super::motion::{self, approach_config, line, move_to, raised, tool_pose};
 use super::{Env, LIFT_M, StepContext, infeasible};
 use crate::assembly::NodeId;
 use crate::backend::Grip;
@@ -38,7 +38,8 @@ pub fn place_down(env: &mut Env, cx: &mut StepContext) -> Outcome {
 
 /// Release object: open the gripper.
 pub fn release_object(env: &mut Env) -> Outcome {
-    env.robot.grip(Grip::Open).map(|_| ()).map_err(fault)
+    env.robot.grip(Grip::Open)?;
+    Ok(())
 }
 
 /// Detach object: the part stays where the tool let it go.

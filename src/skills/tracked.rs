@@ -25,7 +25,7 @@
 //! definite, a pre-touch the arm cannot follow.
 
 use super::hsm::{Failure, FailureKind, Outcome};
-use super::motion::{self, fault, raised, tool_pose};
+use super::motion::{self, raised, tool_pose};
 use super::unknown::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
@@ -185,30 +185,22 @@ fn noise_of(env: &Env, camera: usize) -> TofNoise {
 const PROCESS: ProcessNoise =
     ProcessNoise { position_sigma_m: 0.0005, position_sigma_per_m: 0.01, radius_sigma_m: 0.0 };
 
-fn tracker_failure(e: tracker::TrackerError) -> Failure {
-    let kind = match e {
-        tracker::TrackerError::NoSegment | tracker::TrackerError::TooFewPoints { .. } => FailureKind::NotDetected,
-        _ => FailureKind::Infeasible,
-    };
-    Failure::new(kind, format!("the tracker: {e}"))
-}
-
 /// A scan of `image` at the roll's half height, in the planar frame of `camera`.
 fn scan_of(env: &Env, cx: &TrackedContext, camera: usize, image: &DepthImage) -> Result<tracker::Scan, Failure> {
     let (foot, height) = (cx.foot.unwrap_or_default(), cx.height_m.unwrap_or(0.1));
     let sensor = DepthCamera::of(&env.model.cameras[camera]);
     let plane = ScanPlane::for_camera(&sensor, foot.z + grasp_height(height), 0.004);
-    tracker::scan(image, &sensor, &world_from_camera(env, camera), &plane).map_err(tracker_failure)
+    Ok(tracker::scan(image, &sensor, &world_from_camera(env, camera), &plane)?)
 }
 
 /// Estimate object: the head camera's detection, the roll's height from its depth image, and
 /// the EKF started on the head's scan at half that height.
 pub fn estimate_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let head = camera_index(env, false, "P.T")?;
-    let camera_from_foot = env.robot.detect_object(cx.object, head).map_err(fault)?;
+    let camera_from_foot = env.robot.detect_object(cx.object, head)?;
     let world_from_head = world_from_camera(env, head);
     let foot = world_from_head * camera_from_foot;
-    let image = env.robot.depth_image(head).map_err(fault)?;
+    let image = env.robot.depth_image(head)?;
     let sensor = DepthCamera::of(&env.model.cameras[head]);
     let mut top = f64::NEG_INFINITY;
     for j in 0..image.height {
@@ -236,11 +228,11 @@ pub fn estimate_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let prior_centre = sensor_from_world * foot;
     let prior = tracker::Circle { x_m: prior_centre.x, y_m: prior_centre.y, r_m: 0.025 };
     let p0 = Matrix3::from_diagonal(&nalgebra::Vector3::new(0.03f64.powi(2), 0.03f64.powi(2), 0.015f64.powi(2)));
-    let mut ekf = CircleTracker::new(&prior, &p0, PROCESS, noise_of(env, head)).map_err(tracker_failure)?;
+    let mut ekf = CircleTracker::new(&prior, &p0, PROCESS, noise_of(env, head))?;
     // A head scan with no segment leaves the detection's prior.
     match ekf.track(&scan, &SegmentRules::default()) {
         Ok(_) | Err(tracker::TrackerError::NoSegment) | Err(tracker::TrackerError::TooFewPoints { .. }) => {}
-        Err(e) => return Err(tracker_failure(e)),
+        Err(e) => return Err(e.into()),
     }
     cx.tracker = Some(ekf);
     cx.sensor = Some(scan.world_from_sensor);
@@ -320,7 +312,7 @@ fn plan_pinch(env: &mut Env, cx: &TrackedContext, height_m: f64) -> Result<Pinch
             let angle = env.rng.random_range(0.0..std::f64::consts::PI);
             let half = 0.5 * model.gripper.max_opening_m + model.gripper.fingertip_radius_m;
             let fingers = FingerPair::centred(mean.center, angle, half);
-            let grid = IntegrationGrid::new(&posterior, 8).map_err(|e| infeasible(e.to_string()))?;
+            let grid = IntegrationGrid::new(&posterior, 8)?;
             let probability = circle::marginal_success(&model, &grid, &fingers).unwrap_or(0.0);
             Ok(Pinch { fingers, height_m, probability, about: mean.center })
         }
@@ -358,12 +350,7 @@ pub fn plan_pre_grasp(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     }
     let name = format!("{} (estimate)", env.asm.object(cx.object).name);
     let centre = Iso3::translation(mean.center.x, mean.center.y, foot.z + 0.5 * height);
-    cx.in_scene = Some(
-        env.belief
-            .scene
-            .add(&name, ObjectKind::Part, &shape, planning::lifted(centre))
-            .map_err(|e| infeasible(e.to_string()))?,
-    );
+    cx.in_scene = Some(env.belief.scene.add(&name, ObjectKind::Part, &shape, planning::lifted(centre))?);
     // Best where the arm alone also reaches the pre-touch, the fingers round the estimate
     // (the grasp motion then ends near a configuration known to be free); else any.
     let scene = near_roll_scene(env, cx);
@@ -446,7 +433,7 @@ fn move_near_roll(env: &mut Env, cx: &TrackedContext, goal: &[f64]) -> Outcome {
 pub fn control_gripper_pre_touch(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let pinch = cx.pinch.ok_or_else(|| infeasible("no pinch was planned"))?;
     let (_, width_m) = tool_of(&pinch, &circle_model(env, cx), &Pt3::origin());
-    env.robot.grip(Grip::Preshape { width_m }).map_err(fault)?;
+    env.robot.grip(Grip::Preshape { width_m })?;
     cx.width_m = width_m;
     Ok(())
 }
@@ -456,14 +443,14 @@ pub fn control_gripper_pre_touch(env: &mut Env, cx: &mut TrackedContext) -> Outc
 /// the camera's near range (plus a margin), the estimate is kept as it is: the camera no
 /// longer sees it.
 fn track(env: &mut Env, cx: &mut TrackedContext, hand: usize) -> Outcome {
-    let image = env.robot.depth_image(hand).map_err(fault)?;
+    let image = env.robot.depth_image(hand)?;
     let scan = scan_of(env, cx, hand, &image)?;
     let near_m = env.model.cameras[hand].range_m.0 + NEAR_MARGIN_M;
     let (Some(ekf), Some(previous)) = (cx.tracker.as_mut(), cx.sensor) else {
         return Err(infeasible("the roll was not estimated"));
     };
     let ego = tracker::ego_motion(&previous, &scan.world_from_sensor);
-    ekf.predict(&ego).map_err(tracker_failure)?;
+    ekf.predict(&ego)?;
     cx.sensor = Some(scan.world_from_sensor);
     let c = ekf.circle();
     if c.x_m.hypot(c.y_m) - c.r_m < near_m {
@@ -485,7 +472,7 @@ fn track(env: &mut Env, cx: &mut TrackedContext, hand: usize) -> Outcome {
             FailureKind::NotDetected,
             format!("the hand camera lost the roll ({MAX_MISSED_SCANS} scans in a row: {e})"),
         )),
-        Err(e) => Err(tracker_failure(e)),
+        Err(e) => Err(e.into()),
     }
 }
 
@@ -501,10 +488,10 @@ fn refine(env: &Env, cx: &mut TrackedContext) -> Outcome {
     let model = circle_model(env, cx);
     let posterior = posterior(cx)?;
     let about = posterior.mean().center;
-    let grid = IntegrationGrid::new(&posterior, 8).map_err(|e| infeasible(e.to_string()))?;
+    let grid = IntegrationGrid::new(&posterior, 8)?;
     let angle = pinch.fingers.closing_rad();
     let fingers_of = |g: &[f64; 3]| FingerPair::centred(Point2::new(g[0], g[1]), angle, g[2]);
-    model.check().map_err(|e| infeasible(e.to_string()))?;
+    model.check()?;
     // φ_i of eq. 2.23, the factor eq. 2.24 multiplies: the posterior after this cycle's scan
     // carries P(z_i|u_{i-1}, X) P(X); P.T has no task constraint, so P(C=1|u_i, t) = 1.
     let p_of = |g: &[f64; 3]| {
@@ -535,10 +522,8 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
         ((here.translation.vector + pre_touch.translation.vector) * 0.5).into(),
         here.rotation.slerp(&pre_touch.rotation, 0.5),
     );
-    let reference =
-        approach_reference(&here, &via, &pre_touch, APPROACH_S, STEP_S).map_err(|e| infeasible(e.to_string()))?;
-    let mut dmp =
-        CartesianDmp::learn(&reference, STEP_S, &DmpConfig::default()).map_err(|e| infeasible(e.to_string()))?;
+    let reference = approach_reference(&here, &via, &pre_touch, APPROACH_S, STEP_S)?;
+    let mut dmp = CartesianDmp::learn(&reference, STEP_S, &DmpConfig::default())?;
     let limits = JointLimitAvoidance { alpha: 1.0, soft_fraction: 0.1 };
     let comfort = Manipulability { weight: 0.5 };
     let costs: Vec<&dyn Cost> = vec![&limits, &comfort];
@@ -559,14 +544,14 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
             refine(env, cx)?;
             let pinch = cx.pinch.expect("refined above");
             let (goal, width_m) = tool_of(&pinch, &model, &base);
-            dmp.set_goal(&goal).map_err(|e| infeasible(e.to_string()))?;
+            dmp.set_goal(&goal)?;
             width_rate = ((width_m - cx.width_m) / CYCLE_S).clamp(-FINGER_SPEED_M_S, FINGER_SPEED_M_S);
             cx.updates += 1;
         }
         let mut waypoints = vec![q.clone()];
         for _ in 0..subs_per_cycle {
             for _ in 0..steps_per_sub {
-                dmp.step(STEP_S).map_err(|e| infeasible(e.to_string()))?;
+                dmp.step(STEP_S)?;
             }
             let feed = (dmp.linear_velocity(), dmp.angular_velocity());
             let step = control_step(env, &q, &dmp.pose(), feed, &costs, &options, &[], &allocation)
@@ -587,7 +572,7 @@ pub fn grasp_motion_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
                 scene.name(contact.b, env.model)
             )));
         }
-        let felt = env.robot.squeeze(&Trajectory::sampled(waypoints.clone(), SUB_STEP_S), width_rate).map_err(fault)?;
+        let felt = env.robot.squeeze(&Trajectory::sampled(waypoints.clone(), SUB_STEP_S), width_rate)?;
         cx.width_m = felt.width_m;
         cx.approach_path.extend(waypoints);
         elapsed += CYCLE_S;
@@ -662,8 +647,7 @@ pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let posterior = posterior(cx)?;
     let (r, sigma_r) = (posterior.mean().radius_m, posterior.covariance()[(2, 2)].sqrt());
     let shut = (2.0 * (r - 3.0 * sigma_r) - CLOSE_PAST_M).clamp(0.0, cx.width_m);
-    let mut dmp = CoupledDmp::learn(&closure_reference(cx.width_m, shut), STEP_S, &DmpConfig::default())
-        .map_err(|e| infeasible(e.to_string()))?;
+    let mut dmp = CoupledDmp::learn(&closure_reference(cx.width_m, shut), STEP_S, &DmpConfig::default())?;
     let start_pose = tool_pose(env);
     let limits = JointLimitAvoidance { alpha: 1.0, soft_fraction: 0.1 };
     let costs: Vec<&dyn Cost> = vec![&limits];
@@ -677,7 +661,7 @@ pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     while elapsed < 2.0 * CLOSE_S && (elapsed < CLOSE_S || dmp.distance_to_goal() > 1e-4) {
         let width_before = dmp.positions()[0];
         for _ in 0..steps_per_sub {
-            dmp.step(STEP_S).map_err(|e| infeasible(e.to_string()))?;
+            dmp.step(STEP_S)?;
         }
         let (positions, velocities) = (dmp.positions(), dmp.velocities());
         let (width, lift, lift_rate) = (positions[0], positions[1], velocities[1]);
@@ -692,8 +676,7 @@ pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
             .map_err(|e| infeasible(format!("the arm cannot lift the roll: {e}")))?;
         let from = std::mem::replace(&mut q, step.q);
         let width_rate = -step.gripper[0].alpha_rate_per_s() * max_width_m;
-        let felt =
-            env.robot.squeeze(&Trajectory::sampled(vec![from, q.clone()], SUB_STEP_S), width_rate).map_err(fault)?;
+        let felt = env.robot.squeeze(&Trajectory::sampled(vec![from, q.clone()], SUB_STEP_S), width_rate)?;
         // A group moves both fingers: it stops once both are pressed.
         pressure_kpa = felt.pressure_kpa[0].min(felt.pressure_kpa[1]);
         tactile = Some(felt);

@@ -8,8 +8,9 @@
 //! point, no shape) and depth images. The fused object enters the planning scene as the box
 //! around its surface points, so that motions to and from it keep clear of it.
 
+use super::gripper::close_on;
 use super::hsm::{Failure, FailureKind, Outcome};
-use super::motion::{self, approach_config, fault, line, raised, solve, tool_pose};
+use super::motion::{self, approach_config, line, raised, solve, tool_pose};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
 use crate::backend::{Grasped, Grip};
@@ -132,7 +133,7 @@ pub(super) fn world_from_camera(env: &Env, camera: usize) -> Iso3 {
 /// Detect object: the base camera finds where the object stands.
 pub fn detect_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let camera = camera_index(env, false, "P.U")?;
-    let camera_from_foot = env.robot.detect_object(cx.object, camera).map_err(fault)?;
+    let camera_from_foot = env.robot.detect_object(cx.object, camera)?;
     cx.foot = Some(world_from_camera(env, camera) * camera_from_foot);
     Ok(())
 }
@@ -184,11 +185,11 @@ pub fn observe_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
         None => {
             let min = Pt3::new(foot.x - GRID_HALF_M, foot.y - GRID_HALF_M, foot.z - 0.02);
             let max = Pt3::new(foot.x + GRID_HALF_M, foot.y + GRID_HALF_M, foot.z + GRID_HEIGHT_M);
-            Psdf::new(min, max, VOXEL_M, TRUNCATION_M).map_err(|e| infeasible(e.to_string()))?
+            Psdf::new(min, max, VOXEL_M, TRUNCATION_M)?
         }
     };
     let mut fuse = |env: &mut Env, camera: usize| -> Outcome {
-        let image = env.robot.depth_image(camera).map_err(fault)?;
+        let image = env.robot.depth_image(camera)?;
         let sensor = DepthCamera::of(&env.model.cameras[camera]);
         model.integrate(&image, &sensor, &world_from_camera(env, camera));
         Ok(())
@@ -232,18 +233,13 @@ pub fn synthesize_grasp(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     cx.syntheses += 1;
     let max_width_m = env.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
     let search = SearchOptions { max_width_m, seed: rand::Rng::random(&mut env.rng), ..SearchOptions::default() };
-    let (object_box, synthesis) =
-        grasp_on_table(model, &(foot + Vec3::z()), &search).map_err(|e| infeasible(e.to_string()))?;
+    let (object_box, synthesis) = grasp_on_table(model, &(foot + Vec3::z()), &search)?;
     if let Some(id) = cx.in_scene.take() {
         env.belief.scene.remove(id);
     }
     let shape = Shape::Box { half_extents_m: object_box.half_extents };
     let name = format!("{} (fused)", env.asm.object(cx.object).name);
-    let id = env
-        .belief
-        .scene
-        .add(&name, ObjectKind::Part, &shape, planning::lifted(object_box.world_from_box))
-        .map_err(|e| infeasible(e.to_string()))?;
+    let id = env.belief.scene.add(&name, ObjectKind::Part, &shape, planning::lifted(object_box.world_from_box))?;
     cx.in_scene = Some(id);
     cx.object_box = Some(object_box);
     cx.grasp = Some(synthesis.best);
@@ -279,7 +275,8 @@ pub fn compute_pre_grasp_ik(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// Control gripper pre-touch: the fingers open to the pre-touch width.
 pub fn control_gripper_pre_touch(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let width_m = cx.grasp.as_ref().ok_or_else(|| infeasible("no grasp was synthesized"))?.width_m;
-    env.robot.grip(Grip::Preshape { width_m }).map(|_| ()).map_err(fault)
+    env.robot.grip(Grip::Preshape { width_m })?;
+    Ok(())
 }
 
 /// Move to pre-touch: the tool straight along the approach to the pre-touch pose.
@@ -293,26 +290,16 @@ pub fn move_to_pre_touch(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// Close gripper: the fingers close on the object. When they do not hold it, open them and
 /// back off to the pre-grasp pose, so that another try starts clear.
 pub fn close_gripper(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let Err(why) = close_on(env, cx.object) else { return Ok(()) };
+    let object = cx.object;
+    let Err(why) = close_on(env, |held| held == Grasped::Object(object)) else { return Ok(()) };
     let width_m = cx.grasp.as_ref().map_or(0.0, |g| g.width_m);
-    env.robot.grip(Grip::Preshape { width_m }).map_err(fault)?;
+    env.robot.grip(Grip::Preshape { width_m })?;
     if let Some(pre_grasp) = cx.pre_grasp {
         let back = line(env, &pre_grasp, &finger_contacts(env, cx))?;
         motion::follow(env, &back)?;
     }
     let p = cx.grasp.as_ref().map_or(0.0, |g| g.probability);
     Err(Failure::new(FailureKind::Slipped, format!("{why} (the synthesized pinch had P(S)={p:.2})")))
-}
-
-/// Closes the gripper; `Err` says why it does not hold `object`.
-pub(super) fn close_on(env: &mut Env, object: ObjectId) -> Result<(), String> {
-    match env.robot.grip(Grip::Close) {
-        Ok(Some(Grasped::Object(o))) if o == object => Ok(()),
-        Ok(Some(Grasped::Object(o))) => Err(format!("the gripper closed on `{}` instead", env.asm.object(o).name)),
-        Ok(Some(Grasped::Part(p))) => Err(format!("the gripper closed on `{}` instead", env.asm.part(p).name)),
-        Ok(None) => Err("the gripper closed on nothing".to_string()),
-        Err(f) => Err(f.to_string()),
-    }
 }
 
 /// Lift object: the object now rides with the tool (in the belief too); up by `lift`.
@@ -360,7 +347,7 @@ pub(super) fn place_held_back(env: &mut Env, in_scene: Option<planning::ObjectId
 
 /// The fingers open to `width_m`; the object stays in the scene where the tool let it go.
 pub(super) fn release_held(env: &mut Env, in_scene: Option<planning::ObjectId>, width_m: f64) -> Outcome {
-    env.robot.grip(Grip::Preshape { width_m }).map_err(fault)?;
+    env.robot.grip(Grip::Preshape { width_m })?;
     if let Some(id) = in_scene
         && let Some(world_from_object) = env.belief.scene.pose(id)
     {
