@@ -17,6 +17,7 @@ pub mod hsm;
 mod insert;
 mod locate;
 mod motion;
+mod object;
 mod pick;
 mod place;
 pub mod tracked;

@@ -26,7 +26,7 @@
 
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, raised, tool_pose};
-use super::unknown::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
+use super::object::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
 use crate::backend::{Grasped, Grip};

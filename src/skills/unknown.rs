@@ -10,7 +10,8 @@
 
 use super::gripper::close_on;
 use super::hsm::{Failure, FailureKind, Outcome};
-use super::motion::{self, approach_config, line, raised, solve, tool_pose};
+use super::motion::{self, approach_config, line, solve};
+use super::object::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
 use crate::backend::{Grasped, Grip};
@@ -98,36 +99,11 @@ const VIEW_ROLLS_DEG: [f64; 4] = [0.0, 90.0, -90.0, 180.0];
 /// Views needed before a model is worth synthesizing on.
 const MIN_VIEWS: usize = 2;
 
-/// The camera on the arm, or (`on_arm` false) the one on the base; `skill` names who asks.
-pub(super) fn camera_index(env: &Env, on_arm: bool, skill: &str) -> Result<usize, Failure> {
-    let found = if on_arm {
-        env.arm_camera
-    } else {
-        env.sampler
-            .camera()
-            .map(|c| c.index)
-            .or_else(|| (0..env.model.cameras.len()).find(|&i| Some(i) != env.arm_camera))
-    };
-    found.ok_or_else(|| {
-        Failure::new(
-            FailureKind::Unsupported,
-            format!("{skill} needs a camera on the {}; the robot has none", if on_arm { "arm" } else { "base" }),
-        )
-    })
-}
-
 /// Where camera `camera` sits in the tool frame (a camera on the arm).
 fn tcp_from_camera(env: &Env, camera: usize) -> Iso3 {
     let model = env.model;
     let poses = model.link_poses(&open_hand_values(model));
     poses[model.chain.arm.tip.0 as usize].inverse() * poses[model.cameras[camera].link.0 as usize]
-}
-
-/// The world pose of camera `camera` at the configuration the robot reports.
-pub(super) fn world_from_camera(env: &Env, camera: usize) -> Iso3 {
-    let mut values = open_hand_values(env.model);
-    env.model.set_chain_config(&mut values, &env.robot.configuration());
-    env.model.link_poses(&values)[env.model.cameras[camera].link.0 as usize]
 }
 
 /// Detect object: the base camera finds where the object stands.
@@ -322,50 +298,4 @@ pub fn release_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// Move to pre-grasp linear: back out along the approach.
 pub fn move_to_pre_grasp_linear(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     back_off(env, cx.in_scene, cx.pre_grasp)
-}
-
-/// The object `in_scene` (the model of what the fingers hold) now rides with the tool, in the
-/// belief too; the tool goes straight up by `lift_m`.
-pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lift_m: f64) -> Outcome {
-    let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
-    let world_from_object = env.belief.scene.pose(id).ok_or_else(|| infeasible("the object has no pose"))?;
-    env.belief.scene.attach_at(id, env.model.chain.arm.tip, tool_pose(env).inverse() * world_from_object);
-    let up = raised(&tool_pose(env), lift_m);
-    let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
-    let trajectory = motion::line_reaching(env, &up, &allow)?;
-    motion::follow(env, &trajectory)
-}
-
-/// The tool straight down by `lift_m`, with what it holds, to where it was lifted from.
-pub(super) fn place_held_back(env: &mut Env, in_scene: Option<planning::ObjectId>, lift_m: f64) -> Outcome {
-    let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
-    let down = raised(&tool_pose(env), -lift_m);
-    let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
-    let trajectory = motion::line_reaching(env, &down, &allow)?;
-    motion::follow(env, &trajectory)
-}
-
-/// The fingers open to `width_m`; the object stays in the scene where the tool let it go.
-pub(super) fn release_held(env: &mut Env, in_scene: Option<planning::ObjectId>, width_m: f64) -> Outcome {
-    env.robot.grip(Grip::Preshape { width_m })?;
-    if let Some(id) = in_scene
-        && let Some(world_from_object) = env.belief.scene.pose(id)
-    {
-        env.belief.scene.release_at(id, world_from_object);
-    }
-    Ok(())
-}
-
-/// The tool straight back to `pre_grasp`, out the way it came in: the hand may brush the
-/// model of the object it let go (a box or an estimate, larger than the object).
-pub(super) fn back_off(env: &mut Env, in_scene: Option<planning::ObjectId>, pre_grasp: Option<Iso3>) -> Outcome {
-    let back = pre_grasp.ok_or_else(|| infeasible("no pre-grasp pose was computed"))?;
-    let allow: Vec<(Entity, Entity)> = match in_scene {
-        Some(id) => (0..env.model.links.len() as u32)
-            .map(|l| (Entity::Link(crate::robot::LinkId(l)), Entity::Object(id)))
-            .collect(),
-        None => Vec::new(),
-    };
-    let trajectory = line(env, &back, &allow)?;
-    motion::follow(env, &trajectory)
 }
