@@ -2,8 +2,8 @@
 //! trace of every state entered and left, the base's path and where the parts are after every
 //! step. `plan` runs it on the dry-run robot, `run` on the simulated one.
 
-use crate::assembly::tasks::{ReplayError, replay};
-use crate::assembly::{Assembly, PartId, StepOp};
+use crate::assembly::tasks::{ReplayError, StepTask, replay};
+use crate::assembly::{Assembly, PartId};
 use crate::backend::Robot as Backend;
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Vec3};
@@ -18,7 +18,9 @@ use crate::robot::Robot;
 use crate::skills::hsm::{self, Failure, FailureKind};
 use crate::skills::tracked::{TrackedContext, Tracking};
 use crate::skills::unknown::UnknownContext;
-use crate::skills::{Belief, BeliefError, Chosen, Context, Coordination, Env, StepContext, StepRunner, compile};
+use crate::skills::{
+    Belief, BeliefError, Chosen, Coordination, Env, Skill, Step, StepContext, StepMachine, StepRunner, compile,
+};
 use crate::synthesis::PreTouch;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -97,6 +99,9 @@ pub enum ExecError {
     Compile(#[from] crate::skills::compile::CompileError),
     #[error("cannot replay the steps: {0}")]
     Replay(#[from] ReplayError),
+    /// A P.R or P.I that replaying the program gave no task (replaying gives every one).
+    #[error("cannot replay the steps: step {0} has no task")]
+    NoTask(usize),
     #[error("cannot set up the run: {0}")]
     Placement(#[from] PlacementError),
     #[error("cannot set up the run: {0}")]
@@ -128,7 +133,7 @@ pub fn execute(
     sink: &mut dyn FnMut(&Event),
 ) -> Result<RunReport, ExecError> {
     let machines = compile(asm)?;
-    let tasks = replay(asm)?;
+    let ready = with_contexts(machines, &replay(asm)?)?;
     let sampler = Sampler::new(model, &options.placement)?;
     let belief = Belief::new(model, asm)?;
     let limits = MotionLimits::of(model, 1.0)?;
@@ -161,22 +166,19 @@ pub fn execute(
     sink(&parts_event(&env, None));
     let mut steps = Vec::new();
     let mut interrupted = false;
-    for (k, machine) in machines.iter().enumerate() {
+    for (k, step) in ready.into_iter().enumerate() {
         let number = k + 1;
-        let cx = match &asm.steps[k].op {
-            StepOp::PickUnknown { object, lift_m } => Context::Unknown(UnknownContext::new(*object, *lift_m)),
-            StepOp::PickTracked { object, lift_m } => Context::Tracked(TrackedContext::new(*object, *lift_m)),
-            _ => match tasks.iter().find(|t| t.step.number() == number) {
-                Some(task) => Context::Known(StepContext::new(task.clone())),
-                None => continue,
-            },
-        };
         let began = env.robot.now_s();
-        let (outcome, cx) = run_step(&mut env, machine, cx, interrupt, sink);
-        let (grasp, platform, pinch) = match cx {
-            Context::Known(cx) => (cx.grasp, cx.platform, None),
-            Context::Unknown(cx) => (None, None, cx.grasp),
-            Context::Tracked(_) => (None, None, None),
+        let (outcome, grasp, platform, pinch) = match step {
+            Step::Known(machine, cx) => {
+                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, sink);
+                (outcome, cx.grasp, cx.platform, None)
+            }
+            Step::Unknown(machine, cx) => {
+                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, sink);
+                (outcome, None, None, cx.grasp)
+            }
+            Step::Tracked(machine, cx) => (run_step(&mut env, &machine, cx, interrupt, sink).0, None, None, None),
         };
         interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
         sink(&parts_event(&env, Some(number)));
@@ -214,13 +216,35 @@ pub fn execute(
     Ok(report)
 }
 
-fn run_step(
+/// Every step's machine with its context: a P.R or P.I with its replayed task, a P.U or P.T
+/// with its object.
+fn with_contexts(machines: Vec<StepMachine>, tasks: &[StepTask]) -> Result<Vec<Step>, ExecError> {
+    let mut steps = Vec::with_capacity(machines.len());
+    for (k, machine) in machines.into_iter().enumerate() {
+        let number = k + 1;
+        steps.push(match machine {
+            StepMachine::Known(machine) => {
+                let task = tasks.iter().find(|t| t.step.number() == number).ok_or(ExecError::NoTask(number))?;
+                Step::Known(machine, StepContext::new(task.clone()))
+            }
+            StepMachine::Unknown { machine, object, lift_m } => {
+                Step::Unknown(machine, UnknownContext::new(object, lift_m))
+            }
+            StepMachine::Tracked { machine, object, lift_m } => {
+                Step::Tracked(machine, TrackedContext::new(object, lift_m))
+            }
+        });
+    }
+    Ok(steps)
+}
+
+fn run_step<S: Skill>(
     env: &mut Env,
-    machine: &hsm::Machine<crate::skills::Skill>,
-    cx: Context,
+    machine: &hsm::Machine<S>,
+    cx: S::Context,
     interrupt: &AtomicBool,
     sink: &mut dyn FnMut(&Event),
-) -> (Result<(), Failure>, Context) {
+) -> (Result<(), Failure>, S::Context) {
     let top = vec![machine.name.clone()];
     emit_base(env, sink);
     sink(&Event::Enter { t_s: env.robot.now_s(), path: top.clone() });

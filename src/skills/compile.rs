@@ -1,6 +1,8 @@
 //! From a checked program to one hierarchical state machine per step, in program order, with
 //! the states and transitions of thesis figures 3.10 (P.R), 3.12 (P.I), 3.14 (Move and
-//! locate) and 3.15 (Grasp object), under the state names DESIGN.md lists.
+//! locate) and 3.15 (Grasp object), and the P.U and P.T pipelines of chapters 4 and 5, under
+//! the state names DESIGN.md lists. A step's machine holds its step kind's skills only
+//! ([`StepMachine`]), and every state is named for the skill it runs.
 //!
 //! Recoveries, all bounded: Plan platform locations draws again when it found nothing; Plan
 //! camera pose tries another viewing pose when the move there or the detection fails; Compute
@@ -11,9 +13,9 @@
 //! insert locates the base part again and retries. A motion whose planning runs out of budget
 //! is replanned inside Move joint goal.
 
-use super::hsm::{FailureKind, Machine, On, State};
-use super::{Skill, Target};
-use crate::assembly::{Assembly, StepOp};
+use super::hsm::{Drawable, FailureKind, Machine, On, State};
+use super::{KnownSkill, Skill, Target, TrackedSkill, UnknownSkill};
+use crate::assembly::{Assembly, ObjectId, StepOp};
 
 /// Why a step has no machine.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -22,23 +24,45 @@ pub enum CompileError {
     Unresolved(usize),
 }
 
-fn skill(s: Skill) -> (String, State<Skill>) {
+/// One step's machine, of its step kind's skills.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepMachine {
+    /// A P.R or P.I; its context comes from replaying the program (`assembly::tasks`).
+    Known(Machine<KnownSkill>),
+    /// A P.U of `object`, lifting it by `lift_m`.
+    Unknown { machine: Machine<UnknownSkill>, object: ObjectId, lift_m: f64 },
+    /// A P.T of `object`, lifting it by `lift_m`.
+    Tracked { machine: Machine<TrackedSkill>, object: ObjectId, lift_m: f64 },
+}
+
+impl Drawable for StepMachine {
+    fn outline(&self) -> Machine<()> {
+        match self {
+            StepMachine::Known(m) => m.outline(),
+            StepMachine::Unknown { machine, .. } => machine.outline(),
+            StepMachine::Tracked { machine, .. } => machine.outline(),
+        }
+    }
+}
+
+/// A state that runs `s`, under the skill's own name: states name what they run.
+fn skill<S: Skill>(s: S) -> (String, State<S>) {
     (s.name().to_string(), State::Skill(s))
 }
 
-fn machine(name: &str, m: Machine<Skill>) -> (String, State<Skill>) {
+fn machine<S>(name: &str, m: Machine<S>) -> (String, State<S>) {
     (name.to_string(), State::Machine(m))
 }
 
 /// Move and locate (fig. 3.14).
-pub fn move_and_locate(target: Target) -> Machine<Skill> {
+pub fn move_and_locate(target: Target) -> Machine<KnownSkill> {
     Machine::sequence(
         "MoveAndLocate",
         vec![
-            skill(Skill::GetInitialLocation(target)),
-            skill(Skill::PlanCameraPose(target)),
-            skill(Skill::MoveJointGoal),
-            skill(Skill::LocateObject(target)),
+            skill(KnownSkill::GetInitialLocation(target)),
+            skill(KnownSkill::PlanCameraPose(target)),
+            skill(KnownSkill::MoveJointGoal),
+            skill(KnownSkill::LocateObject(target)),
         ],
     )
     .recover("MoveJointGoal", On::AnyFailure, "PlanCameraPose", 3)
@@ -46,17 +70,17 @@ pub fn move_and_locate(target: Target) -> Machine<Skill> {
 }
 
 /// Grasp object (fig. 3.15); `candidates` bounds the fall-backs to the next-ranked grasp.
-pub fn grasp_object(candidates: u32) -> Machine<Skill> {
+pub fn grasp_object(candidates: u32) -> Machine<KnownSkill> {
     Machine::sequence(
         "GraspObject",
         vec![
-            skill(Skill::VerifyObject),
+            skill(KnownSkill::VerifyObject),
             machine("LocateObject", move_and_locate(Target::Picked)),
-            skill(Skill::ComputePickCondition),
-            skill(Skill::ControlGripperPreGrasp),
-            skill(Skill::MoveJointGoal),
-            skill(Skill::GraspStrategy),
-            skill(Skill::LiftObject),
+            skill(KnownSkill::ComputePickCondition),
+            skill(KnownSkill::ControlGripperPreGrasp),
+            skill(KnownSkill::MoveJointGoal),
+            skill(KnownSkill::GraspStrategy),
+            skill(KnownSkill::LiftObject),
         ],
     )
     .recover("ComputePickCondition", On::Failure(FailureKind::Infeasible), "ComputePickCondition", candidates)
@@ -71,24 +95,24 @@ const GRASP_FALLBACKS: u32 = 8;
 /// P.U (thesis chapter 4). A grasp that does not hold observes and synthesizes again; a
 /// pre-grasp out of reach synthesizes again (with another seed); a failed motion to the
 /// viewing location plans another; a failed detection looks again. All bounded.
-fn pick_unknown(name: String) -> Machine<Skill> {
+fn pick_unknown(name: String) -> Machine<UnknownSkill> {
     Machine::sequence(
         name,
         vec![
-            skill(Skill::DetectObject),
-            skill(Skill::PlanViewLocation),
-            skill(Skill::MoveJointGoal),
-            skill(Skill::ObserveObject),
-            skill(Skill::SynthesizeGrasp),
-            skill(Skill::ComputePreGraspIK),
-            skill(Skill::ControlGripperPreTouch),
-            ("MoveToPreGrasp".to_string(), State::Skill(Skill::MoveJointGoal)),
-            skill(Skill::MoveToPreTouch),
-            skill(Skill::CloseGripper),
-            skill(Skill::LiftObject),
-            skill(Skill::PlaceBack),
-            skill(Skill::ReleaseObject),
-            skill(Skill::MoveToPreGraspLinear),
+            skill(UnknownSkill::DetectObject),
+            skill(UnknownSkill::PlanViewLocation),
+            skill(UnknownSkill::MoveJointGoal),
+            skill(UnknownSkill::ObserveObject),
+            skill(UnknownSkill::SynthesizeGrasp),
+            skill(UnknownSkill::ComputePreGraspIK),
+            skill(UnknownSkill::ControlGripperPreTouch),
+            skill(UnknownSkill::MoveToPreGrasp),
+            skill(UnknownSkill::MoveToPreTouch),
+            skill(UnknownSkill::CloseGripper),
+            skill(UnknownSkill::LiftObject),
+            skill(UnknownSkill::PlaceBack),
+            skill(UnknownSkill::ReleaseObject),
+            skill(UnknownSkill::MoveToPreGraspLinear),
         ],
     )
     .recover("DetectObject", On::Failure(FailureKind::NotDetected), "DetectObject", 3)
@@ -100,75 +124,89 @@ fn pick_unknown(name: String) -> Machine<Skill> {
 
 /// P.T (thesis chapter 5, fig. 5.1): the grasp phases of the closed loop. No recoveries: a
 /// light roll pushed over stays down, and every failure stops the robot with its reason.
-fn pick_tracked(name: String) -> Machine<Skill> {
+fn pick_tracked(name: String) -> Machine<TrackedSkill> {
     Machine::sequence(
         name,
         vec![
-            skill(Skill::EstimateObject),
-            skill(Skill::PlanPreGrasp),
-            skill(Skill::ControlGripperPreTouch),
-            ("PreGraspPhase".to_string(), State::Skill(Skill::MoveJointGoal)),
-            skill(Skill::GraspMotionPhase),
-            skill(Skill::ForceClosurePhase),
-            skill(Skill::LiftObject),
-            skill(Skill::PlaceBack),
-            skill(Skill::ReleaseObject),
-            skill(Skill::MoveToPreGraspLinear),
+            skill(TrackedSkill::EstimateObject),
+            skill(TrackedSkill::PlanPreGrasp),
+            skill(TrackedSkill::ControlGripperPreTouch),
+            skill(TrackedSkill::PreGraspPhase),
+            skill(TrackedSkill::GraspMotionPhase),
+            skill(TrackedSkill::ForceClosurePhase),
+            skill(TrackedSkill::LiftObject),
+            skill(TrackedSkill::PlaceBack),
+            skill(TrackedSkill::ReleaseObject),
+            skill(TrackedSkill::MoveToPreGraspLinear),
         ],
     )
     .recover("EstimateObject", On::Failure(FailureKind::NotDetected), "EstimateObject", 3)
     .recover("PlanPreGrasp", On::Failure(FailureKind::Infeasible), "PlanPreGrasp", 2)
 }
 
+/// P.R (fig. 3.10).
+fn reconfigure(name: String) -> Machine<KnownSkill> {
+    Machine::sequence(
+        name,
+        vec![
+            skill(KnownSkill::PlanPlatformLocations),
+            machine("GraspObject", grasp_object(GRASP_FALLBACKS)),
+            skill(KnownSkill::MoveToPrePlace),
+            skill(KnownSkill::PlaceDown),
+            skill(KnownSkill::ReleaseObject),
+            skill(KnownSkill::DetachObject),
+            skill(KnownSkill::UpdateObjectPose),
+            skill(KnownSkill::MoveToPrePlaceLinear),
+        ],
+    )
+    .recover("PlanPlatformLocations", On::Failure(FailureKind::Infeasible), "PlanPlatformLocations", 2)
+    .recover("GraspObject", On::Failure(FailureKind::Exhausted), "PlanPlatformLocations", 2)
+}
+
+/// P.I (fig. 3.12).
+fn insert(name: String) -> Machine<KnownSkill> {
+    Machine::sequence(
+        name,
+        vec![
+            skill(KnownSkill::PlanPlatformLocations),
+            machine("PickObjectA", grasp_object(GRASP_FALLBACKS)),
+            skill(KnownSkill::ComputePreInsertIK),
+            machine("LocateObjectB", move_and_locate(Target::Base)),
+            skill(KnownSkill::ComputeInsertPose),
+            skill(KnownSkill::MoveToPreInsert),
+            skill(KnownSkill::MoveToInsert),
+            skill(KnownSkill::ReleaseObject),
+            skill(KnownSkill::DetachObject),
+            skill(KnownSkill::RemoveParts),
+            skill(KnownSkill::UpdateSubProduct),
+            skill(KnownSkill::Lift),
+        ],
+    )
+    .recover("PlanPlatformLocations", On::Failure(FailureKind::Infeasible), "PlanPlatformLocations", 2)
+    .recover("PickObjectA", On::Failure(FailureKind::Exhausted), "PlanPlatformLocations", 2)
+    .recover("ComputeInsertPose", On::Failure(FailureKind::Exhausted), "LocateObjectB", 2)
+    .recover("MoveToInsert", On::Failure(FailureKind::Jammed), "LocateObjectB", 3)
+}
+
 /// The machine of one step; `number` counts from 1.
-pub fn compile_step(asm: &Assembly, number: usize) -> Result<Machine<Skill>, CompileError> {
+pub fn compile_step(asm: &Assembly, number: usize) -> Result<StepMachine, CompileError> {
     let step = &asm.steps[number - 1];
     let name = format!("step {number} {} {}", step.keyword, picked_name(asm, number));
     match &step.op {
-        StepOp::Reconfigure { .. } => Ok(Machine::sequence(
-            name,
-            vec![
-                skill(Skill::PlanPlatformLocations),
-                machine("GraspObject", grasp_object(GRASP_FALLBACKS)),
-                skill(Skill::MoveToPrePlace),
-                skill(Skill::PlaceDown),
-                skill(Skill::ReleaseObject),
-                skill(Skill::DetachObject),
-                skill(Skill::UpdateObjectPose),
-                skill(Skill::MoveToPrePlaceLinear),
-            ],
-        )
-        .recover("PlanPlatformLocations", On::Failure(FailureKind::Infeasible), "PlanPlatformLocations", 2)
-        .recover("GraspObject", On::Failure(FailureKind::Exhausted), "PlanPlatformLocations", 2)),
-        StepOp::Insert { .. } => Ok(Machine::sequence(
-            name,
-            vec![
-                skill(Skill::PlanPlatformLocations),
-                machine("PickObjectA", grasp_object(GRASP_FALLBACKS)),
-                skill(Skill::ComputePreInsertIK),
-                machine("LocateObjectB", move_and_locate(Target::Base)),
-                skill(Skill::ComputeInsertPose),
-                skill(Skill::MoveToPreInsert),
-                skill(Skill::MoveToInsert),
-                skill(Skill::ReleaseObject),
-                skill(Skill::DetachObject),
-                skill(Skill::RemoveParts),
-                skill(Skill::UpdateSubProduct),
-                skill(Skill::Lift),
-            ],
-        )
-        .recover("PlanPlatformLocations", On::Failure(FailureKind::Infeasible), "PlanPlatformLocations", 2)
-        .recover("PickObjectA", On::Failure(FailureKind::Exhausted), "PlanPlatformLocations", 2)
-        .recover("ComputeInsertPose", On::Failure(FailureKind::Exhausted), "LocateObjectB", 2)
-        .recover("MoveToInsert", On::Failure(FailureKind::Jammed), "LocateObjectB", 3)),
-        StepOp::PickUnknown { .. } => Ok(pick_unknown(name)),
-        StepOp::PickTracked { .. } => Ok(pick_tracked(name)),
+        StepOp::Reconfigure { .. } => Ok(StepMachine::Known(reconfigure(name))),
+        StepOp::Insert { .. } => Ok(StepMachine::Known(insert(name))),
+        &StepOp::PickUnknown { object, lift_m } => {
+            Ok(StepMachine::Unknown { machine: pick_unknown(name), object, lift_m })
+        }
+        &StepOp::PickTracked { object, lift_m } => {
+            Ok(StepMachine::Tracked { machine: pick_tracked(name), object, lift_m })
+        }
         StepOp::Unresolved { .. } => Err(CompileError::Unresolved(number)),
     }
 }
 
 /// One machine per step, in program order.
-pub fn compile(asm: &Assembly) -> Result<Vec<Machine<Skill>>, CompileError> {
+pub fn compile(asm: &Assembly) -> Result<Vec<StepMachine>, CompileError> {
     (1..=asm.steps.len()).map(|n| compile_step(asm, n)).collect()
 }
 
@@ -178,5 +216,35 @@ fn picked_name(asm: &Assembly, number: usize) -> String {
         StepOp::Insert { inserted, .. } => asm.node_name(inserted.node).to_string(),
         StepOp::PickUnknown { object, .. } | StepOp::PickTracked { object, .. } => asm.object(*object).name.clone(),
         StepOp::Unresolved { .. } => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every state that runs a skill carries the skill's own name, down every sub-machine.
+    fn named_for_their_skills<S: Skill>(m: &Machine<S>) -> Vec<String> {
+        let mut wrong = Vec::new();
+        for node in &m.nodes {
+            match &node.state {
+                State::Skill(s) if s.name() != node.name => wrong.push(format!("{} runs {}", node.name, s.name())),
+                State::Skill(_) => {}
+                State::Machine(sub) => wrong.extend(named_for_their_skills(sub)),
+            }
+        }
+        wrong
+    }
+
+    #[test]
+    fn states_say_what_they_run() {
+        for m in [reconfigure("P.R".into()), insert("P.I".into())] {
+            assert_eq!(named_for_their_skills(&m), Vec::<String>::new());
+        }
+        assert_eq!(named_for_their_skills(&pick_unknown("P.U".into())), Vec::<String>::new());
+        let tracked = pick_tracked("P.T".into());
+        assert_eq!(named_for_their_skills(&tracked), Vec::<String>::new());
+        let phase = tracked.nodes.iter().find(|n| n.name == "PreGraspPhase").map(|n| &n.state);
+        assert_eq!(phase, Some(&State::Skill(TrackedSkill::PreGraspPhase)));
     }
 }

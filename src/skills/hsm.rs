@@ -5,7 +5,9 @@
 //! machine. Every state entered and left is traced with its outcome.
 //!
 //! The runtime is generic over what states do ([`Execute`]) and the typed context they share,
-//! so the same machines can be drawn ([`to_dot`]) without running anything.
+//! so the same machines can be drawn ([`to_dot`]) without running anything; drawings see
+//! only names and transitions ([`Drawable`]), so machines of different skill types are drawn
+//! side by side.
 
 /// Why a state failed, as a kind that transitions can name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -120,6 +122,32 @@ impl<S> Machine<S> {
     }
 }
 
+/// What drawings need of a machine: its outline.
+pub trait Drawable {
+    /// The same states and transitions, without what the states run.
+    fn outline(&self) -> Machine<()>;
+}
+
+impl<S> Drawable for Machine<S> {
+    fn outline(&self) -> Machine<()> {
+        Machine {
+            name: self.name.clone(),
+            nodes: self
+                .nodes
+                .iter()
+                .map(|n| Node {
+                    name: n.name.clone(),
+                    state: match &n.state {
+                        State::Skill(_) => State::Skill(()),
+                        State::Machine(sub) => State::Machine(sub.outline()),
+                    },
+                    recoveries: n.recoveries.clone(),
+                })
+                .collect(),
+        }
+    }
+}
+
 /// What running states needs from the caller: doing a skill, and hearing about states
 /// entered and left.
 pub trait Execute<S> {
@@ -192,16 +220,16 @@ pub fn run<S>(machine: &Machine<S>, path: &mut Vec<String>, exec: &mut impl Exec
 
 /// An indented outline of machines: a line per state, nested states indented under their
 /// machine, each recovery under the state it leaves (`on Jammed -> LocateObjectB, at most 3`).
-pub fn to_text<S>(machines: &[Machine<S>]) -> String {
+pub fn to_text(machines: &[impl Drawable]) -> String {
     let mut out = String::new();
-    for m in machines {
+    for m in machines.iter().map(Drawable::outline) {
         out.push_str(&m.name);
         out.push('\n');
-        outline(m, 1, &mut out);
+        outline(&m, 1, &mut out);
     }
     return out;
 
-    fn outline<S>(m: &Machine<S>, depth: usize, out: &mut String) {
+    fn outline(m: &Machine<()>, depth: usize, out: &mut String) {
         let pad = "  ".repeat(depth);
         for node in &m.nodes {
             out.push_str(&format!("{pad}{}\n", node.name));
@@ -226,20 +254,20 @@ pub fn to_text<S>(machines: &[Machine<S>]) -> String {
 
 /// Graphviz DOT of machines: one cluster per machine, nested for sub-machines; solid edges
 /// for success, dashed red ones for recoveries (labelled with the failure and the limit).
-pub fn to_dot<S>(machines: &[Machine<S>]) -> String {
+pub fn to_dot(machines: &[impl Drawable]) -> String {
     use std::fmt::Write;
     let mut out = String::from(
         "digraph hsm {\n  rankdir=LR;\n  compound=true;\n  node [shape=box, style=rounded, fontname=\"Helvetica\"];\n",
     );
     let mut counter = 0usize;
-    for m in machines {
-        cluster(m, &mut out, &mut counter, 1);
+    for m in machines.iter().map(Drawable::outline) {
+        cluster(&m, &mut out, &mut counter, 1);
     }
     out.push_str("}\n");
     return out;
 
     /// Writes a machine's cluster; returns the ids of its first and last states.
-    fn cluster<S>(m: &Machine<S>, out: &mut String, counter: &mut usize, depth: usize) -> (String, String) {
+    fn cluster(m: &Machine<()>, out: &mut String, counter: &mut usize, depth: usize) -> (String, String) {
         let pad = "  ".repeat(depth);
         *counter += 1;
         let _ = writeln!(out, "{pad}subgraph cluster_{} {{\n{pad}  label=\"{}\";", *counter, escape(&m.name));

@@ -2,9 +2,13 @@
 //! skills (Move joint goal, Move cartesian goal, Control gripper, Plan IK, Detach object,
 //! Merge assembly parts, Remove part, Update object), the hierarchical ones (Plan platform
 //! locations, Move and locate, Grasp object; figures 3.14 and 3.15) and the assembly skills
-//! P.R and P.I (figures 3.10 and 3.12), and P.U (chapter 4: observe, fuse, synthesize, pick,
-//! place back). [`compile`](mod@compile) turns a checked program into one machine
-//! per step; [`StepRunner`] runs one against a [`crate::backend::Robot`].
+//! P.R and P.I (figures 3.10 and 3.12), P.U (chapter 4: observe, fuse, synthesize, pick,
+//! place back) and P.T (chapter 5: track, pick in the closed loop, place back). Each step kind
+//! has its own skill enum ([`KnownSkill`], [`UnknownSkill`], [`TrackedSkill`]) with its own
+//! context, so a skill compiled into the wrong kind of step does not compile.
+//! [`compile`](mod@compile) turns a checked program into one machine per step; a [`Step`] is
+//! such a machine with its context, and [`StepRunner`] runs it against a
+//! [`crate::backend::Robot`].
 //!
 //! **Invariant:** skills command the robot only through the backend trait and decide only on
 //! what they believe ([`Belief`]); the simulator's ground truth never reaches them.
@@ -24,7 +28,7 @@ pub mod tracked;
 pub mod unknown;
 
 pub use belief::{Belief, BeliefError, MergeError, TaskError};
-pub use compile::compile;
+pub use compile::{StepMachine, compile};
 pub use gripper::NotHeld;
 
 use crate::assembly::tasks::StepTask;
@@ -37,7 +41,7 @@ use crate::placement::sample::Sampler;
 use crate::planning::MotionLimits;
 use crate::robot::Robot;
 use failure::infeasible;
-use hsm::{Failure, FailureKind, Outcome};
+use hsm::{Machine, Outcome};
 use rand::rngs::StdRng;
 
 /// Which node a Move and locate looks for.
@@ -49,9 +53,27 @@ pub enum Target {
     Base,
 }
 
-/// The skills, by the names the thesis and DESIGN.md give their states.
+/// A step kind's skills: what its states share while a step runs, and what each skill does.
+/// Each step kind has its own skill enum, so a machine of one kind cannot hold another's
+/// skill: `Machine<KnownSkill>` is a P.R or P.I, and a P.T state is a [`TrackedSkill`].
+///
+/// ```compile_fail,E0308
+/// use skillasm::skills::hsm::{Machine, State};
+/// use skillasm::skills::{KnownSkill, TrackedSkill};
+/// let _: Machine<KnownSkill> =
+///     Machine::sequence("step 1", vec![("PreGraspPhase".into(), State::Skill(TrackedSkill::PreGraspPhase))]);
+/// ```
+pub trait Skill: Copy {
+    /// What the states of one step of this kind share.
+    type Context;
+    /// The name of the state that runs the skill, as the thesis and DESIGN.md give it.
+    fn name(self) -> &'static str;
+    fn run(self, env: &mut Env, cx: &mut Self::Context) -> Outcome;
+}
+
+/// The skills of P.R and P.I (figures 3.10, 3.12, 3.14, 3.15): on parts the program describes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Skill {
+pub enum KnownSkill {
     PlanPlatformLocations,
     VerifyObject,
     GetInitialLocation(Target),
@@ -75,62 +97,174 @@ pub enum Skill {
     RemoveParts,
     UpdateSubProduct,
     Lift,
+}
+
+impl Skill for KnownSkill {
+    type Context = StepContext;
+
+    fn name(self) -> &'static str {
+        match self {
+            KnownSkill::PlanPlatformLocations => "PlanPlatformLocations",
+            KnownSkill::VerifyObject => "VerifyObject",
+            KnownSkill::GetInitialLocation(_) => "GetInitialLocation",
+            KnownSkill::PlanCameraPose(_) => "PlanCameraPose",
+            KnownSkill::MoveJointGoal => "MoveJointGoal",
+            KnownSkill::LocateObject(_) => "LocateObject",
+            KnownSkill::ComputePickCondition => "ComputePickCondition",
+            KnownSkill::ControlGripperPreGrasp => "ControlGripperPreGrasp",
+            KnownSkill::GraspStrategy => "GraspStrategy",
+            KnownSkill::LiftObject => "LiftObject",
+            KnownSkill::MoveToPrePlace => "MoveToPrePlace",
+            KnownSkill::PlaceDown => "PlaceDown",
+            KnownSkill::ReleaseObject => "ReleaseObject",
+            KnownSkill::DetachObject => "DetachObject",
+            KnownSkill::UpdateObjectPose => "UpdateObjectPose",
+            KnownSkill::MoveToPrePlaceLinear => "MoveToPrePlaceLinear",
+            KnownSkill::ComputePreInsertIK => "ComputePreInsertIK",
+            KnownSkill::ComputeInsertPose => "ComputeInsertPose",
+            KnownSkill::MoveToPreInsert => "MoveToPreInsert",
+            KnownSkill::MoveToInsert => "MoveToInsert",
+            KnownSkill::RemoveParts => "RemoveParts",
+            KnownSkill::UpdateSubProduct => "UpdateSubProduct",
+            KnownSkill::Lift => "Lift",
+        }
+    }
+
+    fn run(self, env: &mut Env, cx: &mut StepContext) -> Outcome {
+        match self {
+            KnownSkill::PlanPlatformLocations => pick::plan_platform_locations(env, cx),
+            KnownSkill::VerifyObject => pick::verify_object(env, cx),
+            KnownSkill::GetInitialLocation(t) => locate::get_initial_location(env, cx, t),
+            KnownSkill::PlanCameraPose(t) => locate::plan_camera_pose(env, cx, t),
+            KnownSkill::MoveJointGoal => motion::move_joint_goal(env, cx),
+            KnownSkill::LocateObject(t) => locate::locate_object(env, cx, t),
+            KnownSkill::ComputePickCondition => pick::compute_pick_condition(env, cx),
+            KnownSkill::ControlGripperPreGrasp => pick::control_gripper_pre_grasp(env),
+            KnownSkill::GraspStrategy => pick::grasp_strategy(env, cx),
+            KnownSkill::LiftObject => pick::lift_object(env, cx),
+            KnownSkill::MoveToPrePlace => place::move_to_pre_place(env, cx),
+            KnownSkill::PlaceDown => place::place_down(env, cx),
+            KnownSkill::ReleaseObject => place::release_object(env),
+            KnownSkill::DetachObject => place::detach_object(env, cx),
+            KnownSkill::UpdateObjectPose => place::update_object_pose(env, cx),
+            KnownSkill::MoveToPrePlaceLinear => place::move_to_pre_place_linear(env, cx),
+            KnownSkill::ComputePreInsertIK => insert::compute_pre_insert_ik(env, cx),
+            KnownSkill::ComputeInsertPose => insert::compute_insert_pose(env, cx),
+            KnownSkill::MoveToPreInsert => motion::move_joint_goal(env, cx),
+            KnownSkill::MoveToInsert => insert::move_to_insert(env, cx),
+            KnownSkill::RemoveParts => insert::remove_parts(env, cx),
+            KnownSkill::UpdateSubProduct => insert::update_sub_product(env, cx),
+            KnownSkill::Lift => insert::lift(env, cx),
+        }
+    }
+}
+
+/// The skills of P.U (chapter 4): on an object known only through the cameras.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnknownSkill {
     DetectObject,
     PlanViewLocation,
+    MoveJointGoal,
     ObserveObject,
     SynthesizeGrasp,
     ComputePreGraspIK,
     ControlGripperPreTouch,
+    MoveToPreGrasp,
     MoveToPreTouch,
     CloseGripper,
+    LiftObject,
     PlaceBack,
+    ReleaseObject,
     MoveToPreGraspLinear,
-    EstimateObject,
-    PlanPreGrasp,
-    GraspMotionPhase,
-    ForceClosurePhase,
 }
 
-impl Skill {
-    pub fn name(self) -> &'static str {
+impl Skill for UnknownSkill {
+    type Context = unknown::UnknownContext;
+
+    fn name(self) -> &'static str {
         match self {
-            Skill::PlanPlatformLocations => "PlanPlatformLocations",
-            Skill::VerifyObject => "VerifyObject",
-            Skill::GetInitialLocation(_) => "GetInitialLocation",
-            Skill::PlanCameraPose(_) => "PlanCameraPose",
-            Skill::MoveJointGoal => "MoveJointGoal",
-            Skill::LocateObject(_) => "LocateObject",
-            Skill::ComputePickCondition => "ComputePickCondition",
-            Skill::ControlGripperPreGrasp => "ControlGripperPreGrasp",
-            Skill::GraspStrategy => "GraspStrategy",
-            Skill::LiftObject => "LiftObject",
-            Skill::MoveToPrePlace => "MoveToPrePlace",
-            Skill::PlaceDown => "PlaceDown",
-            Skill::ReleaseObject => "ReleaseObject",
-            Skill::DetachObject => "DetachObject",
-            Skill::UpdateObjectPose => "UpdateObjectPose",
-            Skill::MoveToPrePlaceLinear => "MoveToPrePlaceLinear",
-            Skill::ComputePreInsertIK => "ComputePreInsertIK",
-            Skill::ComputeInsertPose => "ComputeInsertPose",
-            Skill::MoveToPreInsert => "MoveToPreInsert",
-            Skill::MoveToInsert => "MoveToInsert",
-            Skill::RemoveParts => "RemoveParts",
-            Skill::UpdateSubProduct => "UpdateSubProduct",
-            Skill::Lift => "Lift",
-            Skill::DetectObject => "DetectObject",
-            Skill::PlanViewLocation => "PlanViewLocation",
-            Skill::ObserveObject => "ObserveObject",
-            Skill::SynthesizeGrasp => "SynthesizeGrasp",
-            Skill::ComputePreGraspIK => "ComputePreGraspIK",
-            Skill::ControlGripperPreTouch => "ControlGripperPreTouch",
-            Skill::MoveToPreTouch => "MoveToPreTouch",
-            Skill::CloseGripper => "CloseGripper",
-            Skill::PlaceBack => "PlaceBack",
-            Skill::MoveToPreGraspLinear => "MoveToPreGraspLinear",
-            Skill::EstimateObject => "EstimateObject",
-            Skill::PlanPreGrasp => "PlanPreGrasp",
-            Skill::GraspMotionPhase => "GraspMotionPhase",
-            Skill::ForceClosurePhase => "ForceClosurePhase",
+            UnknownSkill::DetectObject => "DetectObject",
+            UnknownSkill::PlanViewLocation => "PlanViewLocation",
+            UnknownSkill::MoveJointGoal => "MoveJointGoal",
+            UnknownSkill::ObserveObject => "ObserveObject",
+            UnknownSkill::SynthesizeGrasp => "SynthesizeGrasp",
+            UnknownSkill::ComputePreGraspIK => "ComputePreGraspIK",
+            UnknownSkill::ControlGripperPreTouch => "ControlGripperPreTouch",
+            UnknownSkill::MoveToPreGrasp => "MoveToPreGrasp",
+            UnknownSkill::MoveToPreTouch => "MoveToPreTouch",
+            UnknownSkill::CloseGripper => "CloseGripper",
+            UnknownSkill::LiftObject => "LiftObject",
+            UnknownSkill::PlaceBack => "PlaceBack",
+            UnknownSkill::ReleaseObject => "ReleaseObject",
+            UnknownSkill::MoveToPreGraspLinear => "MoveToPreGraspLinear",
+        }
+    }
+
+    fn run(self, env: &mut Env, cx: &mut unknown::UnknownContext) -> Outcome {
+        match self {
+            UnknownSkill::DetectObject => unknown::detect_object(env, cx),
+            UnknownSkill::PlanViewLocation => unknown::plan_view_location(env, cx),
+            // To the view location, and later to the pre-grasp: wherever the last plan said.
+            UnknownSkill::MoveJointGoal | UnknownSkill::MoveToPreGrasp => unknown::move_joint_goal(env, cx),
+            UnknownSkill::ObserveObject => unknown::observe_object(env, cx),
+            UnknownSkill::SynthesizeGrasp => unknown::synthesize_grasp(env, cx),
+            UnknownSkill::ComputePreGraspIK => unknown::compute_pre_grasp_ik(env, cx),
+            UnknownSkill::ControlGripperPreTouch => unknown::control_gripper_pre_touch(env, cx),
+            UnknownSkill::MoveToPreTouch => unknown::move_to_pre_touch(env, cx),
+            UnknownSkill::CloseGripper => unknown::close_gripper(env, cx),
+            UnknownSkill::LiftObject => unknown::lift_object(env, cx),
+            UnknownSkill::PlaceBack => unknown::place_back(env, cx),
+            UnknownSkill::ReleaseObject => unknown::release_object(env, cx),
+            UnknownSkill::MoveToPreGraspLinear => unknown::move_to_pre_grasp_linear(env, cx),
+        }
+    }
+}
+
+/// The skills of P.T (chapter 5, fig. 5.1): on a roll known through a tracked estimate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrackedSkill {
+    EstimateObject,
+    PlanPreGrasp,
+    ControlGripperPreTouch,
+    PreGraspPhase,
+    GraspMotionPhase,
+    ForceClosurePhase,
+    LiftObject,
+    PlaceBack,
+    ReleaseObject,
+    MoveToPreGraspLinear,
+}
+
+impl Skill for TrackedSkill {
+    type Context = tracked::TrackedContext;
+
+    fn name(self) -> &'static str {
+        match self {
+            TrackedSkill::EstimateObject => "EstimateObject",
+            TrackedSkill::PlanPreGrasp => "PlanPreGrasp",
+            TrackedSkill::ControlGripperPreTouch => "ControlGripperPreTouch",
+            TrackedSkill::PreGraspPhase => "PreGraspPhase",
+            TrackedSkill::GraspMotionPhase => "GraspMotionPhase",
+            TrackedSkill::ForceClosurePhase => "ForceClosurePhase",
+            TrackedSkill::LiftObject => "LiftObject",
+            TrackedSkill::PlaceBack => "PlaceBack",
+            TrackedSkill::ReleaseObject => "ReleaseObject",
+            TrackedSkill::MoveToPreGraspLinear => "MoveToPreGraspLinear",
+        }
+    }
+
+    fn run(self, env: &mut Env, cx: &mut tracked::TrackedContext) -> Outcome {
+        match self {
+            TrackedSkill::EstimateObject => tracked::estimate_object(env, cx),
+            TrackedSkill::PlanPreGrasp => tracked::plan_pre_grasp(env, cx),
+            TrackedSkill::ControlGripperPreTouch => tracked::control_gripper_pre_touch(env, cx),
+            TrackedSkill::PreGraspPhase => tracked::pre_grasp_phase(env, cx),
+            TrackedSkill::GraspMotionPhase => tracked::grasp_motion_phase(env, cx),
+            TrackedSkill::ForceClosurePhase => tracked::force_closure_phase(env, cx),
+            TrackedSkill::LiftObject => tracked::lift_object(env, cx),
+            TrackedSkill::PlaceBack => tracked::place_back(env, cx),
+            TrackedSkill::ReleaseObject => tracked::release_object(env, cx),
+            TrackedSkill::MoveToPreGraspLinear => tracked::move_to_pre_grasp_linear(env, cx),
         }
     }
 }
@@ -222,31 +356,27 @@ impl StepContext {
     }
 }
 
-/// The context of one step: a P.R or P.I of known parts, or a P.U.
+/// A step ready to run: its machine with the context its states share, made together, so that
+/// no step runs without its context or with another kind's.
 #[derive(Clone, Debug)]
-pub enum Context {
-    Known(StepContext),
-    Unknown(unknown::UnknownContext),
-    Tracked(tracked::TrackedContext),
+pub enum Step {
+    Known(Machine<KnownSkill>, StepContext),
+    Unknown(Machine<UnknownSkill>, unknown::UnknownContext),
+    Tracked(Machine<TrackedSkill>, tracked::TrackedContext),
 }
 
-/// Runs the states of one step: [`hsm::Execute`] for the skills.
-pub struct StepRunner<'e, 'a, F: FnMut(&mut Env, &[String], Option<&Outcome>)> {
+/// Runs the states of one step of skill kind `S`: [`hsm::Execute`] for the skills.
+pub struct StepRunner<'e, 'a, S: Skill, F: FnMut(&mut Env, &[String], Option<&Outcome>)> {
     pub env: &'e mut Env<'a>,
-    pub cx: Context,
+    pub cx: S::Context,
     /// Hears every state entered (`None`) and left (`Some(outcome)`).
     pub listen: F,
     pub interrupt: &'e std::sync::atomic::AtomicBool,
 }
 
-impl<F: FnMut(&mut Env, &[String], Option<&Outcome>)> hsm::Execute<Skill> for StepRunner<'_, '_, F> {
-    fn execute(&mut self, skill: &Skill) -> Outcome {
-        let env = &mut *self.env;
-        match &mut self.cx {
-            Context::Known(cx) => known(env, cx, *skill),
-            Context::Unknown(cx) => pick_unknown(env, cx, *skill),
-            Context::Tracked(cx) => pick_tracked(env, cx, *skill),
-        }
+impl<S: Skill, F: FnMut(&mut Env, &[String], Option<&Outcome>)> hsm::Execute<S> for StepRunner<'_, '_, S, F> {
+    fn execute(&mut self, skill: &S) -> Outcome {
+        skill.run(self.env, &mut self.cx)
     }
 
     fn entered(&mut self, path: &[String]) {
@@ -260,79 +390,4 @@ impl<F: FnMut(&mut Env, &[String], Option<&Outcome>)> hsm::Execute<Skill> for St
     fn interrupted(&self) -> bool {
         self.interrupt.load(std::sync::atomic::Ordering::Relaxed)
     }
-}
-
-/// The skills of P.R and P.I.
-fn known(env: &mut Env, cx: &mut StepContext, skill: Skill) -> Outcome {
-    match skill {
-        Skill::PlanPlatformLocations => pick::plan_platform_locations(env, cx),
-        Skill::VerifyObject => pick::verify_object(env, cx),
-        Skill::GetInitialLocation(t) => locate::get_initial_location(env, cx, t),
-        Skill::PlanCameraPose(t) => locate::plan_camera_pose(env, cx, t),
-        Skill::MoveJointGoal => motion::move_joint_goal(env, cx),
-        Skill::LocateObject(t) => locate::locate_object(env, cx, t),
-        Skill::ComputePickCondition => pick::compute_pick_condition(env, cx),
-        Skill::ControlGripperPreGrasp => pick::control_gripper_pre_grasp(env),
-        Skill::GraspStrategy => pick::grasp_strategy(env, cx),
-        Skill::LiftObject => pick::lift_object(env, cx),
-        Skill::MoveToPrePlace => place::move_to_pre_place(env, cx),
-        Skill::PlaceDown => place::place_down(env, cx),
-        Skill::ReleaseObject => place::release_object(env),
-        Skill::DetachObject => place::detach_object(env, cx),
-        Skill::UpdateObjectPose => place::update_object_pose(env, cx),
-        Skill::MoveToPrePlaceLinear => place::move_to_pre_place_linear(env, cx),
-        Skill::ComputePreInsertIK => insert::compute_pre_insert_ik(env, cx),
-        Skill::ComputeInsertPose => insert::compute_insert_pose(env, cx),
-        Skill::MoveToPreInsert => motion::move_joint_goal(env, cx),
-        Skill::MoveToInsert => insert::move_to_insert(env, cx),
-        Skill::RemoveParts => insert::remove_parts(env, cx),
-        Skill::UpdateSubProduct => insert::update_sub_product(env, cx),
-        Skill::Lift => insert::lift(env, cx),
-        other => Err(not_in_step(other, "a P.R or P.I")),
-    }
-}
-
-/// The skills of P.U.
-fn pick_unknown(env: &mut Env, cx: &mut unknown::UnknownContext, skill: Skill) -> Outcome {
-    match skill {
-        Skill::DetectObject => unknown::detect_object(env, cx),
-        Skill::PlanViewLocation => unknown::plan_view_location(env, cx),
-        Skill::MoveJointGoal => {
-            let goal = cx.goal.clone().ok_or_else(|| infeasible("no joint goal was planned"))?;
-            motion::move_to(env, &goal)
-        }
-        Skill::ObserveObject => unknown::observe_object(env, cx),
-        Skill::SynthesizeGrasp => unknown::synthesize_grasp(env, cx),
-        Skill::ComputePreGraspIK => unknown::compute_pre_grasp_ik(env, cx),
-        Skill::ControlGripperPreTouch => unknown::control_gripper_pre_touch(env, cx),
-        Skill::MoveToPreTouch => unknown::move_to_pre_touch(env, cx),
-        Skill::CloseGripper => unknown::close_gripper(env, cx),
-        Skill::LiftObject => unknown::lift_object(env, cx),
-        Skill::PlaceBack => unknown::place_back(env, cx),
-        Skill::ReleaseObject => unknown::release_object(env, cx),
-        Skill::MoveToPreGraspLinear => unknown::move_to_pre_grasp_linear(env, cx),
-        other => Err(not_in_step(other, "a P.U")),
-    }
-}
-
-/// The skills of P.T.
-fn pick_tracked(env: &mut Env, cx: &mut tracked::TrackedContext, skill: Skill) -> Outcome {
-    match skill {
-        Skill::EstimateObject => tracked::estimate_object(env, cx),
-        Skill::PlanPreGrasp => tracked::plan_pre_grasp(env, cx),
-        Skill::ControlGripperPreTouch => tracked::control_gripper_pre_touch(env, cx),
-        Skill::MoveJointGoal => tracked::pre_grasp_phase(env, cx),
-        Skill::GraspMotionPhase => tracked::grasp_motion_phase(env, cx),
-        Skill::ForceClosurePhase => tracked::force_closure_phase(env, cx),
-        Skill::LiftObject => tracked::lift_object(env, cx),
-        Skill::PlaceBack => tracked::place_back(env, cx),
-        Skill::ReleaseObject => tracked::release_object(env, cx),
-        Skill::MoveToPreGraspLinear => tracked::move_to_pre_grasp_linear(env, cx),
-        other => Err(not_in_step(other, "a P.T")),
-    }
-}
-
-/// A skill compiled into a step it does not belong to: a bug of the compiler, reported.
-fn not_in_step(skill: Skill, step: &str) -> Failure {
-    Failure::new(FailureKind::Unsupported, format!("the state {} has no meaning in {step}", skill.name()))
 }

@@ -149,6 +149,13 @@ pub fn plan_view_location(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     Ok(())
 }
 
+/// Move joint goal: to the configuration the last state planned (the view location, or the
+/// pre-grasp).
+pub fn move_joint_goal(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
+    let goal = cx.goal.clone().ok_or_else(|| infeasible("no joint goal was planned"))?;
+    motion::move_to(env, &goal)
+}
+
 /// Observe object: one image from the base camera, then one from the hand camera at every view
 /// the arm reaches from the platform location, fused into a p-SDF around the object's foot.
 /// Observing again (after a grasp that did not hold) fuses into the same model, as long as
