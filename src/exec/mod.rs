@@ -331,6 +331,9 @@ fn parts_event(env: &Env, after_step: Option<usize>) -> Event {
     for (i, part) in asm.parts.iter().enumerate() {
         let id = PartId(i as u32);
         let Some(ty) = asm.part_type(id) else { continue };
+        // A part that neither the truth nor the belief places is left out, not drawn at a made-up
+        // pose. None is today: the simulator keeps every part in a body, and the belief has
+        // every leaf's pose from the world file on.
         let (pose, held) = match &truth {
             Some(t) => match t.parts.iter().find(|(p, _, _)| *p == id) {
                 Some((_, pose, held)) => (*pose, *held),
