@@ -2,22 +2,25 @@
 //! trace of every state entered and left, the base's path and where the parts are after every
 //! step. `plan` runs it on the dry-run robot, `run` on the simulated one.
 
-use crate::assembly::tasks::replay;
-use crate::assembly::{Assembly, PartId, StepOp};
+use crate::assembly::tasks::{ReplayError, StepTask, replay};
+use crate::assembly::{Assembly, PartId};
 use crate::backend::Robot as Backend;
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Vec3};
 use crate::kinematics::Solver;
+use crate::placement::PlacementError;
 use crate::placement::PlacementOptions;
 use crate::placement::platform::PlatformPlan;
 use crate::placement::sample::Sampler;
-use crate::planning::MotionLimits;
+use crate::planning::{BadLimit, MotionLimits};
 use crate::report::trace::{self, Event, PartState, Rect, StepInfo};
 use crate::robot::Robot;
 use crate::skills::hsm::{self, Failure, FailureKind};
 use crate::skills::tracked::{TrackedContext, Tracking};
 use crate::skills::unknown::UnknownContext;
-use crate::skills::{Belief, Chosen, Context, Coordination, Env, StepContext, StepRunner, compile};
+use crate::skills::{
+    Belief, BeliefError, Chosen, Coordination, Env, Skill, Step, StepContext, StepMachine, StepRunner, compile,
+};
 use crate::synthesis::PreTouch;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -95,9 +98,27 @@ pub enum ExecError {
     #[error(transparent)]
     Compile(#[from] crate::skills::compile::CompileError),
     #[error("cannot replay the steps: {0}")]
-    Replay(String),
+    Replay(#[from] ReplayError),
+    /// A P.R or P.I that replaying the program gave no task (replaying gives every one).
+    #[error("cannot replay the steps: step {0} has no task")]
+    NoTask(usize),
     #[error("cannot set up the run: {0}")]
-    Setup(String),
+    Placement(#[from] PlacementError),
+    #[error("cannot set up the run: {0}")]
+    Belief(#[from] BeliefError),
+    #[error("cannot set up the run: {0}")]
+    Limits(BadLimit),
+    #[error(
+        "cannot set up the run: the robot starts in collision ({a} touches {b}): move its start (`robot: {{ at: ... }}`) in {world}"
+    )]
+    StartsInCollision { a: String, b: String, world: String },
+}
+
+// `BadLimit` has a message but is no `std::error::Error`, so it cannot be a `#[from]` source.
+impl From<BadLimit> for ExecError {
+    fn from(e: BadLimit) -> ExecError {
+        ExecError::Limits(e)
+    }
 }
 
 /// Runs every step of `asm` (whose step texts are `texts`) on `robot`; `sink` hears every
@@ -112,10 +133,10 @@ pub fn execute(
     sink: &mut dyn FnMut(&Event),
 ) -> Result<RunReport, ExecError> {
     let machines = compile(asm)?;
-    let tasks = replay(asm).map_err(|e| ExecError::Replay(e.to_string()))?;
-    let sampler = Sampler::new(model, &options.placement).map_err(|e| ExecError::Setup(e.to_string()))?;
-    let belief = Belief::new(model, asm).map_err(ExecError::Setup)?;
-    let limits = MotionLimits::of(model, 1.0).map_err(|e| ExecError::Setup(e.to_string()))?;
+    let ready = with_contexts(machines, &replay(asm)?)?;
+    let sampler = Sampler::new(model, &options.placement)?;
+    let belief = Belief::new(model, asm)?;
+    let limits = MotionLimits::of(model, 1.0)?;
     let arm_camera = (0..model.cameras.len())
         .find(|&i| model.chain.attachment(model, model.cameras[i].link).is_some_and(|a| a.after > 3));
     let mut env = Env {
@@ -138,31 +159,26 @@ pub fn execute(
     let mut checker = env.belief.scene.checker(model);
     if let Some(contact) = checker.first_contact(&values) {
         let (a, b) = checker.describe(&contact);
-        let world = asm.world_name.as_deref().unwrap_or("the world file");
-        return Err(ExecError::Setup(format!(
-            "the robot starts in collision ({a} touches {b}): move its start (`robot: {{ at: ... }}`) in {world}"
-        )));
+        let world = asm.world_name.as_deref().unwrap_or("the world file").to_string();
+        return Err(ExecError::StartsInCollision { a, b, world });
     }
     sink(&start_event(model, asm, texts, options));
     sink(&parts_event(&env, None));
     let mut steps = Vec::new();
     let mut interrupted = false;
-    for (k, machine) in machines.iter().enumerate() {
+    for (k, step) in ready.into_iter().enumerate() {
         let number = k + 1;
-        let cx = match &asm.steps[k].op {
-            StepOp::PickUnknown { object, lift_m } => Context::Unknown(UnknownContext::new(*object, *lift_m)),
-            StepOp::PickTracked { object, lift_m } => Context::Tracked(TrackedContext::new(*object, *lift_m)),
-            _ => match tasks.iter().find(|t| t.step.number() == number) {
-                Some(task) => Context::Known(StepContext::new(task.clone())),
-                None => continue,
-            },
-        };
         let began = env.robot.now_s();
-        let (outcome, cx) = run_step(&mut env, machine, cx, interrupt, sink);
-        let (grasp, platform, pinch) = match cx {
-            Context::Known(cx) => (cx.grasp, cx.platform, None),
-            Context::Unknown(cx) => (None, None, cx.grasp),
-            Context::Tracked(_) => (None, None, None),
+        let (outcome, grasp, platform, pinch) = match step {
+            Step::Known(machine, cx) => {
+                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, sink);
+                (outcome, cx.grasp, cx.platform, None)
+            }
+            Step::Unknown(machine, cx) => {
+                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, sink);
+                (outcome, None, None, cx.grasp)
+            }
+            Step::Tracked(machine, cx) => (run_step(&mut env, &machine, cx, interrupt, sink).0, None, None, None),
         };
         interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
         sink(&parts_event(&env, Some(number)));
@@ -200,13 +216,35 @@ pub fn execute(
     Ok(report)
 }
 
-fn run_step(
+/// Every step's machine with its context: a P.R or P.I with its replayed task, a P.U or P.T
+/// with its object.
+fn with_contexts(machines: Vec<StepMachine>, tasks: &[StepTask]) -> Result<Vec<Step>, ExecError> {
+    let mut steps = Vec::with_capacity(machines.len());
+    for (k, machine) in machines.into_iter().enumerate() {
+        let number = k + 1;
+        steps.push(match machine {
+            StepMachine::Known(machine) => {
+                let task = tasks.iter().find(|t| t.step.number() == number).ok_or(ExecError::NoTask(number))?;
+                Step::Known(machine, StepContext::new(task.clone()))
+            }
+            StepMachine::Unknown { machine, object, lift_m } => {
+                Step::Unknown(machine, UnknownContext::new(object, lift_m))
+            }
+            StepMachine::Tracked { machine, object, lift_m } => {
+                Step::Tracked(machine, TrackedContext::new(object, lift_m))
+            }
+        });
+    }
+    Ok(steps)
+}
+
+fn run_step<S: Skill>(
     env: &mut Env,
-    machine: &hsm::Machine<crate::skills::Skill>,
-    cx: Context,
+    machine: &hsm::Machine<S>,
+    cx: S::Context,
     interrupt: &AtomicBool,
     sink: &mut dyn FnMut(&Event),
-) -> (Result<(), Failure>, Context) {
+) -> (Result<(), Failure>, S::Context) {
     let top = vec![machine.name.clone()];
     emit_base(env, sink);
     sink(&Event::Enter { t_s: env.robot.now_s(), path: top.clone() });
@@ -293,6 +331,9 @@ fn parts_event(env: &Env, after_step: Option<usize>) -> Event {
     for (i, part) in asm.parts.iter().enumerate() {
         let id = PartId(i as u32);
         let Some(ty) = asm.part_type(id) else { continue };
+        // A part that neither the truth nor the belief places is left out, not drawn at a made-up
+        // pose. None is today: the simulator keeps every part in a body, and the belief has
+        // every leaf's pose from the world file on.
         let (pose, held) = match &truth {
             Some(t) => match t.parts.iter().find(|(p, _, _)| *p == id) {
                 Some((_, pose, held)) => (*pose, *held),
