@@ -1,15 +1,20 @@
 //! The one diagnostic type and its renderers.
 //!
 //! Every problem skillasm finds in what a user wrote (programs, part files, world files) is a
-//! [`Diagnostic`]: a stable [`Code`], a message stating one fact, the [`Span`] it is about, and
-//! help lines proposing the fix. Passes collect all their diagnostics instead of stopping at
-//! the first; [`render_text`] prints them compiler style and [`render_json`] for editors.
+//! [`Diagnostic`]: a stable [`Code`], a message stating one fact, the [`Span`] it is about,
+//! help lines proposing the fix, and labelled secondary spans where a problem involves a
+//! second place. Passes collect all their diagnostics instead of stopping at the first;
+//! [`render_text`] prints them compiler style (annotate-snippets, the renderer rustc uses),
+//! [`render_text_with`] in colour when [`ColorChoice::resolve`] says so, and [`render_json`]
+//! for editors.
 
+mod color;
 mod render;
 mod source;
 mod suggest;
 
-pub use render::{render_json, render_text};
+pub use color::{ColorChoice, Colors, UnknownColorChoice};
+pub use render::{render_json, render_text, render_text_with};
 pub use source::{FileId, LineCol, SourceFile, SourceMap, Span, display_name};
 pub use suggest::{closest, did_you_mean};
 
@@ -96,21 +101,51 @@ pub struct Diagnostic {
     pub message: String,
     /// Where the problem is; `None` only for problems with no place in any file.
     pub span: Option<Span>,
+    /// Other places the problem involves, each with what it is (where a name was first
+    /// declared, the step that first mated a feature).
+    pub labels: Vec<Label>,
     /// Fixes to propose, one per line.
     pub help: Vec<String>,
-    /// Related facts, for example where something was first defined.
+    /// Related facts that have no place of their own in a file.
     pub notes: Vec<String>,
+}
+
+/// A secondary place of a [`Diagnostic`] and what it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Label {
+    pub span: Span,
+    pub message: String,
 }
 
 impl Diagnostic {
     /// A diagnostic at a place. Severity follows from the code.
     pub fn new(code: Code, span: Span, message: impl Into<String>) -> Self {
-        Diagnostic { code, message: message.into(), span: Some(span), help: Vec::new(), notes: Vec::new() }
+        Diagnostic {
+            code,
+            message: message.into(),
+            span: Some(span),
+            labels: Vec::new(),
+            help: Vec::new(),
+            notes: Vec::new(),
+        }
     }
 
     /// A diagnostic with no place in any file.
     pub fn unplaced(code: Code, message: impl Into<String>) -> Self {
-        Diagnostic { code, message: message.into(), span: None, help: Vec::new(), notes: Vec::new() }
+        Diagnostic {
+            code,
+            message: message.into(),
+            span: None,
+            labels: Vec::new(),
+            help: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Points at a second place the problem involves.
+    pub fn label(mut self, span: Span, message: impl Into<String>) -> Self {
+        self.labels.push(Label { span, message: message.into() });
+        self
     }
 
     pub fn help(mut self, help: impl Into<String>) -> Self {
@@ -132,7 +167,6 @@ impl Diagnostic {
     }
 }
 
-/// Why a file could not be opened, in words for a message.
 /// The largest input file read, in bytes: programs, YAML, URDF and meshes are far smaller.
 pub const MAX_INPUT_BYTES: u64 = 1 << 30;
 
@@ -172,6 +206,7 @@ pub fn without_bom(mut bytes: Vec<u8>) -> Vec<u8> {
     bytes
 }
 
+/// Why a file could not be opened, in words for a message.
 pub fn io_reason(error: &std::io::Error) -> String {
     match error.kind() {
         std::io::ErrorKind::NotFound => "it does not exist".into(),
