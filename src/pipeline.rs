@@ -100,7 +100,7 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
     };
     let (inputs, robot_file, load_diagnostics) = load_inputs(&program, path, &mut sources);
     diagnostics.extend(load_diagnostics);
-    let (assembly, build_diagnostics) = assembly::build(&program, inputs, &sources);
+    let (assembly, build_diagnostics) = assembly::build(&program, inputs);
     diagnostics.extend(build_diagnostics);
     diagnostics.extend(assembly::check(&assembly));
     diag::sort(&mut diagnostics);

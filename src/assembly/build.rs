@@ -11,7 +11,7 @@
 
 use super::frames::Frames;
 use super::*;
-use crate::diag::{Code, Diagnostic, SourceMap, did_you_mean};
+use crate::diag::{Code, Diagnostic, did_you_mean};
 use crate::dsl::ast::{self, Ident, Item, ObjectKind, Ref};
 use crate::geom::rotation_between;
 use crate::geom::units::{Dimension, QuantityError, parse_quantity};
@@ -51,11 +51,10 @@ enum Miss {
 
 type Resolved<T> = Result<T, Miss>;
 
-pub fn build(program: &ast::Program, inputs: Inputs, sources: &SourceMap) -> (Assembly, Vec<Diagnostic>) {
+pub fn build(program: &ast::Program, inputs: Inputs) -> (Assembly, Vec<Diagnostic>) {
     let parts = program.items.iter().filter(|i| matches!(i, Item::Part { .. })).count();
     let steps = program.steps().count();
     let mut b = Builder {
-        sources,
         inputs: &inputs,
         names: HashMap::with_capacity(parts + steps + 8),
         results: Vec::with_capacity(steps),
@@ -97,7 +96,6 @@ pub fn build(program: &ast::Program, inputs: Inputs, sources: &SourceMap) -> (As
 }
 
 struct Builder<'a, 'p> {
-    sources: &'a SourceMap,
     inputs: &'a Inputs,
     /// Every name, keyed by the syntax tree's text.
     names: HashMap<&'p str, Name>,
@@ -111,17 +109,14 @@ struct Builder<'a, 'p> {
     /// Where each node was made: its `part` line or its `P.I` step.
     node_span: Vec<Span>,
     frames: Frames,
-    mated: HashMap<(PartId, FeatureId), StepId>,
+    /// The step that mated each feature, and where that step names it.
+    mated: HashMap<(PartId, FeatureId), (StepId, Span)>,
     steps: Vec<Step>,
     diagnostics: Vec<Diagnostic>,
     poisoned: bool,
 }
 
 impl<'p> Builder<'_, 'p> {
-    fn line_of(&self, span: Span) -> usize {
-        self.sources.get(span.file).line_col(span.start as usize).line
-    }
-
     fn binding(&self, name: &str) -> Option<Binding> {
         self.names.get(name).map(|n| n.binding)
     }
@@ -135,11 +130,10 @@ impl<'p> Builder<'_, 'p> {
     /// Introduces a name, or reports that it is taken.
     fn declare(&mut self, name: &'p Ident, what: &str, binding: Binding, part: Option<PartId>) -> bool {
         if let Some(first) = self.names.get(name.text.as_str()) {
-            let line = self.line_of(first.declared_at);
             self.diagnostics.push(
                 Diagnostic::new(Code::NameConflict, name.span, format!("the name `{}` is already used", name.text))
-                    .help(format!("give this {what} a name of its own"))
-                    .note(format!("`{}` was first introduced on line {line}", name.text)),
+                    .label(first.declared_at, format!("`{}` is first introduced here", name.text))
+                    .help(format!("give this {what} a name of its own")),
             );
             return false;
         }
@@ -158,11 +152,11 @@ impl<'p> Builder<'_, 'p> {
             };
             if !keyword.is_empty() {
                 if let Some(first) = first_of.get(keyword) {
-                    let line = self.line_of(*first);
                     self.diagnostics.push(
                         Diagnostic::new(Code::ProgramStructure, item.span(), format!("`{keyword}` is given twice"))
+                            .label(*first, "first given here")
                             .help(format!("keep one `{keyword}` statement"))
-                            .note(format!("the first is on line {line} and is the one used")),
+                            .note("the first is the one used"),
                     );
                 } else {
                     first_of.insert(keyword, item.span());
@@ -332,19 +326,19 @@ impl<'p> Builder<'_, 'p> {
         }
         for feature in [&a_feature, &b_feature] {
             match self.mated.get(&(feature.part, feature.feature)) {
-                Some(earlier) => {
-                    let earlier = earlier.number();
+                Some(&(earlier, earlier_span)) => {
                     self.diagnostics.push(
                         Diagnostic::new(
                             Code::NameConflict,
                             feature.span,
-                            format!("`{}` is already mated by step {earlier}", feature.written),
+                            format!("`{}` is already mated by step {}", feature.written, earlier.number()),
                         )
+                        .label(earlier_span, "first mated here")
                         .help("a feature takes part in one mate only; use another feature"),
                     );
                 }
                 None => {
-                    self.mated.insert((feature.part, feature.feature), id);
+                    self.mated.insert((feature.part, feature.feature), (id, feature.span));
                 }
             }
         }
@@ -552,6 +546,11 @@ impl<'p> Builder<'_, 'p> {
                         step.number()
                     ),
                 );
+                // The step is built by the time a later one names the node it consumed.
+                let d = match self.steps.get(step.0 as usize) {
+                    Some(consumer) => d.label(consumer.span, format!("`{}` becomes part of `{into}` here", name.text)),
+                    None => d,
+                };
                 let d = match self.current_name(into) {
                     Some(now) => d.help(format!("refer to the node it is in now, `{now}`")),
                     None => d.help("refer to the node it became part of"),

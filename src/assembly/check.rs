@@ -215,11 +215,7 @@ impl<'a> Checker<'a> {
                 }
                 pair => pair,
             };
-            let span = match a {
-                Placed::Part(p) => p.at_span,
-                Placed::Object(o) => o.name_span,
-                Placed::Obstacle(..) => continue,
-            };
+            let Some(span) = a.span() else { continue };
             let depth = match overlap.depth_m {
                 Some(d) => format!("they interpenetrate by {:.1} mm", d * 1e3),
                 None => "they intersect, by a depth skillasm cannot measure".to_string(),
@@ -228,15 +224,17 @@ impl<'a> Checker<'a> {
                 Placed::Obstacle(..) => format!("change `at:` of {} so that it stands clear of {}", a.name(), b.name()),
                 _ => format!("change `at:` of {} or {} so that they stand apart", a.name(), b.name()),
             };
-            self.diagnostics.push(
-                Diagnostic::new(
-                    Code::InvalidValue,
-                    span,
-                    format!("{} {} overlaps {} in {world_name}", a.kind(), a.name(), b.qualified()),
-                )
-                .help(format!("{depth}; {fix}"))
-                .note(b.at()),
-            );
+            let d = Diagnostic::new(
+                Code::InvalidValue,
+                span,
+                format!("{} {} overlaps {} in {world_name}", a.kind(), a.name(), b.qualified()),
+            )
+            .help(format!("{depth}; {fix}"));
+            // Obstacles keep no place in the world file, so theirs is said in words.
+            self.diagnostics.push(match b.span() {
+                Some(other) => d.label(other, b.at()),
+                None => d.note(b.at()),
+            });
         }
     }
 
@@ -469,7 +467,16 @@ impl Placed<'_> {
         }
     }
 
-    /// Where it stands, as written, for a note: the diagnostic points at the other one.
+    /// Where it is written in the world file: a part's `at:`, an object's name.
+    fn span(&self) -> Option<Span> {
+        match self {
+            Placed::Part(p) => Some(p.at_span),
+            Placed::Object(o) => Some(o.name_span),
+            Placed::Obstacle(..) => None,
+        }
+    }
+
+    /// Where it stands, as written, for a label or a note: the diagnostic points at the other one.
     fn at(&self) -> String {
         match self {
             Placed::Part(p) => format!("{} is at [{}, {}]", self.name(), p.pose.xy_m[0], p.pose.xy_m[1]),
