@@ -6,7 +6,8 @@
 //! second place. Passes collect all their diagnostics instead of stopping at the first;
 //! [`render_text`] prints them compiler style (annotate-snippets, the renderer rustc uses),
 //! [`render_text_with`] in colour when [`ColorChoice::resolve`] says so, and [`render_json`]
-//! for editors.
+//! for editors. Library errors that know what went wrong but not where implement [`Explain`],
+//! and the caller, who knows the place, makes them diagnostics with [`At::at`].
 
 mod color;
 mod render;
@@ -167,6 +168,35 @@ impl Diagnostic {
     }
 }
 
+/// An error of a library that knows what went wrong and how to fix it, but not where: its
+/// `Display` is the message (lowercase, one fact), and [`At::at`] places it.
+pub trait Explain: std::fmt::Display {
+    fn code(&self) -> Code;
+    /// The fix to propose.
+    fn help(&self) -> String;
+}
+
+/// Turning what a library reports into diagnostics at a place the caller chooses, as typst's
+/// `.at(span)` does: the library stays free of spans and files, the caller knows both.
+pub trait At {
+    type Placed;
+    fn at(self, span: Span) -> Self::Placed;
+}
+
+impl<E: Explain> At for E {
+    type Placed = Diagnostic;
+    fn at(self, span: Span) -> Diagnostic {
+        Diagnostic::new(self.code(), span, self.to_string()).help(self.help())
+    }
+}
+
+impl<T, E: Explain> At for Result<T, E> {
+    type Placed = Result<T, Diagnostic>;
+    fn at(self, span: Span) -> Result<T, Diagnostic> {
+        self.map_err(|e| e.at(span))
+    }
+}
+
 /// The largest input file read, in bytes: programs, YAML, URDF and meshes are far smaller.
 pub const MAX_INPUT_BYTES: u64 = 1 << 30;
 
@@ -227,4 +257,41 @@ pub fn sort(diagnostics: &mut [Diagnostic]) {
 pub fn count(diagnostics: &[Diagnostic]) -> (usize, usize) {
     let errors = diagnostics.iter().filter(|d| d.is_error()).count();
     (errors, diagnostics.len() - errors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug)]
+    struct Jammed {
+        depth_mm: u32,
+    }
+
+    impl std::fmt::Display for Jammed {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "the peg jams {} mm short", self.depth_mm)
+        }
+    }
+
+    impl Explain for Jammed {
+        fn code(&self) -> Code {
+            Code::InvalidValue
+        }
+
+        fn help(&self) -> String {
+            "widen the hole".into()
+        }
+    }
+
+    #[test]
+    fn at_places_an_error_where_the_caller_says() {
+        let span = Span::new(FileId(3), 10, 14);
+        let d = Jammed { depth_mm: 4 }.at(span);
+        assert_eq!(d, Diagnostic::new(Code::InvalidValue, span, "the peg jams 4 mm short").help("widen the hole"));
+        let failed: Result<u8, Jammed> = Err(Jammed { depth_mm: 2 });
+        assert_eq!(failed.at(span).unwrap_err().message, "the peg jams 2 mm short");
+        let fine: Result<u8, Jammed> = Ok(7);
+        assert_eq!(fine.at(span), Ok(7));
+    }
 }

@@ -3,9 +3,9 @@
 //! URDF at the element it is about.
 
 use super::chain::{SerialChain, WholeBodyChain};
-use super::urdf::{self, MeshPaths, ProblemKind};
+use super::urdf::{self, Element, MeshPaths};
 use super::{BaseLimits, Camera, GraspType, Gripper, JointId, LinkId, Robot, tree};
-use crate::diag::{Code, Diagnostic, FileId, SourceMap, Span, did_you_mean, display_name};
+use crate::diag::{At, Code, Diagnostic, FileId, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::Iso3;
 use crate::geom::units::Dimension;
 use crate::yaml::{self, KeyPath, Mapping, Node, Reader};
@@ -104,38 +104,20 @@ impl Loader<'_> {
         let (urdf_file, urdf_text, urdf_dir) = self.urdf_text(dir, &urdf_name, urdf_node.span)?;
         let description = match urdf::parse(&urdf_text) {
             Ok(d) => d,
-            Err(why) => {
-                let d = match urdf::locate_bad_number(&urdf_text) {
-                    Some((start, end, what)) => Diagnostic::new(
-                        Code::UrdfSyntax,
-                        Span::new(urdf_file, start, end),
-                        format!("the URDF does not parse: {what}"),
-                    )
-                    .help("numeric attributes take numbers in metres and radians, separated by spaces"),
-                    None => Diagnostic::new(
-                        Code::UrdfSyntax,
-                        Span::new(urdf_file, 0, 0),
-                        format!("the URDF does not parse: {why}"),
-                    )
-                    .help("check that it is well-formed XML with `<robot>`, `<link>` and `<joint>` elements"),
-                };
-                self.push(d);
+            Err(e) => {
+                let bytes = e.value_bytes();
+                self.push(e.at(Span::new(urdf_file, bytes.start, bytes.end)));
                 return None;
             }
         };
         let paths = MeshPaths { urdf_dir: urdf_dir.as_deref(), package_paths: &self.options.package_paths };
         let mut converted = urdf::convert(&description, &paths);
         let mut failed = false;
-        for p in &converted.problems {
-            let code = match p.kind {
-                ProblemKind::Tree => Code::KinematicTree,
-                ProblemKind::Joint => Code::JointDefinition,
-                ProblemKind::Mesh => Code::Mesh,
-                ProblemKind::Assumed => Code::Assumed,
-            };
-            failed |= code.severity() == crate::diag::Severity::Error;
-            let span = element_span(&urdf_text, urdf_file, p.element.0, &p.element.1);
-            self.diagnostics.push(Diagnostic::new(code, span, p.message.clone()).help(p.help.clone()));
+        for problem in std::mem::take(&mut converted.problems) {
+            let span = element_span(&urdf_text, urdf_file, problem.element());
+            let d = problem.at(span);
+            failed |= d.is_error();
+            self.push(d);
         }
         let tree = if failed { None } else { self.tree(&mut converted, &urdf_text, urdf_file) };
         let names = Names { links: &converted.links, joints: &converted.joints };
@@ -275,14 +257,14 @@ impl Loader<'_> {
             Ok(t) => Some(t),
             Err(errors) => {
                 for e in errors {
-                    let (kind, name) = match &e {
-                        tree::TreeError::TwoParents { second, .. } => ("joint", second.clone()),
-                        tree::TreeError::Cycle { joints } => ("joint", joints[0].clone()),
+                    let element = match &e {
+                        tree::TreeError::TwoParents { second, .. } => Element::Joint(second),
+                        tree::TreeError::Cycle { joints } => Element::Joint(&joints[0]),
                         // The last root listed is usually the stray one.
-                        tree::TreeError::Roots { links } => ("link", links.last().cloned().unwrap_or_default()),
+                        tree::TreeError::Roots { links } => Element::Link(links.last().map_or("", String::as_str)),
                     };
                     self.push(
-                        Diagnostic::new(Code::KinematicTree, element_span(text, file, kind, &name), e.to_string())
+                        Diagnostic::new(Code::KinematicTree, element_span(text, file, element), e.to_string())
                             .help("a robot's links form one tree: one root link, every other link the child of exactly one joint"),
                     );
                 }
@@ -309,7 +291,7 @@ impl Loader<'_> {
                 self.push(
                     Diagnostic::new(
                         Code::Assumed,
-                        element_span(text, file, "joint", &j.name),
+                        element_span(text, file, Element::Joint(&j.name)),
                         format!(
                             "joint `{}` lies between the base and the arm root; the whole-body chain holds it at 0",
                             j.name
@@ -625,7 +607,8 @@ fn read_camera(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &
 
 /// Where a `<joint name="...">` or `<link name="...">` stands in the URDF text (its name), or
 /// the start of the file if it cannot be found.
-fn element_span(text: &str, file: FileId, tag: &str, name: &str) -> Span {
+fn element_span(text: &str, file: FileId, element: Element) -> Span {
+    let (tag, name) = (element.tag(), element.name());
     for quote in ['"', '\''] {
         let needle = format!("name={quote}{name}{quote}");
         for (at, _) in text.match_indices(&needle) {

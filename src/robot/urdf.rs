@@ -2,34 +2,185 @@
 //! sees urdf-rs.
 
 use super::{Collision, Joint, JointId, JointKind, Limits, Link, LinkId, Mimic};
+use crate::diag::{Code, Explain};
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Rot3, Vec3};
 use std::collections::HashMap;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// Velocity assumed for a movable joint whose URDF gives none (rad/s or m/s).
 pub const DEFAULT_VELOCITY: f64 = 1.0;
 
-/// A problem found while converting, naming the URDF element it is about.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Problem {
-    pub kind: ProblemKind,
-    /// `joint` or `link`, and its name, to find it in the URDF text.
-    pub element: (&'static str, String),
-    pub message: String,
-    pub help: String,
+/// What is wrong with a URDF element (or, for warnings, what was assumed about it). The
+/// message is the `Display`; [`Explain`] gives its code and help, and the loader places it at
+/// the element with [`crate::diag::At::at`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ElementError {
+    #[error("link `{link}` is defined twice")]
+    LinkTwice { link: String },
+    #[error("a collision element of link `{link}` has a NaN, infinite or huge origin")]
+    CollisionOrigin { link: String },
+    #[error("link `{link}` scales its collision mesh by {scale:?}")]
+    MeshScale { link: String, scale: [f64; 3] },
+    /// `geometry` as [`describe`] words it.
+    #[error("link `{link}` has {geometry} as collision geometry: sizes must be positive")]
+    BadGeometry { link: String, geometry: String },
+    #[error("the collision mesh `{filename}` of link `{link}` does not load: {reason}")]
+    MeshNotFound { link: String, filename: String, reason: MeshPathError },
+    #[error("the collision mesh `{filename}` of link `{link}` does not load: {reason}")]
+    MeshUnreadable { link: String, filename: String, reason: String },
+    #[error("joint `{joint}` is defined twice")]
+    JointTwice { joint: String },
+    /// `role` is `parent` or `child`; `suggestion` a "did you mean" help line.
+    #[error("joint `{joint}` names {role} link `{link}`, which the URDF does not define")]
+    UnknownLink { joint: String, role: &'static str, link: String, suggestion: Option<String> },
+    /// A floating, planar or spherical joint (`kind`, in words).
+    #[error("joint `{joint}` is {kind}; it is held fixed")]
+    HeldFixed { joint: String, kind: String },
+    #[error("joint `{joint}` has a zero-length axis {axis:?}")]
+    ZeroAxis { joint: String, axis: [f64; 3] },
+    #[error("joint `{joint}` has a NaN, infinite or huge origin")]
+    JointOrigin { joint: String },
+    #[error("joint `{joint}` has velocity limit {velocity}")]
+    BadVelocity { joint: String, velocity: f64 },
+    #[error("joint `{joint}` has no velocity limit; {DEFAULT_VELOCITY} per second is assumed")]
+    NoVelocity { joint: String },
+    #[error("joint `{joint}` has a NaN limit")]
+    NanLimit { joint: String },
+    #[error("joint `{joint}` has its lower limit {lower} above its upper limit {upper}")]
+    LimitsSwapped { joint: String, lower: f64, upper: f64 },
+    #[error("joint `{joint}` cannot move: its lower and upper limits are both {limit}")]
+    NoRange { joint: String, limit: f64 },
+    #[error("joint `{joint}` mimics `{master}`, which the URDF does not define")]
+    MimicUnknown { joint: String, master: String },
+    #[error("joint `{joint}` mimics itself")]
+    MimicSelf { joint: String },
+    #[error("joint `{joint}` mimics `{master}`, which mimics another joint in turn")]
+    MimicChain { joint: String, master: String },
+    #[error("joint `{joint}` mimics the fixed joint `{master}`")]
+    MimicFixed { joint: String, master: String },
+    #[error(
+        "joint `{joint}` mimics `{master}` with multiplier {multiplier:?} and offset {offset:?}: they must be finite and at most {MAX_MIMIC} in size"
+    )]
+    MimicHuge { joint: String, master: String, multiplier: f64, offset: f64 },
 }
 
+/// The URDF element a problem is about, to find it in the text.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ProblemKind {
-    /// Names that do not resolve or repeat, links without a place in the tree.
-    Tree,
-    /// A joint that cannot be modelled as written.
-    Joint,
-    /// A collision mesh that does not load.
-    Mesh,
-    /// Modelled with an assumption (warnings).
-    Assumed,
+pub enum Element<'a> {
+    Link(&'a str),
+    Joint(&'a str),
+}
+
+impl<'a> Element<'a> {
+    /// The element's tag, as written in the URDF.
+    pub fn tag(self) -> &'static str {
+        match self {
+            Element::Link(_) => "link",
+            Element::Joint(_) => "joint",
+        }
+    }
+
+    pub fn name(self) -> &'a str {
+        match self {
+            Element::Link(name) | Element::Joint(name) => name,
+        }
+    }
+}
+
+impl ElementError {
+    pub fn element(&self) -> Element<'_> {
+        use ElementError::*;
+        match self {
+            LinkTwice { link }
+            | CollisionOrigin { link }
+            | MeshScale { link, .. }
+            | BadGeometry { link, .. }
+            | MeshNotFound { link, .. }
+            | MeshUnreadable { link, .. } => Element::Link(link),
+            JointTwice { joint }
+            | UnknownLink { joint, .. }
+            | HeldFixed { joint, .. }
+            | ZeroAxis { joint, .. }
+            | JointOrigin { joint }
+            | BadVelocity { joint, .. }
+            | NoVelocity { joint }
+            | NanLimit { joint }
+            | LimitsSwapped { joint, .. }
+            | NoRange { joint, .. }
+            | MimicUnknown { joint, .. }
+            | MimicSelf { joint }
+            | MimicChain { joint, .. }
+            | MimicFixed { joint, .. }
+            | MimicHuge { joint, .. } => Element::Joint(joint),
+        }
+    }
+}
+
+impl Explain for ElementError {
+    fn code(&self) -> Code {
+        use ElementError::*;
+        match self {
+            LinkTwice { .. } | JointTwice { .. } | UnknownLink { .. } => Code::KinematicTree,
+            CollisionOrigin { .. }
+            | MeshScale { .. }
+            | BadGeometry { .. }
+            | MeshNotFound { .. }
+            | MeshUnreadable { .. } => Code::Mesh,
+            HeldFixed { .. } | NoVelocity { .. } => Code::Assumed,
+            ZeroAxis { .. }
+            | JointOrigin { .. }
+            | BadVelocity { .. }
+            | NanLimit { .. }
+            | LimitsSwapped { .. }
+            | NoRange { .. }
+            | MimicUnknown { .. }
+            | MimicSelf { .. }
+            | MimicChain { .. }
+            | MimicFixed { .. }
+            | MimicHuge { .. } => Code::JointDefinition,
+        }
+    }
+
+    fn help(&self) -> String {
+        use ElementError::*;
+        let origin = || format!("write finite numbers in `<origin xyz=... rpy=...>`, within {MAX_OFFSET_M} m");
+        match self {
+            LinkTwice { .. } => "give every link a name of its own".into(),
+            JointTwice { .. } => "give every joint a name of its own".into(),
+            CollisionOrigin { .. } | JointOrigin { .. } => origin(),
+            MeshScale { .. } | BadGeometry { .. } => "collision geometry takes positive, finite sizes".into(),
+            MeshNotFound { .. } => {
+                "`package://` paths are looked up above the URDF's folder and in each `--package-path`".into()
+            }
+            MeshUnreadable { .. } => "collision meshes are STL or OBJ files in metres".into(),
+            UnknownLink { suggestion, .. } => {
+                suggestion.clone().unwrap_or_else(|| "define the link or fix the name".into())
+            }
+            HeldFixed { .. } => "skillasm models revolute, continuous, prismatic and fixed joints".into(),
+            ZeroAxis { .. } => "give the joint's `<axis xyz=...>` a non-zero direction".into(),
+            BadVelocity { .. } => "write a positive `velocity` in its `<limit>`".into(),
+            NoVelocity { .. } => "write its `velocity` in `<limit>` so that motions are timed right".into(),
+            NanLimit { .. } => "write finite `lower` and `upper` limits".into(),
+            LimitsSwapped { .. } => "swap `lower` and `upper`".into(),
+            NoRange { .. } => "give it a `<limit lower=... upper=...>` range, or make it a fixed joint".into(),
+            MimicUnknown { .. } | MimicSelf { .. } | MimicChain { .. } | MimicFixed { .. } | MimicHuge { .. } => {
+                "a mimic joint follows one movable joint that is not a mimic joint itself".into()
+            }
+        }
+    }
+}
+
+/// Why a mesh reference names no file to read.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum MeshPathError {
+    #[error("`{filename}` names no file inside the package")]
+    NoFileInPackage { filename: String },
+    #[error("package `{package}` was not found (give its parent folder with `--package-path`)")]
+    PackageNotFound { package: String },
+    #[error("the built-in robot has no mesh files")]
+    Builtin,
 }
 
 /// Everything converted, and what was wrong.
@@ -37,7 +188,7 @@ pub struct Converted {
     pub name: String,
     pub links: Vec<Link>,
     pub joints: Vec<Joint>,
-    pub problems: Vec<Problem>,
+    pub problems: Vec<ElementError>,
 }
 
 /// Where `package://` and relative mesh paths are looked for.
@@ -47,8 +198,56 @@ pub struct MeshPaths<'a> {
     pub package_paths: &'a [PathBuf],
 }
 
-pub fn parse(text: &str) -> Result<urdf_rs::Robot, String> {
-    urdf_rs::read_from_string(text).map_err(|e| e.to_string().trim_start_matches("custom: ").to_string())
+/// Why a URDF text is not a robot. Only [`ParseError::Xml`] has no place of its own.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ParseError {
+    /// `value` is the attribute's whole value, `token` the word in it that is not a number.
+    #[error("the URDF does not parse: `{attribute}=\"{value}\"`: `{token}` is not a number")]
+    NotANumber { value_bytes: Range<usize>, attribute: String, value: String, token: String },
+    #[error("the URDF does not parse: `{attribute}` takes {expected} numbers, found {found}")]
+    WrongCount { value_bytes: Range<usize>, attribute: String, expected: usize, found: usize },
+    /// The XML reader's own words.
+    #[error("the URDF does not parse: {reason}")]
+    Xml { reason: String },
+}
+
+impl ParseError {
+    /// The byte range of the attribute value at fault, or the empty range at the start of the
+    /// text for an error the XML reader gives no place for.
+    pub fn value_bytes(&self) -> Range<usize> {
+        match self {
+            ParseError::NotANumber { value_bytes, .. } | ParseError::WrongCount { value_bytes, .. } => {
+                value_bytes.clone()
+            }
+            ParseError::Xml { .. } => 0..0,
+        }
+    }
+}
+
+impl Explain for ParseError {
+    fn code(&self) -> Code {
+        Code::UrdfSyntax
+    }
+
+    fn help(&self) -> String {
+        match self {
+            ParseError::NotANumber { .. } | ParseError::WrongCount { .. } => {
+                "numeric attributes take numbers in metres and radians, separated by spaces".into()
+            }
+            ParseError::Xml { .. } => {
+                "check that it is well-formed XML with `<robot>`, `<link>` and `<joint>` elements".into()
+            }
+        }
+    }
+}
+
+/// The URDF's robot. urdf-rs reports a number it cannot read without a place, so a text that
+/// does not parse is searched for the attribute at fault first.
+pub fn parse(text: &str) -> Result<urdf_rs::Robot, ParseError> {
+    urdf_rs::read_from_string(text).map_err(|e| {
+        bad_number(text)
+            .unwrap_or_else(|| ParseError::Xml { reason: e.to_string().trim_start_matches("custom: ").to_string() })
+    })
 }
 
 /// Attributes a URDF fills with numbers, and how many each takes (`None`: one or more).
@@ -72,9 +271,8 @@ const NUMERIC_ATTRIBUTES: &[(&str, Option<usize>)] = &[
 ];
 
 /// The first numeric attribute of `text` that is not a number or has the wrong count of
-/// them: its value's byte range and what is wrong, for a parse error the URDF reader gives no
-/// place for.
-pub fn locate_bad_number(text: &str) -> Option<(usize, usize, String)> {
+/// them.
+fn bad_number(text: &str) -> Option<ParseError> {
     let mut from = 0;
     while let Some(eq) = text[from..].find("=\"").map(|i| from + i) {
         let name_start = text[..eq].rfind(|c: char| c.is_whitespace() || c == '<').map_or(0, |i| i + 1);
@@ -84,15 +282,25 @@ pub fn locate_bad_number(text: &str) -> Option<(usize, usize, String)> {
         let value = &text[value_start..value_start + len];
         from = value_start + len + 1;
         let Some(&(_, count)) = NUMERIC_ATTRIBUTES.iter().find(|(n, _)| *n == name) else { continue };
+        let value_bytes = value_start..value_start + len;
         let tokens: Vec<&str> = value.split_whitespace().collect();
         if let Some(bad) = tokens.iter().find(|t| t.parse::<f64>().is_err()) {
-            return Some((value_start, value_start + len, format!("`{name}=\"{value}\"`: `{bad}` is not a number")));
+            return Some(ParseError::NotANumber {
+                value_bytes,
+                attribute: name.to_string(),
+                value: value.to_string(),
+                token: bad.to_string(),
+            });
         }
         if let Some(n) = count
             && tokens.len() != n
         {
-            let found = tokens.len();
-            return Some((value_start, value_start + len, format!("`{name}` takes {n} numbers, found {found}")));
+            return Some(ParseError::WrongCount {
+                value_bytes,
+                attribute: name.to_string(),
+                expected: n,
+                found: tokens.len(),
+            });
         }
     }
     None
@@ -104,12 +312,7 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
     let mut links = Vec::with_capacity(robot.links.len());
     for link in &robot.links {
         if link_ids.contains_key(link.name.as_str()) {
-            problems.push(Problem {
-                kind: ProblemKind::Tree,
-                element: ("link", link.name.clone()),
-                message: format!("link `{}` is defined twice", link.name),
-                help: "give every link a name of its own".into(),
-            });
+            problems.push(ElementError::LinkTwice { link: link.name.clone() });
             continue;
         }
         link_ids.insert(&link.name, LinkId(links.len() as u32));
@@ -118,15 +321,7 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
             .iter()
             .filter_map(|c| {
                 if !finite_pose(&c.origin) {
-                    problems.push(Problem {
-                        kind: ProblemKind::Mesh,
-                        element: ("link", link.name.clone()),
-                        message: format!(
-                            "a collision element of link `{}` has a NaN, infinite or huge origin",
-                            link.name
-                        ),
-                        help: format!("write finite numbers in `<origin xyz=... rpy=...>`, within {MAX_OFFSET_M} m"),
-                    });
+                    problems.push(ElementError::CollisionOrigin { link: link.name.clone() });
                     return None;
                 }
                 let shape = geometry(&c.geometry, &link.name, paths, &mut problems)?;
@@ -142,24 +337,18 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
     for joint in &robot.joints {
         let name = joint.name.clone();
         if joint_ids.contains_key(joint.name.as_str()) {
-            problems.push(Problem {
-                kind: ProblemKind::Tree,
-                element: ("joint", name.clone()),
-                message: format!("joint `{name}` is defined twice"),
-                help: "give every joint a name of its own".into(),
-            });
+            problems.push(ElementError::JointTwice { joint: name });
             continue;
         }
-        let mut link_of = |role: &str, link: &str| {
+        let mut link_of = |role: &'static str, link: &str| {
             let id = link_ids.get(link).copied();
             if id.is_none() {
-                let known: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-                problems.push(Problem {
-                    kind: ProblemKind::Tree,
-                    element: ("joint", name.clone()),
-                    message: format!("joint `{name}` names {role} link `{link}`, which the URDF does not define"),
-                    help: crate::diag::did_you_mean(link, known)
-                        .unwrap_or_else(|| "define the link or fix the name".into()),
+                let known = robot.links.iter().map(|l| l.name.as_str());
+                problems.push(ElementError::UnknownLink {
+                    joint: name.clone(),
+                    role,
+                    link: link.to_string(),
+                    suggestion: crate::diag::did_you_mean(link, known),
                 });
             }
             id
@@ -174,12 +363,8 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
             urdf_rs::JointType::Prismatic => JointKind::Prismatic,
             urdf_rs::JointType::Fixed => JointKind::Fixed,
             ref other => {
-                problems.push(Problem {
-                    kind: ProblemKind::Assumed,
-                    element: ("joint", name.clone()),
-                    message: format!("joint `{name}` is {}; it is held fixed", format!("{other:?}").to_lowercase()),
-                    help: "skillasm models revolute, continuous, prismatic and fixed joints".into(),
-                });
+                problems
+                    .push(ElementError::HeldFixed { joint: name.clone(), kind: format!("{other:?}").to_lowercase() });
                 JointKind::Fixed
             }
         };
@@ -190,22 +375,12 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
             (JointKind::Fixed, _) => Vec3::x_axis(),
             (_, Some(axis)) if joint.axis.xyz.0.iter().all(|c| c.is_finite()) => axis,
             _ => {
-                problems.push(Problem {
-                    kind: ProblemKind::Joint,
-                    element: ("joint", name.clone()),
-                    message: format!("joint `{name}` has a zero-length axis {:?}", joint.axis.xyz.0),
-                    help: "give the joint's `<axis xyz=...>` a non-zero direction".into(),
-                });
+                problems.push(ElementError::ZeroAxis { joint: name, axis: joint.axis.xyz.0 });
                 continue;
             }
         };
         if !finite_pose(&joint.origin) {
-            problems.push(Problem {
-                kind: ProblemKind::Joint,
-                element: ("joint", name.clone()),
-                message: format!("joint `{name}` has a NaN, infinite or huge origin"),
-                help: format!("write finite numbers in `<origin xyz=... rpy=...>`, within {MAX_OFFSET_M} m"),
-            });
+            problems.push(ElementError::JointOrigin { joint: name });
             continue;
         }
         if let Some(m) = &joint.mimic {
@@ -225,35 +400,28 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
     }
 
     for (index, m) in mimics {
-        let name = joints[index].name.clone();
+        let joint = joints[index].name.clone();
+        let master_name = m.joint.clone();
         let master = joint_ids.get(m.joint.as_str()).copied();
+        let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
         let problem = match master {
-            None => Some(format!("joint `{name}` mimics `{}`, which the URDF does not define", m.joint)),
-            Some(id) if id.0 as usize == index => Some(format!("joint `{name}` mimics itself")),
-            Some(id) if robot.joints.iter().find(|j| j.name == m.joint).is_some_and(|j| j.mimic.is_some()) => Some(
-                format!("joint `{name}` mimics `{}`, which mimics another joint in turn", joints[id.0 as usize].name),
-            ),
-            Some(id) if !joints[id.0 as usize].kind.is_movable() => {
-                Some(format!("joint `{name}` mimics the fixed joint `{}`", m.joint))
+            None => Some(ElementError::MimicUnknown { joint, master: master_name }),
+            Some(id) if id.0 as usize == index => Some(ElementError::MimicSelf { joint }),
+            Some(_) if robot.joints.iter().find(|j| j.name == m.joint).is_some_and(|j| j.mimic.is_some()) => {
+                Some(ElementError::MimicChain { joint, master: master_name })
             }
-            _ if [m.multiplier, m.offset].iter().flatten().any(|v| v.is_nan() || v.abs() > MAX_MIMIC) => Some(format!(
-                "joint `{name}` mimics `{}` with multiplier {:?} and offset {:?}: they must be finite and at most {MAX_MIMIC} in size",
-                m.joint,
-                m.multiplier.unwrap_or(1.0),
-                m.offset.unwrap_or(0.0)
-            )),
+            Some(id) if !joints[id.0 as usize].kind.is_movable() => {
+                Some(ElementError::MimicFixed { joint, master: master_name })
+            }
+            _ if [m.multiplier, m.offset].iter().flatten().any(|v| v.is_nan() || v.abs() > MAX_MIMIC) => {
+                Some(ElementError::MimicHuge { joint, master: master_name, multiplier, offset })
+            }
             Some(_) => None,
         };
         match (problem, master) {
-            (Some(message), _) => problems.push(Problem {
-                kind: ProblemKind::Joint,
-                element: ("joint", name),
-                message,
-                help: "a mimic joint follows one movable joint that is not a mimic joint itself".into(),
-            }),
+            (Some(problem), _) => problems.push(problem),
             (None, Some(id)) => {
-                joints[index].mimic =
-                    Some(Mimic { joint: id, multiplier: m.multiplier.unwrap_or(1.0), offset: m.offset.unwrap_or(0.0) });
+                joints[index].mimic = Some(Mimic { joint: id, multiplier, offset });
             }
             (None, None) => {}
         }
@@ -261,51 +429,37 @@ pub fn convert(robot: &urdf_rs::Robot, paths: &MeshPaths) -> Converted {
     Converted { name: robot.name.clone(), links, joints, problems }
 }
 
-fn limits(kind: JointKind, limit: &urdf_rs::JointLimit, name: &str, problems: &mut Vec<Problem>) -> Option<Limits> {
+fn limits(
+    kind: JointKind,
+    limit: &urdf_rs::JointLimit,
+    name: &str,
+    problems: &mut Vec<ElementError>,
+) -> Option<Limits> {
     let acceleration =
         if limit.acceleration.is_finite() && limit.acceleration > 0.0 { limit.acceleration } else { f64::INFINITY };
     let mut velocity = limit.velocity;
-    let bad = |message: String, help: &str| Problem {
-        kind: ProblemKind::Joint,
-        element: ("joint", name.to_string()),
-        message,
-        help: help.into(),
-    };
+    let joint = || name.to_string();
     if kind.is_movable() && (velocity.is_nan() || velocity < 0.0) {
-        problems.push(bad(
-            format!("joint `{name}` has velocity limit {velocity}"),
-            "write a positive `velocity` in its `<limit>`",
-        ));
+        problems.push(ElementError::BadVelocity { joint: joint(), velocity });
         return None;
     }
     if kind.is_movable() && (velocity == 0.0 || velocity.is_infinite()) {
-        problems.push(Problem {
-            kind: ProblemKind::Assumed,
-            element: ("joint", name.to_string()),
-            message: format!("joint `{name}` has no velocity limit; {DEFAULT_VELOCITY} per second is assumed"),
-            help: "write its `velocity` in `<limit>` so that motions are timed right".into(),
-        });
+        problems.push(ElementError::NoVelocity { joint: joint() });
         velocity = DEFAULT_VELOCITY;
     }
     let (lower, upper) = match kind {
         JointKind::Revolute | JointKind::Prismatic => {
-            if limit.lower.is_nan() || limit.upper.is_nan() {
-                problems
-                    .push(bad(format!("joint `{name}` has a NaN limit"), "write finite `lower` and `upper` limits"));
-                return None;
-            }
-            if limit.lower > limit.upper {
-                problems.push(bad(
-                    format!("joint `{name}` has its lower limit {} above its upper limit {}", limit.lower, limit.upper),
-                    "swap `lower` and `upper`",
-                ));
-                return None;
-            }
-            if limit.lower == limit.upper {
-                problems.push(bad(
-                    format!("joint `{name}` cannot move: its lower and upper limits are both {}", limit.lower),
-                    "give it a `<limit lower=... upper=...>` range, or make it a fixed joint",
-                ));
+            let problem = if limit.lower.is_nan() || limit.upper.is_nan() {
+                Some(ElementError::NanLimit { joint: joint() })
+            } else if limit.lower > limit.upper {
+                Some(ElementError::LimitsSwapped { joint: joint(), lower: limit.lower, upper: limit.upper })
+            } else if limit.lower == limit.upper {
+                Some(ElementError::NoRange { joint: joint(), limit: limit.lower })
+            } else {
+                None
+            };
+            if let Some(problem) = problem {
+                problems.push(problem);
                 return None;
             }
             (limit.lower, limit.upper)
@@ -335,14 +489,9 @@ fn pose(p: &urdf_rs::Pose) -> Iso3 {
     Iso3::from_parts(Vec3::from(p.xyz.0).into(), Rot3::from_euler_angles(r, pi, y))
 }
 
-fn geometry(g: &urdf_rs::Geometry, link: &str, paths: &MeshPaths, problems: &mut Vec<Problem>) -> Option<Shape> {
-    let mut bad = |message: String| {
-        problems.push(Problem {
-            kind: ProblemKind::Mesh,
-            element: ("link", link.to_string()),
-            message,
-            help: "collision geometry takes positive, finite sizes".into(),
-        });
+fn geometry(g: &urdf_rs::Geometry, link: &str, paths: &MeshPaths, problems: &mut Vec<ElementError>) -> Option<Shape> {
+    let mut bad = |problem: ElementError| {
+        problems.push(problem);
         None
     };
     let positive = |v: f64| v.is_finite() && v > 0.0;
@@ -360,19 +509,16 @@ fn geometry(g: &urdf_rs::Geometry, link: &str, paths: &MeshPaths, problems: &mut
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let scale = scale.map_or([1.0; 3], |s| s.0);
             if !scale.iter().all(|&s| positive(s)) {
-                return bad(format!("link `{link}` scales its collision mesh by {scale:?}"));
+                return bad(ElementError::MeshScale { link: link.to_string(), scale });
             }
             let resolved = match resolve_mesh(filename, paths) {
                 Ok(p) => p,
-                Err(why) => {
-                    problems.push(Problem {
-                        kind: ProblemKind::Mesh,
-                        element: ("link", link.to_string()),
-                        message: format!("the collision mesh `{filename}` of link `{link}` does not load: {why}"),
-                        help: "`package://` paths are looked up above the URDF's folder and in each `--package-path`"
-                            .into(),
+                Err(reason) => {
+                    return bad(ElementError::MeshNotFound {
+                        link: link.to_string(),
+                        filename: filename.clone(),
+                        reason,
                     });
-                    return None;
                 }
             };
             match crate::mesh::read_mesh(&resolved) {
@@ -382,18 +528,14 @@ fn geometry(g: &urdf_rs::Geometry, link: &str, paths: &MeshPaths, problems: &mut
                     }
                     Some(Shape::Mesh(mesh))
                 }
-                Err(why) => {
-                    problems.push(Problem {
-                        kind: ProblemKind::Mesh,
-                        element: ("link", link.to_string()),
-                        message: format!("the collision mesh `{filename}` of link `{link}` does not load: {why}"),
-                        help: "collision meshes are STL or OBJ files in metres".into(),
-                    });
-                    None
-                }
+                Err(why) => bad(ElementError::MeshUnreadable {
+                    link: link.to_string(),
+                    filename: filename.clone(),
+                    reason: why.to_string(),
+                }),
             }
         }
-        other => bad(format!("link `{link}` has {} as collision geometry: sizes must be positive", describe(other))),
+        other => bad(ElementError::BadGeometry { link: link.to_string(), geometry: describe(other) }),
     }
 }
 
@@ -416,10 +558,10 @@ fn describe(g: &urdf_rs::Geometry) -> String {
 /// ancestor folder of the URDF named PKG, then as PKG/REST below each package path (and as
 /// REST below a package path that is itself named PKG); `file://` paths are taken as they
 /// are; other paths are relative to the URDF's folder.
-fn resolve_mesh(filename: &str, paths: &MeshPaths) -> Result<PathBuf, String> {
+fn resolve_mesh(filename: &str, paths: &MeshPaths) -> Result<PathBuf, MeshPathError> {
     if let Some(rest) = filename.strip_prefix("package://") {
         let (package, inside) =
-            rest.split_once('/').ok_or_else(|| format!("`{filename}` names no file inside the package"))?;
+            rest.split_once('/').ok_or_else(|| MeshPathError::NoFileInPackage { filename: filename.to_string() })?;
         let mut candidates = Vec::new();
         if let Some(dir) = paths.urdf_dir {
             let absolute = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
@@ -436,15 +578,16 @@ fn resolve_mesh(filename: &str, paths: &MeshPaths) -> Result<PathBuf, String> {
                 candidates.push(p.join(inside));
             }
         }
-        return candidates.into_iter().find(|c| c.is_file()).ok_or_else(|| {
-            format!("package `{package}` was not found (give its parent folder with `--package-path`)")
-        });
+        return candidates
+            .into_iter()
+            .find(|c| c.is_file())
+            .ok_or_else(|| MeshPathError::PackageNotFound { package: package.to_string() });
     }
     if let Some(path) = filename.strip_prefix("file://") {
         return Ok(PathBuf::from(path));
     }
     match paths.urdf_dir {
         Some(dir) => Ok(dir.join(filename)),
-        None => Err("the built-in robot has no mesh files".into()),
+        None => Err(MeshPathError::Builtin),
     }
 }
