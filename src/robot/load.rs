@@ -3,12 +3,13 @@
 //! URDF at the element it is about.
 
 use super::chain::{SerialChain, WholeBodyChain};
-use super::urdf::{self, Element, MeshPaths};
+use super::urdf::{self, Element, ElementError, MeshPaths};
 use super::{BaseLimits, Camera, GraspType, Gripper, JointId, LinkId, Robot, tree};
 use crate::diag::{At, Code, Diagnostic, FileId, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::Iso3;
 use crate::geom::units::Dimension;
 use crate::yaml::{self, KeyPath, Mapping, Node, Reader};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// The built-in robot's sidecar, as shipped in `robots/default/robot.yaml`.
@@ -113,9 +114,23 @@ impl Loader<'_> {
         let paths = MeshPaths { urdf_dir: urdf_dir.as_deref(), package_paths: &self.options.package_paths };
         let mut converted = urdf::convert(&description, &paths);
         let mut failed = false;
+        // A name defined again is reported at each repetition, the first definition labelled.
+        let mut repeated: HashMap<(&'static str, String), usize> = HashMap::new();
         for problem in std::mem::take(&mut converted.problems) {
-            let span = element_span(&urdf_text, urdf_file, problem.element());
-            let d = problem.at(span);
+            let element = problem.element();
+            let mut place = (element_span(&urdf_text, urdf_file, element), None);
+            if matches!(problem, ElementError::LinkTwice { .. } | ElementError::JointTwice { .. }) {
+                let seen = repeated.entry((element.tag(), element.name().to_string())).or_default();
+                *seen += 1;
+                let spans = element_spans(&urdf_text, urdf_file, element);
+                if let (Some(&first), Some(&again)) = (spans.first(), spans.get(*seen)) {
+                    place = (again, Some(first));
+                }
+            }
+            let d = match place {
+                (span, Some(first)) => problem.at(span).label(first, "first defined here"),
+                (span, None) => problem.at(span),
+            };
             failed |= d.is_error();
             self.push(d);
         }
@@ -608,7 +623,13 @@ fn read_camera(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &
 /// Where a `<joint name="...">` or `<link name="...">` stands in the URDF text (its name), or
 /// the start of the file if it cannot be found.
 fn element_span(text: &str, file: FileId, element: Element) -> Span {
+    element_spans(text, file, element).first().copied().unwrap_or(Span::new(file, 0, 0))
+}
+
+/// Every place an element of that tag and name is written, in text order.
+fn element_spans(text: &str, file: FileId, element: Element) -> Vec<Span> {
     let (tag, name) = (element.tag(), element.name());
+    let mut spans = Vec::new();
     for quote in ['"', '\''] {
         let needle = format!("name={quote}{name}{quote}");
         for (at, _) in text.match_indices(&needle) {
@@ -618,9 +639,10 @@ fn element_span(text: &str, file: FileId, element: Element) -> Span {
                 && !text[open..at].contains('>')
             {
                 let start = at + 6;
-                return Span::new(file, start, start + name.len());
+                spans.push(Span::new(file, start, start + name.len()));
             }
         }
     }
-    Span::new(file, 0, 0)
+    spans.sort_by_key(|s| s.start);
+    spans
 }
