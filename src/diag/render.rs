@@ -34,16 +34,17 @@ fn render_one(renderer: &Renderer, d: &Diagnostic, sources: &SourceMap) -> Strin
         super::Severity::Error => Level::ERROR,
         super::Severity::Warning => Level::WARNING,
     };
-    // Everything else is passed through the crate's normalization: user text (names in
-    // messages, file names) may hold control characters that would drive the terminal.
-    let labels: Vec<(Span, Option<String>)> = d
+    // annotate-snippets cleans the title and the source lines of control characters, but
+    // (in 0.12.18, whatever its documentation says) not labels, paths or messages. These quote
+    // names from users' files, which could drive the terminal, so they are cleaned here.
+    let marks: Vec<(Span, Option<String>)> = d
         .span
         .map(|s| (s, None))
         .into_iter()
         .chain(d.labels.iter().map(|l| (l.span, Some(normalize_untrusted_str(&l.message)))))
         .collect();
     let mut files: Vec<super::FileId> = Vec::new();
-    for (span, _) in &labels {
+    for (span, _) in &marks {
         if !files.contains(&span.file) {
             files.push(span.file);
         }
@@ -52,7 +53,7 @@ fn render_one(renderer: &Renderer, d: &Diagnostic, sources: &SourceMap) -> Strin
     let mut elements: Vec<Element> = Vec::new();
     for (file, name) in files.iter().zip(&names) {
         let source = sources.get(*file);
-        let places: Vec<(Place, Option<&str>, bool)> = labels
+        let places: Vec<(Place, Option<&str>, bool)> = marks
             .iter()
             .enumerate()
             .filter(|(_, (span, _))| span.file == *file)
