@@ -702,4 +702,23 @@ fn color_is_a_choice_of_three_and_a_bad_one_is_a_usage_error() {
     assert_eq!(never.status.code(), Some(1));
     assert_eq!(text(&never.stderr), text(&auto.stderr));
     assert!(!text(&never.stderr).contains('\u{1b}'), "no escape codes without colour");
+    // Always: colour even into this pipe, and whatever NO_COLOR says; the same text under it.
+    let always = Command::new(env!("CARGO_BIN_EXE_skillasm"))
+        .args(["--color", "always", "check", "tests/data/check/err/d01_duplicate_part.asm"])
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("run skillasm");
+    assert_eq!(always.status.code(), Some(1));
+    let coloured = text(&always.stderr);
+    assert!(coloured.contains("\u{1b}["), "{coloured}");
+    let mut stripped = String::new();
+    let mut chars = coloured.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            chars.by_ref().find(|c| c.is_ascii_alphabetic());
+        } else {
+            stripped.push(c);
+        }
+    }
+    assert_eq!(stripped, text(&never.stderr));
 }

@@ -113,7 +113,8 @@ pub fn stdout_failed(e: std::io::Error) -> ! {
 /// Prints diagnostics to standard error, a blank line after them.
 fn print_diagnostics(diagnostics: &[Diagnostic], sources: &SourceMap) {
     if !diagnostics.is_empty() {
-        eprint!("{}", diag::render_text(diagnostics, sources));
+        let colors = COLORS.get().copied().unwrap_or_default();
+        eprint!("{}", diag::render_text_with(diagnostics, sources, colors));
         eprintln!();
     }
 }
@@ -164,13 +165,17 @@ fn progress(len: Option<u64>, template: &str) -> indicatif::ProgressBar {
     bar
 }
 
-/// Sets how everything printed through `anstream` is coloured: `auto` colours a terminal
-/// unless `NO_COLOR` (or `CLICOLOR=0`) says otherwise; `always` and `never` are as said.
+/// How diagnostics on standard error are drawn, set once by [`set_color`] (plain until then).
+static COLORS: std::sync::OnceLock<diag::Colors> = std::sync::OnceLock::new();
+
+/// Resolves `--color` against standard error: `auto` colours a terminal unless `NO_COLOR` is
+/// set; `always` and `never` are as said.
 pub fn set_color(choice: args::ColorArg) {
+    use std::io::IsTerminal;
     let choice = match choice {
-        args::ColorArg::Auto => anstream::ColorChoice::Auto,
-        args::ColorArg::Always => anstream::ColorChoice::Always,
-        args::ColorArg::Never => anstream::ColorChoice::Never,
+        args::ColorArg::Auto => diag::ColorChoice::Auto,
+        args::ColorArg::Always => diag::ColorChoice::Always,
+        args::ColorArg::Never => diag::ColorChoice::Never,
     };
-    choice.write_global();
+    let _ = COLORS.set(choice.resolve(std::io::stderr().is_terminal()));
 }

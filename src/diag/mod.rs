@@ -1,15 +1,21 @@
 //! The one diagnostic type and its renderers.
 //!
 //! Every problem skillasm finds in what a user wrote (programs, part files, world files) is a
-//! [`Diagnostic`]: a stable [`Code`], a message stating one fact, the [`Span`] it is about, and
-//! help lines proposing the fix. Passes collect all their diagnostics instead of stopping at
-//! the first; [`render_text`] prints them compiler style and [`render_json`] for editors.
+//! [`Diagnostic`]: a stable [`Code`], a message stating one fact, the [`Span`] it is about,
+//! help lines proposing the fix, and labelled secondary spans where a problem involves a
+//! second place. Passes collect all their diagnostics instead of stopping at the first;
+//! [`render_text`] prints them compiler style (annotate-snippets, the renderer rustc uses),
+//! [`render_text_with`] in colour when [`ColorChoice::resolve`] says so, and [`render_json`]
+//! for editors. Library errors that know what went wrong but not where implement [`Explain`],
+//! and the caller, who knows the place, makes them diagnostics with [`At::at`].
 
+mod color;
 mod render;
 mod source;
 mod suggest;
 
-pub use render::{render_json, render_text};
+pub use color::{ColorChoice, Colors, UnknownColorChoice};
+pub use render::{render_json, render_text, render_text_with};
 pub use source::{FileId, LineCol, SourceFile, SourceMap, Span, display_name};
 pub use suggest::{closest, did_you_mean};
 
@@ -96,21 +102,51 @@ pub struct Diagnostic {
     pub message: String,
     /// Where the problem is; `None` only for problems with no place in any file.
     pub span: Option<Span>,
+    /// Other places the problem involves, each with what it is (where a name was first
+    /// declared, the step that first mated a feature).
+    pub labels: Vec<Label>,
     /// Fixes to propose, one per line.
     pub help: Vec<String>,
-    /// Related facts, for example where something was first defined.
+    /// Related facts that have no place of their own in a file.
     pub notes: Vec<String>,
+}
+
+/// A secondary place of a [`Diagnostic`] and what it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Label {
+    pub span: Span,
+    pub message: String,
 }
 
 impl Diagnostic {
     /// A diagnostic at a place. Severity follows from the code.
     pub fn new(code: Code, span: Span, message: impl Into<String>) -> Self {
-        Diagnostic { code, message: message.into(), span: Some(span), help: Vec::new(), notes: Vec::new() }
+        Diagnostic {
+            code,
+            message: message.into(),
+            span: Some(span),
+            labels: Vec::new(),
+            help: Vec::new(),
+            notes: Vec::new(),
+        }
     }
 
     /// A diagnostic with no place in any file.
     pub fn unplaced(code: Code, message: impl Into<String>) -> Self {
-        Diagnostic { code, message: message.into(), span: None, help: Vec::new(), notes: Vec::new() }
+        Diagnostic {
+            code,
+            message: message.into(),
+            span: None,
+            labels: Vec::new(),
+            help: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Points at a second place the problem involves.
+    pub fn label(mut self, span: Span, message: impl Into<String>) -> Self {
+        self.labels.push(Label { span, message: message.into() });
+        self
     }
 
     pub fn help(mut self, help: impl Into<String>) -> Self {
@@ -132,7 +168,35 @@ impl Diagnostic {
     }
 }
 
-/// Why a file could not be opened, in words for a message.
+/// An error of a library that knows what went wrong and how to fix it, but not where: its
+/// `Display` is the message (lowercase, one fact), and [`At::at`] places it.
+pub trait Explain: std::fmt::Display {
+    fn code(&self) -> Code;
+    /// The fix to propose.
+    fn help(&self) -> String;
+}
+
+/// Turning what a library reports into diagnostics at a place the caller chooses, as typst's
+/// `.at(span)` does: the library stays free of spans and files, the caller knows both.
+pub trait At {
+    type Placed;
+    fn at(self, span: Span) -> Self::Placed;
+}
+
+impl<E: Explain> At for E {
+    type Placed = Diagnostic;
+    fn at(self, span: Span) -> Diagnostic {
+        Diagnostic::new(self.code(), span, self.to_string()).help(self.help())
+    }
+}
+
+impl<T, E: Explain> At for Result<T, E> {
+    type Placed = Result<T, Diagnostic>;
+    fn at(self, span: Span) -> Result<T, Diagnostic> {
+        self.map_err(|e| e.at(span))
+    }
+}
+
 /// The largest input file read, in bytes: programs, YAML, URDF and meshes are far smaller.
 pub const MAX_INPUT_BYTES: u64 = 1 << 30;
 
@@ -172,6 +236,7 @@ pub fn without_bom(mut bytes: Vec<u8>) -> Vec<u8> {
     bytes
 }
 
+/// Why a file could not be opened, in words for a message.
 pub fn io_reason(error: &std::io::Error) -> String {
     match error.kind() {
         std::io::ErrorKind::NotFound => "it does not exist".into(),
@@ -192,4 +257,41 @@ pub fn sort(diagnostics: &mut [Diagnostic]) {
 pub fn count(diagnostics: &[Diagnostic]) -> (usize, usize) {
     let errors = diagnostics.iter().filter(|d| d.is_error()).count();
     (errors, diagnostics.len() - errors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug)]
+    struct Jammed {
+        depth_mm: u32,
+    }
+
+    impl std::fmt::Display for Jammed {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "the peg jams {} mm short", self.depth_mm)
+        }
+    }
+
+    impl Explain for Jammed {
+        fn code(&self) -> Code {
+            Code::InvalidValue
+        }
+
+        fn help(&self) -> String {
+            "widen the hole".into()
+        }
+    }
+
+    #[test]
+    fn at_places_an_error_where_the_caller_says() {
+        let span = Span::new(FileId(3), 10, 14);
+        let d = Jammed { depth_mm: 4 }.at(span);
+        assert_eq!(d, Diagnostic::new(Code::InvalidValue, span, "the peg jams 4 mm short").help("widen the hole"));
+        let failed: Result<u8, Jammed> = Err(Jammed { depth_mm: 2 });
+        assert_eq!(failed.at(span).unwrap_err().message, "the peg jams 2 mm short");
+        let fine: Result<u8, Jammed> = Ok(7);
+        assert_eq!(fine.at(span), Ok(7));
+    }
 }
