@@ -1,15 +1,14 @@
-//! YAML with places: a small tree built from the yaml-rust2 event parser in which every node
-//! keeps its span, and a [`Reader`] that turns nodes into typed values while collecting every
+//! YAML with places: a small tree built from saphyr-parser's events in which every node keeps
+//! its span, and a [`Reader`] that turns nodes into typed values while collecting every
 //! problem as a [`Diagnostic`] naming the key and its line. Part, world and robot files are
 //! read through it, so that a bad value deep inside a file is reported right where it stands.
 
 use crate::diag::{Code, Diagnostic, FileId, SourceFile, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::units::{Dimension, QuantityError, parse_quantity};
 use crate::geom::{Dir3, Pt3, Vec3};
+use saphyr_parser::{Event, Marker, Parser, ScalarStyle, Span as Marks};
 use std::collections::HashMap;
 use std::path::Path;
-use yaml_rust2::parser::{Event, Parser};
-use yaml_rust2::scanner::{Marker, TScalarStyle};
 
 /// Upper bound on nodes made by alias expansion, against "billion laughs" files.
 const MAX_ALIAS_NODES: usize = 1_000_000;
@@ -68,13 +67,13 @@ pub fn parse(file: FileId, source: &SourceFile) -> (Option<Node>, Vec<Diagnostic
         diagnostics: Vec::new(),
         root: None,
         documents: 0,
+        empty_pending: false,
     };
-    let mut parser = Parser::new_from_str(&source.text);
-    loop {
-        match parser.next_token() {
+    for item in Parser::new_from_str(&source.text) {
+        match item {
             Ok((Event::StreamEnd, _)) => break,
-            Ok((event, mark)) => {
-                if let Err(d) = builder.event(event, mark) {
+            Ok((event, span)) => {
+                if let Err(d) = builder.event(event, span) {
                     builder.diagnostics.push(d);
                     return (None, builder.diagnostics);
                 }
@@ -143,9 +142,19 @@ pub fn read_file(
     root
 }
 
+/// A list or mapping whose end has not been seen yet. `block` ones are written by indentation,
+/// the others in brackets (or as a single `key: value` pair inside a bracketed list).
 enum Open {
-    Seq { items: Vec<Node>, start: usize, anchor: usize },
-    Map { entries: Vec<(Node, Node)>, pending_key: Option<Node>, start: Option<usize>, anchor: usize },
+    Seq { items: Vec<Node>, start: usize, anchor: usize, block: bool },
+    Map { entries: Vec<(Node, Node)>, pending_key: Option<Node>, start: Option<usize>, anchor: usize, block: bool },
+}
+
+impl Open {
+    fn is_block(&self) -> bool {
+        match self {
+            Open::Seq { block, .. } | Open::Map { block, .. } => *block,
+        }
+    }
 }
 
 struct Builder<'s> {
@@ -157,17 +166,32 @@ struct Builder<'s> {
     diagnostics: Vec<Diagnostic>,
     root: Option<Node>,
     documents: usize,
+    /// An empty value of a block mapping or item of a block list waits for the next event:
+    /// it is shown where what follows begins, where a reader looks for the missing value.
+    empty_pending: bool,
 }
 
 impl Builder<'_> {
+    /// The byte offset of a parser mark: marks count lines from 1 and columns from 0 in
+    /// characters, not bytes.
     fn offset(&self, mark: &Marker) -> usize {
         self.source.offset_of(mark.line(), mark.col() + 1)
     }
 
-    fn event(&mut self, event: Event, mark: Marker) -> Result<(), Diagnostic> {
-        let at = self.offset(&mark);
+    fn event(&mut self, event: Event, marks: Marks) -> Result<(), Diagnostic> {
+        let mut at = self.offset(&marks.start);
+        if std::mem::take(&mut self.empty_pending) {
+            self.push_scalar(String::new(), ScalarStyle::Plain, 0, at);
+        }
+        // A node's marks begin at its anchor or tag; its span begins at the node itself.
+        if let Event::Scalar(_, _, anchor, tag) | Event::SequenceStart(anchor, tag) | Event::MappingStart(anchor, tag) =
+            &event
+            && (*anchor != 0 || tag.is_some())
+        {
+            at = self.past_properties(at);
+        }
         match event {
-            Event::DocumentStart => {
+            Event::DocumentStart(_) => {
                 self.documents += 1;
                 if self.documents > 1 {
                     let span = Span::new(self.file, at, at + 3);
@@ -176,12 +200,15 @@ impl Builder<'_> {
                     ));
                 }
             }
+            Event::Scalar(text, ScalarStyle::Plain, 0, None) if text.is_empty() && self.in_block_value() => {
+                self.empty_pending = true;
+            }
             Event::Scalar(text, style, anchor, _) => {
-                let quoted = !matches!(style, TScalarStyle::Plain);
-                let end = self.scalar_end(at, &text, quoted);
-                let node = Node { value: Value::Scalar { text, quoted }, span: Span::new(self.file, at, end) };
-                self.remember(anchor, &node);
-                self.push(node);
+                let at = match style {
+                    ScalarStyle::Literal | ScalarStyle::Folded if !text.is_empty() => self.block_scalar_content(at),
+                    _ => at,
+                };
+                self.push_scalar(text.into_owned(), style, anchor, at);
             }
             Event::SequenceStart(..) | Event::MappingStart(..) if self.stack.len() >= MAX_DEPTH => {
                 let span = Span::new(self.file, at, at + 1);
@@ -192,16 +219,20 @@ impl Builder<'_> {
                 )
                 .help("part and world files nest a few levels; check the brackets"));
             }
-            Event::SequenceStart(anchor, _) => self.stack.push(Open::Seq { items: Vec::new(), start: at, anchor }),
+            Event::SequenceStart(anchor, _) => {
+                let block = self.in_block() && !self.source.text[at..].starts_with('[');
+                self.stack.push(Open::Seq { items: Vec::new(), start: at, anchor, block });
+            }
             Event::MappingStart(anchor, _) => {
                 let flow = self.source.text[at..].starts_with('{');
                 let start = flow.then_some(at);
-                self.stack.push(Open::Map { entries: Vec::new(), pending_key: None, start, anchor });
+                let block = self.in_block() && !flow;
+                self.stack.push(Open::Map { entries: Vec::new(), pending_key: None, start, anchor, block });
             }
             Event::SequenceEnd | Event::MappingEnd => {
                 let end = self.source.text[..at.min(self.source.text.len())].trim_end().len();
                 let node = match self.stack.pop() {
-                    Some(Open::Seq { items, start, anchor }) => {
+                    Some(Open::Seq { items, start, anchor, .. }) => {
                         let end = if self.source.text[start..].starts_with('[') { at + 1 } else { end };
                         let node = Node { value: Value::Seq(items), span: Span::new(self.file, start, end.max(start)) };
                         self.remember(anchor, &node);
@@ -238,6 +269,61 @@ impl Builder<'_> {
             Event::StreamStart | Event::StreamEnd | Event::DocumentEnd | Event::Nothing => {}
         }
         Ok(())
+    }
+
+    fn push_scalar(&mut self, text: String, style: ScalarStyle, anchor: usize, at: usize) {
+        let end = self.scalar_end(at, &text, style);
+        let quoted = style != ScalarStyle::Plain;
+        let node = Node { value: Value::Scalar { text, quoted }, span: Span::new(self.file, at, end) };
+        self.remember(anchor, &node);
+        self.push(node);
+    }
+
+    /// Whether a node here would be written by indentation (not inside brackets).
+    fn in_block(&self) -> bool {
+        self.stack.last().is_none_or(Open::is_block)
+    }
+
+    /// Whether a node here is a value of a block mapping or an item of a block list.
+    fn in_block_value(&self) -> bool {
+        match self.stack.last() {
+            Some(Open::Map { block: true, pending_key, .. }) => pending_key.is_some(),
+            Some(Open::Seq { block, .. }) => *block,
+            _ => false,
+        }
+    }
+
+    /// Where the text of a `|` or `>` scalar begins: past its header line and indentation.
+    fn block_scalar_content(&self, at: usize) -> usize {
+        let text = &self.source.text;
+        let Some(line_end) = text[at..].find('\n') else {
+            return at;
+        };
+        let rest = &text[at + line_end..];
+        at + line_end + (rest.len() - rest.trim_start().len())
+    }
+
+    /// Where the node after the anchors and tags at `at` begins: past each `&name` and `!tag`
+    /// and the blanks, line breaks and comments that follow them.
+    fn past_properties(&self, mut at: usize) -> usize {
+        let text = &self.source.text;
+        let ends_token = |c: char| c.is_whitespace() || matches!(c, ',' | '[' | ']' | '{' | '}');
+        loop {
+            let rest = &text[at.min(text.len())..];
+            let skipped = if rest.starts_with("!<") {
+                rest.find('>').map_or(rest.len(), |i| i + 1)
+            } else if rest.starts_with(['&', '!']) {
+                rest.find(ends_token).unwrap_or(rest.len())
+            } else if rest.starts_with('#') {
+                rest.find('\n').unwrap_or(rest.len())
+            } else {
+                rest.len() - rest.trim_start().len()
+            };
+            if skipped == 0 {
+                return at;
+            }
+            at += skipped;
+        }
     }
 
     fn remember(&mut self, anchor: usize, node: &Node) {
@@ -301,13 +387,18 @@ impl Builder<'_> {
         }
     }
 
-    /// Where a scalar ends in the source, for the caret.
-    fn scalar_end(&self, start: usize, text: &str, quoted: bool) -> usize {
+    /// Where a scalar ends in the source, for the caret: a quoted one at its closing quote, a
+    /// `|` or `>` one at the end of its first line, both within their first line.
+    fn scalar_end(&self, start: usize, text: &str, style: ScalarStyle) -> usize {
         let rest = &self.source.text[start.min(self.source.text.len())..];
         let line = rest.split('\n').next().unwrap_or("");
-        if quoted {
-            let quote = line.chars().next().unwrap_or('"');
-            return start + line[1.min(line.len())..].find(quote).map_or(line.len(), |i| i + 2);
+        match style {
+            ScalarStyle::SingleQuoted | ScalarStyle::DoubleQuoted => {
+                let quote = line.chars().next().unwrap_or('"');
+                return start + line[quote.len_utf8().min(line.len())..].find(quote).map_or(line.len(), |i| i + 2);
+            }
+            ScalarStyle::Literal | ScalarStyle::Folded => return start + line.trim_end().len().max(1),
+            ScalarStyle::Plain => {}
         }
         if !text.is_empty() && rest.starts_with(text) {
             return start + text.len();
@@ -683,6 +774,102 @@ mod tests {
         let (_, node, diags) = parse_text(&bomb);
         assert!(node.is_none());
         assert!(diags[0].message.contains("million"));
+    }
+
+    /// The entry of `key` in a parsed mapping.
+    fn value<'n>(node: &'n Node, key: &str) -> &'n Node {
+        match &node.value {
+            Value::Map(entries) => entries.iter().find(|(k, _)| key_text(k) == Some(key)).map(|(_, v)| v).unwrap(),
+            _ => panic!("not a mapping"),
+        }
+    }
+
+    #[test]
+    fn spans_are_bytes_in_non_ascii_text() {
+        // The parser counts columns in characters; spans are byte offsets.
+        let text = "näme: \"knöb\"\n# ünïcode\nplänes: { Töp: [0, 0, 1], Bäck: 'x' }\n";
+        let (_, node, diags) = parse_text(text);
+        assert!(diags.is_empty());
+        let node = node.unwrap();
+        assert_eq!(&text[value(&node, "näme").span.range()], "\"knöb\"");
+        let planes = value(&node, "plänes");
+        assert_eq!(&text[planes.span.range()], "{ Töp: [0, 0, 1], Bäck: 'x' }");
+        assert_eq!(&text[value(planes, "Töp").span.range()], "[0, 0, 1]");
+        assert_eq!(&text[value(planes, "Bäck").span.range()], "'x'");
+    }
+
+    #[test]
+    fn anchored_and_tagged_nodes_span_the_node_itself() {
+        let text = "a: &v [1, 2]\nb: !!str 12\nc: &m\n  d: 1\nl: !!seq\n  - x\n";
+        let (_, node, diags) = parse_text(text);
+        assert!(diags.is_empty());
+        let node = node.unwrap();
+        assert_eq!(&text[value(&node, "a").span.range()], "[1, 2]");
+        let b = value(&node, "b");
+        assert_eq!(&text[b.span.range()], "12");
+        assert!(matches!(&b.value, Value::Scalar { quoted: false, .. }), "a tag does not make a string");
+        assert_eq!(&text[value(&node, "c").span.range()], "d: 1");
+        assert_eq!(&text[value(&node, "l").span.range()], "- x");
+    }
+
+    #[test]
+    fn an_empty_value_is_placed_where_what_follows_begins() {
+        let text = "a:\nb: 1\nl:\n  -\n  - x\nz:";
+        let (_, node, diags) = parse_text(text);
+        assert!(diags.is_empty());
+        let node = node.unwrap();
+        let a = value(&node, "a");
+        assert!(a.is_null());
+        assert_eq!(a.span.start as usize, text.find("b:").unwrap());
+        let Value::Seq(items) = &value(&node, "l").value else { panic!("a list") };
+        assert!(items[0].is_null());
+        assert_eq!(items[0].span.start as usize, text.find('x').unwrap());
+        assert_eq!(value(&node, "z").span.start as usize, text.len());
+        // In brackets it stays at its `:`.
+        let (_, node, _) = parse_text("m: { k: , j: 1 }\n");
+        assert_eq!(value(value(&node.unwrap(), "m"), "k").span.start, 6);
+    }
+
+    #[test]
+    fn block_scalars_begin_at_their_text() {
+        let text = "a: |\n  line one\n  line two\nb: >-\n  folded\n";
+        let (_, node, diags) = parse_text(text);
+        assert!(diags.is_empty());
+        let node = node.unwrap();
+        let a = value(&node, "a");
+        assert_eq!(a.span.start as usize, text.find("line one").unwrap());
+        assert!(matches!(&a.value, Value::Scalar { text, quoted: true } if text == "line one\nline two\n"));
+        assert_eq!(&text[a.span.range()], "line one");
+        assert_eq!(value(&node, "b").span.start as usize, text.find("folded").unwrap());
+        // Text that begins with a character of several bytes.
+        let (_, node, _) = parse_text("a: |\n  über\n");
+        assert_eq!(value(&node.unwrap(), "a").span.range(), 7..12);
+    }
+
+    #[test]
+    fn a_second_document_and_deep_nesting_are_errors_at_their_place() {
+        let text = "a: 1\n---\nb: 2\n";
+        let (_, node, diags) = parse_text(text);
+        assert!(node.is_none());
+        assert_eq!(diags[0].message, "a second YAML document in one file");
+        assert_eq!(&text[diags[0].span.unwrap().range()], "---");
+        let deep = format!("x: {}{}\n", "[".repeat(MAX_DEPTH + 5), "]".repeat(MAX_DEPTH + 5));
+        let (_, node, diags) = parse_text(&deep);
+        assert!(node.is_none());
+        assert!(diags[0].message.contains("nest more than 200 levels"), "{}", diags[0].message);
+        // The top mapping is the first level.
+        assert_eq!(diags[0].span.unwrap().start as usize, 3 + MAX_DEPTH - 1);
+    }
+
+    #[test]
+    fn syntax_errors_point_at_their_line() {
+        let text = "name: x\nplanes: { a: [1, 2 }\nmass: 1\n";
+        let (sources, node, diags) = parse_text(text);
+        assert!(node.is_none());
+        assert_eq!(diags.len(), 1);
+        assert!(diags[0].message.starts_with("this is not valid YAML: "), "{}", diags[0].message);
+        let span = diags[0].span.unwrap();
+        assert_eq!(sources.get(span.file).line_col(span.start as usize).line, 2);
     }
 
     #[test]
