@@ -14,6 +14,7 @@ pub mod exec;
 pub mod experiment;
 pub mod geom;
 pub mod grasp;
+pub mod html;
 pub mod kinematics;
 pub mod mesh;
 pub mod parts;

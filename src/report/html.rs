@@ -9,6 +9,7 @@ use super::summary::{
     RunOutcome, StateInterval, StateSummary, StepOutcome, StepSummary, Summary, fixed, step_outcome_text,
 };
 use super::trace::{Event, Outcome, PartState, Rect};
+use crate::html::escape;
 use std::fmt::Write;
 
 /// The colour of each step in turn: its segment, bars and share of the run.
@@ -27,7 +28,7 @@ pub fn render_html(events: &[Event], summary: &Summary) -> String {
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>{}</title>\n<style>{CSS}</style>\n</head>\n<body>\n",
-        esc(&title)
+        escape(&title)
     );
     header(&mut out, summary);
     steps_table(&mut out, summary);
@@ -38,22 +39,6 @@ pub fn render_html(events: &[Event], summary: &Summary) -> String {
     out.push_str(
         "<footer>made by skillasm from the run's trace; times are simulated seconds</footer>\n</body>\n</html>\n",
     );
-    out
-}
-
-/// `text` safe in HTML text and in attribute values.
-pub fn esc(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            _ => out.push(c),
-        }
-    }
     out
 }
 
@@ -145,12 +130,12 @@ fn rich(text: &str) -> String {
     let pieces: Vec<&str> = text.split('`').collect();
     // An unpaired backtick stays a backtick.
     if pieces.len().is_multiple_of(2) {
-        return esc(text);
+        return escape(text);
     }
     pieces
         .iter()
         .enumerate()
-        .map(|(k, piece)| if k % 2 == 1 { format!("<code>{}</code>", esc(piece)) } else { esc(piece) })
+        .map(|(k, piece)| if k % 2 == 1 { format!("<code>{}</code>", escape(piece)) } else { escape(piece) })
         .collect()
 }
 
@@ -160,10 +145,10 @@ fn header(out: &mut String, summary: &Summary) {
     let _ = write!(
         out,
         "<header>\n<h1>{} <span class=\"badge {class}\">{}</span></h1>\n<dl class=\"meta\">",
-        esc(&summary.program),
-        esc(&text)
+        escape(&summary.program),
+        escape(&text)
     );
-    let mut items = vec![("total time", esc(&format!("{:.1} s", summary.total_s)))];
+    let mut items = vec![("total time", escape(&format!("{:.1} s", summary.total_s)))];
     if let Some(moving_s) = summary.moving_s {
         let pct = if summary.total_s > 0.0 { 100.0 * moving_s / summary.total_s } else { 0.0 };
         items.push(("moving", format!("{moving_s:.1} s <small>({pct:.0}%)</small>")));
@@ -172,12 +157,12 @@ fn header(out: &mut String, summary: &Summary) {
         ("platform translation", format!("{} m", fixed(summary.traverse.translation_m, 2))),
         ("platform rotation", format!("{} deg", fixed(summary.traverse.rotation_rad.to_degrees(), 0))),
         ("steps run", format!("{ran} of {}", summary.steps.len())),
-        ("mode", esc(&summary.mode)),
+        ("mode", escape(&summary.mode)),
         ("seed", summary.seed.to_string()),
         // Spaces after the commas let a long list of faults wrap.
         (
             "faults",
-            if summary.faults.is_empty() { "none".to_string() } else { esc(&summary.faults.replace(',', ", ")) },
+            if summary.faults.is_empty() { "none".to_string() } else { escape(&summary.faults.replace(',', ", ")) },
         ),
     ]);
     if let Some(deepest) = summary.bumps.iter().max_by(|a, b| a.depth_m.total_cmp(&b.depth_m)) {
@@ -186,7 +171,7 @@ fn header(out: &mut String, summary: &Summary) {
             "{} <small>(deepest {:.0} mm into {} at {:.1} s; odometry drift)</small>",
             summary.bumps.len(),
             deepest.depth_m * 1e3,
-            esc(&deepest.into),
+            escape(&deepest.into),
             deepest.began_s
         );
         items.push(("base bumps", value));
@@ -200,7 +185,7 @@ fn header(out: &mut String, summary: &Summary) {
             out,
             "<p class=\"failure\"><b>failed</b> at {:.1} s in <code>{}</code>: {}</p>",
             f.t_s,
-            esc(&f.path.join(" › ")),
+            escape(&f.path.join(" › ")),
             rich(&f.reason)
         );
     }
@@ -224,7 +209,7 @@ fn steps_table(out: &mut String, summary: &Summary) {
     for (k, s) in summary.steps.iter().enumerate() {
         let number = s.number.map(|n| n.to_string()).unwrap_or_default();
         let quiet = if s.outcome == StepOutcome::NotRun { " class=\"quiet\"" } else { "" };
-        let _ = write!(out, "<tr{quiet}><td class=\"num\">{number}</td><td>{}</td>", esc(&s.text));
+        let _ = write!(out, "<tr{quiet}><td class=\"num\">{number}</td><td>{}</td>", escape(&s.text));
         match s.span_s {
             Some((start, _)) => {
                 let _ = write!(out, "<td class=\"n\">{start:.1} s</td><td class=\"n\">{:.1} s</td>", s.duration_s);
@@ -362,7 +347,7 @@ fn overview(out: &mut String, summary: &Summary, rows: &[(usize, &StepSummary, (
         TRACK_Y + 10.0,
         TRACK_Y + 24.0,
         summary.total_s,
-        esc(&truncate(&summary.outcome_text(), 26)),
+        escape(&truncate(&summary.outcome_text(), 26)),
         TL_X1 - TL_X0
     );
     let step = nice_step(t_max, 12.0);
@@ -399,7 +384,7 @@ fn overview(out: &mut String, summary: &Summary, rows: &[(usize, &StepSummary, (
         let _ = write!(
             out,
             "<rect x=\"{x:.1}\" y=\"{TRACK_Y}\" width=\"{w:.1}\" height=\"{TRACK_H}\" rx=\"3\" fill=\"{fill}\" stroke=\"{stroke}\" stroke-width=\"1.5\"{dash}><title>{}</title></rect>",
-            esc(&format!(
+            escape(&format!(
                 "{}\n{start_s:.2} – {end_s:.2} s ({:.2} s), {}",
                 step_title(s),
                 s.duration_s,
@@ -422,7 +407,7 @@ fn overview(out: &mut String, summary: &Summary, rows: &[(usize, &StepSummary, (
                 "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" font-weight=\"600\" fill=\"{text_color}\" text-anchor=\"middle\" pointer-events=\"none\">{}</text>",
                 x + 0.5 * w,
                 TRACK_Y + 0.5 * TRACK_H + 4.0,
-                esc(&label)
+                escape(&label)
             );
         }
         out.push('\n');
@@ -451,7 +436,7 @@ fn overview(out: &mut String, summary: &Summary, rows: &[(usize, &StepSummary, (
             x - 5.0,
             x + 5.0,
             TRACK_Y - 3.0,
-            esc(&text.join("\n"))
+            escape(&text.join("\n"))
         );
     }
     out.push_str("</svg>\n");
@@ -539,7 +524,7 @@ fn step_rows(out: &mut String, summary: &Summary, rows: &[(usize, &StepSummary, 
         let _ = write!(
             out,
             "<g><title>{}</title><rect x=\"10\" y=\"{:.1}\" width=\"4\" height=\"{:.1}\" rx=\"2\" fill=\"{}\"/>",
-            esc(&format!("{}\n{}", step_title(s), step_outcome_text(s))),
+            escape(&format!("{}\n{}", step_title(s), step_outcome_text(s))),
             y + PAD + 1.0,
             label_h(s) - 4.0,
             if matches!(s.outcome, StepOutcome::Failed { .. }) { FAILED_FILL } else { dark }
@@ -550,7 +535,7 @@ fn step_rows(out: &mut String, summary: &Summary, rows: &[(usize, &StepSummary, 
                 out,
                 "<text x=\"22\" y=\"{:.1}\" font-size=\"12.5\" font-weight=\"600\" fill=\"#1f2328\">{}</text>",
                 y + PAD + 12.0 + 14.0 * i as f64,
-                esc(line)
+                escape(line)
             );
         }
         let _ = writeln!(
@@ -559,7 +544,7 @@ fn step_rows(out: &mut String, summary: &Summary, rows: &[(usize, &StepSummary, 
             y + PAD + 12.0 + 14.0 * lines.len() as f64 + 1.0,
             s.duration_s,
             step_class(s),
-            esc(&truncate(&step_outcome_text(s), 30))
+            escape(&truncate(&step_outcome_text(s), 30))
         );
 
         // The step's own axis: grid lines behind the bars, ticks in run seconds below.
@@ -614,7 +599,7 @@ fn bar(out: &mut String, m: &Mark, lane: usize, top: f64, h: f64, dark: &str) {
         let _ = write!(
             out,
             "<rect x=\"{x:.1}\" y=\"{top:.1}\" width=\"{w:.1}\" height=\"{h:.1}\" rx=\"2\" fill=\"{fill}\" fill-opacity=\"{opacity}\" stroke=\"{stroke}\" stroke-width=\"1\"{dash}><title>{}</title></rect>",
-            esc(&interval_title(iv))
+            escape(&interval_title(iv))
         );
         let name = iv.path.last().cloned().unwrap_or_default();
         let size = [11.0, 10.0, 9.0, 8.5][(lane - 1).min(3)];
@@ -632,7 +617,7 @@ fn bar(out: &mut String, m: &Mark, lane: usize, top: f64, h: f64, dark: &str) {
                 "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{size}\" fill=\"{color}\" pointer-events=\"none\">{}</text>",
                 x + 4.0,
                 top + 0.5 * h + size * 0.36,
-                esc(&name)
+                escape(&name)
             );
         }
     } else {
@@ -646,7 +631,7 @@ fn bar(out: &mut String, m: &Mark, lane: usize, top: f64, h: f64, dark: &str) {
             out,
             "<rect x=\"{:.1}\" y=\"{top:.1}\" width=\"{w:.1}\" height=\"{h:.1}\" rx=\"1\" fill=\"{fill}\" fill-opacity=\"0.6\"{dash}><title>{}</title></rect>",
             x - 0.5 * (w - (m.x1 - m.x0)),
-            esc(&title)
+            escape(&title)
         );
     }
     out.push('\n');
@@ -882,7 +867,7 @@ fn swatch_rect(fill: &str, stroke: &str, dashed: bool) -> String {
 fn legend(items: &[(String, &str)]) -> String {
     let mut s = String::from("<div class=\"legend\">");
     for (swatch, text) in items {
-        let _ = write!(s, "<span>{swatch}{}</span>", esc(text));
+        let _ = write!(s, "<span>{swatch}{}</span>", escape(text));
     }
     s.push_str("</div>\n");
     s
@@ -924,7 +909,7 @@ fn drawings(out: &mut String, world: &World, summary: &Summary) {
         let _ = writeln!(
             out,
             "<div class=\"card\"><h3>{}</h3><p class=\"sub\">{:.1} s · base {} m, {} deg · <span class=\"o-{}\">{}</span></p>",
-            esc(&step_title(s)),
+            escape(&step_title(s)),
             s.duration_s,
             fixed(s.traverse.translation_m, 2),
             fixed(s.traverse.rotation_rad.to_degrees(), 0),
@@ -948,7 +933,7 @@ fn drawings(out: &mut String, world: &World, summary: &Summary) {
         .steps
         .iter()
         .filter(|s| s.span_s.is_none())
-        .map(|s| format!("<b>{}</b>", esc(&step_title(s))))
+        .map(|s| format!("<b>{}</b>", escape(&step_title(s))))
         .collect();
     if !idle.is_empty() {
         let _ = writeln!(out, "<p class=\"note idle\">not run: {}</p>", idle.join(", "));
@@ -1001,7 +986,7 @@ fn step_svg(out: &mut String, world: &World, view: &View, s: &StepSummary, (star
     let _ = writeln!(
         out,
         "<svg viewBox=\"0 0 {w:.0} {h:.0}\" width=\"{w:.0}\" height=\"{h:.0}\" role=\"img\" aria-label=\"{}\">",
-        esc(&label)
+        escape(&label)
     );
     axes(out, view);
     // A nested viewport clips what lies outside the plot (the base in the close-up).
@@ -1039,7 +1024,7 @@ fn step_svg(out: &mut String, world: &World, view: &View, s: &StepSummary, (star
                 out,
                 "<polygon points=\"{}\" fill=\"none\" stroke=\"{MOVED_STROKE}\" stroke-dasharray=\"2 2\"><title>{} before the step</title></polygon>",
                 view.points(&p.footprint),
-                esc(&p.name)
+                escape(&p.name)
             );
         }
     }
@@ -1123,7 +1108,7 @@ fn step_svg(out: &mut String, world: &World, view: &View, s: &StepSummary, (star
             back.1 + ux * 3.5,
             back.0 + uy * 3.5,
             back.1 - ux * 3.5,
-            esc(&names.join(", ")),
+            escape(&names.join(", ")),
             fixed((to_m[0] - from_m[0]).hypot(to_m[1] - from_m[1]), 2)
         );
     }
@@ -1136,7 +1121,7 @@ fn step_svg(out: &mut String, world: &World, view: &View, s: &StepSummary, (star
             out,
             "<polygon points=\"{}\" fill=\"{fill}\" stroke=\"{stroke}\" stroke-width=\"1.2\"{dash}><title>{}</title></polygon>",
             view.points(&p.footprint),
-            esc(&format!(
+            escape(&format!(
                 "{} (node {}){}\nat x {} y {} z {} m",
                 p.name,
                 p.node,
@@ -1236,7 +1221,7 @@ fn part_labels(
                 "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{SIZE}\"{weight} fill=\"{color}\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\" stroke-linejoin=\"round\">{}</text>",
                 chosen[0] + 2.0,
                 chosen[1] + LINE * i as f64 + 9.5,
-                esc(&p.name)
+                escape(&p.name)
             );
         }
     }
@@ -1261,7 +1246,7 @@ fn base_footprint(out: &mut String, world: &World, view: &View, pose: [f64; 3], 
         out,
         "<polygon points=\"{}\" fill=\"{fill}\" fill-opacity=\"0.75\" stroke=\"{BASE_STROKE}\" stroke-width=\"1.4\"{dash}><title>{}</title></polygon>",
         view.points(&world.footprint_at(pose)),
-        esc(&base_title(pose, at))
+        escape(&base_title(pose, at))
     );
 }
 
@@ -1298,7 +1283,7 @@ fn heading(out: &mut String, world: &World, view: &View, pose: [f64; 3], at: Bas
         left.1,
         right.0,
         right.1,
-        esc(&base_title(pose, at))
+        escape(&base_title(pose, at))
     );
 }
 
@@ -1381,7 +1366,7 @@ fn states_table(out: &mut String, summary: &Summary) {
             out,
             "<tr><td><code>{}</code></td><td class=\"n\">{}</td><td class=\"n{failed_class}\">{}</td>\
              <td class=\"n\">{:.1} s</td><td class=\"n\">{:.2} s</td>",
-            esc(&st.name),
+            escape(&st.name),
             st.count,
             st.failures,
             st.total_s,
@@ -1397,7 +1382,7 @@ fn states_table(out: &mut String, summary: &Summary) {
     instants.sort_by(|a, b| a.name.cmp(&b.name));
     if !instants.is_empty() {
         let names: Vec<String> =
-            instants.iter().map(|st| format!("<code>{}</code>&nbsp;×{}", esc(&st.name), st.count)).collect();
+            instants.iter().map(|st| format!("<code>{}</code>&nbsp;×{}", escape(&st.name), st.count)).collect();
         let _ = writeln!(out, "<p class=\"note\">no simulated time: {}</p>", names.join(", "));
     }
     out.push_str("</section>\n");
@@ -1422,8 +1407,8 @@ fn parts_table(out: &mut String, world: &World, summary: &Summary) {
         let _ = writeln!(
             out,
             "<tr><td>{}</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td>{}</td></tr>",
-            esc(&p.name),
-            esc(&p.node),
+            escape(&p.name),
+            escape(&p.node),
             fixed(p.pose[0], 3),
             fixed(p.pose[1], 3),
             fixed(p.pose[2], 3),
@@ -1455,7 +1440,6 @@ mod tests {
         assert!(html.contains("&lt;b&gt;&amp;"));
         assert!(!html.contains("<script>"));
         assert!(html.contains("&quot;quoted&quot; &lt;script&gt;"));
-        assert_eq!(esc("<a href='x'>&\"</a>"), "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
     }
 
     #[test]
@@ -1470,7 +1454,7 @@ mod tests {
         // Every nested state entered has a bar with its hover text; the failed one is red.
         let summary = Summary::from_events(&events).expect("summary");
         for iv in summary.timeline.iter().filter(|iv| iv.path.len() > 1) {
-            assert!(html.contains(&format!("{}</title></rect>", esc(&interval_title(iv)))), "{:?}", iv.path);
+            assert!(html.contains(&format!("{}</title></rect>", escape(&interval_title(iv)))), "{:?}", iv.path);
         }
         assert!(html.contains(&format!("fill=\"{FAILED_FILL}\"")));
         assert!(html.contains("no path within 1.0 s"));

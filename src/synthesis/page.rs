@@ -4,6 +4,7 @@
 
 use super::unknown::UnknownReport;
 use crate::geom::{Pt3, Vec3};
+use crate::html::escape;
 use std::fmt::Write;
 
 /// The page for `report`; `title` names the object.
@@ -138,8 +139,4 @@ fn slice_svg(report: &UnknownReport, plane: Plane, field: Field, at: &Pt3, marks
     }
     svg.push_str("</svg>");
     svg
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
