@@ -7,10 +7,9 @@ use skillasm::pipeline::check_file;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-const DATA: &str = "tests/data/check";
+mod golden;
 
-/// Set this to rewrite the expected files from the current output.
-const UPDATE: &str = "UPDATE_EXPECT";
+const DATA: &str = "tests/data/check";
 
 fn programs(dir: &str) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(Path::new(DATA).join(dir))
@@ -22,17 +21,6 @@ fn programs(dir: &str) -> Vec<PathBuf> {
     files
 }
 
-/// Compares `actual` with the file at `expected`, or rewrites it when UPDATE_EXPECT is set.
-/// Returns a description of the mismatch.
-fn compare(expected: &Path, actual: &str) -> Option<String> {
-    if std::env::var_os(UPDATE).is_some() {
-        std::fs::write(expected, actual).expect("write expected file");
-        return None;
-    }
-    let want = std::fs::read_to_string(expected).unwrap_or_default();
-    (want != actual).then(|| format!("--- {} (expected)\n{want}\n+++ actual\n{actual}", expected.display()))
-}
-
 #[test]
 fn golden_diagnostics() {
     let mut failures = Vec::new();
@@ -41,7 +29,7 @@ fn golden_diagnostics() {
         for program in programs(dir) {
             let result = check_file(&program);
             let rendered = render_text(&result.diagnostics, &result.sources);
-            if let Some(diff) = compare(&program.with_extension("stderr"), &rendered) {
+            if let Some(diff) = golden::mismatch(program.with_extension("stderr"), &rendered) {
                 failures.push(diff);
             }
             if result.has_errors() != must_fail {
@@ -112,7 +100,7 @@ fn json_diagnostics() {
                 assert!(item.get(key).is_some(), "missing {key} in {item}");
             }
         }
-        if let Some(diff) = compare(&program.with_extension("json"), &json) {
+        if let Some(diff) = golden::mismatch(program.with_extension("json"), &json) {
             failures.push(diff);
         }
     }

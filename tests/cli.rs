@@ -3,23 +3,14 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+mod golden;
+
 fn skillasm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skillasm")).args(args).output().expect("run skillasm")
 }
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// Compares with a golden file, or rewrites it when UPDATE_EXPECT is set.
-fn golden(path: &str, actual: &str) {
-    let path = Path::new(path);
-    if std::env::var_os("UPDATE_EXPECT").is_some() {
-        std::fs::write(path, actual).expect("write golden file");
-        return;
-    }
-    let want = std::fs::read_to_string(path).unwrap_or_default();
-    assert_eq!(want, actual, "{} differs (UPDATE_EXPECT=1 refreshes it)", path.display());
 }
 
 #[test]
@@ -67,9 +58,9 @@ fn json_goes_to_stdout_with_the_same_exit_code() {
 fn graph_prints_the_tree_as_dot() {
     let out = skillasm(&["graph", "programs/radio.asm", "--format", "dot"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    golden("tests/data/graph/radio.dot", &text(&out.stdout));
+    golden::check("tests/data/graph/radio.dot", &text(&out.stdout));
     let outline = skillasm(&["graph", "programs/radio_seq2.asm", "--format", "text"]);
-    golden("tests/data/graph/radio_seq2.txt", &text(&outline.stdout));
+    golden::check("tests/data/graph/radio_seq2.txt", &text(&outline.stdout));
 }
 
 #[test]
@@ -111,7 +102,7 @@ fn robot_check_prints_the_builtin_chain() {
     let out = skillasm(&["robot", "check"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
-    golden("tests/data/robot/builtin_check.txt", &text(&out.stdout));
+    golden::check("tests/data/robot/builtin_check.txt", &text(&out.stdout));
 }
 
 #[test]
@@ -269,7 +260,7 @@ fn grasps_explains_a_step_and_matches_its_golden_file() {
     ] {
         assert!(stdout.contains(expected), "no `{expected}` in\n{stdout}");
     }
-    golden("tests/data/grasp/radio_step2.txt", &stdout);
+    golden::check("tests/data/grasp/radio_step2.txt", &stdout);
 }
 
 #[test]
@@ -280,7 +271,7 @@ fn grasps_fails_with_the_reasons_when_no_grasp_works() {
     assert!(stdout.contains("no grasp has valid configurations at both poses"), "{stdout}");
     assert_eq!(stdout.matches("no valid configuration at the pick pose").count(), 4, "{stdout}");
     assert!(text(&out.stderr).contains("error: no grasp works for step 2 of `tests/data/grasp/upside_down.asm`"));
-    golden("tests/data/grasp/upside_down_step2.txt", &stdout);
+    golden::check("tests/data/grasp/upside_down_step2.txt", &stdout);
 }
 
 #[test]
@@ -303,7 +294,7 @@ fn grasps_refuses_bad_steps_and_wrong_programs() {
 fn graph_hsm_draws_the_compiled_machines() {
     let out = skillasm(&["graph", "programs/radio.asm", "--hsm", "--format", "text"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    golden("tests/data/graph/radio_hsm.txt", &text(&out.stdout));
+    golden::check("tests/data/graph/radio_hsm.txt", &text(&out.stdout));
     let dot = skillasm(&["graph", "programs/radio.asm", "--hsm"]);
     assert_eq!(dot.status.code(), Some(0));
     let dot = text(&dot.stdout);

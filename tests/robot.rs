@@ -11,6 +11,8 @@ use skillasm::kinematics::{
 use skillasm::robot::{self, LoadOptions, Robot, base_command, manipulability, virtual_velocity};
 use std::path::{Path, PathBuf};
 
+mod golden;
+
 /// Eq. 5.8's gradient of a link-distance cost at `q` against central differences of its
 /// value (to 1e-4 of 1 + the slope), and the base's entries under `base_tolerance`: moving the
 /// whole robot changes no distance between its links.
@@ -349,17 +351,9 @@ fn broken_robots_golden() {
         assert!(diagnostics.iter().any(|d| d.is_error()));
         seen.extend(diagnostics.iter().map(|d| d.code));
         let rendered = render_text(&diagnostics, &sources);
-        let expected = file.with_extension("stderr");
-        if std::env::var_os("UPDATE_EXPECT").is_some() {
-            std::fs::write(&expected, &rendered).expect("write expected");
-            continue;
-        }
-        let want = std::fs::read_to_string(&expected).unwrap_or_default();
-        if want != rendered {
-            failures.push(format!("--- {} (expected)\n{want}\n+++ actual\n{rendered}", expected.display()));
-        }
+        failures.extend(golden::mismatch(file.with_extension("stderr"), &rendered));
     }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
     for code in
         [Code::UrdfSyntax, Code::KinematicTree, Code::Chain, Code::JointDefinition, Code::Mesh, Code::UnknownName]
     {

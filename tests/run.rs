@@ -1,5 +1,6 @@
 //! Skills, the simulated robot and execution: whole programs run on the simulator over many
-//! seeds, with faults, and refused or stopped cleanly when they cannot run.
+//! seeds, with faults, and refused or stopped cleanly when they cannot run; and the summary a
+//! recorded trace gives.
 
 use rayon::prelude::*;
 use skillasm::assembly::{Assembly, PartId};
@@ -10,6 +11,8 @@ use skillasm::robot::Robot;
 use skillasm::skills::Coordination;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
+
+mod golden;
 
 struct Program {
     asm: Assembly,
@@ -283,4 +286,21 @@ fn the_closed_loop_experiment_runs_every_method_and_size_and_writes_its_table() 
     assert_eq!(csv.lines().count(), 10);
     let svg = skillasm::experiment::svg(&rates);
     assert!(svg.starts_with("<svg") && svg.matches("<title>").count() == 9);
+}
+
+/// The summary of a recorded trace, as `run` prints it, against its golden file.
+#[test]
+fn the_sample_trace_summary_matches_its_golden_file() {
+    use skillasm::report::{StepOutcome, Summary, trace};
+    let text = std::fs::read_to_string("tests/data/report/sample.trace.jsonl").expect("the sample trace");
+    let events = trace::parse(&text).expect("the sample trace parses");
+    let s = Summary::from_events(&events).expect("summary");
+    golden::check("tests/data/report/sample.summary.txt", &s.render_text());
+    // The sample fails in step 3 after recovered failures in steps 1 and 2.
+    assert_eq!(
+        s.steps.iter().map(|st| (st.failures, st.outcome == StepOutcome::Succeeded)).collect::<Vec<_>>(),
+        [(1, true), (1, true), (2, false), (0, false), (0, false), (0, false)]
+    );
+    let f = s.failure.expect("failure");
+    assert_eq!(f.path, ["step 3 P.R body", "MoveToPrePlace", "MoveJointGoal"]);
 }

@@ -933,35 +933,10 @@ pub(crate) mod tests {
         assert_eq!(s.failure.map(|f| f.path), Some(path(&[S1, "GraspObject"])));
     }
 
-    /// Compares with a golden file, or rewrites it when UPDATE_EXPECT is set.
-    fn golden(path: &str, actual: &str) {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-        if std::env::var_os("UPDATE_EXPECT").is_some() {
-            std::fs::write(&path, actual).expect("write golden file");
-            return;
-        }
-        let want = std::fs::read_to_string(&path).unwrap_or_default();
-        assert_eq!(want, actual, "{} differs (UPDATE_EXPECT=1 refreshes it)", path.display());
-    }
-
     pub(crate) fn sample_trace() -> Vec<Event> {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/report/sample.trace.jsonl");
         let text = std::fs::read_to_string(path).expect("read the sample trace");
         parse(&text).expect("parse the sample trace")
-    }
-
-    #[test]
-    fn the_sample_trace_summary_matches_its_golden_file() {
-        let events = sample_trace();
-        let s = Summary::from_events(&events).expect("summary");
-        golden("tests/data/report/sample.summary.txt", &s.render_text());
-        // The sample fails in step 3 after recovered failures in steps 1 and 2.
-        assert_eq!(
-            s.steps.iter().map(|st| (st.failures, st.outcome == StepOutcome::Succeeded)).collect::<Vec<_>>(),
-            [(1, true), (1, true), (2, false), (0, false), (0, false), (0, false)]
-        );
-        let f = s.failure.expect("failure");
-        assert_eq!(f.path, path(&["step 3 P.R body", "MoveToPrePlace", "MoveJointGoal"]));
     }
 
     #[test]
