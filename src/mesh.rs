@@ -16,46 +16,68 @@ pub fn files_read() -> Vec<PathBuf> {
     READ.lock().map(|r| r.clone()).unwrap_or_default()
 }
 
-/// Reads a mesh file, choosing the format by extension. The error says why in words a user
-/// can act on.
-pub fn read_mesh(path: &Path) -> Result<Mesh, String> {
+/// Why a mesh file does not load, in words a user can act on (the caller names the file).
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    #[error("cannot read it: {}", crate::diag::io_reason(.0))]
+    Read(#[source] std::io::Error),
+    #[error("`.{extension}` files are not supported; use STL or OBJ")]
+    Unsupported { extension: String },
+    #[error("the file has no extension; use a `.stl` or `.obj` file")]
+    NoExtension,
+    #[error("it is not a valid STL file: it ends before its last triangle")]
+    StlTruncated,
+    #[error("it is not a valid STL file: {0}")]
+    Stl(#[source] std::io::Error),
+    #[error("it is not a valid OBJ file: {0}")]
+    Obj(#[source] tobj::LoadError),
+    #[error("it has too many vertices")]
+    TooManyVertices,
+    #[error("it has no triangles")]
+    NoTriangles,
+    #[error("it has a vertex with a NaN or infinite coordinate")]
+    NonFiniteVertex,
+    #[error("a triangle refers to a vertex that does not exist")]
+    MissingVertex,
+}
+
+/// Reads a mesh file, choosing the format by extension.
+pub fn read_mesh(path: &Path) -> Result<Mesh, MeshError> {
     if let Ok(mut read) = READ.lock()
         && !read.iter().any(|p| p == path)
     {
         read.push(path.to_path_buf());
     }
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let read = || crate::diag::read_input(path).map_err(|e| format!("cannot read it: {}", crate::diag::io_reason(&e)));
+    let read = || crate::diag::read_input(path).map_err(MeshError::Read);
     let mesh = match extension.as_deref() {
         Some("stl") => read_stl(&read()?)?,
         Some("obj") => read_obj(&read()?)?,
-        Some(other) => {
-            return Err(format!("`.{other}` files are not supported; use STL or OBJ"));
-        }
-        None => return Err("the file has no extension; use a `.stl` or `.obj` file".into()),
+        Some(other) => return Err(MeshError::Unsupported { extension: other.to_string() }),
+        None => return Err(MeshError::NoExtension),
     };
     validate(mesh)
 }
 
-fn read_stl(bytes: &[u8]) -> Result<Mesh, String> {
+fn read_stl(bytes: &[u8]) -> Result<Mesh, MeshError> {
     let mut cursor = std::io::Cursor::new(bytes);
     let stl = stl_io::read_stl(&mut cursor).map_err(|e| match e.kind() {
-        std::io::ErrorKind::UnexpectedEof => "it is not a valid STL file: it ends before its last triangle".to_string(),
-        _ => format!("it is not a valid STL file: {e}"),
+        std::io::ErrorKind::UnexpectedEof => MeshError::StlTruncated,
+        _ => MeshError::Stl(e),
     })?;
     let vertices = stl.vertices.iter().map(|v| Pt3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))).collect();
     let triangles = stl.faces.iter().map(|f| f.vertices.map(|i| u32::try_from(i).unwrap_or(u32::MAX))).collect();
     Ok(Mesh { vertices, triangles })
 }
 
-fn read_obj(bytes: &[u8]) -> Result<Mesh, String> {
+fn read_obj(bytes: &[u8]) -> Result<Mesh, MeshError> {
     let mut reader = std::io::BufReader::new(bytes);
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-    let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
-        .map_err(|e| format!("it is not a valid OBJ file: {e}"))?;
+    let (models, _) =
+        tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(MeshError::Obj)?;
     let mut mesh = Mesh { vertices: Vec::new(), triangles: Vec::new() };
     for model in models {
-        let base = u32::try_from(mesh.vertices.len()).map_err(|_| "it has too many vertices".to_string())?;
+        let base = u32::try_from(mesh.vertices.len()).map_err(|_| MeshError::TooManyVertices)?;
         let positions = &model.mesh.positions;
         mesh.vertices
             .extend(positions.chunks_exact(3).map(|p| Pt3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))));
@@ -64,16 +86,16 @@ fn read_obj(bytes: &[u8]) -> Result<Mesh, String> {
     Ok(mesh)
 }
 
-fn validate(mesh: Mesh) -> Result<Mesh, String> {
+fn validate(mesh: Mesh) -> Result<Mesh, MeshError> {
     if mesh.triangles.is_empty() {
-        return Err("it has no triangles".into());
+        return Err(MeshError::NoTriangles);
     }
     if mesh.vertices.iter().any(|v| !v.coords.iter().all(|c| c.is_finite())) {
-        return Err("it has a vertex with a NaN or infinite coordinate".into());
+        return Err(MeshError::NonFiniteVertex);
     }
     let count = mesh.vertices.len();
     if mesh.triangles.iter().flatten().any(|&i| i as usize >= count) {
-        return Err("a triangle refers to a vertex that does not exist".into());
+        return Err(MeshError::MissingVertex);
     }
     Ok(mesh)
 }
@@ -94,17 +116,25 @@ mod tests {
 
     #[test]
     fn rejects_garbage() {
-        assert!(read_stl(b"not an stl").is_err());
+        assert!(matches!(read_stl(b"not an stl"), Err(MeshError::StlTruncated)));
         let mut truncated = vec![0u8; 80];
         truncated.extend_from_slice(&1000u32.to_le_bytes());
-        assert!(read_stl(&truncated).is_err());
-        assert!(validate(read_obj(b"v 0 0 0\n").unwrap()).is_err());
-        assert!(
-            validate(
-                read_obj(b"v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
-                    .unwrap_or(Mesh { vertices: vec![], triangles: vec![] })
-            )
-            .is_err()
-        );
+        let error = read_stl(&truncated).unwrap_err();
+        assert_eq!(error.to_string(), "it is not a valid STL file: it ends before its last triangle");
+        assert!(matches!(validate(read_obj(b"v 0 0 0\n").unwrap()), Err(MeshError::NoTriangles)));
+        let nan = read_obj(b"v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+        assert!(matches!(validate(nan.unwrap()), Err(MeshError::NonFiniteVertex)));
+        let dangling = Mesh { vertices: vec![Pt3::origin(); 3], triangles: vec![[0, 1, 3]] };
+        assert!(matches!(validate(dangling), Err(MeshError::MissingVertex)));
+    }
+
+    #[test]
+    fn files_are_refused_by_extension_and_unreadable_ones_say_why() {
+        let error = read_mesh(Path::new("part.dae")).unwrap_err();
+        assert_eq!(error.to_string(), "`.dae` files are not supported; use STL or OBJ");
+        assert!(matches!(read_mesh(Path::new("part")), Err(MeshError::NoExtension)));
+        let error = read_mesh(Path::new("tests/data/no such mesh.stl")).unwrap_err();
+        assert!(matches!(error, MeshError::Read(_)));
+        assert!(error.to_string().starts_with("cannot read it: "), "{error}");
     }
 }
