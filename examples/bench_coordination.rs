@@ -43,7 +43,7 @@ fn main() -> ExitCode {
 
     let run = |coordination: Coordination, seed: u64| -> Result<RunReport, String> {
         let options = SimOptions { seed, ..SimOptions::default() };
-        let mut sim = SimRobot::new(&robot, &asm, &arm_start(&robot), options)?;
+        let mut sim = SimRobot::new(&robot, &asm, &arm_start(&robot), options).map_err(|e| e.to_string())?;
         let exec = ExecOptions::new(coordination, seed, "", "");
         execute(&robot, &asm, &texts, &mut sim, &exec, &AtomicBool::new(false), &mut |_| {}).map_err(|e| e.to_string())
     };

@@ -131,7 +131,7 @@ fn run_trial(
     let options = SimOptions { seed, noise, ..SimOptions::default() };
     let mut sim = match SimRobot::new(model, &asm, &arm_start(model), options) {
         Ok(sim) => sim,
-        Err(e) => return failed(e),
+        Err(e) => return failed(e.to_string()),
     };
     let mut exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", "");
     exec.tracking = method;

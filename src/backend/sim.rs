@@ -62,39 +62,52 @@ pub struct Faults {
     pub base_drift: f64,
 }
 
+/// Why a `--faults` specification does not parse; each names the entry.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FaultsError {
+    #[error("`{entry}` is not KEY=VALUE")]
+    NotKeyValue { entry: String },
+    #[error("`{key}` is given twice")]
+    GivenTwice { key: String },
+    #[error("`{value}` in `{entry}` is not a number")]
+    NotANumber { value: String, entry: String },
+    #[error("unknown fault `{key}`; the faults are grasp_slip, detect_fail and base_drift")]
+    Unknown { key: String },
+    #[error("`{entry}`: {key} must be a probability from 0 to 1")]
+    NotAProbability { entry: String, key: String },
+    #[error("`{entry}`: base_drift must be 0 or more (radians per square root of a metre)")]
+    BadDrift { entry: String },
+}
+
 impl Faults {
-    /// Parses `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`; the error names the entry.
-    pub fn parse(spec: &str) -> Result<Faults, String> {
+    /// Parses `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`.
+    pub fn parse(spec: &str) -> Result<Faults, FaultsError> {
         let mut faults = Faults::default();
         let mut given: Vec<&str> = Vec::new();
         for entry in spec.split(',').map(str::trim).filter(|e| !e.is_empty()) {
-            let (key, value) = entry.split_once('=').ok_or_else(|| format!("`{entry}` is not KEY=VALUE"))?;
-            if given.contains(&key.trim()) {
-                return Err(format!("`{}` is given twice", key.trim()));
+            let (key, value) = entry.split_once('=').ok_or_else(|| FaultsError::NotKeyValue { entry: entry.into() })?;
+            let key = key.trim();
+            if given.contains(&key) {
+                return Err(FaultsError::GivenTwice { key: key.into() });
             }
-            given.push(key.trim());
-            let v: f64 = value.trim().parse().map_err(|_| format!("`{value}` in `{entry}` is not a number"))?;
-            let slot = match key.trim() {
+            given.push(key);
+            let v: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| FaultsError::NotANumber { value: value.into(), entry: entry.into() })?;
+            let slot = match key {
                 "grasp_slip" => &mut faults.grasp_slip,
                 "detect_fail" => &mut faults.detect_fail,
                 "base_drift" => &mut faults.base_drift,
-                other => {
-                    return Err(format!(
-                        "unknown fault `{other}`; the faults are grasp_slip, detect_fail and base_drift"
-                    ));
-                }
+                other => return Err(FaultsError::Unknown { key: other.into() }),
             };
-            let probability = key.trim() != "base_drift";
+            let probability = key != "base_drift";
             if !v.is_finite() || v < 0.0 || (probability && v > 1.0) {
-                return Err(format!(
-                    "`{entry}`: {} must be {}",
-                    key.trim(),
-                    if probability {
-                        "a probability from 0 to 1"
-                    } else {
-                        "0 or more (radians per square root of a metre)"
-                    }
-                ));
+                return Err(if probability {
+                    FaultsError::NotAProbability { entry: entry.into(), key: key.into() }
+                } else {
+                    FaultsError::BadDrift { entry: entry.into() }
+                });
             }
             *slot = v;
         }
@@ -243,6 +256,21 @@ pub struct SimRobot {
     bumping: bool,
 }
 
+/// Why a simulated robot cannot be set up for a program.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error("the program has no world")]
+    NoWorld,
+    #[error("`{part}` has no part type")]
+    NoPartType { part: String },
+    #[error("`{part}` has no place in the world file")]
+    NotInWorld { part: String },
+    #[error("`{part}` rests on no plane")]
+    NoRestingPlane { part: String },
+    #[error("the arm has {joints} joints; {given} were given")]
+    ArmJoints { joints: usize, given: usize },
+}
+
 /// The time step trajectories are followed at.
 const STEP_S: f64 = 0.02;
 /// How often the true base pose is recorded for traces.
@@ -251,21 +279,22 @@ const SAMPLE_S: f64 = 0.2;
 impl SimRobot {
     /// A simulated robot at the world's start pose, the arm at `arm`, the parts where the world
     /// file puts them.
-    pub fn new(model: &Robot, asm: &Assembly, arm: &[f64], options: SimOptions) -> Result<SimRobot, String> {
-        let world = asm.world.as_ref().ok_or("the program has no world")?;
+    pub fn new(model: &Robot, asm: &Assembly, arm: &[f64], options: SimOptions) -> Result<SimRobot, SimError> {
+        let world = asm.world.as_ref().ok_or(SimError::NoWorld)?;
         let mut rng = StdRng::seed_from_u64(options.seed);
         let base_scale_error = gaussian(&mut rng, options.noise.base_scale);
         let mut bodies = Vec::new();
         let mut shapes = Vec::new();
         let mut names = Vec::new();
         for (i, part) in asm.parts.iter().enumerate() {
-            let ty = asm.part_type(PartId(i as u32)).ok_or_else(|| format!("`{}` has no part type", part.name))?;
+            let ty = asm.part_type(PartId(i as u32)).ok_or_else(|| SimError::NoPartType { part: part.name.clone() })?;
             let placement = world
                 .parts
                 .iter()
                 .find(|w| w.name == part.name)
-                .ok_or_else(|| format!("`{}` has no place in the world file", part.name))?;
-            let plane = ty.plane_id(&placement.rest).ok_or_else(|| format!("`{}` rests on no plane", part.name))?;
+                .ok_or_else(|| SimError::NotInWorld { part: part.name.clone() })?;
+            let plane =
+                ty.plane_id(&placement.rest).ok_or_else(|| SimError::NoRestingPlane { part: part.name.clone() })?;
             let pose =
                 crate::parts::world::resting_pose(&ty.shape, &ty.plane(plane).normal, &placement.pose, &world.table);
             bodies.push(Body { parts: vec![(PartId(i as u32), Iso3::identity())], world_from_body: pose });
@@ -296,7 +325,7 @@ impl SimRobot {
         let start = [world.robot_start.xy_m[0], world.robot_start.xy_m[1], world.robot_start.yaw_rad];
         let n_arm = model.chain.dof() - 3;
         if arm.len() != n_arm {
-            return Err(format!("the arm has {n_arm} joints; {} were given", arm.len()));
+            return Err(SimError::ArmJoints { joints: n_arm, given: arm.len() });
         }
         let base = base_shapes(model);
         let table_solid = (
@@ -374,7 +403,7 @@ impl SimRobot {
     }
 
     /// The dry-run robot: the same world, no noise, no faults.
-    pub fn dry(model: &Robot, asm: &Assembly, arm: &[f64]) -> Result<SimRobot, String> {
+    pub fn dry(model: &Robot, asm: &Assembly, arm: &[f64]) -> Result<SimRobot, SimError> {
         let options = SimOptions { noise: Noise::NONE, faults: Faults::default(), ..SimOptions::default() };
         SimRobot::new(model, asm, arm, options)
     }
@@ -1047,11 +1076,22 @@ mod tests {
         let f = Faults::parse("grasp_slip=0.1, detect_fail=0.2,base_drift=0.01").unwrap();
         assert_eq!(f, Faults { grasp_slip: 0.1, detect_fail: 0.2, base_drift: 0.01 });
         assert_eq!(Faults::parse("").unwrap(), Faults::default());
-        assert!(Faults::parse("grasp_slip").unwrap_err().contains("KEY=VALUE"));
-        assert!(Faults::parse("slip=0.1").unwrap_err().contains("unknown fault `slip`"));
-        assert!(Faults::parse("grasp_slip=1.5").unwrap_err().contains("probability"));
-        assert!(Faults::parse("detect_fail=x").unwrap_err().contains("not a number"));
-        assert!(Faults::parse("base_drift=NaN").is_err());
-        assert_eq!(Faults::parse("grasp_slip=0.1,grasp_slip=0.9").unwrap_err(), "`grasp_slip` is given twice");
+        let error = |spec: &str| Faults::parse(spec).unwrap_err();
+        assert_eq!(error("grasp_slip"), FaultsError::NotKeyValue { entry: "grasp_slip".into() });
+        assert_eq!(
+            error("slip=0.1").to_string(),
+            "unknown fault `slip`; the faults are grasp_slip, detect_fail and base_drift"
+        );
+        assert_eq!(
+            error("grasp_slip=1.5").to_string(),
+            "`grasp_slip=1.5`: grasp_slip must be a probability from 0 to 1"
+        );
+        assert_eq!(error("detect_fail= x").to_string(), "` x` in `detect_fail= x` is not a number");
+        assert_eq!(
+            error("base_drift=NaN").to_string(),
+            "`base_drift=NaN`: base_drift must be 0 or more (radians per square root of a metre)"
+        );
+        assert_eq!(error("base_drift=-1"), FaultsError::BadDrift { entry: "base_drift=-1".into() });
+        assert_eq!(error("grasp_slip=0.1, grasp_slip =0.9").to_string(), "`grasp_slip` is given twice");
     }
 }
