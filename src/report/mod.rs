@@ -7,5 +7,7 @@ pub mod summary;
 pub mod trace;
 
 pub use html::render_html;
-pub use summary::{Failure, RunOutcome, StateInterval, StateSummary, StepOutcome, StepSummary, Summary, Traverse};
-pub use trace::{Event, Outcome, PartState, Rect, StepInfo};
+pub use summary::{
+    Failure, RunOutcome, StateInterval, StateSummary, StepOutcome, StepSummary, Summary, SummaryError, Traverse,
+};
+pub use trace::{Event, Outcome, PartState, Rect, StepInfo, TraceError};

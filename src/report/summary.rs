@@ -136,24 +136,49 @@ pub struct Failure {
     pub t_s: f64,
 }
 
+/// Why a trace gives no summary. Past the first, each names the event (counted from 1, so
+/// event `n` is line `n` of a trace without blank lines) that makes no sense.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SummaryError {
+    #[error("the trace is empty: it has no `start` event")]
+    Empty,
+    #[error("the trace does not begin with a `start` event")]
+    NoStart,
+    #[error("event 1: the `start` event has a non-finite coordinate")]
+    NonFiniteStart,
+    #[error("event {event}: an event after the `end` event")]
+    AfterEnd { event: usize },
+    #[error("event {event}: a second `start` event")]
+    SecondStart { event: usize },
+    #[error("event {event}: the time is not a finite number")]
+    NonFiniteTime { event: usize },
+    #[error("event {event}: time goes back from {from_s} s to {to_s} s")]
+    TimeGoesBack { event: usize, from_s: f64, to_s: f64 },
+    #[error("event {event}: `enter` with an empty path")]
+    EmptyPath { event: usize },
+    #[error("event {event}: `leave` of `{}`, which is not active", .path.join(" > "))]
+    NotActive { event: usize, path: Vec<String> },
+    #[error("event {event}: the base pose is not finite")]
+    NonFiniteBase { event: usize },
+    #[error("event {event}: part `{part}` has a non-finite coordinate")]
+    NonFinitePart { event: usize, part: String },
+    #[error("event {event}: the bump's time or depth is not finite")]
+    NonFiniteBump { event: usize },
+}
+
 impl Summary {
     /// Summarizes a trace. It must begin with `Start`; it may stop anywhere after (the run is
-    /// then [`RunOutcome::Incomplete`]). Errors name the event (counted from 1) that makes no
-    /// sense: a second `Start`, time going back, a non-finite number, a `Leave` of a state
-    /// that is not active, anything after `End`.
-    pub fn from_events(events: &[Event]) -> Result<Summary, String> {
+    /// then [`RunOutcome::Incomplete`]). A second `Start`, time going back, a non-finite
+    /// number, a `Leave` of a state that is not active or anything after `End` is an error.
+    pub fn from_events(events: &[Event]) -> Result<Summary, SummaryError> {
         let Some(Event::Start { program, seed, mode, faults, steps, table, obstacles, base_footprint }) =
             events.first()
         else {
-            return Err(if events.is_empty() {
-                "the trace is empty: it has no `start` event".to_string()
-            } else {
-                "the trace does not begin with a `start` event".to_string()
-            });
+            return Err(if events.is_empty() { SummaryError::Empty } else { SummaryError::NoStart });
         };
         let geometry = [table.min, table.max].into_iter().chain(obstacles.iter().flatten().copied());
         if !geometry.chain(base_footprint.iter().copied()).flatten().all(f64::is_finite) || !table.top_z.is_finite() {
-            return Err("event 1: the `start` event has a non-finite coordinate".to_string());
+            return Err(SummaryError::NonFiniteStart);
         }
         let scan = scan(&events[1..])?;
 
@@ -359,7 +384,7 @@ struct Scan<'a> {
 
 /// Pairs every `Enter` with its `Leave` and checks the trace as it goes; `events` follow the
 /// `Start` (so event `i` is line `i + 2` of a trace without blank lines).
-fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
+fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
     let mut s = Scan {
         intervals: Vec::new(),
         base: Vec::new(),
@@ -375,10 +400,10 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
     for (i, event) in events.iter().enumerate() {
         let n = i + 2;
         if s.end.is_some() {
-            return Err(format!("event {n}: an event after the `end` event"));
+            return Err(SummaryError::AfterEnd { event: n });
         }
         let t = match event {
-            Event::Start { .. } => return Err(format!("event {n}: a second `start` event")),
+            Event::Start { .. } => return Err(SummaryError::SecondStart { event: n }),
             Event::Enter { t_s, .. }
             | Event::Leave { t_s, .. }
             | Event::Base { t_s, .. }
@@ -387,24 +412,24 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
             | Event::End { t_s, .. } => *t_s,
         };
         if !t.is_finite() {
-            return Err(format!("event {n}: the time is not a finite number"));
+            return Err(SummaryError::NonFiniteTime { event: n });
         }
         if t < s.last_t - TIME_SLACK_S {
-            return Err(format!("event {n}: time goes back from {} s to {t} s", s.last_t));
+            return Err(SummaryError::TimeGoesBack { event: n, from_s: s.last_t, to_s: t });
         }
         s.last_t = s.last_t.max(t);
         match event {
             Event::Start { .. } => {}
             Event::Enter { path, .. } => {
                 if path.is_empty() {
-                    return Err(format!("event {n}: `enter` with an empty path"));
+                    return Err(SummaryError::EmptyPath { event: n });
                 }
                 open.push(s.intervals.len());
                 s.intervals.push(StateInterval { path: path.clone(), start_s: t, end_s: t, outcome: None });
             }
             Event::Leave { path, outcome, .. } => {
                 let Some(depth) = open.iter().rposition(|&k| s.intervals[k].path == *path) else {
-                    return Err(format!("event {n}: `leave` of `{}`, which is not active", path.join(" > ")));
+                    return Err(SummaryError::NotActive { event: n, path: path.clone() });
                 };
                 // States still active inside it end with it, without an outcome of their own.
                 let k = open[depth];
@@ -417,7 +442,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
             }
             Event::Base { pose, .. } => {
                 if !pose.iter().all(|v| v.is_finite()) {
-                    return Err(format!("event {n}: the base pose is not finite"));
+                    return Err(SummaryError::NonFiniteBase { event: n });
                 }
                 s.base.push((t, *pose));
             }
@@ -425,13 +450,13 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, String> {
                 if let Some(p) =
                     parts.iter().find(|p| !p.pose.iter().chain(p.footprint.iter().flatten()).all(|v| v.is_finite()))
                 {
-                    return Err(format!("event {n}: part `{}` has a non-finite coordinate", p.name));
+                    return Err(SummaryError::NonFinitePart { event: n, part: p.name.clone() });
                 }
                 s.parts = Some(parts);
             }
             Event::Bump { began_s, into, depth_m, .. } => {
                 if !(began_s.is_finite() && depth_m.is_finite()) {
-                    return Err(format!("event {n}: the bump's time or depth is not finite"));
+                    return Err(SummaryError::NonFiniteBump { event: n });
                 }
                 s.bumps.push(Bump { began_s: *began_s, into: into.clone(), depth_m: *depth_m });
             }
@@ -711,7 +736,7 @@ pub(crate) mod tests {
         let text = s.render_text();
         assert!(text.contains("the base ran into something twice (deepest 31 mm into obstacle 1 at 8.5 s)"), "{text}");
         events.insert(events.len() - 1, Event::Bump { t_s: 10.0, began_s: f64::NAN, into: "x".into(), depth_m: 0.0 });
-        assert!(Summary::from_events(&events).unwrap_err().contains("not finite"));
+        assert_eq!(Summary::from_events(&events), Err(SummaryError::NonFiniteBump { event: events.len() - 1 }));
     }
 
     #[test]
@@ -888,33 +913,36 @@ pub(crate) mod tests {
     fn a_trace_without_start_is_an_error_naming_it() {
         let events = synthetic("a");
         let err = Summary::from_events(&events[1..]).expect_err("no start");
-        assert!(err.contains("`start`"), "{err}");
+        assert_eq!(err.to_string(), "the trace does not begin with a `start` event");
         let err = Summary::from_events(&[]).expect_err("empty");
-        assert!(err.contains("empty") && err.contains("`start`"), "{err}");
+        assert_eq!(err.to_string(), "the trace is empty: it has no `start` event");
     }
 
     #[test]
     fn malformed_traces_are_errors_naming_the_event() {
         let leave_unentered = vec![start(), enter(0.0, &[S1]), ok(1.0, &[S1, "GraspObject"])];
         let err = Summary::from_events(&leave_unentered).expect_err("leave without enter");
-        assert_eq!(err, "event 3: `leave` of `step 1 P.R a > GraspObject`, which is not active");
+        assert_eq!(err.to_string(), "event 3: `leave` of `step 1 P.R a > GraspObject`, which is not active");
 
         let back_in_time = vec![start(), base(2.0, 0.0, 0.0, 0.0), base(1.0, 0.0, 0.0, 0.0)];
         let err = Summary::from_events(&back_in_time).expect_err("time goes back");
-        assert_eq!(err, "event 3: time goes back from 2 s to 1 s");
+        assert_eq!(err, SummaryError::TimeGoesBack { event: 3, from_s: 2.0, to_s: 1.0 });
+        assert_eq!(err.to_string(), "event 3: time goes back from 2 s to 1 s");
 
         let after_end = vec![
             start(),
             Event::End { t_s: 1.0, moving_s: None, outcome: Outcome::Succeeded, interrupted: false },
             base(1.0, 0.0, 0.0, 0.0),
         ];
-        assert_eq!(Summary::from_events(&after_end).expect_err("after end"), "event 3: an event after the `end` event");
+        let err = Summary::from_events(&after_end).expect_err("after end");
+        assert_eq!(err.to_string(), "event 3: an event after the `end` event");
 
         let twice = vec![start(), start()];
-        assert_eq!(Summary::from_events(&twice).expect_err("two starts"), "event 2: a second `start` event");
+        assert_eq!(Summary::from_events(&twice), Err(SummaryError::SecondStart { event: 2 }));
 
         let nan = vec![start(), base(1.0, f64::NAN, 0.0, 0.0)];
-        assert_eq!(Summary::from_events(&nan).expect_err("nan"), "event 2: the base pose is not finite");
+        let err = Summary::from_events(&nan).expect_err("nan");
+        assert_eq!(err.to_string(), "event 2: the base pose is not finite");
     }
 
     #[test]

@@ -94,16 +94,40 @@ impl Outcome {
     }
 }
 
-/// Parses a trace, line by line; the error names the line.
-pub fn parse(text: &str) -> Result<Vec<Event>, String> {
+/// A line of a trace that is not an event.
+#[derive(Debug, thiserror::Error)]
+#[error("line {line}: {source}")]
+pub struct TraceError {
+    /// From 1.
+    pub line: usize,
+    pub source: serde_json::Error,
+}
+
+/// Parses a trace, line by line.
+pub fn parse(text: &str) -> Result<Vec<Event>, TraceError> {
     text.lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("line {}: {e}", i + 1)))
+        .map(|(i, l)| serde_json::from_str(l).map_err(|source| TraceError { line: i + 1, source }))
         .collect()
 }
 
 /// One event as a line of JSON (no newline).
 pub fn to_line(event: &Event) -> String {
     serde_json::to_string(event).expect("trace events serialize")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_line_is_named_counting_blank_lines() {
+        let good = to_line(&Event::Base { t_s: 0.5, pose: [1.0, 2.0, 0.0] });
+        let text = format!("{good}\n\n{{\"kind\":\"base\",\"t_s\":\n{good}\n");
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.line, 3);
+        assert!(error.to_string().starts_with("line 3: "), "{error}");
+        assert_eq!(parse(&format!("{good}\n\n{good}\n")).unwrap().len(), 2);
+    }
 }
