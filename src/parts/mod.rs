@@ -42,6 +42,15 @@ impl Inputs {
     }
 }
 
+/// Why a library folder cannot be used (the caller names the folder).
+#[derive(Debug, thiserror::Error)]
+pub enum LibraryError {
+    #[error("it is not a folder")]
+    NotAFolder,
+    #[error("{}", crate::diag::io_reason(.0))]
+    Unreadable(#[source] std::io::Error),
+}
+
 /// A part library: a folder with one `TYPE.yaml` file per part type.
 pub struct Library {
     dir: PathBuf,
@@ -50,14 +59,14 @@ pub struct Library {
 }
 
 impl Library {
-    /// Opens a library folder; the error says in words why it cannot be used.
-    pub fn open(dir: PathBuf) -> Result<Library, String> {
+    /// Opens a library folder.
+    pub fn open(dir: PathBuf) -> Result<Library, LibraryError> {
         if dir.is_dir() {
             return Ok(Library { dir, listing: None });
         }
         Err(match std::fs::metadata(&dir) {
-            Ok(_) => "it is not a folder".to_string(),
-            Err(e) => crate::diag::io_reason(&e),
+            Ok(_) => LibraryError::NotAFolder,
+            Err(e) => LibraryError::Unreadable(e),
         })
     }
 
@@ -251,5 +260,22 @@ pub(crate) fn read_shape(r: &mut Reader, node: &Node, path: &KeyPath, dir: &Path
             }
             ok.then_some(Shape::Compound(children))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_library_must_be_a_folder_that_exists() {
+        let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        assert!(Library::open(here.join("parts/radio")).is_ok());
+        let file = Library::open(here.join("Cargo.toml")).err().expect("a file is no library");
+        assert!(matches!(file, LibraryError::NotAFolder));
+        assert_eq!(file.to_string(), "it is not a folder");
+        let missing = Library::open(here.join("parts/no such library")).err().expect("missing");
+        assert!(matches!(&missing, LibraryError::Unreadable(e) if e.kind() == std::io::ErrorKind::NotFound));
+        assert_eq!(missing.to_string(), "it does not exist");
     }
 }
