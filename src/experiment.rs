@@ -124,7 +124,7 @@ fn run_trial(base: &Program, method: Tracking, diameter_m: f64, index: usize, se
     exec.tracking = method;
     let sim = match program.setup(On::Simulator(SimOptions { seed, noise, ..SimOptions::default() })) {
         Ok(sim) => sim,
-        Err(crate::pipeline::RunError::Simulator(why)) => return failed(why),
+        Err(crate::pipeline::RunError::Simulator(why)) => return failed(why.to_string()),
         Err(e) => return failed(e.to_string()),
     };
     let (report, sim) = match crate::pipeline::run(&program, sim, &exec, &AtomicBool::new(false), &mut |_| {}) {

@@ -18,7 +18,7 @@ pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
     if same_file(csv, svg) {
         return Err(CliError::input(format!("--csv and --svg name the same file `{}`", csv.display())));
     }
-    refuse_missing_folders(&[("--csv", csv), ("--svg", svg)]).map_err(CliError::input)?;
+    refuse_missing_folders(&[("--csv", csv), ("--svg", svg)])?;
     let mut sources = diag::SourceMap::new();
     let (Some(model), _) = skillasm::robot::load_builtin(&mut sources) else {
         return Err(CliError::input("the built-in robot does not load"));

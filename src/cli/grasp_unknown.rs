@@ -17,7 +17,7 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
         if same_file(out, object) {
             return Err(CliError::input(format!("`--report {}` would write over the object's mesh", out.display())));
         }
-        refuse_missing_folders(&[("--report", out)]).map_err(CliError::input)?;
+        refuse_missing_folders(&[("--report", out)])?;
     }
     if !(size.is_finite() && *size > 0.0) {
         return Err(CliError::input(format!("`--size {size}` must be a positive number of metres")));

@@ -2,6 +2,7 @@
 //! program, parts, world, robot, URDF, meshes), over another output, or into a folder that
 //! does not exist; all checked before any work is done.
 
+use super::CliError;
 use skillasm::diag::{self, SourceMap};
 use std::path::{Path, PathBuf};
 
@@ -20,11 +21,12 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 }
 
 /// Refuses an output whose folder does not exist (before any work is done for it).
-pub fn refuse_missing_folders(outputs: &[(&str, &Path)]) -> Result<(), String> {
+pub fn refuse_missing_folders(outputs: &[(&str, &Path)]) -> Result<(), CliError> {
     for &(flag, out) in outputs {
         let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         if !folder.is_dir() {
-            return Err(format!("`{flag} {}`: the folder `{}` does not exist", out.display(), folder.display()));
+            let message = format!("`{flag} {}`: the folder `{}` does not exist", out.display(), folder.display());
+            return Err(CliError::input(message));
         }
     }
     Ok(())
@@ -38,21 +40,21 @@ pub fn files_read(sources: &SourceMap) -> Vec<PathBuf> {
 
 /// Refuses outputs in a folder that does not exist, or that would write over one of `inputs`
 /// (the files this run read: see [`files_read`]) or over each other.
-pub fn refuse_overwrite(outputs: &[(&str, &Path)], inputs: &[PathBuf]) -> Result<(), String> {
+pub fn refuse_overwrite(outputs: &[(&str, &Path)], inputs: &[PathBuf]) -> Result<(), CliError> {
     refuse_missing_folders(outputs)?;
     for &(flag, out) in outputs {
         if let Some(input) = inputs.iter().find(|input| input.exists() && same_file(out, input)) {
-            return Err(format!(
+            return Err(CliError::input(format!(
                 "`{flag} {}` would write over `{}`, an input of this run",
                 out.display(),
                 diag::display_name(input)
-            ));
+            )));
         }
     }
     for (i, &(fa, a)) in outputs.iter().enumerate() {
         for &(fb, b) in &outputs[i + 1..] {
             if same_file(a, b) {
-                return Err(format!("`{fa}` and `{fb}` both name `{}`", a.display()));
+                return Err(CliError::input(format!("`{fa}` and `{fb}` both name `{}`", a.display())));
             }
         }
     }

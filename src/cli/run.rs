@@ -23,7 +23,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
     let (trace_path, report_path) = (args.trace.as_deref(), args.report.as_deref());
     let outputs = named(&[("--trace", trace_path), ("--report", report_path)]);
     let inputs: Vec<_> = files_read(&sources).into_iter().chain([args.file.clone()]).collect();
-    refuse_overwrite(&outputs, &inputs).map_err(|message| CliError::input(message).help("name another file"))?;
+    refuse_overwrite(&outputs, &inputs).map_err(|e| e.help("name another file"))?;
     let sim = program.setup(On::Simulator(SimOptions { seed: args.seed, faults, ..SimOptions::default() }));
     let sim = sim.map_err(run_error)?;
     let mut trace_file = match trace_path.map(std::fs::File::create).transpose() {

@@ -3,10 +3,11 @@
 //! the events alone (as `report` computes them from a trace file).
 
 use crate::assembly::Assembly;
-use crate::backend::sim::{SimOptions, SimRobot};
+use crate::backend::sim::{SimError, SimOptions, SimRobot};
 use crate::exec::{self, ExecError, ExecOptions, RunReport};
+use crate::report::html;
+use crate::report::summary::{Summary, SummaryError};
 use crate::report::trace::Event;
-use crate::report::{html, summary::Summary};
 use crate::robot::Robot;
 use std::sync::atomic::AtomicBool;
 
@@ -38,12 +39,12 @@ pub struct Run {
 
 impl Run {
     /// The summary of the run's events (what `run` prints), or why the events give none.
-    pub fn summary(&self) -> Result<Summary, String> {
+    pub fn summary(&self) -> Result<Summary, SummaryError> {
         Summary::from_events(&self.events)
     }
 
     /// The one-page HTML report of the run's events.
-    pub fn html(&self) -> Result<String, String> {
+    pub fn html(&self) -> Result<String, SummaryError> {
         self.summary().map(|summary| html::render_html(&self.events, &summary))
     }
 }
@@ -52,9 +53,9 @@ impl Run {
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error("cannot set up the dry run: {0}")]
-    DryRun(String),
+    DryRun(#[source] SimError),
     #[error("cannot set up the simulation: {0}")]
-    Simulator(String),
+    Simulator(#[source] SimError),
     #[error(transparent)]
     Exec(#[from] ExecError),
 }

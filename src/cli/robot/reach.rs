@@ -25,7 +25,7 @@ pub fn reach(args: &ReachArgs) -> Result<ExitCode, CliError> {
     // Never write over a file this run read (the robot, its URDF and meshes, the world).
     let outputs = named(&[("--csv", args.csv.as_deref()), ("--svg", args.svg.as_deref())]);
     refuse_overwrite(&outputs, &files_read(&sources))
-        .map_err(|message| fail(message, "name other files for the map, in folders that exist"))?;
+        .map_err(|e| e.help("name other files for the map, in folders that exist"))?;
     let options = ReachOptions {
         voxel_m: args.voxel,
         poses_per_sphere: args.poses,
