@@ -447,8 +447,7 @@ fn shortcuts_take_out_the_arms_swinging_while_the_base_goes_round_the_table() {
     assert!(!v.edge_free(&path.waypoints[0], &path.waypoints[count]), "the table is in the way");
     let (arm_before, base_before) = (arm_travel(&path), base_length(&path));
     let (start, goal) = (path.waypoints[0].clone(), path.waypoints[count].clone());
-    let deadline = std::time::Instant::now() + Duration::from_secs(60);
-    planning::rrt::shortcut(&mut v, &mut path, 300, deadline, &mut StdRng::seed_from_u64(3));
+    planning::rrt::shortcut(&mut v, &mut path, 300, &mut StdRng::seed_from_u64(3));
     assert_eq!((path.waypoints.first(), path.waypoints.last()), (Some(&start), Some(&goal)));
     assert!(path.waypoints.windows(2).all(|w| v.edge_free(&w[0], &w[1])));
     let (arm_after, base_after) = (arm_travel(&path), base_length(&path));

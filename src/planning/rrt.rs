@@ -23,7 +23,8 @@ pub struct RrtOptions {
     /// Where the base may go: [x_min, y_min, x_max, y_max]. `None`: a box around the start
     /// and the goal, a metre wider on each side.
     pub base_bounds: Option<[f64; 4]>,
-    /// Shortcut attempts after a path is found (within the budget).
+    /// Shortcut attempts after a path is found (they may run past the budget, which bounds
+    /// the search).
     pub shortcuts: usize,
 }
 
@@ -109,7 +110,7 @@ pub fn rrt_connect(v: &mut Validator, start: &[f64], goal: &[f64], options: &Rrt
                 *waypoints.last_mut().expect("goal") = goal.to_vec();
                 waypoints[0] = start.to_vec();
                 let mut path = Path { waypoints };
-                shortcut(v, &mut path, options.shortcuts, deadline, &mut rng);
+                shortcut(v, &mut path, options.shortcuts, &mut rng);
                 return Ok(path);
             }
         }
@@ -171,14 +172,19 @@ fn extend(v: &mut Validator, tree: &mut Tree, target: &[f64], step: f64) -> Exte
 /// whole-body path this can straighten the arm's wandering along a base detour round an
 /// obstacle where every full shortcut would cut the detour and hit it. Then every waypoint its
 /// neighbours can do without is dropped.
-pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: Instant, rng: &mut impl Rng) {
+///
+/// The work is bounded by `attempts` and the path's length, not by the clock: a path found
+/// in time is shortened the same way however busy the machine is, so the same seed gives
+/// the same trajectory (before, shortcutting stopped at the search's deadline, and a loaded
+/// machine got longer paths from the same seed).
+pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, rng: &mut impl Rng) {
     let n = path.waypoints.first().map_or(0, Vec::len);
     let group = v.space.group.coordinates().to_vec();
     let subsets = coordinate_subsets(&group);
     let (mut a, mut b, mut delta) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for _ in 0..attempts {
         let edges = path.waypoints.len().saturating_sub(1);
-        if edges < 2 || Instant::now() >= deadline {
+        if edges < 2 {
             break;
         }
         // Two points on different edges i < j, at fractions s and t along them.
@@ -220,7 +226,7 @@ pub fn shortcut(v: &mut Validator, path: &mut Path, attempts: usize, deadline: I
         }
     }
     let mut k = 1;
-    while k + 1 < path.waypoints.len() && Instant::now() < deadline {
+    while k + 1 < path.waypoints.len() {
         let (a, b) = (path.waypoints[k - 1].clone(), path.waypoints[k + 1].clone());
         if v.edge_free(&a, &b) {
             path.waypoints.remove(k);
