@@ -58,9 +58,11 @@ fn golden_diagnostics() {
         }
     }
     for code in Code::ALL {
-        // Robot descriptions have their own corpus (tests/robot.rs).
+        // Robot descriptions have their own corpus (tests/robot.rs), command-line errors
+        // theirs (tests/cli.rs).
         let robot_only = code.as_str().starts_with("E02") || *code == Code::Assumed;
-        if !robot_only && !codes_seen.contains(code.as_str()) {
+        let command_line = code.as_str().starts_with("E03");
+        if !robot_only && !command_line && !codes_seen.contains(code.as_str()) {
             failures.push(format!("no program in the corpus produces {} ({})", code.as_str(), code.title()));
         }
     }

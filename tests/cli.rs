@@ -212,7 +212,7 @@ fn robot_reach_refuses_bad_values_and_its_own_inputs() {
         let out = skillasm(&[&["robot", "reach"][..], args].concat());
         assert_eq!(out.status.code(), Some(1), "{args:?}");
         let stderr = text(&out.stderr);
-        assert!(stderr.starts_with("error: ") && stderr.contains(message), "{args:?}: {stderr}");
+        assert!(stderr.starts_with("error") && stderr.contains(message), "{args:?}: {stderr}");
         assert!(out.stdout.is_empty() && !stderr.contains("panicked"));
     }
     // Copies, so that a broken check could only clobber scratch files.
@@ -385,7 +385,16 @@ fn run_refuses_to_write_over_its_inputs_and_bad_faults() {
     );
     let out = skillasm(&["run", "programs/radio.asm", "--faults", "grasp_slip=2"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("error: `--faults grasp_slip=2`"), "{}", text(&out.stderr));
+    // A flag's bad value is drawn on the command line, the flag and its value underlined.
+    let stderr = text(&out.stderr);
+    assert!(stderr.starts_with("error[E0301]: `--faults grasp_slip=2`"), "{stderr}");
+    assert!(stderr.contains(" --> <command line>:1:33\n"), "{stderr}");
+    assert!(stderr.contains("1 | skillasm run programs/radio.asm --faults grasp_slip=2\n"), "{stderr}");
+    assert!(stderr.contains(&format!("  | {}{}\n", " ".repeat(32), "^".repeat(21))), "{stderr}");
+    let quoted = skillasm(&["robot", "reach", "--voxel=-2", "--poses", "5"]);
+    let stderr = text(&quoted.stderr);
+    assert!(stderr.contains("1 | skillasm robot reach --voxel=-2 --poses 5\n"), "{stderr}");
+    assert!(stderr.contains(&format!("  | {}{}\n", " ".repeat(21), "^".repeat(10))), "{stderr}");
 }
 
 #[test]

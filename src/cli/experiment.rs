@@ -13,7 +13,7 @@ use std::process::ExitCode;
 pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
     let ClosedLoopArgs { trials, seed, odometry, csv, svg } = args;
     if *trials == 0 {
-        return Err(CliError::input("`--trials` must be at least 1"));
+        return Err(CliError::flag("--trials", "`--trials` must be at least 1").help("the thesis ran 100 per cell"));
     }
     if same_file(csv, svg) {
         return Err(CliError::input(format!("--csv and --svg name the same file `{}`", csv.display())));
@@ -28,9 +28,11 @@ pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
         .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)))
         .filter(|(a, b)| a.is_finite() && b.is_finite() && *a >= 0.0 && *b >= 0.0)
     else {
-        return Err(CliError::input(format!(
-            "`--odometry {odometry}` must be SCALE,HEADING: two numbers of 0 or more"
-        )));
+        return Err(CliError::flag(
+            "--odometry",
+            format!("`--odometry {odometry}` must be SCALE,HEADING: two numbers of 0 or more"),
+        )
+        .help("the default is 0.03,0.02; `run` uses 0.01,0.005"));
     };
     let total = 3 * experiment::DIAMETERS_M.len() * trials;
     let bar = progress(Some(total as u64), "closed loop [{bar:30}] {pos}/{len} trials, {elapsed} (eta {eta})");

@@ -20,15 +20,17 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
         refuse_missing_folders(&[("--report", out)])?;
     }
     if !(size.is_finite() && *size > 0.0) {
-        return Err(CliError::input(format!("`--size {size}` must be a positive number of metres")));
+        let message = format!("`--size {size}` must be a positive number of metres");
+        return Err(CliError::flag("--size", message).help("the default is 0.12, a 12 cm object"));
     }
     if *views == 0 {
-        return Err(CliError::input("`--views` must be at least 1"));
+        return Err(CliError::flag("--views", "`--views` must be at least 1").help("the default is 8"));
     }
     if let Some(n) = noise
         && !(n.is_finite() && *n >= 0.0)
     {
-        return Err(CliError::input(format!("`--noise {n}` must be 0 or more metres")));
+        let message = format!("`--noise {n}` must be 0 or more metres");
+        return Err(CliError::flag("--noise", message).help("leave it out for each camera's own noise"));
     }
     let name = object.display().to_string();
     let mesh = read_object(object, &name, *size)?;
@@ -83,16 +85,21 @@ fn cameras(sensors: &str) -> Result<Vec<(String, DepthCamera)>, CliError> {
     let mut cameras: Vec<(String, DepthCamera)> = Vec::new();
     for wanted in sensors.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         if cameras.iter().any(|(name, _)| name == wanted) {
-            return Err(CliError::input(format!("`--sensors {sensors}` names `{wanted}` twice")));
+            let message = format!("`--sensors {sensors}` names `{wanted}` twice");
+            return Err(CliError::flag("--sensors", message).help("name each camera once"));
         }
         let Some(camera) = robot.cameras.iter().find(|c| c.name == wanted) else {
             let known: Vec<&str> = robot.cameras.iter().map(|c| c.name.as_str()).collect();
-            return Err(CliError::input(format!("the robot has no camera `{wanted}`; it has {}", known.join(", "))));
+            return Err(CliError::flag(
+                "--sensors",
+                format!("the robot has no camera `{wanted}`; it has {}", known.join(", ")),
+            )
+            .help("name cameras of the built-in robot, comma-separated"));
         };
         cameras.push((camera.name.clone(), DepthCamera::of(camera)));
     }
     if cameras.is_empty() {
-        return Err(CliError::input("`--sensors` names no camera"));
+        return Err(CliError::flag("--sensors", "`--sensors` names no camera").help("the default is head,hand"));
     }
     Ok(cameras)
 }

@@ -18,17 +18,17 @@ pub fn grasps(args: &GraspsArgs) -> Result<ExitCode, CliError> {
         ..default.clone()
     };
     if !(options.min_manipulability.is_finite() && options.min_manipulability >= 0.0) {
-        return Err(CliError::input(format!(
-            "`--epsilon` must be a manipulability of 0 or more, not {}",
-            options.min_manipulability
-        ))
+        return Err(CliError::flag(
+            "--epsilon",
+            format!("`--epsilon` must be a manipulability of 0 or more, not {}", options.min_manipulability),
+        )
         .help(format!("the default is {}", default.min_manipulability)));
     }
     if options.samples < 2 {
-        return Err(CliError::input(format!(
-            "`--samples {}`: Alg. 2 needs at least 2 samples, one per side",
-            options.samples
-        ))
+        return Err(CliError::flag(
+            "--samples",
+            format!("`--samples {}`: Alg. 2 needs at least 2 samples, one per side", options.samples),
+        )
         .help(format!("the default is {}", default.samples)));
     }
     let file = &args.file;
@@ -77,14 +77,17 @@ pub fn grasps(args: &GraspsArgs) -> Result<ExitCode, CliError> {
 /// Refuses a `--step` that is not a step of the program, or a step with no part model.
 fn refuse_step(asm: &Assembly, tasks: &[StepTask], n: usize, name: &str) -> Result<(), CliError> {
     if n == 0 || n > asm.steps.len() {
-        return Err(CliError::input(format!("`--step {n}`: `{name}` has steps 1 to {}", asm.steps.len()))
+        return Err(CliError::flag("--step", format!("`--step {n}`: `{name}` has steps 1 to {}", asm.steps.len()))
             .help("steps are numbered from 1 in program order"));
     }
     if !tasks.iter().any(|t| t.step.number() == n) {
-        return Err(CliError::input(format!(
-            "step {n} is a `{}`, which picks an object with no part model: its grasp is found while it runs",
-            asm.steps[n - 1].keyword
-        ))
+        return Err(CliError::flag(
+            "--step",
+            format!(
+                "step {n} is a `{}`, which picks an object with no part model: its grasp is found while it runs",
+                asm.steps[n - 1].keyword
+            ),
+        )
         .help("`skillasm grasps` explains P.R and P.I steps"));
     }
     Ok(())

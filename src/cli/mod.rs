@@ -66,22 +66,30 @@ pub struct CliError {
     message: Option<String>,
     help: Vec<String>,
     code: u8,
+    /// The flag whose value is wrong: the error is then drawn as a diagnostic on the command
+    /// line, the flag and its value underlined.
+    flag: Option<&'static str>,
 }
 
 impl CliError {
     /// The user's input is wrong (exit 1).
     pub fn input(message: impl Into<String>) -> CliError {
-        CliError { message: Some(message.into()), help: Vec::new(), code: 1 }
+        CliError { message: Some(message.into()), help: Vec::new(), code: 1, flag: None }
+    }
+
+    /// The value of `flag` is wrong (exit 1): drawn as an E0301 diagnostic on the command line.
+    pub fn flag(flag: &'static str, message: impl Into<String>) -> CliError {
+        CliError { flag: Some(flag), ..CliError::input(message) }
     }
 
     /// The run, search or write failed (exit 2).
     pub fn failed(message: impl Into<String>) -> CliError {
-        CliError { message: Some(message.into()), help: Vec::new(), code: 2 }
+        CliError { message: Some(message.into()), help: Vec::new(), code: 2, flag: None }
     }
 
     /// The input is wrong and its diagnostics were printed (exit 1).
     pub fn reported() -> CliError {
-        CliError { message: None, help: Vec::new(), code: 1 }
+        CliError { message: None, help: Vec::new(), code: 1, flag: None }
     }
 
     pub fn help(mut self, help: impl Into<String>) -> CliError {
@@ -91,13 +99,58 @@ impl CliError {
 
     /// Prints the error (nothing for [`CliError::reported`]) and gives its exit code.
     pub fn print(&self) -> ExitCode {
-        if let Some(message) = &self.message {
-            eprintln!("error: {message}");
-            for help in &self.help {
-                eprintln!("  = help: {help}");
+        let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
+        match (&self.message, self.flag.and_then(|flag| self.on_command_line(flag, &args))) {
+            (Some(_), Some((diagnostic, sources))) => {
+                let colors = COLORS.get().copied().unwrap_or_default();
+                eprint!("{}", diag::render_text_with(&[diagnostic], &sources, colors));
             }
+            (Some(message), None) => {
+                eprintln!("error: {message}");
+                for help in &self.help {
+                    eprintln!("  = help: {help}");
+                }
+            }
+            (None, _) => {}
         }
         ExitCode::from(self.code)
+    }
+
+    /// The error as a diagnostic on `args` (the program's name first) at `flag` and its
+    /// value (`--samples 0` or `--samples=0`); `None` when the flag is not on the line.
+    fn on_command_line(&self, flag: &str, args: &[String]) -> Option<(Diagnostic, SourceMap)> {
+        let mut line = String::from("skillasm");
+        let mut places = Vec::new();
+        for arg in args.iter().skip(1) {
+            line.push(' ');
+            let start = line.len();
+            line.push_str(&shell_word(arg));
+            places.push((arg.as_str(), start, line.len()));
+        }
+        let at = places.iter().position(|(arg, _, _)| *arg == flag || arg.starts_with(&format!("{flag}=")))?;
+        let (arg, start, mut end) = places[at];
+        if arg == flag
+            && let Some(&(_, _, value_end)) = places.get(at + 1)
+        {
+            end = value_end;
+        }
+        let mut sources = SourceMap::new();
+        let file = sources.add(Path::new("<command line>"), line);
+        let message = self.message.clone().unwrap_or_default();
+        let mut diagnostic = Diagnostic::new(diag::Code::CommandLine, diag::Span::new(file, start, end), message);
+        for help in &self.help {
+            diagnostic = diagnostic.help(help.clone());
+        }
+        Some((diagnostic, sources))
+    }
+}
+
+/// `arg` as a shell would need it typed: quoted when it holds a space or a quote.
+fn shell_word(arg: &str) -> String {
+    if !arg.is_empty() && arg.chars().all(|c| !c.is_whitespace() && c != '\'' && c != '"') {
+        arg.to_string()
+    } else {
+        format!("'{}'", arg.replace('\'', "'\\''"))
     }
 }
 

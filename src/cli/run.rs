@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
     let faults = Faults::parse(&args.faults).map_err(|e| {
-        CliError::input(format!("`--faults {}`: {e}", args.faults))
+        CliError::flag("--faults", format!("`--faults {}`: {e}", args.faults))
             .help("for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`")
     })?;
     let (program, sources) = load_program(&args.file)?;

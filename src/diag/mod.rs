@@ -86,6 +86,7 @@ codes! {
     KinematicTree = "E0202", Error, "links and joints that do not form one tree";
     Chain = "E0203", Error, "an arm chain that cannot be made";
     JointDefinition = "E0204", Error, "a joint that cannot be modelled as written";
+    CommandLine = "E0301", Error, "a command-line flag with a value that cannot be used";
     AlreadyResting = "W0001", Warning, "P.R to the plane the node already rests on";
     RedundantKeep = "W0002", Warning, "keep plane that is already a task-constraint plane of the step";
     UnusedObject = "W0003", Warning, "object declared but never picked";

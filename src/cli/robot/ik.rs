@@ -10,10 +10,11 @@ pub fn ik(args: &IkArgs) -> Result<ExitCode, CliError> {
     let IkArgs { samples, seed, arm_only, budget_ms, .. } = *args;
     let (robot, _) = load_robot_or_fail(&args.robot)?;
     if !(budget_ms.is_finite() && budget_ms > 0.0) {
-        return Err(CliError::input("`--budget-ms` must be a positive number of milliseconds"));
+        let message = "`--budget-ms` must be a positive number of milliseconds";
+        return Err(CliError::flag("--budget-ms", message).help("the default is 5"));
     }
     if samples == 0 {
-        return Err(CliError::input("`--samples` must be at least 1"));
+        return Err(CliError::flag("--samples", "`--samples` must be at least 1").help("the default is 1000"));
     }
     let budget = Budget::Time(std::time::Duration::from_secs_f64(budget_ms / 1000.0));
     let mut modes = vec![(Mode::ArmOnly, "arm only")];

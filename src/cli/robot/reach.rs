@@ -78,22 +78,20 @@ fn fail(message: impl std::fmt::Display, help: &str) -> CliError {
 fn refuse_values(args: &ReachArgs) -> Result<(), CliError> {
     let (voxel_m, poses, height_m) = (args.voxel, args.poses, args.height);
     if !(voxel_m.is_finite() && voxel_m > 0.0) {
-        return Err(fail(
-            format!("`--voxel` must be a positive length in metres, not {voxel_m}"),
-            "the thesis uses 0.1",
-        ));
+        let message = format!("`--voxel` must be a positive length in metres, not {voxel_m}");
+        return Err(CliError::flag("--voxel", message).help("the thesis uses 0.1"));
     }
     if poses == 0 || poses > reach::MAX_POSES {
-        return Err(fail(format!("`--poses` must be 1 to {}, not {poses}", reach::MAX_POSES), "the thesis uses 200"));
+        let message = format!("`--poses` must be 1 to {}, not {poses}", reach::MAX_POSES);
+        return Err(CliError::flag("--poses", message).help("the thesis uses 200"));
     }
     if args.attempts == 0 {
-        return Err(fail("`--attempts` must be at least 1", &format!("the default is {}", reach::DEFAULT_IK_ATTEMPTS)));
+        let help = format!("the default is {}", reach::DEFAULT_IK_ATTEMPTS);
+        return Err(CliError::flag("--attempts", "`--attempts` must be at least 1").help(help));
     }
     if !height_m.is_finite() {
-        return Err(fail(
-            format!("`--height` must be a height in metres, not {height_m}"),
-            "thesis fig. 3.31 shows 0.75",
-        ));
+        let message = format!("`--height` must be a height in metres, not {height_m}");
+        return Err(CliError::flag("--height", message).help("thesis fig. 3.31 shows 0.75"));
     }
     Ok(())
 }
