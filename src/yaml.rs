@@ -375,10 +375,10 @@ impl Builder<'_> {
         }
         for &(i, first) in &duplicates {
             let text = key(&entries[i]).unwrap_or_default();
-            let line = self.source.line_col(entries[first].0.span.start as usize).line;
             self.diagnostics.push(
                 Diagnostic::new(Code::DuplicateKey, entries[i].0.span, format!("duplicate key `{text}`"))
-                    .help(format!("`{text}` is already set on line {line}; keep one of them"))
+                    .label(entries[first].0.span, format!("`{text}` is first set here"))
+                    .help("keep one of them")
                     .note("only the first value is used"),
             );
         }
