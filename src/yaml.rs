@@ -746,7 +746,11 @@ mod tests {
         assert!(node.is_some());
         assert_eq!(diags.len(), 1);
         assert_eq!(diags[0].code, Code::DuplicateKey);
-        assert!(diags[0].help[0].contains("line 1"));
+        // The repeat is the diagnostic's place, the first setting its label.
+        assert_eq!(diags[0].span.map(|s| s.start), Some(10));
+        assert_eq!(diags[0].labels.len(), 1);
+        assert_eq!(diags[0].labels[0].span.start, 0);
+        assert!(diags[0].labels[0].message.contains("first set here"), "{:?}", diags[0].labels);
     }
 
     #[test]
