@@ -107,18 +107,11 @@ pub enum ExecError {
     #[error("cannot set up the run: {0}")]
     Belief(#[from] BeliefError),
     #[error("cannot set up the run: {0}")]
-    Limits(BadLimit),
+    Limits(#[from] BadLimit),
     #[error(
         "cannot set up the run: the robot starts in collision ({a} touches {b}): move its start (`robot: {{ at: ... }}`) in {world}"
     )]
     StartsInCollision { a: String, b: String, world: String },
-}
-
-// `BadLimit` has a message but is no `std::error::Error`, so it cannot be a `#[from]` source.
-impl From<BadLimit> for ExecError {
-    fn from(e: BadLimit) -> ExecError {
-        ExecError::Limits(e)
-    }
 }
 
 /// Runs every step of `asm` (whose step texts are `texts`) on `robot`; `sink` hears every

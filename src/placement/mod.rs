@@ -75,16 +75,12 @@ pub enum PlacementError {
     UnknownCamera(String),
     #[error("camera `{0}` is not fixed to the base, so it cannot check a platform location")]
     CameraNotOnBase(String),
+    #[error("cannot build the planning scene: the program has no world")]
+    NoWorld,
     #[error("cannot build the planning scene: {0}")]
-    Scene(String),
+    Scene(#[from] SceneError),
     #[error("`{0}` has no shape to plan with")]
     NoShape(String),
-}
-
-impl From<SceneError> for PlacementError {
-    fn from(e: SceneError) -> Self {
-        PlacementError::Scene(e.to_string())
-    }
 }
 
 /// The planning scene of one step: the table, the obstacles, the other nodes on the table
@@ -100,7 +96,7 @@ pub struct StepScene {
 
 impl StepScene {
     pub fn new(robot: &Robot, asm: &Assembly, task: &StepTask) -> Result<StepScene, PlacementError> {
-        let world = asm.world.as_ref().ok_or_else(|| PlacementError::Scene("the program has no world".into()))?;
+        let world = asm.world.as_ref().ok_or(PlacementError::NoWorld)?;
         let (mut scene, table) = planning::fixtures_scene(robot, world)?;
         let shape_of = |node: NodeId| {
             node_shape(asm, node).ok_or_else(|| PlacementError::NoShape(asm.node_name(node).to_string()))

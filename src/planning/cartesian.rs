@@ -57,6 +57,8 @@ impl std::fmt::Display for CartesianError {
     }
 }
 
+impl std::error::Error for CartesianError {}
+
 /// The path that moves the tip in a straight line from its pose at `start` to `target`.
 pub fn straight_line(
     v: &mut Validator,

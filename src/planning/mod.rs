@@ -86,6 +86,8 @@ impl std::fmt::Display for PlanError {
     }
 }
 
+impl std::error::Error for PlanError {}
+
 /// How joint-space motions are planned.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PlanOptions {

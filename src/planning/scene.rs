@@ -76,6 +76,8 @@ impl std::fmt::Display for SceneError {
     }
 }
 
+impl std::error::Error for SceneError {}
+
 /// Samples used to find link pairs that collide in every configuration (built into the
 /// robot, not avoidable, so not checked).
 const ALWAYS_SAMPLES: usize = 200;

@@ -49,6 +49,8 @@ impl std::fmt::Display for BadLimit {
     }
 }
 
+impl std::error::Error for BadLimit {}
+
 impl MotionLimits {
     /// The robot's limits (base limits from its sidecar, joints from its URDF), scaled by
     /// `scale` in (0, 1] (accelerations by its square, so profiles keep their shape).

@@ -20,8 +20,8 @@ pub enum BeliefError {
     Unplaced { part: String },
     #[error("`{part}` rests on no plane")]
     NoRestingPlane { part: String },
-    #[error("{0}")]
-    Scene(SceneError),
+    #[error(transparent)]
+    Scene(#[from] SceneError),
 }
 
 /// Why Merge assembly parts cannot make the new node's object.
@@ -31,8 +31,8 @@ pub enum MergeError {
     NoBasePose,
     #[error("the new node has no shape")]
     Unshaped,
-    #[error("{0}")]
-    Scene(SceneError),
+    #[error(transparent)]
+    Scene(#[from] SceneError),
 }
 
 /// Why a step cannot be brought up to date with the belief.
@@ -70,7 +70,7 @@ impl Belief {
     /// The world file's scene: every part on the table where the file puts it.
     pub fn new(model: &Robot, asm: &Assembly) -> Result<Belief, BeliefError> {
         let world = asm.world.as_ref().ok_or(BeliefError::NoWorld)?;
-        let (mut scene, table) = planning::fixtures_scene(model, world).map_err(BeliefError::Scene)?;
+        let (mut scene, table) = planning::fixtures_scene(model, world)?;
         let n = asm.tree.node_count();
         let mut objects = vec![None; n];
         let mut poses = vec![None; n];
@@ -86,9 +86,7 @@ impl Belief {
             let plane = ty.plane_id(&placement.rest).ok_or_else(|| BeliefError::NoRestingPlane { part: named() })?;
             let pose =
                 crate::parts::world::resting_pose(&ty.shape, &ty.plane(plane).normal, &placement.pose, &world.table);
-            let id = scene
-                .add(&part.name, ObjectKind::Part, &ty.shape, planning::lifted(pose))
-                .map_err(BeliefError::Scene)?;
+            let id = scene.add(&part.name, ObjectKind::Part, &ty.shape, planning::lifted(pose))?;
             objects[part.leaf.0.index()] = Some(id);
             poses[part.leaf.0.index()] = Some(pose);
         }
@@ -149,10 +147,7 @@ impl Belief {
             self.scene.remove(id);
         }
         let shape = node_shape(asm, result).ok_or(MergeError::Unshaped)?;
-        let id = self
-            .scene
-            .add(asm.node_name(result), ObjectKind::Part, &shape, planning::lifted(pose))
-            .map_err(MergeError::Scene)?;
+        let id = self.scene.add(asm.node_name(result), ObjectKind::Part, &shape, planning::lifted(pose))?;
         self.objects[result.0.index()] = Some(id);
         self.poses[result.0.index()] = Some(pose);
         Ok(())
