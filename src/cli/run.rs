@@ -60,17 +60,19 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
         write_failed.get_or_insert(e);
     }
     let run = result.map_err(run_error)?;
-    match run.summary() {
+    // Computed once, for the text and the page.
+    let summary = run.summary();
+    match &summary {
         Ok(summary) => print!("{}", summary.render_text()),
-        Err(e) => print!("(no summary: {e}); total {:.1} s\n", run.report.total_s),
+        Err(e) => println!("(no summary: {e}); total {:.1} s", run.report.total_s),
     }
     if let Some(e) = write_failed {
         return Err(CliError::failed(format!("cannot write the trace: {}", diag::io_reason(&e))));
     }
     if let Some(path) = report_path {
-        match run.html() {
-            Ok(html) => {
-                std::fs::write(path, html).map_err(|e| {
+        match &summary {
+            Ok(summary) => {
+                std::fs::write(path, run.html(summary)).map_err(|e| {
                     CliError::failed(format!("cannot write the report `{}`: {}", path.display(), diag::io_reason(&e)))
                 })?;
                 println!("report: {}", path.display());

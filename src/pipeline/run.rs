@@ -43,9 +43,9 @@ impl Run {
         Summary::from_events(&self.events)
     }
 
-    /// The one-page HTML report of the run's events.
-    pub fn html(&self) -> Result<String, SummaryError> {
-        self.summary().map(|summary| html::render_html(&self.events, &summary))
+    /// The one-page HTML report of the run's events and their `summary` ([`Run::summary`]).
+    pub fn html(&self, summary: &Summary) -> String {
+        html::render_html(&self.events, summary)
     }
 }
 
