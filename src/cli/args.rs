@@ -1,7 +1,9 @@
 //! The command line's arguments: one clap type per command, its doc comments the `--help`
 //! text.
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Parser, Subcommand, ValueEnum};
+use skillasm::diag::ColorChoice;
 use std::path::PathBuf;
 
 /// Assembly skill programs for mobile manipulators.
@@ -17,8 +19,8 @@ use std::path::PathBuf;
 #[command(name = "skillasm", version, about, long_about)]
 pub struct Cli {
     /// When to colour diagnostics: `auto` colours them on a terminal unless NO_COLOR is set.
-    #[arg(long, value_enum, global = true, default_value_t = ColorArg::Auto)]
-    pub color: ColorArg,
+    #[arg(long, global = true, default_value = "auto", value_parser = color_choice())]
+    pub color: ColorChoice,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -84,11 +86,9 @@ pub enum Command {
     Man(ManArgs),
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ColorArg {
-    Auto,
-    Always,
-    Never,
+/// `--color`'s values are the library's own choices, listed in `--help` and completions.
+fn color_choice() -> impl TypedValueParser<Value = ColorChoice> {
+    PossibleValuesParser::new(ColorChoice::ALL.map(ColorChoice::as_str)).try_map(|s| s.parse::<ColorChoice>())
 }
 
 #[derive(clap::Args)]

@@ -19,10 +19,7 @@ pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
         return Err(CliError::input(format!("--csv and --svg name the same file `{}`", csv.display())));
     }
     refuse_missing_folders(&[("--csv", csv), ("--svg", svg)])?;
-    let mut sources = diag::SourceMap::new();
-    let (Some(model), _) = skillasm::robot::load_builtin(&mut sources) else {
-        return Err(CliError::input("the built-in robot does not load"));
-    };
+    let model = super::builtin_robot()?;
     let Some((base_scale, base_heading_per_m)) = odometry
         .split_once(',')
         .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)))

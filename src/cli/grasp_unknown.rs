@@ -78,10 +78,7 @@ fn read_object(object: &std::path::Path, name: &str, size: f64) -> Result<Mesh, 
 
 /// The built-in robot's cameras `--sensors` names, each once.
 fn cameras(sensors: &str) -> Result<Vec<(String, DepthCamera)>, CliError> {
-    let mut sources = diag::SourceMap::new();
-    let (Some(robot), _) = skillasm::robot::load_builtin(&mut sources) else {
-        return Err(CliError::input("the built-in robot does not load"));
-    };
+    let robot = super::builtin_robot()?;
     let mut cameras: Vec<(String, DepthCamera)> = Vec::new();
     for wanted in sensors.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         if cameras.iter().any(|(name, _)| name == wanted) {

@@ -99,11 +99,13 @@ impl CliError {
 
     /// Prints the error (nothing for [`CliError::reported`]) and gives its exit code.
     pub fn print(&self) -> ExitCode {
-        let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
-        match (&self.message, self.flag.and_then(|flag| self.on_command_line(flag, &args))) {
+        let on_command_line = self.flag.and_then(|flag| {
+            let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
+            self.on_command_line(flag, &args)
+        });
+        match (&self.message, on_command_line) {
             (Some(_), Some((diagnostic, sources))) => {
-                let colors = COLORS.get().copied().unwrap_or_default();
-                eprint!("{}", diag::render_text_with(&[diagnostic], &sources, colors));
+                eprint!("{}", diag::render_text_with(&[diagnostic], &sources, colors()));
             }
             (Some(message), None) => {
                 eprintln!("error: {message}");
@@ -166,8 +168,7 @@ pub fn stdout_failed(e: std::io::Error) -> ! {
 /// Prints diagnostics to standard error, a blank line after them.
 fn print_diagnostics(diagnostics: &[Diagnostic], sources: &SourceMap) {
     if !diagnostics.is_empty() {
-        let colors = COLORS.get().copied().unwrap_or_default();
-        eprint!("{}", diag::render_text_with(diagnostics, sources, colors));
+        eprint!("{}", diag::render_text_with(diagnostics, sources, colors()));
         eprintln!();
     }
 }
@@ -223,12 +224,17 @@ static COLORS: std::sync::OnceLock<diag::Colors> = std::sync::OnceLock::new();
 
 /// Resolves `--color` against standard error: `auto` colours a terminal unless `NO_COLOR` is
 /// set; `always` and `never` are as said.
-pub fn set_color(choice: args::ColorArg) {
+pub fn set_color(choice: diag::ColorChoice) {
     use std::io::IsTerminal;
-    let choice = match choice {
-        args::ColorArg::Auto => diag::ColorChoice::Auto,
-        args::ColorArg::Always => diag::ColorChoice::Always,
-        args::ColorArg::Never => diag::ColorChoice::Never,
-    };
     let _ = COLORS.set(choice.resolve(std::io::stderr().is_terminal()));
+}
+
+fn colors() -> diag::Colors {
+    COLORS.get().copied().unwrap_or_default()
+}
+
+/// The built-in robot, for the commands that work on it alone.
+fn builtin_robot() -> Result<skillasm::robot::Robot, CliError> {
+    let (robot, _) = skillasm::robot::load_builtin(&mut SourceMap::new());
+    robot.ok_or_else(|| CliError::input("the built-in robot does not load"))
 }
