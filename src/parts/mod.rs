@@ -11,7 +11,7 @@ pub mod world;
 
 pub use crate::geom::shape::{Mesh, Shape};
 pub use part::{Feature, FeatureId, GraspSource, PartType, Plane, PlaneId};
-pub use world::{ObjectTruth, Obstacle, PartPlacement, PlanarPose, Table, World};
+pub use world::{ObjectTruth, Obstacle, PartPlacement, PlanarPose, Room, Table, World};
 
 use crate::diag::{Code, Diagnostic, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::units::Dimension;

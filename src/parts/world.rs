@@ -80,9 +80,22 @@ pub struct Obstacle {
     pub world_from_obstacle: Iso3,
 }
 
+/// The walls of the room the robot works in (world file `room:`): a simple polygon on the
+/// floor, counter-clockwise or clockwise, that encloses the robot's start and the table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Room {
+    /// The polygon's corners on the floor, metres; a wall runs from each to the next and from
+    /// the last back to the first.
+    pub corners: Vec<[f64; 2]>,
+    /// How tall the walls are, metres (`height`, default 2.5).
+    pub height_m: f64,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct World {
     pub table: Table,
+    /// The walls around the cell, if the world file gives a `room:`.
+    pub room: Option<Room>,
     /// Initial base pose: the virtual joints x, y, theta.
     pub robot_start: PlanarPose,
     pub parts: Vec<PartPlacement>,
@@ -190,7 +203,7 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
             }
         }
     }
-    Some(World { table: table?, robot_start: robot_start?, parts, objects, obstacles, rejected })
+    Some(World { table: table?, room: None, robot_start: robot_start?, parts, objects, obstacles, rejected })
 }
 
 fn positive3(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<Vec3> {

@@ -211,6 +211,7 @@ impl Loader<'_> {
             base,
             gripper: gripper?,
             cameras: cameras?,
+            lidars: Vec::new(),
         };
         let errors = self.diagnostics.iter().any(|d| d.is_error());
         (!errors).then_some(robot)

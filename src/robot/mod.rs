@@ -134,12 +134,15 @@ pub struct BaseLimits {
     pub w_rad_s: f64,
     pub a_m_s2: f64,
     pub alpha_rad_s2: f64,
+    /// How far planned base motions keep the base's shapes from the table, the obstacles and
+    /// the room's walls (sidecar `base.clearance`, default 3 cm).
+    pub clearance_m: f64,
 }
 
 impl Default for BaseLimits {
     /// The values of DESIGN.md's example, and 1 rad/s^2 for turning.
     fn default() -> Self {
-        BaseLimits { v_m_s: 0.5, w_rad_s: 1.0, a_m_s2: 0.5, alpha_rad_s2: 1.0 }
+        BaseLimits { v_m_s: 0.5, w_rad_s: 1.0, a_m_s2: 0.5, alpha_rad_s2: 1.0, clearance_m: 0.03 }
     }
 }
 
@@ -177,6 +180,30 @@ pub struct Camera {
     pub range_m: (f64, f64),
     /// Standard deviation of depth noise.
     pub noise_m: f64,
+}
+
+/// A planar laser scanner (sidecar `lidars:`): its beams fan out in the x-y plane of its
+/// link, counter-clockwise about the link's z axis from its x axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lidar {
+    pub name: String,
+    pub link: LinkId,
+    /// The first and the last beam's angle, radians (`angles`), first < last.
+    pub angles_rad: [f64; 2],
+    /// How many beams, evenly spread from the first angle to the last (at least 1).
+    pub beams: usize,
+    /// The nearest and the farthest range it measures, metres (`range`), 0 <= near < far.
+    pub range_m: [f64; 2],
+    /// Standard deviation of a range reading, metres (`noise`).
+    pub noise_m: f64,
+}
+
+impl Lidar {
+    /// The angle of beam `i` about the link's z axis.
+    pub fn beam_angle(&self, i: usize) -> f64 {
+        let [a, b] = self.angles_rad;
+        if self.beams <= 1 { 0.5 * (a + b) } else { a + (b - a) * i as f64 / (self.beams - 1) as f64 }
+    }
 }
 
 impl Camera {
@@ -223,6 +250,8 @@ pub struct Robot {
     pub base: BaseLimits,
     pub gripper: Option<Gripper>,
     pub cameras: Vec<Camera>,
+    /// Planar laser scanners (sidecar `lidars:`), in the sidecar's order.
+    pub lidars: Vec<Lidar>,
 }
 
 impl Robot {
