@@ -16,6 +16,7 @@ pub mod geom;
 pub mod grasp;
 pub mod html;
 pub mod kinematics;
+pub mod localize;
 pub mod mesh;
 pub mod parts;
 pub mod perception;
