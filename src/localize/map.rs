@@ -40,7 +40,7 @@ pub struct FloorMap {
 
 /// The distance field: a row-major grid of cells, `resolution_m` wide, from `origin`.
 #[derive(Clone)]
-struct Field {
+pub(super) struct Field {
     origin: [f64; 2],
     resolution_m: f64,
     nx: usize,
@@ -113,6 +113,10 @@ impl FloorMap {
             .map(|&s| (s as usize, closest(p, &self.segments[s as usize]).1))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(s, d2)| (s, d2.sqrt()))
+    }
+
+    pub(super) fn field(&self) -> &Field {
+        &self.field
     }
 }
 
@@ -196,7 +200,7 @@ impl Field {
     }
 
     /// Cell coordinates of `p`, fractional.
-    fn cell_coordinates(&self, p: [f64; 2]) -> [f64; 2] {
+    pub(super) fn cell_coordinates(&self, p: [f64; 2]) -> [f64; 2] {
         [(p[0] - self.origin[0]) / self.resolution_m, (p[1] - self.origin[1]) / self.resolution_m]
     }
 
@@ -209,6 +213,21 @@ impl Field {
 
     fn candidates(&self, cell: usize) -> &[u32] {
         &self.candidates[self.start[cell] as usize..self.start[cell + 1] as usize]
+    }
+
+    pub(super) fn resolution_m(&self) -> f64 {
+        self.resolution_m
+    }
+
+    /// Cells along x and along y.
+    pub(super) fn size(&self) -> [usize; 2] {
+        [self.nx, self.ny]
+    }
+
+    /// Distance from the centre of cell (`ix`, `iy`) to the nearest segment; the caller keeps
+    /// the indices inside the field.
+    pub(super) fn distance_at(&self, ix: usize, iy: usize) -> f32 {
+        self.distance_m[iy * self.nx + ix]
     }
 }
 
