@@ -1,9 +1,10 @@
 <?xml version="1.0"?>
 <!-- skillasm_mm_sdh: the built-in mobile manipulator of skillasm. An omnidirectional base (moved
-     through the virtual joints x, y, theta, not part of this file), a mast with a head depth
-     camera, and a 7-DOF arm with the KUKA LBR 4 geometry and joint limits on a pedestal.
+     through the virtual joints x, y, theta, not part of this file) with two laser scanners at
+     its corners, a mast with a head depth camera, and a 7-DOF arm with the KUKA LBR 4 geometry
+     and joint limits on a pedestal.
      Frames: base_link at the floor under the base centre, x forward, z up. Camera links are
-     optical frames: z forward, x right, y down. -->
+     optical frames: z forward, x right, y down. Scanners scan in their link's x-y plane. -->
 <robot name="skillasm_mm_sdh">
   <link name="base_link">
     <collision><origin xyz="0 0 0.15"/><geometry><box size="0.6 0.5 0.3"/></geometry></collision>
@@ -224,5 +225,21 @@
     <parent link="sdh_palm"/>
     <child link="hand_camera"/>
     <origin xyz="0.065 0 0.05" rpy="0 -0.26 0"/>
+  </joint>
+  <!-- Two planar laser scanners at opposite corners of the base, like the SICK S300s of a KUKA
+       omniRob: 20 cm above the floor, each turned away from the base by 45 degrees, so that
+       their 270 degree fans together see all around it. No collision geometry: they stand
+       in the corners of the base's box. Listed last so that the other links keep their order. -->
+  <link name="lidar_front_left_link"/>
+  <joint name="lidar_front_left_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="lidar_front_left_link"/>
+    <origin xyz="0.3 0.25 0.2" rpy="0 0 0.785398163"/>
+  </joint>
+  <link name="lidar_rear_right_link"/>
+  <joint name="lidar_rear_right_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="lidar_rear_right_link"/>
+    <origin xyz="-0.3 -0.25 0.2" rpy="0 0 -2.356194490"/>
   </joint>
 </robot>
