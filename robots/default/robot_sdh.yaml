@@ -5,6 +5,7 @@ base:
   type: omni
   virtual_joints: [x, y, theta]
   limits: { v: 0.5, w: 1.0, a: 0.5 }
+  clearance: 0.03                    # m kept between the base and the table, obstacles, walls
 arm:
   root: arm_base_link
   tip: tcp
@@ -24,3 +25,6 @@ gripper:
 cameras:
   head: { link: head_camera, fx: 525, fy: 525, width: 640, height: 480, range: [0.3, 4.0], noise: 0.01 }
   hand: { link: hand_camera, fx: 300, fy: 300, width: 320, height: 240, range: [0.1, 1.0], noise: 0.005 }
+lidars:                              # SICK S300-like: 270 degrees in 0.5 degree steps
+  front_left: { link: lidar_front_left_link, angles: [-135deg, 135deg], beams: 541, range: [0.05, 10.0], noise: 0.01 }
+  rear_right: { link: lidar_rear_right_link, angles: [-135deg, 135deg], beams: 541, range: [0.05, 10.0], noise: 0.01 }

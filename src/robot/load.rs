@@ -4,7 +4,7 @@
 
 use super::chain::{SerialChain, WholeBodyChain};
 use super::urdf::{self, Element, ElementError, MeshPaths};
-use super::{BaseLimits, Camera, GraspType, Gripper, JointId, LinkId, Robot, tree};
+use super::{BaseLimits, Camera, GraspType, Gripper, JointId, Lidar, LinkId, Robot, tree};
 use crate::diag::{At, Code, Diagnostic, FileId, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::Iso3;
 use crate::geom::units::Dimension;
@@ -75,7 +75,7 @@ struct Loader<'a> {
     options: &'a LoadOptions,
 }
 
-const SIDECAR_KEYS: &[&str] = &["urdf", "base", "arm", "gripper", "cameras"];
+const SIDECAR_KEYS: &[&str] = &["urdf", "base", "arm", "gripper", "cameras", "lidars"];
 
 impl Loader<'_> {
     fn push(&mut self, d: Diagnostic) {
@@ -137,7 +137,7 @@ impl Loader<'_> {
         let tree = if failed { None } else { self.tree(&mut converted, &urdf_text, urdf_file) };
         let names = Names { links: &converted.links, joints: &converted.joints };
 
-        // Gripper and cameras name links and joints: checked whenever the URDF converted.
+        // Gripper, cameras and lidars name links and joints: checked whenever the URDF converted.
         let mut r = Reader { diagnostics: self.diagnostics };
         let gripper = match top.get("gripper") {
             Some(n) => read_gripper(&mut r, n, &file.key("gripper"), &names).map(Some),
@@ -146,21 +146,13 @@ impl Loader<'_> {
         let cameras = top
             .get("cameras")
             .map_or_else(|| Some(Vec::new()), |n| read_cameras(&mut r, n, &file.key("cameras"), &names));
+        let lidars =
+            top.get("lidars").map_or_else(|| Some(Vec::new()), |n| read_lidars(&mut r, n, &file.key("lidars"), &names));
 
         // The arm chain.
         let arm = arm?;
-        let find_link = |r: &mut Reader, key: &str| -> Option<LinkId> {
-            let node = arm.get(key)?;
-            let name = r.string(node, &arm_path.key(key))?;
-            names.link_id(&name).or_else(|| {
-                let help = did_you_mean(&name, names.links.iter().map(|l| l.name.as_str()))
-                    .unwrap_or_else(|| "name a link of the URDF".into());
-                r.push(
-                    Diagnostic::new(Code::UnknownName, node.span, format!("the URDF has no link `{name}`")).help(help),
-                );
-                None
-            })
-        };
+        let find_link =
+            |r: &mut Reader, key: &str| -> Option<LinkId> { link_named(r, &names, arm.get(key)?, &arm_path.key(key)) };
         let arm_root = find_link(&mut r, "root");
         let arm_tip = find_link(&mut r, "tip");
         let (root_link, topological) = tree?;
@@ -211,7 +203,7 @@ impl Loader<'_> {
             base,
             gripper: gripper?,
             cameras: cameras?,
-            lidars: Vec::new(),
+            lidars: lidars?,
         };
         let errors = self.diagnostics.iter().any(|d| d.is_error());
         (!errors).then_some(robot)
@@ -324,7 +316,7 @@ impl Loader<'_> {
 }
 
 fn read_base(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<([String; 3], BaseLimits)> {
-    let m = r.mapping(node, path, &["type", "virtual_joints", "limits"], &[])?;
+    let m = r.mapping(node, path, &["type", "virtual_joints", "limits", "clearance"], &[])?;
     let mut ok = true;
     if let Some(t) = m.get("type") {
         let kind = r.string(t, &path.key("type"));
@@ -391,6 +383,20 @@ fn read_base(r: &mut Reader, node: &Node, path: &KeyPath) -> Option<([String; 3]
             None => ok = false,
         }
     }
+    if let Some(n) = m.get("clearance") {
+        let p = path.key("clearance");
+        match r.number(n, &p, Dimension::Length) {
+            Some(v) if v >= 0.0 => limits.clearance_m = v,
+            Some(v) => {
+                r.push(
+                    Diagnostic::new(Code::InvalidValue, n.span, format!("`{p}` must not be negative, found {v}"))
+                        .help("the gap base motions keep from the table, obstacles and walls, in metres, like `0.03`"),
+                );
+                ok = false;
+            }
+            None => ok = false,
+        }
+    }
     ok.then_some((names, limits))
 }
 
@@ -412,6 +418,18 @@ impl Names<'_> {
     fn joint(&self, id: JointId) -> &super::Joint {
         &self.joints[id.0 as usize]
     }
+}
+
+/// The link a name in the sidecar stands for; an unknown name is reported with a suggestion.
+fn link_named(r: &mut Reader, robot: &Names, node: &Node, path: &KeyPath) -> Option<LinkId> {
+    let name = r.string(node, path)?;
+    let link = robot.link_id(&name);
+    if link.is_none() {
+        let help = did_you_mean(&name, robot.links.iter().map(|l| l.name.as_str()))
+            .unwrap_or_else(|| "name a link of the URDF".into());
+        r.push(Diagnostic::new(Code::UnknownName, node.span, format!("the URDF has no link `{name}`")).help(help));
+    }
+    link
 }
 
 fn joint_named(r: &mut Reader, robot: &Names, node: &Node, path: &KeyPath) -> Option<JointId> {
@@ -532,17 +550,7 @@ const CAMERA_KEYS: &[&str] = &["link", "fx", "fy", "cx", "cy", "width", "height"
 
 fn read_camera(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &Names) -> Option<Camera> {
     let m: Mapping = r.mapping(node, path, CAMERA_KEYS, &["link", "fx", "fy", "width", "height", "range", "noise"])?;
-    let link_node = m.get("link")?;
-    let link_name = r.string(link_node, &path.key("link"))?;
-    let Some(link) = robot.link_id(&link_name) else {
-        let help = did_you_mean(&link_name, robot.links.iter().map(|l| l.name.as_str()))
-            .unwrap_or_else(|| "name a link of the URDF".into());
-        r.push(
-            Diagnostic::new(Code::UnknownName, link_node.span, format!("the URDF has no link `{link_name}`"))
-                .help(help),
-        );
-        return None;
-    };
+    let link = link_named(r, robot, m.get("link")?, &path.key("link"))?;
     let fx = r.positive(m.get("fx")?, &path.key("fx"), Dimension::Unitless);
     let fy = r.positive(m.get("fy")?, &path.key("fy"), Dimension::Unitless);
     let pixels = |r: &mut Reader, key: &str| -> Option<u32> {
@@ -617,6 +625,107 @@ fn read_camera(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &
         width_px: width,
         height_px: height,
         range_m: (near, far),
+        noise_m: noise?,
+    })
+}
+
+fn read_lidars(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> Option<Vec<Lidar>> {
+    let m = r.mapping(node, path, &[], &[])?;
+    let lidars: Vec<Option<Lidar>> =
+        m.entries().map(|(name, _, value)| read_lidar(r, name, value, &path.key(name), robot)).collect();
+    lidars.into_iter().collect()
+}
+
+/// The most beams a scanner may have: the simulator casts every beam of every scan.
+const MAX_LIDAR_BEAMS: f64 = 100_000.0;
+
+/// The standard deviation of a scanner's range readings when `noise` is not given, metres.
+const DEFAULT_LIDAR_NOISE_M: f64 = 0.01;
+
+const LIDAR_KEYS: &[&str] = &["link", "angles", "beams", "range", "noise"];
+
+/// One scanner. Every key is read before giving up, so that one run reports all its problems.
+fn read_lidar(r: &mut Reader, name: &str, node: &Node, path: &KeyPath, robot: &Names) -> Option<Lidar> {
+    let m: Mapping = r.mapping(node, path, LIDAR_KEYS, &["link", "angles", "beams", "range"])?;
+    let link = m.get("link").and_then(|n| link_named(r, robot, n, &path.key("link")));
+    let angles =
+        m.get("angles").and_then(|n| {
+            let angles_path = path.key("angles");
+            let [first, last] = r.numbers::<2>(n, &angles_path, Dimension::Angle)?;
+            // A full turn written in degrees may come out a rounding error above 2 pi.
+            let problem = if first >= last {
+                Some(format!("`{angles_path}` must be [first, last] with first < last"))
+            } else if last - first > std::f64::consts::TAU + 1e-9 {
+                Some(format!("`{angles_path}` spans {:.1} degrees, more than a full turn", (last - first).to_degrees()))
+            } else {
+                None
+            };
+            if let Some(message) = problem {
+                r.push(Diagnostic::new(Code::InvalidValue, n.span, message).help(
+                    "write the first and the last beam's angle about the link's z axis, like `[-135deg, 135deg]`",
+                ));
+                return None;
+            }
+            Some([first, last])
+        });
+    let beams = m.get("beams").and_then(|n| {
+        let beams_path = path.key("beams");
+        let v = r.number(n, &beams_path, Dimension::Unitless)?;
+        if v < 1.0 || v.fract() != 0.0 || v > MAX_LIDAR_BEAMS {
+            r.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    n.span,
+                    format!("`{beams_path}` must be a whole number from 1 to {MAX_LIDAR_BEAMS}, found {v}"),
+                )
+                .help("write how many beams a scan has, like `541` (270 degrees in 0.5 degree steps)"),
+            );
+            return None;
+        }
+        Some(v as usize)
+    });
+    let range = m.get("range").and_then(|n| {
+        let range_path = path.key("range");
+        let [near, far] = r.numbers::<2>(n, &range_path, Dimension::Length)?;
+        if !(near >= 0.0 && far > near) {
+            r.push(
+                Diagnostic::new(
+                    Code::InvalidValue,
+                    n.span,
+                    format!("`{range_path}` must be [near, far] with 0 <= near < far"),
+                )
+                .help("write it like `[0.05, 10.0]` (metres)"),
+            );
+            return None;
+        }
+        Some([near, far])
+    });
+    let noise = match m.get("noise") {
+        None => Some(DEFAULT_LIDAR_NOISE_M),
+        Some(n) => {
+            let noise_path = path.key("noise");
+            let v = r.number(n, &noise_path, Dimension::Length)?;
+            if v < 0.0 {
+                r.push(
+                    Diagnostic::new(
+                        Code::InvalidValue,
+                        n.span,
+                        format!("`{noise_path}` must not be negative, found {v}"),
+                    )
+                    .help("the standard deviation of a range reading, in metres, like `0.01`"),
+                );
+                None
+            } else {
+                Some(v)
+            }
+        }
+    };
+    Some(Lidar {
+        name: name.to_string(),
+        link: link?,
+        angles_rad: angles?,
+        beams: beams?,
+        range_m: range?,
         noise_m: noise?,
     })
 }

@@ -1,5 +1,5 @@
-//! What `robot check` prints: the whole-body chain with its limits, the tip, the gripper and
-//! the cameras.
+//! What `robot check` prints: the whole-body chain with its limits, the base's clearance, the
+//! tip, the gripper, the cameras and the lidars.
 
 use super::super::plural;
 use skillasm::robot::{JointKind, Robot};
@@ -35,9 +35,11 @@ pub fn describe(robot: &Robot) -> String {
         .parent_joint
         .map(|j| robot.link(robot.joint(j).parent).name.clone())
         .unwrap_or_default();
+    let _ = writeln!(out, "base clearance: {:.3} m", robot.base.clearance_m);
     let _ = writeln!(out, "tip: {} (on {tip_parent})", robot.link(chain.arm.tip).name);
     out.push_str(&gripper(robot));
     out.push_str(&cameras(robot));
+    out.push_str(&lidars(robot));
     out
 }
 
@@ -102,6 +104,28 @@ fn cameras(robot: &Robot) -> String {
             c.range_m.0,
             c.range_m.1,
             c.noise_m
+        );
+    }
+    out
+}
+
+fn lidars(robot: &Robot) -> String {
+    if robot.lidars.is_empty() {
+        return "lidars: none described\n".to_string();
+    }
+    let mut out = String::from("lidars:\n");
+    for l in &robot.lidars {
+        let [first, last] = l.angles_rad;
+        let [near, far] = l.range_m;
+        let _ = writeln!(
+            out,
+            "  {}: on {}, {:.1} to {:.1} deg, {}, range {near:.2} to {far:.2} m, noise {:.3} m",
+            l.name,
+            robot.link(l.link).name,
+            first.to_degrees(),
+            last.to_degrees(),
+            plural(l.beams, "beam"),
+            l.noise_m
         );
     }
     out
