@@ -1,0 +1,11 @@
+# A room whose last corner repeats its first.
+table: { size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }
+room:
+  corners:
+    - [-1.5, -2.0]
+    - [3.5, -2.0]
+    - [3.5, 2.0]
+    - [-1.5, 2.0]
+    - [-1.5, -2.0]
+parts:
+  x: { rest: Bottom, at: [1.0, 0.0] }
