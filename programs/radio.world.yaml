@@ -4,6 +4,8 @@
 # (the palm would hit the table top); `skillasm grasps` shows it.
 table: { size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }   # box, top surface at z = 0.75
 robot: { at: [0.0, 0.0], yaw: 0deg }
+# Walls 1.5 m or more from the table, the robot's start and the cabinet on every side.
+room: { corners: [[-1.5, -2.0], [3.5, -2.0], [3.5, 2.5], [-1.5, 2.5]] }
 parts:
   case:    { rest: Bottom, at: [1.00, 0.25],  yaw: 0deg }
   speaker: { rest: Bottom, at: [1.20, -0.20], yaw: 30deg }
