@@ -40,6 +40,21 @@ pub enum Fault {
     /// A command out of what the robot takes (a speed that is not a number).
     #[error("the robot cannot take {0}")]
     BadCommand(String),
+    /// The base ran into something (its bumpers stopped it): what, how deep and when.
+    #[error("the base ran into {into}, {depth_mm:.1} mm deep, at {t_s:.1} s")]
+    Collision { into: String, depth_mm: f64, t_s: f64 },
+    /// The laser scanners gave no scan (switched off, or the robot has none).
+    #[error("the laser scanners gave no scan ({why})")]
+    NoScan { why: String },
+}
+
+/// One scan of one laser scanner ([`crate::robot::Lidar`], by index in the robot model): a
+/// range per beam in the scanner's beam order, `None` where the beam returned nothing within
+/// the scanner's range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LaserScan {
+    pub lidar: usize,
+    pub ranges: Vec<Option<f64>>,
 }
 
 /// A gripper command.
@@ -93,8 +108,9 @@ pub struct Truth {
     pub bodies: Vec<Vec<PartId>>,
     /// (object, world pose, held by the gripper).
     pub objects: Vec<(ObjectId, Iso3, bool)>,
-    /// Every time the true base ran into the table or an obstacle (where it believed itself
-    /// clear: its belief drifts from the truth), the deepest point of each.
+    /// Every time the true base ran into the table, an obstacle or a wall (where it believed
+    /// itself clear: its belief drifted from the truth), the deepest point of each; each also
+    /// stopped the motion with [`Fault::Collision`].
     pub base_bumps: Vec<Bump>,
 }
 
@@ -102,7 +118,7 @@ pub struct Truth {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bump {
     pub t_s: f64,
-    /// `the table`, or `obstacle N` (from 1, in the world file's order).
+    /// `the table`, `obstacle N` or `wall N` (from 1, in the world file's order).
     pub into: String,
     pub depth_m: f64,
 }
@@ -146,6 +162,15 @@ pub trait Robot {
 
     /// A depth image from camera `camera`, with the sensor's noise.
     fn depth_image(&mut self, camera: usize) -> Result<DepthImage, Fault>;
+
+    /// The latest scan of every laser scanner of the robot model, in its order, with the
+    /// sensors' noise. The scanners stream as the robot moves: reading them takes no time.
+    fn scans(&mut self) -> Result<Vec<LaserScan>, Fault>;
+
+    /// Re-anchors odometry: from now on [`Robot::configuration`] reports the base from
+    /// `base` (what localization found), as a real base's odometry is reset to the localized
+    /// pose. The robot itself does not move.
+    fn set_odometry(&mut self, base: [f64; 3]);
 
     /// Poses of the base since the last call, with their times: the true poses for a
     /// simulated robot, odometry for a real one. For traces.

@@ -28,11 +28,15 @@
 //!   with the tool); out of force closure the squeeze drives it out of the hand.
 //!   Squeezing models objects only: the fingers pass through parts, which `Grip::Close`
 //!   closes on in one go (as on objects).
-//! - The base is not stopped by what it runs into: where its true shapes enter the table or an
-//!   obstacle deeper than 1 mm (its odometry drifted; plans keep the believed base clear),
-//!   the bump is recorded with its depth (`Truth::base_bumps`).
+//! - Where the base's true shapes enter the table, an obstacle or a wall deeper than 1 mm (its
+//!   odometry drifted; plans keep the believed base clear), its bumpers stop it: the motion
+//!   ends there with [`Fault::Collision`] and the bump is recorded (`Truth::base_bumps`).
+//! - The laser scanners are ray cast at their true poses against the true solids (table,
+//!   obstacles, the room's walls, parts and objects), each range with Gaussian noise; a beam
+//!   that meets nothing within range returns nothing.
 //! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
-//!   view is not detected) and `base_drift` (extra heading drift per square root of a metre driven).
+//!   view is not detected), `base_drift` (extra heading drift per square root of a metre driven)
+//!   and `lidar_off` (every scan fails).
 //!
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
@@ -60,6 +64,8 @@ pub struct Faults {
     /// Extra heading drift of the base, radians per square root of a metre driven (a
     /// random walk's standard deviation).
     pub base_drift: f64,
+    /// The laser scanners are switched off: every scan fails.
+    pub lidar_off: bool,
 }
 
 /// Why a `--faults` specification does not parse; each names the entry.
@@ -71,20 +77,33 @@ pub enum FaultsError {
     GivenTwice { key: String },
     #[error("`{value}` in `{entry}` is not a number")]
     NotANumber { value: String, entry: String },
-    #[error("unknown fault `{key}`; the faults are grasp_slip, detect_fail and base_drift")]
+    #[error("unknown fault `{key}`; the faults are grasp_slip, detect_fail, base_drift and lidar_off")]
     Unknown { key: String },
     #[error("`{entry}`: {key} must be a probability from 0 to 1")]
     NotAProbability { entry: String, key: String },
     #[error("`{entry}`: base_drift must be 0 or more (radians per square root of a metre)")]
     BadDrift { entry: String },
+    #[error("`{entry}`: lidar_off is a switch; write `lidar_off` alone")]
+    SwitchWithValue { entry: String },
 }
 
 impl Faults {
-    /// Parses `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`.
+    /// Parses `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01,lidar_off` (the last a switch).
     pub fn parse(spec: &str) -> Result<Faults, FaultsError> {
         let mut faults = Faults::default();
         let mut given: Vec<&str> = Vec::new();
         for entry in spec.split(',').map(str::trim).filter(|e| !e.is_empty()) {
+            if entry.split('=').next().map(str::trim) == Some("lidar_off") {
+                if given.contains(&"lidar_off") {
+                    return Err(FaultsError::GivenTwice { key: "lidar_off".into() });
+                }
+                if entry != "lidar_off" {
+                    return Err(FaultsError::SwitchWithValue { entry: entry.into() });
+                }
+                given.push("lidar_off");
+                faults.lidar_off = true;
+                continue;
+            }
             let (key, value) = entry.split_once('=').ok_or_else(|| FaultsError::NotKeyValue { entry: entry.into() })?;
             let key = key.trim();
             if given.contains(&key) {
@@ -219,6 +238,9 @@ pub struct SimRobot {
     model: Robot,
     options: SimOptions,
     rng: StdRng,
+    /// The laser scanners' noise, a stream of its own: how often the skills scan changes no
+    /// other draw of the run.
+    scan_rng: StdRng,
     clock_s: f64,
     /// Of `clock_s`, the time spent following trajectories.
     moving_s: f64,
@@ -233,6 +255,8 @@ pub struct SimRobot {
     names: Vec<String>,
     objects: Vec<Object>,
     obstacles: Vec<(Iso3, Shape)>,
+    /// The room's walls as thin boxes standing outside its polygon, in the world file's order.
+    walls: Vec<(Iso3, Shape)>,
     /// The table as a solid box.
     table_solid: (Iso3, Shape),
     /// What the gripper holds and its pose in the tool frame.
@@ -249,7 +273,8 @@ pub struct SimRobot {
     /// and how far they reach from its centre in the floor plane.
     base_shapes: Vec<(Iso3, Shape)>,
     base_reach_m: f64,
-    /// The table's and every obstacle's bounding circle in the floor plane: centre, radius.
+    /// The table's, every obstacle's and every wall's bounding circle in the floor plane:
+    /// centre, radius.
     static_circles: Vec<([f64; 2], f64)>,
     bumps: Vec<Bump>,
     /// Whether the base is inside something now (the last bump goes on).
@@ -270,6 +295,9 @@ pub enum SimError {
     #[error("the arm has {joints} joints; {given} were given")]
     ArmJoints { joints: usize, given: usize },
 }
+
+/// Mixed into the seed of the scanners' noise stream.
+const SCAN_STREAM: u64 = 0x5ca9_1a5e_0000_0016;
 
 /// The time step trajectories are followed at.
 const STEP_S: f64 = 0.02;
@@ -321,7 +349,9 @@ impl SimRobot {
                 })
             })
             .collect();
-        let obstacles = world.obstacles.iter().map(|o| (o.world_from_obstacle, o.shape.clone())).collect();
+        let obstacles: Vec<(Iso3, Shape)> =
+            world.obstacles.iter().map(|o| (o.world_from_obstacle, o.shape.clone())).collect();
+        let walls = world.room.as_ref().map(crate::parts::Room::wall_solids).unwrap_or_default();
         let start = [world.robot_start.xy_m[0], world.robot_start.xy_m[1], world.robot_start.yaw_rad];
         let n_arm = model.chain.dof() - 3;
         if arm.len() != n_arm {
@@ -334,6 +364,7 @@ impl SimRobot {
         );
         let static_circles = std::iter::once(&table_solid)
             .chain(&obstacles)
+            .chain(&walls)
             .map(|(pose, shape)| {
                 let centre = pose.translation.vector;
                 ([centre.x, centre.y], reach_xy(&Iso3::identity(), shape))
@@ -343,6 +374,7 @@ impl SimRobot {
             model: model.clone(),
             options,
             rng,
+            scan_rng: StdRng::seed_from_u64(options.seed ^ SCAN_STREAM),
             clock_s: 0.0,
             moving_s: 0.0,
             arm: arm.to_vec(),
@@ -354,6 +386,7 @@ impl SimRobot {
             names,
             objects,
             obstacles,
+            walls,
             held: None,
             opening_m: model.gripper.as_ref().map_or(0.0, |g| g.max_width_m),
             grip_width_m: None,
@@ -369,19 +402,21 @@ impl SimRobot {
         })
     }
 
-    /// Records the true base running into the table or an obstacle (deeper than 1 mm).
-    fn check_bumps(&mut self, t_s: f64) {
+    /// Records the true base running into the table, an obstacle or a wall (deeper than
+    /// 1 mm); returns the fault that stops the motion when it does.
+    fn check_bumps(&mut self, t_s: f64) -> Option<Fault> {
         let [x, y, theta] = self.true_base;
         // Far from the table and every obstacle (by their bounding circles), nothing to test.
         let near = |&([cx, cy], r): &([f64; 2], f64)| (cx - x).hypot(cy - y) <= r + self.base_reach_m;
         if !self.static_circles.iter().any(near) {
             self.bumping = false;
-            return;
+            return None;
         }
         let world_from_base =
             Iso3::from_parts(Vec3::new(x, y, 0.0).into(), Rot3::from_axis_angle(&Vec3::z_axis(), theta));
         let mut solids: Vec<(Iso3, &Shape)> = vec![(self.table_solid.0, &self.table_solid.1)];
         solids.extend(self.obstacles.iter().map(|(pose, shape)| (*pose, shape)));
+        solids.extend(self.walls.iter().map(|(pose, shape)| (*pose, shape)));
         let fixed = solids.len();
         solids.extend(self.base_shapes.iter().map(|(pose, shape)| (world_from_base * pose, shape)));
         let deepest = crate::planning::overlapping_pairs(&solids, 1e-3)
@@ -391,14 +426,23 @@ impl SimRobot {
             .max_by(|a, b| a.1.total_cmp(&b.1));
         match deepest {
             Some((k, depth_m)) => {
-                let into = if k == 0 { "the table".to_string() } else { format!("obstacle {k}") };
+                let obstacles = self.obstacles.len();
+                let into = match k {
+                    0 => "the table".to_string(),
+                    k if k <= obstacles => format!("obstacle {k}"),
+                    k => format!("wall {}", k - obstacles),
+                };
                 match self.bumps.last_mut() {
                     Some(bump) if self.bumping => bump.depth_m = bump.depth_m.max(depth_m),
-                    _ => self.bumps.push(Bump { t_s, into, depth_m }),
+                    _ => self.bumps.push(Bump { t_s, into: into.clone(), depth_m }),
                 }
                 self.bumping = true;
+                Some(Fault::Collision { into, depth_mm: depth_m * 1e3, t_s })
             }
-            None => self.bumping = false,
+            None => {
+                self.bumping = false;
+                None
+            }
         }
     }
 
@@ -467,8 +511,13 @@ impl SimRobot {
             let base_moves = commanded != previous;
             self.drive(previous, commanded);
             previous = commanded;
-            if base_moves {
-                self.check_bumps(self.clock_s + t.min(until_s));
+            if base_moves && let Some(fault) = self.check_bumps(self.clock_s + t.min(until_s)) {
+                // The bumpers stop the robot where it touched.
+                let stopped_s = t.min(until_s);
+                self.samples.push((self.clock_s + stopped_s, self.true_base));
+                self.clock_s += stopped_s;
+                self.moving_s += stopped_s;
+                return Err(fault);
             }
             self.arm.copy_from_slice(&state.q[3..]);
             self.carry_held();
@@ -673,8 +722,8 @@ impl SimRobot {
         Ok(self.model.link_poses(&values)[cam.link.0 as usize])
     }
 
-    /// Every true shape in the world, where it is now: the table, the parts, the objects and
-    /// the obstacles.
+    /// Every true shape in the world, where it is now: the table, the parts, the objects, the
+    /// obstacles and the walls.
     fn solids(&self) -> Vec<(Iso3, &Shape)> {
         let mut solids = vec![(self.table_solid.0, &self.table_solid.1)];
         for body in &self.bodies {
@@ -684,6 +733,7 @@ impl SimRobot {
         }
         solids.extend(self.objects.iter().map(|o| (o.world_from_object, &o.shape)));
         solids.extend(self.obstacles.iter().map(|(pose, shape)| (*pose, shape)));
+        solids.extend(self.walls.iter().map(|(pose, shape)| (*pose, shape)));
         solids
     }
 
@@ -1008,6 +1058,44 @@ impl RobotTrait for SimRobot {
         Ok(sensor.render(&world_from_camera, &RayCaster::new(&self.solids()), seed))
     }
 
+    fn scans(&mut self) -> Result<Vec<super::LaserScan>, Fault> {
+        if self.options.faults.lidar_off {
+            return Err(Fault::NoScan { why: "the scanners are switched off".into() });
+        }
+        if self.model.lidars.is_empty() {
+            return Err(Fault::NoScan { why: "the robot has no laser scanner".into() });
+        }
+        let mut values = self.model.zero_values();
+        self.model.set_chain_config(&mut values, &self.true_config());
+        let poses = self.model.link_poses(&values);
+        let caster = RayCaster::new(&self.solids());
+        let noise = self.options.noise != Noise::NONE;
+        let mut scans = Vec::with_capacity(self.model.lidars.len());
+        for (index, lidar) in self.model.lidars.iter().enumerate() {
+            let world_from_lidar = poses[lidar.link.0 as usize];
+            let origin = Pt3::from(world_from_lidar.translation.vector);
+            let [near, far] = lidar.range_m;
+            let sigma = if noise { lidar.noise_m } else { 0.0 };
+            let ranges = (0..lidar.beams)
+                .map(|i| {
+                    let (s, c) = lidar.beam_angle(i).sin_cos();
+                    let dir = world_from_lidar.rotation * Vec3::new(c, s, 0.0);
+                    let hit = caster.cast(&origin, &dir, far)?;
+                    let reading = hit + gaussian(&mut self.scan_rng, sigma);
+                    (hit >= near && reading > 0.0).then_some(reading.min(far))
+                })
+                .collect();
+            scans.push(super::LaserScan { lidar: index, ranges });
+        }
+        Ok(scans)
+    }
+
+    fn set_odometry(&mut self, base: [f64; 3]) {
+        if base.iter().all(|v| v.is_finite()) {
+            self.odometry = base;
+        }
+    }
+
     fn base_samples(&mut self) -> Vec<(f64, [f64; 3])> {
         std::mem::take(&mut self.samples)
     }
@@ -1074,13 +1162,19 @@ mod tests {
     #[test]
     fn faults_parse_and_reject_bad_entries() {
         let f = Faults::parse("grasp_slip=0.1, detect_fail=0.2,base_drift=0.01").unwrap();
-        assert_eq!(f, Faults { grasp_slip: 0.1, detect_fail: 0.2, base_drift: 0.01 });
+        assert_eq!(f, Faults { grasp_slip: 0.1, detect_fail: 0.2, base_drift: 0.01, lidar_off: false });
+        assert!(Faults::parse("lidar_off, grasp_slip=0.1").unwrap().lidar_off);
+        assert_eq!(
+            Faults::parse("lidar_off=1").unwrap_err().to_string(),
+            "`lidar_off=1`: lidar_off is a switch; write `lidar_off` alone"
+        );
+        assert_eq!(Faults::parse("lidar_off,lidar_off").unwrap_err().to_string(), "`lidar_off` is given twice");
         assert_eq!(Faults::parse("").unwrap(), Faults::default());
         let error = |spec: &str| Faults::parse(spec).unwrap_err();
         assert_eq!(error("grasp_slip"), FaultsError::NotKeyValue { entry: "grasp_slip".into() });
         assert_eq!(
             error("slip=0.1").to_string(),
-            "unknown fault `slip`; the faults are grasp_slip, detect_fail and base_drift"
+            "unknown fault `slip`; the faults are grasp_slip, detect_fail, base_drift and lidar_off"
         );
         assert_eq!(
             error("grasp_slip=1.5").to_string(),

@@ -5,8 +5,7 @@
 use crate::assembly::tasks::{ReplayError, StepTask, replay};
 use crate::assembly::{Assembly, PartId};
 use crate::backend::Robot as Backend;
-use crate::geom::shape::Shape;
-use crate::geom::{Dir3, Iso3, Vec3};
+use crate::geom::shape::{convex_hull, footprint};
 use crate::kinematics::Solver;
 use crate::placement::PlacementError;
 use crate::placement::PlacementOptions;
@@ -84,6 +83,10 @@ pub struct RunReport {
     /// Of `moving_s`, the time on planned joint-space motions (not straight tool lines).
     pub planned_s: f64,
     pub interrupted: bool,
+    /// How often the base matched its scans to the map, and the wall-clock seconds that took
+    /// (for benchmarks; never in a trace).
+    pub localizations: usize,
+    pub localize_wall_s: f64,
 }
 
 impl RunReport {
@@ -145,6 +148,7 @@ pub fn execute(
         arm_camera,
         planned_s: 0.0,
         tracking: options.tracking,
+        localizer: crate::skills::localize::Localizer::new(model, asm.world.as_ref()),
     };
     // A start in collision fails the first motion with a planner's message; say where to fix it.
     let mut values = crate::placement::open_hand_values(model);
@@ -155,6 +159,8 @@ pub fn execute(
         let world = asm.world_name.as_deref().unwrap_or("the world file").to_string();
         return Err(ExecError::StartsInCollision { a, b, world });
     }
+    let start = env.robot.configuration();
+    env.belief.fit_base_clearance(model, &start);
     sink(&start_event(model, asm, texts, options));
     sink(&parts_event(&env, None));
     let mut steps = Vec::new();
@@ -194,6 +200,8 @@ pub fn execute(
         planned_s: env.planned_s,
         steps,
         interrupted,
+        localizations: env.localizer.count,
+        localize_wall_s: env.localizer.wall_s,
     };
     let outcome = match report.failure() {
         None => trace::Outcome::Succeeded,
@@ -265,8 +273,31 @@ fn traced(outcome: &hsm::Outcome) -> trace::Outcome {
     }
 }
 
+/// Writes the base's samples and the localizations since the last call, each localization
+/// with the true base at its time: the last sample up to it (the skills localize only where a
+/// motion piece ends, and the simulator samples the base there, so that sample is in the
+/// same batch).
 fn emit_base(env: &mut Env, sink: &mut dyn FnMut(&Event)) {
-    for (t_s, pose) in env.robot.base_samples() {
+    let samples = env.robot.base_samples();
+    let mut next = 0;
+    for l in std::mem::take(&mut env.localizer.log) {
+        while next < samples.len() && samples[next].0 <= l.t_s + 1e-9 {
+            let (t_s, pose) = samples[next];
+            sink(&Event::Base { t_s, pose });
+            next += 1;
+        }
+        let truth = next.checked_sub(1).map(|k| samples[k].1).filter(|_| env.robot.truth().is_some());
+        sink(&Event::Localized {
+            t_s: l.t_s,
+            odometry: l.odometry,
+            estimate: l.estimate,
+            truth,
+            matched: l.matched,
+            beams: l.beams,
+            note: l.note,
+        });
+    }
+    for &(t_s, pose) in &samples[next..] {
         sink(&Event::Base { t_s, pose });
     }
 }
@@ -366,73 +397,4 @@ fn parts_event(env: &Env, after_step: Option<usize>) -> Event {
         });
     }
     Event::Parts { t_s: env.robot.now_s(), after_step, parts }
-}
-
-/// A shape's outline seen from above: the convex hull of its bounding box's corners (in its
-/// own frame) placed at `world_from_shape`.
-pub fn footprint(shape: &Shape, world_from_shape: &Iso3) -> Vec<[f64; 2]> {
-    let axes = [Vec3::x_axis(), Vec3::y_axis(), Vec3::z_axis()];
-    let spans: Vec<(f64, f64)> =
-        axes.iter().map(|a| shape.support_interval(&Dir3::new_unchecked(a.into_inner()))).collect();
-    let mut corners = Vec::with_capacity(8);
-    for &x in &[spans[0].0, spans[0].1] {
-        for &y in &[spans[1].0, spans[1].1] {
-            for &z in &[spans[2].0, spans[2].1] {
-                let p = world_from_shape * crate::geom::Pt3::new(x, y, z);
-                corners.push([p.x, p.y]);
-            }
-        }
-    }
-    convex_hull(corners)
-}
-
-/// Convex hull (counter-clockwise) by Andrew's monotone chain.
-fn convex_hull(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
-    points.retain(|p| p[0].is_finite() && p[1].is_finite());
-    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    points.dedup_by(|a, b| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12);
-    if points.len() < 3 {
-        return points;
-    }
-    let cross =
-        |o: &[f64; 2], a: &[f64; 2], b: &[f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(points.len() * 2);
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
-            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
-        for p in iter {
-            while hull.len() >= start + 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(*p);
-        }
-        hull.pop();
-    }
-    hull
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_hull_of_a_square_and_its_centre_is_the_square() {
-        let hull = convex_hull(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]);
-        assert_eq!(hull.len(), 4);
-        assert!(!hull.contains(&[0.5, 0.5]));
-    }
-
-    #[test]
-    fn a_box_turned_45_degrees_has_a_diamond_footprint() {
-        let shape = Shape::Box { half_extents_m: Vec3::new(0.1, 0.1, 0.1) };
-        let pose = Iso3::from_parts(
-            Vec3::zeros().into(),
-            crate::geom::Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::FRAC_PI_4),
-        );
-        let f = footprint(&shape, &pose);
-        assert_eq!(f.len(), 4);
-        let reach = f.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max);
-        assert!((reach - 0.1 * 2f64.sqrt()).abs() < 1e-9);
-    }
 }

@@ -85,6 +85,128 @@ impl Shape {
     }
 }
 
+/// Points of the shape's surface whose convex hull is the shape's (exactly for boxes and
+/// meshes; round shapes by 64 points around each rim, their hull within 0.13% of the radius
+/// inside the true outline), in the shape's frame.
+pub fn outline_points(shape: &Shape) -> Vec<Pt3> {
+    const AROUND: usize = 64;
+    let ring = |r: f64, z: f64| {
+        (0..AROUND).map(move |k| {
+            let (s, c) = (std::f64::consts::TAU * k as f64 / AROUND as f64).sin_cos();
+            Pt3::new(r * c, r * s, z)
+        })
+    };
+    match shape {
+        Shape::Box { half_extents_m: h } => {
+            let mut corners = Vec::with_capacity(8);
+            for x in [-h.x, h.x] {
+                for y in [-h.y, h.y] {
+                    for z in [-h.z, h.z] {
+                        corners.push(Pt3::new(x, y, z));
+                    }
+                }
+            }
+            corners
+        }
+        Shape::Cylinder { radius_m, half_height_m } => {
+            ring(*radius_m, -half_height_m).chain(ring(*radius_m, *half_height_m)).collect()
+        }
+        // Rims of latitude every 15 degrees, and the poles.
+        Shape::Sphere { radius_m } => (-6..=6)
+            .flat_map(|k| {
+                let (s, c) = (f64::from(k) * std::f64::consts::PI / 12.0).sin_cos();
+                ring(radius_m * c, radius_m * s)
+            })
+            .collect(),
+        Shape::Capsule { radius_m, half_height_m } => (-6..=6)
+            .flat_map(|k| {
+                let (s, c) = (f64::from(k) * std::f64::consts::PI / 12.0).sin_cos();
+                let z = radius_m * s + if k < 0 { -half_height_m } else { *half_height_m };
+                ring(radius_m * c, z)
+            })
+            .collect(),
+        Shape::Mesh(mesh) => mesh.vertices.clone(),
+        Shape::Compound(children) => {
+            children.iter().flat_map(|(pose, child)| outline_points(child).into_iter().map(move |p| pose * p)).collect()
+        }
+    }
+}
+
+/// A shape's outline seen from above, placed at `world_from_shape`: the convex hull
+/// (counter-clockwise) of its [`outline_points`] projected on the floor.
+pub fn footprint(shape: &Shape, world_from_shape: &Iso3) -> Vec<[f64; 2]> {
+    convex_hull(
+        outline_points(shape)
+            .into_iter()
+            .map(|p| {
+                let p = world_from_shape * p;
+                [p.x, p.y]
+            })
+            .collect(),
+    )
+}
+
+/// Convex hull (counter-clockwise) by Andrew's monotone chain.
+pub fn convex_hull(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    points.retain(|p| p[0].is_finite() && p[1].is_finite());
+    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    points.dedup_by(|a, b| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12);
+    if points.len() < 3 {
+        return points;
+    }
+    let cross =
+        |o: &[f64; 2], a: &[f64; 2], b: &[f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(points.len() * 2);
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
+            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
+        for p in iter {
+            while hull.len() >= start + 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(*p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+#[cfg(test)]
+mod footprint_tests {
+    use super::*;
+
+    #[test]
+    fn the_hull_of_a_square_and_its_centre_is_the_square() {
+        let hull = convex_hull(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]);
+        assert_eq!(hull.len(), 4);
+        assert!(!hull.contains(&[0.5, 0.5]));
+    }
+
+    #[test]
+    fn a_box_turned_45_degrees_has_a_diamond_footprint() {
+        let shape = Shape::Box { half_extents_m: Vec3::new(0.1, 0.1, 0.1) };
+        let pose = Iso3::from_parts(
+            Vec3::zeros().into(),
+            crate::geom::Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::FRAC_PI_4),
+        );
+        let f = footprint(&shape, &pose);
+        assert_eq!(f.len(), 4);
+        let reach = f.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max);
+        assert!((reach - 0.1 * 2f64.sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_standing_cylinder_has_a_round_footprint() {
+        let shape = Shape::Cylinder { radius_m: 0.2, half_height_m: 0.5 };
+        let f = footprint(&shape, &Iso3::translation(1.0, 2.0, 0.5));
+        assert_eq!(f.len(), 64);
+        for p in f {
+            assert!(((p[0] - 1.0).hypot(p[1] - 2.0) - 0.2).abs() < 1e-9);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

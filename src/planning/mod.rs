@@ -224,7 +224,7 @@ pub fn world_scene<'p>(
     Ok((scene, ids))
 }
 
-/// A scene with the world's table and obstacles only; returns the table's id too.
+/// A scene with the world's table, obstacles and walls only; returns the table's id too.
 pub fn fixtures_scene(robot: &Robot, world: &crate::parts::World) -> Result<(Scene, ObjectId), SceneError> {
     use crate::geom::{Iso3, shape::Shape};
     let mut scene = Scene::new(robot);
@@ -238,6 +238,9 @@ pub fn fixtures_scene(robot: &Robot, world: &crate::parts::World) -> Result<(Sce
     )?;
     for (i, o) in world.obstacles.iter().enumerate() {
         scene.add(&format!("obstacle {}", i + 1), ObjectKind::Obstacle, &o.shape, o.world_from_obstacle)?;
+    }
+    for (i, (pose, wall)) in world.room.iter().flat_map(crate::parts::Room::wall_solids).enumerate() {
+        scene.add(&format!("wall {}", i + 1), ObjectKind::Obstacle, &wall, pose)?;
     }
     Ok((scene, table))
 }

@@ -4,7 +4,7 @@
 //! and distance queries: clearance to the world, and the distances between the robot's own
 //! links that self-collision avoidance (thesis eq. 5.8) lowers ([`SceneSelfDistances`]).
 
-use super::shapes::{placed_to_parry, to_parry};
+use super::shapes::{grown_to_parry, placed_to_parry, to_parry};
 use crate::control::redundancy::LinkDistances;
 use crate::geom::Iso3;
 use crate::geom::shape::Shape;
@@ -85,6 +85,10 @@ const ALWAYS_SAMPLES: usize = 200;
 #[derive(Clone)]
 pub struct Scene {
     link_shapes: Vec<Option<SharedShape>>,
+    /// The shapes links are tested against the world with: the links' own, but those of the
+    /// base (the root link's rigid group) grown by `base_clearance_m`.
+    world_shapes: Vec<Option<SharedShape>>,
+    base_clearance_m: f64,
     /// Links that may touch what the robot holds (the hand: the tip's rigid body and what
     /// hangs below it, fingers included).
     hand: Vec<LinkId>,
@@ -114,6 +118,8 @@ impl Scene {
         let tip_body = robot.rigid_group(robot.chain.arm.tip);
         let hand = subtree(robot, tip_body[0]);
         let mut scene = Scene {
+            world_shapes: link_shapes.clone(),
+            base_clearance_m: 0.0,
             link_shapes,
             hand,
             objects: Vec::new(),
@@ -124,7 +130,28 @@ impl Scene {
         };
         scene.allow_structural_pairs(robot);
         scene.refresh_self_pairs(robot);
+        scene.set_base_clearance(robot, robot.base.clearance_m);
         scene
+    }
+
+    /// How far the base's shapes must stay from the world's objects (0: touching is all that
+    /// counts). A new scene keeps the robot's `base.clearance`.
+    pub fn base_clearance(&self) -> f64 {
+        self.base_clearance_m
+    }
+
+    /// Keeps the base's shapes `clearance_m` from the world's objects from now on: every test
+    /// of a base link against the world ([`Checker::first_contact`],
+    /// [`Checker::base_contact`]) is of its shapes grown by that much. The arm, the hand and
+    /// what it holds keep their own shapes.
+    pub fn set_base_clearance(&mut self, robot: &Robot, clearance_m: f64) {
+        let clearance_m = if clearance_m.is_finite() { clearance_m.max(0.0) } else { 0.0 };
+        self.base_clearance_m = clearance_m;
+        for link in robot.rigid_group(robot.root) {
+            let l = robot.link(link);
+            self.world_shapes[link.0 as usize] =
+                grown_to_parry(l.collisions.iter().map(|c| (&c.link_from_shape, &c.shape)), clearance_m);
+        }
     }
 
     fn allow_structural_pairs(&mut self, robot: &Robot) {
@@ -423,7 +450,7 @@ impl<'a> Checker<'a> {
         self.robot.link_poses_into(values, &mut self.poses);
         let poses = &self.poses;
         // Robot links against free objects.
-        for (i, shape) in scene.link_shapes.iter().enumerate() {
+        for (i, shape) in scene.world_shapes.iter().enumerate() {
             let Some(shape) = shape else { continue };
             let link = Entity::Link(LinkId(i as u32));
             let pose = &poses[i];
@@ -490,13 +517,34 @@ impl<'a> Checker<'a> {
         let scene = self.scene;
         self.robot.link_poses_into(values, &mut self.poses);
         for link in self.robot.rigid_group(self.robot.root) {
-            let Some(shape) = &scene.link_shapes[link.0 as usize] else { continue };
+            let Some(shape) = &scene.world_shapes[link.0 as usize] else { continue };
             let me = Entity::Link(link);
             if let Some(hit) = self.against_world(me, shape, &self.poses[link.0 as usize]) {
                 return Some(Contact { a: me, b: hit });
             }
         }
         None
+    }
+
+    /// How far the base's own shapes (not grown) stand from the nearest free object of the
+    /// world with the base at `values.base`; 0 when they touch.
+    pub fn base_distance(&mut self, values: &JointValues) -> f64 {
+        let scene = self.scene;
+        self.robot.link_poses_into(values, &mut self.poses);
+        let mut best = f64::INFINITY;
+        for link in self.robot.rigid_group(self.robot.root) {
+            let Some(shape) = &scene.link_shapes[link.0 as usize] else { continue };
+            let me = Entity::Link(link);
+            for (index, _) in &scene.free_aabbs {
+                let other = Entity::Object(ObjectId(*index));
+                if scene.is_allowed(me, other) {
+                    continue;
+                }
+                let o = scene.objects[*index as usize].as_ref().expect("free objects exist");
+                best = best.min(shape_distance(&self.poses[link.0 as usize], shape, &o.world_from_object, &o.shape));
+            }
+        }
+        best
     }
 
     /// The two things of a contact, as a message names them.

@@ -36,6 +36,52 @@ pub fn placed_to_parry<'a>(placed: impl IntoIterator<Item = (&'a Iso3, &'a Shape
     }
 }
 
+/// Several placed shapes grown by `margin_m` in every direction (each shape's Minkowski sum
+/// with a ball of that radius: parry's round shapes), as one collision shape: a solid that
+/// touches this stands less than `margin_m` from the shapes themselves.
+pub fn grown_to_parry<'a>(
+    placed: impl IntoIterator<Item = (&'a Iso3, &'a Shape)>,
+    margin_m: f64,
+) -> Option<SharedShape> {
+    let mut pieces = Vec::new();
+    for (pose, shape) in placed {
+        flatten(shape, pose, &mut pieces);
+    }
+    if margin_m <= 0.0 || !margin_m.is_finite() {
+        return placed_pieces(pieces);
+    }
+    let grown = pieces
+        .into_iter()
+        .map(|(pose, piece)| {
+            use parry3d_f64::shape::TypedShape;
+            let m = margin_m;
+            let shape = match piece.as_typed_shape() {
+                TypedShape::Cuboid(c) => {
+                    SharedShape::round_cuboid(c.half_extents.x, c.half_extents.y, c.half_extents.z, m)
+                }
+                TypedShape::Cylinder(c) => SharedShape::round_cylinder(c.half_height, c.radius, m),
+                TypedShape::Ball(b) => SharedShape::ball(b.radius + m),
+                TypedShape::Capsule(c) => SharedShape::capsule(c.segment.a, c.segment.b, c.radius + m),
+                TypedShape::ConvexPolyhedron(p) => {
+                    SharedShape::round_convex_hull(p.points(), m).unwrap_or_else(|| piece.clone())
+                }
+                // `flatten` makes no other kind; kept as it is should one appear.
+                _ => piece.clone(),
+            };
+            (pose, shape)
+        })
+        .collect();
+    placed_pieces(grown)
+}
+
+fn placed_pieces(mut pieces: Vec<(Iso3, SharedShape)>) -> Option<SharedShape> {
+    match pieces.len() {
+        0 => None,
+        1 if pieces[0].0 == Iso3::identity() => pieces.pop().map(|p| p.1),
+        _ => Some(SharedShape::compound(pieces)),
+    }
+}
+
 /// Two of the solids given to [`overlapping_pairs`] that interpenetrate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Overlap {

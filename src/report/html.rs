@@ -33,6 +33,7 @@ pub fn render_html(events: &[Event], summary: &Summary) -> String {
     header(&mut out, summary);
     steps_table(&mut out, summary);
     timeline(&mut out, summary);
+    localization(&mut out, summary);
     drawings(&mut out, &world, summary);
     states_table(&mut out, summary);
     parts_table(&mut out, &world, summary);
@@ -325,6 +326,70 @@ fn timeline(out: &mut String, summary: &Summary) {
     overview(out, summary, &rows);
     step_rows(out, summary, &rows);
     out.push_str("</section>\n");
+}
+
+/// The base's belief against the truth over the run: a dot per localization (its error in
+/// the plane), hollow where the scans gave no estimate and odometry stood.
+fn localization(out: &mut String, summary: &Summary) {
+    let points: Vec<(f64, f64, bool)> = summary
+        .localizations
+        .iter()
+        .filter_map(|l| l.error().map(|(planar, _)| (l.t_s, planar * 1e3, l.localized)))
+        .collect();
+    if summary.localizations.is_empty() {
+        return;
+    }
+    out.push_str("<section>\n<h2>Localization</h2>\n");
+    if let Some(line) = summary.localization_text() {
+        let _ = writeln!(out, "<p class=\"lead\">{}.</p>", escape(&line));
+    }
+    if points.is_empty() {
+        out.push_str("<p class=\"note\">the trace has no ground truth to compare the belief with</p>\n</section>\n");
+        return;
+    }
+    let (w, h, left, bottom, top) = (900.0, 200.0, 48.0, 28.0, 10.0);
+    let t_max = summary.total_s.max(points.iter().map(|p| p.0).fold(0.0, f64::max)).max(1e-9);
+    let e_max = points.iter().map(|p| p.1).fold(1.0, f64::max);
+    let step = nice_step(e_max, 4.0);
+    let e_top = (e_max / step).ceil() * step;
+    let x_of = |t: f64| left + (w - left - 10.0) * t / t_max;
+    let y_of = |e: f64| top + (h - top - bottom) * (1.0 - e / e_top);
+    let _ = writeln!(
+        out,
+        "<svg viewBox=\"0 0 {w} {h}\" width=\"{w}\" role=\"img\" aria-label=\"localization error over time\">"
+    );
+    for tick in ticks(0.0, e_top, step) {
+        let y = y_of(tick);
+        let _ = writeln!(
+            out,
+            "<line x1=\"{left}\" x2=\"{}\" y1=\"{y:.1}\" y2=\"{y:.1}\" stroke=\"#e3e6ea\"/><text x=\"{}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"end\" fill=\"#656d76\">{} mm</text>",
+            w - 10.0,
+            left - 6.0,
+            y + 4.0,
+            tick_label(tick, step)
+        );
+    }
+    let t_step = nice_step(t_max, 8.0);
+    for tick in ticks(0.0, t_max, t_step) {
+        let _ = writeln!(
+            out,
+            "<text x=\"{:.1}\" y=\"{}\" font-size=\"11\" text-anchor=\"middle\" fill=\"#656d76\">{} s</text>",
+            x_of(tick),
+            h - 8.0,
+            tick_label(tick, t_step)
+        );
+    }
+    for (t, e, localized) in points {
+        let fill = if localized { "#2f6fb3" } else { "#ffffff" };
+        let _ = writeln!(
+            out,
+            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"{fill}\" stroke=\"#2f6fb3\"><title>{t:.1} s: {e:.1} mm{}</title></circle>",
+            x_of(t),
+            y_of(e),
+            if localized { "" } else { " (odometry)" }
+        );
+    }
+    out.push_str("</svg>\n<p class=\"note\">distance in the plane between where the base believed it was after each localization and where it truly was; hollow: no estimate, odometry</p>\n</section>\n");
 }
 
 /// The whole run on one axis: a segment per step and a mark per failure.

@@ -40,6 +40,29 @@ pub struct Summary {
     pub failure: Option<Failure>,
     /// Every time the true base ran into the table or an obstacle, in order.
     pub bumps: Vec<Bump>,
+    /// Every localization, in order.
+    pub localizations: Vec<Localization>,
+}
+
+/// One localization as the trace tells it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Localization {
+    pub t_s: f64,
+    /// What the base then believed: the estimate, else odometry.
+    pub believed: [f64; 3],
+    /// Whether the scans gave the estimate (else it is odometry's).
+    pub localized: bool,
+    pub truth: Option<[f64; 3]>,
+    pub note: Option<String>,
+}
+
+impl Localization {
+    /// How far the belief was from the truth, in the plane (metres) and in heading (radians).
+    pub fn error(&self) -> Option<(f64, f64)> {
+        let t = self.truth?;
+        let b = self.believed;
+        Some(((b[0] - t[0]).hypot(b[1] - t[1]), wrap_angle(b[2] - t[2]).abs()))
+    }
 }
 
 /// The true base inside the table or an obstacle, once.
@@ -206,7 +229,53 @@ impl Summary {
             outcome,
             failure,
             bumps: scan.bumps,
+            localizations: scan.localizations,
         })
+    }
+
+    /// One line on how the base knew where it was: how often it localized, how far its belief
+    /// was from the truth (median and worst), and what failed; or that it ran on odometry.
+    pub fn localization_text(&self) -> Option<String> {
+        let all = &self.localizations;
+        if all.is_empty() {
+            return None;
+        }
+        let localized: Vec<&Localization> = all.iter().filter(|l| l.localized).collect();
+        if localized.is_empty() && all.iter().all(|l| l.note.as_deref().is_some_and(|n| n.starts_with("no laser"))) {
+            let worst = all
+                .iter()
+                .filter_map(Localization::error)
+                .map(|e| e.0)
+                .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
+            let worst = worst.map(|w| format!(" (belief up to {:.0} mm from the truth)", w * 1e3)).unwrap_or_default();
+            return Some(format!("no laser scanner: the base ran on odometry alone{worst}"));
+        }
+        let mut text = format!("localized {}", times(localized.len()));
+        let mut errors: Vec<(f64, f64)> = localized.iter().filter_map(|l| l.error()).collect();
+        if !errors.is_empty() {
+            let mut planar: Vec<f64> = errors.iter().map(|e| e.0).collect();
+            planar.sort_by(f64::total_cmp);
+            errors.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let median = planar[planar.len() / 2];
+            let heading = errors[errors.len() / 2].1;
+            let worst = planar[planar.len() - 1];
+            let _ = write!(
+                text,
+                ": {:.1} mm and {:.2} deg from the truth (median), {:.1} mm at worst",
+                median * 1e3,
+                heading.to_degrees(),
+                worst * 1e3
+            );
+        }
+        let degenerate = localized.iter().filter(|l| l.note.is_some()).count();
+        if degenerate > 0 {
+            let _ = write!(text, "; {degenerate} partial (a view along one wall)");
+        }
+        let failed = all.iter().filter(|l| !l.localized).count();
+        if failed > 0 {
+            let _ = write!(text, "; failed {}", times(failed));
+        }
+        Some(text)
     }
 
     /// Time of the run outside every step (planning before the first, say); never negative.
@@ -247,12 +316,15 @@ impl Summary {
         if let Some(deepest) = self.bumps.iter().max_by(|a, b| a.depth_m.total_cmp(&b.depth_m)) {
             let _ = writeln!(
                 out,
-                "  the base ran into something {} (deepest {:.0} mm into {} at {:.1} s): its odometry drifts, and nothing corrects it yet",
+                "  the base ran into something {} (deepest {:.1} mm into {} at {:.1} s)",
                 times(self.bumps.len()),
                 deepest.depth_m * 1e3,
                 deepest.into,
                 deepest.began_s
             );
+        }
+        if let Some(line) = self.localization_text() {
+            let _ = writeln!(out, "  {line}");
         }
         if let Some(f) = &self.failure {
             let _ = writeln!(out, "  failed in {}: {}", f.path.join(" > "), f.reason);
@@ -380,6 +452,7 @@ struct Scan<'a> {
     last_t: f64,
     failure: Option<Failure>,
     bumps: Vec<Bump>,
+    localizations: Vec<Localization>,
 }
 
 /// Pairs every `Enter` with its `Leave` and checks the trace as it goes; `events` follow the
@@ -394,6 +467,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
         last_t: 0.0,
         failure: None,
         bumps: Vec::new(),
+        localizations: Vec::new(),
     };
     // Indices into `s.intervals` of the states active now, outermost first.
     let mut open: Vec<usize> = Vec::new();
@@ -409,6 +483,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
             | Event::Base { t_s, .. }
             | Event::Parts { t_s, .. }
             | Event::Bump { t_s, .. }
+            | Event::Localized { t_s, .. }
             | Event::End { t_s, .. } => *t_s,
         };
         if !t.is_finite() {
@@ -459,6 +534,19 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
                     return Err(SummaryError::NonFiniteBump { event: n });
                 }
                 s.bumps.push(Bump { began_s: *began_s, into: into.clone(), depth_m: *depth_m });
+            }
+            Event::Localized { odometry, estimate, truth, note, .. } => {
+                let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
+                if !finite(odometry) || !estimate.iter().chain(truth).all(finite) {
+                    return Err(SummaryError::NonFiniteBase { event: n });
+                }
+                s.localizations.push(Localization {
+                    t_s: t,
+                    believed: estimate.unwrap_or(*odometry),
+                    localized: estimate.is_some(),
+                    truth: *truth,
+                    note: note.clone(),
+                });
             }
             Event::End { outcome, interrupted, moving_s, .. } => {
                 s.end = Some((outcome, *interrupted));
@@ -734,9 +822,57 @@ pub(crate) mod tests {
         let s = Summary::from_events(&events).expect("summary");
         assert_eq!(s.bumps.len(), 2);
         let text = s.render_text();
-        assert!(text.contains("the base ran into something twice (deepest 31 mm into obstacle 1 at 8.5 s)"), "{text}");
+        assert!(
+            text.contains("the base ran into something twice (deepest 31.0 mm into obstacle 1 at 8.5 s)"),
+            "{text}"
+        );
         events.insert(events.len() - 1, Event::Bump { t_s: 10.0, began_s: f64::NAN, into: "x".into(), depth_m: 0.0 });
         assert_eq!(Summary::from_events(&events), Err(SummaryError::NonFiniteBump { event: events.len() - 1 }));
+    }
+
+    #[test]
+    fn localizations_give_the_median_and_worst_error_and_count_the_failures() {
+        let mut events = synthetic("a");
+        let end = events.pop().expect("end");
+        let located = |t_s: f64, off_mm: f64, estimate: bool| Event::Localized {
+            t_s,
+            odometry: [1.0, 0.0, 0.0],
+            estimate: estimate.then_some([1.0 + off_mm * 1e-3, 0.0, 0.0]),
+            truth: Some([1.0, 0.0, 0.0]),
+            matched: 900,
+            beams: 1000,
+            note: (!estimate).then(|| "the scanners are switched off".to_string()),
+        };
+        events.extend([
+            located(10.0, 1.0, true),
+            located(10.0, 3.0, true),
+            located(10.0, 2.0, true),
+            located(10.0, 0.0, false),
+        ]);
+        events.push(end);
+        let s = Summary::from_events(&events).expect("summary");
+        assert_eq!(s.localizations.len(), 4);
+        assert_eq!(
+            s.localization_text().as_deref(),
+            Some("localized 3 times: 2.0 mm and 0.00 deg from the truth (median), 3.0 mm at worst; failed once")
+        );
+        let mut blind = synthetic("a");
+        let end = blind.pop().expect("end");
+        blind.push(Event::Localized {
+            t_s: 10.0,
+            odometry: [1.0, 0.02, 0.0],
+            estimate: None,
+            truth: Some([1.0, 0.0, 0.0]),
+            matched: 0,
+            beams: 0,
+            note: Some("no laser scanner: odometry only".into()),
+        });
+        blind.push(end);
+        let text = Summary::from_events(&blind).expect("summary").render_text();
+        assert!(
+            text.contains("no laser scanner: the base ran on odometry alone (belief up to 20 mm from the truth)"),
+            "{text}"
+        );
     }
 
     #[test]

@@ -38,6 +38,22 @@ pub enum Event {
     /// The true base ran into the table or an obstacle (its odometry had drifted from where
     /// it truly was): from `began_s`, into what, how deep at the deepest. Written before `end`.
     Bump { t_s: f64, began_s: f64, into: String, depth_m: f64 },
+    /// The base localized (or, with no scanner, took its odometry as it was): what odometry
+    /// said before, what localization found (absent when it failed or there is no scanner),
+    /// where the base truly was (absent on a real robot), the beams that matched the map of
+    /// those with a return, and why the estimate is partial or missing.
+    Localized {
+        t_s: f64,
+        odometry: [f64; 3],
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        estimate: Option<[f64; 3]>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        truth: Option<[f64; 3]>,
+        matched: usize,
+        beams: usize,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        note: Option<String>,
+    },
     /// The last line. `moving_s`: the seconds spent following trajectories (absent in traces
     /// of older versions).
     End {

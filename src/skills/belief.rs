@@ -66,6 +66,10 @@ pub struct Belief {
     pub held: Option<(NodeId, Iso3)>,
 }
 
+/// How much less than where the base stands the clearance is set when the base stands closer
+/// than the robot's clearance: the start of a plan must be clear of its own margin.
+const CLEARANCE_SLACK_M: f64 = 5e-4;
+
 impl Belief {
     /// The world file's scene: every part on the table where the file puts it.
     pub fn new(model: &Robot, asm: &Assembly) -> Result<Belief, BeliefError> {
@@ -91,6 +95,20 @@ impl Belief {
             poses[part.leaf.0.index()] = Some(pose);
         }
         Ok(Belief { scene, table, objects, poses, held: None })
+    }
+
+    /// Keeps the base the robot's clearance (`base.clearance`) from the world in every plan
+    /// from now on, or, where it already stands closer at configuration `q` (a start close
+    /// to the table, a localization that found it nearer than believed), no closer than it
+    /// stands: a plan from there may not start in collision with its own margin.
+    pub fn fit_base_clearance(&mut self, model: &Robot, q: &[f64]) {
+        let mut values = crate::placement::open_hand_values(model);
+        model.set_chain_config(&mut values, q);
+        let distance = self.scene.checker(model).base_distance(&values);
+        let clearance = model.base.clearance_m.min(distance - CLEARANCE_SLACK_M).max(0.0);
+        if (clearance - self.scene.base_clearance()).abs() > 1e-9 {
+            self.scene.set_base_clearance(model, clearance);
+        }
     }
 
     pub fn pose(&self, node: NodeId) -> Option<Iso3> {

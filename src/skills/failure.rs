@@ -26,6 +26,8 @@ impl From<Fault> for Failure {
             Fault::Jammed { .. } => FailureKind::Jammed,
             Fault::Empty { .. } | Fault::NoHold { .. } => FailureKind::Slipped,
             Fault::NotDetected { .. } => FailureKind::NotDetected,
+            Fault::Collision { .. } => FailureKind::Collision,
+            Fault::NoScan { .. } => FailureKind::Lost,
             Fault::BadTrajectory { .. } | Fault::BadCommand(_) | Fault::NoCamera(_) => FailureKind::Unsupported,
         };
         Failure::new(kind, f.to_string())

@@ -24,6 +24,10 @@ pub enum FailureKind {
     Slipped,
     /// An insert jammed.
     Jammed,
+    /// The base ran into something and stopped.
+    Collision,
+    /// The base cannot tell where it is: no scan, or a scan that does not match the map.
+    Lost,
     /// The robot model, the world or the program does not allow it at all.
     Unsupported,
     /// The user stopped the run.
@@ -57,6 +61,7 @@ pub type Outcome = Result<(), Failure>;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum On {
     Failure(FailureKind),
+    /// Any failure but a lost base (`FailureKind::Lost`): no retry finds it again.
     AnyFailure,
 }
 
@@ -196,7 +201,8 @@ pub fn run<S>(machine: &Machine<S>, path: &mut Vec<String>, exec: &mut impl Exec
             Err(f) => {
                 let taken = node.recoveries.iter().enumerate().find(|(k, r)| {
                     let matches = match r.on {
-                        On::AnyFailure => true,
+                        // A base that cannot tell where it is stays lost whatever is retried.
+                        On::AnyFailure => f.kind != FailureKind::Lost,
                         On::Failure(kind) => kind == f.kind,
                     };
                     matches && uses[i][*k] < r.limit

@@ -80,7 +80,13 @@ pub fn compute_insert_pose(env: &mut Env, cx: &mut StepContext) -> Outcome {
 /// Move to insert: straight along the insertion axis into the base; it goes home only within
 /// the chamfer, else it jams (and the arm is back at the pre-insert pose).
 pub fn move_to_insert(env: &mut Env, cx: &mut StepContext) -> Outcome {
-    let target = cx.tool_target.ok_or_else(|| infeasible("no insert pose was computed"))?;
+    let mut target = cx.tool_target.ok_or_else(|| infeasible("no insert pose was computed"))?;
+    super::localize::localized(env)?;
+    if super::locate::locate_again(env, cx, super::Target::Base) {
+        cx.task = env.belief.current_task(env.asm, &cx.planned)?;
+        target = insert_poses(cx)?.0;
+        cx.tool_target = Some(target);
+    }
     let (inserted, base) = nodes(env, cx)?;
     let (held_object, base_object) = (
         env.belief.object(inserted).ok_or_else(|| infeasible("the part is not in the scene"))?,

@@ -105,11 +105,35 @@ fn next_tool_rotation(cx: &StepContext, target: Target, world_from_node: &Iso3) 
 /// believes its camera is. The part rests on the table, so only its position on the table and
 /// its heading are taken from the detection.
 pub fn locate_object(env: &mut Env, cx: &mut StepContext, target: Target) -> Outcome {
-    let node = node_of(cx, target)?;
     let camera = env
         .arm_camera
         .or_else(|| env.sampler.camera().map(|c| c.index))
         .ok_or_else(|| Failure::new(FailureKind::Unsupported, "the robot has no camera to locate parts with"))?;
+    locate_with(env, cx, target, camera)
+}
+
+/// Locates the node again before a pick or an insert when the base has moved since it was
+/// last located (the localization after that motion corrected the base, and with it where
+/// the cameras are): with the arm's camera, else the base's, whichever sees it. Returns
+/// whether the belief was updated; a part no camera sees from here keeps the pose it was
+/// located at, which was measured from a localized base too.
+pub fn locate_again(env: &mut Env, cx: &mut StepContext, target: Target) -> bool {
+    let q = env.robot.configuration();
+    let moved = cx.located_from.is_none_or(|b| (0..3).any(|i| (b[i] - q[i]).abs() > 1e-6));
+    if !moved {
+        return false;
+    }
+    let cameras = [env.arm_camera, env.sampler.camera().map(|c| c.index)];
+    for camera in cameras.into_iter().flatten() {
+        if locate_with(env, cx, target, camera).is_ok() {
+            return true;
+        }
+    }
+    false
+}
+
+fn locate_with(env: &mut Env, cx: &mut StepContext, target: Target, camera: usize) -> Outcome {
+    let node = node_of(cx, target)?;
     let part = env.asm.owner(node);
     let camera_from_part = env.robot.detect(part, camera)?;
     let mut values = open_hand_values(env.model);
@@ -129,6 +153,8 @@ pub fn locate_object(env: &mut Env, cx: &mut StepContext, target: Target) -> Out
         None => seen,
     };
     env.belief.set_pose(node, pose);
+    let q = env.robot.configuration();
+    cx.located_from = Some([q[0], q[1], q[2]]);
     Ok(())
 }
 

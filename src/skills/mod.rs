@@ -19,6 +19,7 @@ mod failure;
 mod gripper;
 pub mod hsm;
 mod insert;
+pub mod localize;
 mod locate;
 mod motion;
 mod object;
@@ -299,6 +300,8 @@ pub struct Env<'a> {
     pub planned_s: f64,
     /// How P.T steps choose their pre-touch.
     pub tracking: tracked::Tracking,
+    /// The map the base localizes against, and what it localized.
+    pub localizer: localize::Localizer,
 }
 
 /// The chosen grasp of a step.
@@ -333,6 +336,8 @@ pub struct StepContext {
     pub tool_target: Option<Iso3>,
     /// The tool pose the insert starts from.
     pub pre_insert: Option<Iso3>,
+    /// Where the base was (as localized) when a part was last located.
+    pub located_from: Option<[f64; 3]>,
 }
 
 impl StepContext {
@@ -348,6 +353,7 @@ impl StepContext {
             goal: None,
             tool_target: None,
             pre_insert: None,
+            located_from: None,
         }
     }
 

@@ -6,6 +6,7 @@
 //! line through the IK.
 
 use super::hsm::{Failure, FailureKind, Outcome};
+use super::localize::{LOCALIZE_EVERY_M, localize};
 use super::{Coordination, Env, StepContext, infeasible};
 use crate::geom::Iso3;
 use crate::kinematics::{Budget, IkOptions, Mode};
@@ -29,6 +30,13 @@ pub fn move_joint_goal(env: &mut Env, cx: &mut StepContext) -> Outcome {
 pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
     let start = env.robot.configuration();
     let base_moves = (0..3).any(|i| (goal[i] - start[i]).abs() > SAME_BASE);
+    // A goal within a hair of where the base stands (planned before a localization moved the
+    // belief by that much) is an arm motion from where the base is.
+    let mut goal = goal.to_vec();
+    if !base_moves {
+        goal[..3].copy_from_slice(&start[..3]);
+    }
+    let goal = goal.as_slice();
     let template = open_hand_values(env.model);
     let mut failure = None;
     for (attempt, budget_s) in [(0u64, 1.0), (1, 3.0)] {
@@ -120,9 +128,61 @@ fn arm_group(env: &Env) -> Group {
     Group::of_mode(&env.model.chain, Mode::ArmOnly)
 }
 
+/// Follows `trajectory`, localizing the base after every [`LOCALIZE_EVERY_M`] of its travel
+/// and at its end: the robot follows the motion in pieces, each ending where the base is
+/// found, so that the next piece steers it back onto the planned path (as a base controller
+/// tracking its path in the map frame does). A base that runs into something stops there
+/// with [`FailureKind::Collision`], localized (if it can be) for whatever comes next.
 pub fn follow(env: &mut Env, trajectory: &Trajectory) -> Outcome {
-    Ok(env.robot.follow(trajectory)?)
+    for piece in pieces(trajectory) {
+        let start = piece.sample(0.0).q;
+        let end = piece.sample(piece.duration_s()).q;
+        let base_moves = (0..3).any(|i| (end[i] - start[i]).abs() > 1e-9);
+        if let Err(fault) = env.robot.follow(&piece) {
+            let collided = matches!(fault, crate::backend::Fault::Collision { .. });
+            if collided {
+                // The step fails on the bump either way; a lost base says so in the trace.
+                let _ = localize(env);
+            }
+            return Err(fault.into());
+        }
+        if base_moves {
+            localize(env)?;
+        }
+    }
+    Ok(())
 }
+
+/// The trajectory cut where the base has travelled [`LOCALIZE_EVERY_M`] since the last cut
+/// (turns counted at 1 m), as trajectories sampled every [`PIECE_STEP_S`]; one piece when
+/// the base travels less (or stays).
+fn pieces(trajectory: &Trajectory) -> Vec<Trajectory> {
+    let duration = trajectory.duration_s();
+    let n = (duration / PIECE_STEP_S).ceil().max(1.0) as usize;
+    let dt = duration / n as f64;
+    let mut out = Vec::new();
+    let mut waypoints = vec![trajectory.sample(0.0).q];
+    let mut travelled = 0.0;
+    for k in 1..=n {
+        let q = trajectory.sample(dt * k as f64).q;
+        let last = waypoints.last().expect("a piece has its start");
+        travelled += (q[0] - last[0]).hypot(q[1] - last[1]) + crate::geom::wrap_angle(q[2] - last[2]).abs();
+        waypoints.push(q);
+        if travelled >= LOCALIZE_EVERY_M && k < n {
+            let start = waypoints.last().cloned().expect("just pushed");
+            out.push(Trajectory::sampled(std::mem::replace(&mut waypoints, vec![start]), dt));
+            travelled = 0.0;
+        }
+    }
+    if out.is_empty() {
+        return vec![trajectory.clone()];
+    }
+    out.push(Trajectory::sampled(waypoints, dt));
+    out
+}
+
+/// How finely a trajectory cut into pieces is sampled: the simulated controller's cycle.
+const PIECE_STEP_S: f64 = 0.02;
 
 /// Speed scale of motions in contact or near it (approach, insert, lift).
 pub const SLOW: f64 = 0.5;

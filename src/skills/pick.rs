@@ -5,7 +5,7 @@
 use super::gripper::close_on;
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, approach_config, line, raised, tool_pose};
-use super::{Chosen, Env, LIFT_M, PRE_GRASP_M, StepContext, infeasible};
+use super::{Chosen, Env, LIFT_M, PRE_GRASP_M, StepContext, Target, infeasible};
 use crate::assembly::tasks::parts_below;
 use crate::backend::{Grasped, Grip};
 use crate::geom::Iso3;
@@ -133,7 +133,14 @@ pub fn control_gripper_pre_grasp(env: &mut Env) -> Outcome {
 /// nothing, open it and back off to the pre-grasp pose, so that another try starts clear.
 pub fn grasp_strategy(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let node = cx.picked();
-    let target = cx.tool_target.ok_or_else(|| infeasible("no grasp pose was computed"))?;
+    let mut target = cx.tool_target.ok_or_else(|| infeasible("no grasp pose was computed"))?;
+    super::localize::localized(env)?;
+    if super::locate::locate_again(env, cx, Target::Picked)
+        && let (Some(world_from_node), Some(grasp)) = (env.belief.pose(node), &cx.grasp)
+    {
+        target = world_from_node * grasp.object_from_tcp;
+        cx.tool_target = Some(target);
+    }
     let object = env.belief.object(node).ok_or_else(|| infeasible("the part is not in the scene"))?;
     let allow: Vec<(Entity, Entity)> =
         finger_links(env.model).into_iter().map(|l| (Entity::Link(l), Entity::Object(object))).collect();
