@@ -23,9 +23,10 @@ use std::sync::atomic::AtomicBool;
 pub const DIAMETERS_M: [f64; 3] = [0.02, 0.04, 0.06];
 pub const ROLL_HEIGHT_M: f64 = 0.12;
 
-/// The experiment's program and world: the robot 1.5 m from the table's near edge, one roll.
+/// The experiment's program and world: the robot 1.5 m from the table's near edge, one roll,
+/// in a room (as `programs/roll.world.yaml`) whose walls the base localizes against.
 const PROGRAM: &str = "assembly closed_loop {\n    library \"parts\"\n    world \"closed_loop.world.yaml\"\n    object roll : cylinder\n    P.T roll lift 10cm\n}\n";
-const WORLD: &str = "table: { size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }\nrobot: { at: [-0.9, 0.0], yaw: 0deg }\nobjects:\n  roll: { shape: { cylinder: { radius: 0.02, height: 0.12 } }, at: [0.85, 0.0] }\n";
+const WORLD: &str = "table: { size: [1.2, 0.8, 0.75], at: [1.2, 0.0] }\nrobot: { at: [-0.9, 0.0], yaw: 0deg }\nroom: { corners: [[-2.5, -2.0], [3.5, -2.0], [3.5, 2.0], [-2.5, 2.0]] }\nobjects:\n  roll: { shape: { cylinder: { radius: 0.02, height: 0.12 } }, at: [0.85, 0.0] }\n";
 
 /// Where the rolls are put: x over the table's near strip, y across its middle.
 const NEAR_X_M: (f64, f64) = (0.72, 0.92);

@@ -164,9 +164,13 @@ fn pieces(trajectory: &Trajectory) -> Vec<Trajectory> {
     let mut waypoints = vec![trajectory.sample(0.0).q];
     let mut travelled = 0.0;
     for k in 1..=n {
-        let q = trajectory.sample(dt * k as f64).q;
+        let mut q = trajectory.sample(dt * k as f64).q;
         let last = waypoints.last().expect("a piece has its start");
-        travelled += (q[0] - last[0]).hypot(q[1] - last[1]) + crate::geom::wrap_angle(q[2] - last[2]).abs();
+        // The heading unwrapped against the last sample: the pieces interpolate between
+        // samples, and a turn through +-pi must not become a turn the other way round.
+        let turn = crate::geom::wrap_angle(q[2] - last[2]);
+        q[2] = last[2] + turn;
+        travelled += (q[0] - last[0]).hypot(q[1] - last[1]) + turn.abs();
         waypoints.push(q);
         if travelled >= LOCALIZE_EVERY_M && k < n {
             let start = waypoints.last().cloned().expect("just pushed");
