@@ -147,22 +147,27 @@ fn a_finger_speed_that_is_not_a_number_is_refused() {
 }
 
 #[test]
-fn the_base_driven_into_the_table_is_recorded_with_its_depth() {
+fn the_base_driven_into_the_table_is_stopped_there_and_the_bump_recorded() {
     let (robot, asm) = roll_program(0.04);
     let mut sim = SimRobot::dry(&robot, &asm, &arm_start(&robot)).expect("sim");
     let start = sim.configuration();
     assert!(sim.truth().expect("truth").base_bumps.is_empty());
-    // The base's front (0.3 m ahead of its centre) 5 cm past the table's near edge at x = 0.6,
-    // and back out.
+    // Toward 5 cm past the table's near edge at x = 0.6 (the base's front is 0.3 m ahead of its
+    // centre), 1.25 m in 4 s: the bumpers stop it within a control cycle (20 ms, 6.25 mm of
+    // travel) of being 1 mm in.
     let mut into = start.clone();
     into[0] = 0.35;
-    sim.follow(&Trajectory::sampled(vec![start.clone(), into.clone()], 4.0)).expect("in");
-    sim.follow(&Trajectory::sampled(vec![into, start.clone()], 4.0)).expect("out");
+    let fault = sim.follow(&Trajectory::sampled(vec![start.clone(), into], 4.0)).expect_err("the table stops it");
+    assert!(
+        matches!(&fault, skillasm::backend::Fault::Collision { into, depth_mm, .. }
+        if into == "the table" && *depth_mm > 1.0 && *depth_mm < 7.3),
+        "{fault:?}"
+    );
     let bumps = sim.truth().expect("truth").base_bumps;
     assert_eq!(bumps.len(), 1, "{bumps:?}");
-    assert_eq!(bumps[0].into, "the table");
-    assert!((bumps[0].depth_m - 0.05).abs() < 2e-3, "{:?}", bumps[0]);
-    // Driving clear of it records nothing more.
+    // Backing out from where it stopped records nothing more, nor does driving clear of it.
+    let stopped = sim.configuration();
+    sim.follow(&Trajectory::sampled(vec![stopped, start.clone()], 4.0)).expect("out");
     let mut aside = start.clone();
     aside[1] = -0.3;
     sim.follow(&Trajectory::sampled(vec![start, aside], 2.0)).expect("aside");
