@@ -290,8 +290,9 @@ pub struct RunArgs {
     /// Move the base, then the arm (thesis section 3.9.1), instead of both together.
     #[arg(long)]
     pub sequential: bool,
-    /// Injected faults, e.g. `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`
-    /// (probabilities per grasp and per detection; heading drift in rad per sqrt(m)).
+    /// Injected faults, e.g. `grasp_slip=0.1,detect_fail=0.1,base_drift=0.01,lidar_off`
+    /// (probabilities per grasp and per detection; heading drift in rad per sqrt(m); laser
+    /// scanners switched off, so the base cannot localize).
     #[arg(long, default_value = "")]
     pub faults: String,
     /// Write the trace (JSON lines: every state entered and left, base path, parts).

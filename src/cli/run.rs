@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
     let faults = Faults::parse(&args.faults).map_err(|e| {
         CliError::flag("--faults", format!("`--faults {}`: {e}", args.faults))
-            .help("for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01`")
+            .help("for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01,lidar_off`")
     })?;
     let (program, sources) = load_program(&args.file)?;
     let (trace_path, report_path) = (args.trace.as_deref(), args.report.as_deref());
