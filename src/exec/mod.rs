@@ -280,13 +280,15 @@ fn traced(outcome: &hsm::Outcome) -> trace::Outcome {
 fn emit_base(env: &mut Env, sink: &mut dyn FnMut(&Event)) {
     let samples = env.robot.base_samples();
     let mut next = 0;
-    for l in std::mem::take(&mut env.localizer.log) {
+    let log = std::mem::take(&mut env.localizer.log);
+    let has_truth = !log.is_empty() && env.robot.truth().is_some();
+    for l in log {
         while next < samples.len() && samples[next].0 <= l.t_s + 1e-9 {
             let (t_s, pose) = samples[next];
             sink(&Event::Base { t_s, pose });
             next += 1;
         }
-        let truth = next.checked_sub(1).map(|k| samples[k].1).filter(|_| env.robot.truth().is_some());
+        let truth = next.checked_sub(1).map(|k| samples[k].1).filter(|_| has_truth);
         sink(&Event::Localized {
             t_s: l.t_s,
             odometry: l.odometry,

@@ -499,19 +499,13 @@ impl Room {
     /// The walls as solids: a box per side of the polygon, its inner face on the side, as tall as
     /// the room, long enough to close the corners.
     pub fn wall_solids(&self) -> Vec<(Iso3, Shape)> {
-        let room = self;
-        let n = room.corners.len();
+        let walls = self.walls();
         // The polygon's orientation says which side of each edge is outside.
-        let twice_area: f64 = (0..n)
-            .map(|i| {
-                let (a, b) = (room.corners[i], room.corners[(i + 1) % n]);
-                a[0] * b[1] - b[0] * a[1]
-            })
-            .sum();
+        let twice_area: f64 = walls.iter().map(|(a, b)| a[0] * b[1] - b[0] * a[1]).sum();
         let outward = if twice_area >= 0.0 { 1.0 } else { -1.0 };
-        (0..n)
-            .filter_map(|i| {
-                let (a, b) = (room.corners[i], room.corners[(i + 1) % n]);
+        walls
+            .into_iter()
+            .filter_map(|(a, b)| {
                 let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
                 let length = dx.hypot(dy);
                 if length < 1e-9 {
@@ -521,8 +515,8 @@ impl Room {
                 let (nx, ny) = (outward * dy / length, -outward * dx / length);
                 let h = 0.5 * WALL_THICKNESS_M;
                 // Long enough to close the corners.
-                let half = Vec3::new(0.5 * length + WALL_THICKNESS_M, h, 0.5 * room.height_m);
-                let centre = Vec3::new(0.5 * (a[0] + b[0]) + nx * h, 0.5 * (a[1] + b[1]) + ny * h, 0.5 * room.height_m);
+                let half = Vec3::new(0.5 * length + WALL_THICKNESS_M, h, 0.5 * self.height_m);
+                let centre = Vec3::new(0.5 * (a[0] + b[0]) + nx * h, 0.5 * (a[1] + b[1]) + ny * h, 0.5 * self.height_m);
                 let pose = Iso3::from_parts(centre.into(), Rot3::from_axis_angle(&Vec3::z_axis(), dy.atan2(dx)));
                 Some((pose, Shape::Box { half_extents_m: half }))
             })

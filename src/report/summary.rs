@@ -242,11 +242,7 @@ impl Summary {
         }
         let localized: Vec<&Localization> = all.iter().filter(|l| l.localized).collect();
         if localized.is_empty() && all.iter().all(|l| l.note.as_deref().is_some_and(|n| n.starts_with("no laser"))) {
-            let worst = all
-                .iter()
-                .filter_map(Localization::error)
-                .map(|e| e.0)
-                .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
+            let worst = all.iter().filter_map(Localization::error).map(|e| e.0).reduce(f64::max);
             let worst = worst.map(|w| format!(" (belief up to {:.0} mm from the truth)", w * 1e3)).unwrap_or_default();
             return Some(format!("no laser scanner: the base ran on odometry alone{worst}"));
         }

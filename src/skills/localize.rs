@@ -62,10 +62,12 @@ impl Localizer {
         };
         Localizer { map, options: localize::Options::default(), log: Vec::new(), once: false, count: 0, wall_s: 0.0 }
     }
+}
 
-    /// Whether the robot localizes at all (it has scanners and a world to match them to).
-    pub fn scans(&self) -> bool {
-        self.map.is_some()
+impl Localized {
+    /// A localization that gave no estimate: odometry stood, for the reason `note`.
+    fn without_estimate(t_s: f64, odometry: [f64; 3], note: String) -> Localized {
+        Localized { t_s, odometry, estimate: None, matched: 0, beams: 0, note: Some(note) }
     }
 }
 
@@ -109,26 +111,13 @@ pub fn localize(env: &mut Env) -> Result<(), Failure> {
     let t_s = env.robot.now_s();
     let Some(map) = &env.localizer.map else {
         env.localizer.once = true;
-        env.localizer.log.push(Localized {
-            t_s,
-            odometry,
-            estimate: None,
-            matched: 0,
-            beams: 0,
-            note: Some("no laser scanner: odometry only".into()),
-        });
+        env.localizer.log.push(Localized::without_estimate(t_s, odometry, "no laser scanner: odometry only".into()));
         return Ok(());
     };
     let lost = |env: &mut Env, why: String| {
-        env.localizer.log.push(Localized {
-            t_s,
-            odometry,
-            estimate: None,
-            matched: 0,
-            beams: 0,
-            note: Some(why.clone()),
-        });
-        Failure::new(FailureKind::Lost, format!("the base cannot localize: {why}"))
+        let failure = Failure::new(FailureKind::Lost, format!("the base cannot localize: {why}"));
+        env.localizer.log.push(Localized::without_estimate(t_s, odometry, why));
+        failure
     };
     let readings = match env.robot.scans() {
         Ok(s) => s,
