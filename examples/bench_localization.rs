@@ -25,7 +25,8 @@ use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 
 /// The closed-loop experiment's odometry error.
-const EXPERIMENT: Noise = Noise { base_scale: 0.03, base_heading_per_m: 0.02, detect_m: 0.001, detect_rad: 0.005 };
+const EXPERIMENT: Noise =
+    Noise { base_scale: 0.03, base_heading_per_m: 0.02, detect_m: 0.001, detect_rad: 0.005, survey_m: 0.0 };
 
 struct Outcome {
     success: bool,

@@ -47,6 +47,8 @@ pub struct Trial {
     /// Whether the roll ended on its side (ground truth, for the reasons table).
     pub knocked_over: bool,
     pub duration_s: f64,
+    /// How far each of the run's localizations put the base from the truth, in the plane.
+    pub localization_errors_m: Vec<f64>,
 }
 
 /// Why the experiment cannot run.
@@ -120,6 +122,7 @@ fn run_trial(base: &Program, method: Tracking, diameter_m: f64, index: usize, se
         failure: Some(why),
         knocked_over: false,
         duration_s: 0.0,
+        localization_errors_m: Vec::new(),
     };
     let mut exec = ExecOptions::new(Coordination::Coordinated, seed, "coordinated", "");
     exec.tracking = method;
@@ -128,10 +131,17 @@ fn run_trial(base: &Program, method: Tracking, diameter_m: f64, index: usize, se
         Err(crate::pipeline::RunError::Simulator(why)) => return failed(why.to_string()),
         Err(e) => return failed(e.to_string()),
     };
-    let (report, sim) = match crate::pipeline::run(&program, sim, &exec, &AtomicBool::new(false), &mut |_| {}) {
-        Ok(run) => (run.report, run.robot),
-        Err(e) => return failed(e.to_string()),
-    };
+    let (report, sim, localization_errors_m) =
+        match crate::pipeline::run(&program, sim, &exec, &AtomicBool::new(false), &mut |_| {}) {
+            Ok(run) => {
+                let errors = run.summary().map_or_else(
+                    |_| Vec::new(),
+                    |s| s.localizations.iter().filter(|l| l.localized).filter_map(|l| l.error()).map(|e| e.0).collect(),
+                );
+                (run.report, run.robot, errors)
+            }
+            Err(e) => return failed(e.to_string()),
+        };
     let duration_s = report.total_s;
     let roll = sim.truth().and_then(|t| t.objects.first().copied());
     let upright = roll.map(|(_, pose, _)| (pose.rotation * Vec3::z()).angle(&Vec3::z()) < UPRIGHT_RAD);
@@ -142,7 +152,17 @@ fn run_trial(base: &Program, method: Tracking, diameter_m: f64, index: usize, se
         (None, _) => Some("the run completed but the roll does not stand upright on the table".to_string()),
     };
     let knocked_over = upright == Some(false);
-    Trial { method, diameter_m, index, seed, success: failure.is_none(), failure, knocked_over, duration_s }
+    Trial {
+        method,
+        diameter_m,
+        index,
+        seed,
+        success: failure.is_none(),
+        failure,
+        knocked_over,
+        duration_s,
+        localization_errors_m,
+    }
 }
 
 /// Success rates: (method, diameter, successes, trials), in the order of figure 5.15.

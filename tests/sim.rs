@@ -3,7 +3,7 @@
 //! running into the table, which the simulator records.
 
 use skillasm::assembly::{Assembly, ObjectId};
-use skillasm::backend::sim::SimRobot;
+use skillasm::backend::sim::{Noise, SimOptions, SimRobot};
 use skillasm::backend::{Fault, Grasped, Robot as _, Tactile};
 use skillasm::exec::arm_start;
 use skillasm::geom::shape::Shape;
@@ -172,4 +172,48 @@ fn the_base_driven_into_the_table_is_stopped_there_and_the_bump_recorded() {
     aside[1] = -0.3;
     sim.follow(&Trajectory::sampled(vec![start, aside], 2.0)).expect("aside");
     assert_eq!(sim.truth().expect("truth").base_bumps.len(), 1);
+}
+
+/// The simulated robot with every noise off but the map's error, `survey_m`.
+fn surveyed(robot: &Robot, asm: &Assembly, survey_m: f64, seed: u64) -> SimRobot {
+    let noise = Noise { survey_m, ..Noise::NONE };
+    SimRobot::new(robot, asm, &arm_start(robot), SimOptions { seed, noise, ..SimOptions::default() }).expect("sim")
+}
+
+/// Where the base, driven slowly straight at the table, is stopped by its bumpers (x).
+fn stopped_at_the_table(sim: &mut SimRobot) -> f64 {
+    let start = sim.configuration();
+    let mut into = start.clone();
+    into[0] = 0.35;
+    // 1.25 m in 40 s: 0.6 mm per control cycle.
+    sim.follow(&Trajectory::sampled(vec![start, into], 40.0)).expect_err("the table stops it");
+    sim.configuration()[0]
+}
+
+#[test]
+fn a_map_error_moves_the_true_table_with_what_stands_on_it() {
+    let (robot, asm) = roll_program(0.04);
+    let roll_xy = |sim: &SimRobot| {
+        let (_, pose, _) = sim.truth().expect("truth").objects[0];
+        [pose.translation.vector.x, pose.translation.vector.y]
+    };
+    // No map error: the roll stands where the world file puts it.
+    let mut exact = surveyed(&robot, &asm, 0.0, 5);
+    let at = roll_xy(&exact);
+    assert!((at[0] - ROLL_AT[0]).abs() < 1e-12 && (at[1] - ROLL_AT[1]).abs() < 1e-12, "{at:?}");
+    let exact_stop = stopped_at_the_table(&mut exact);
+    // 2 cm per axis: the roll moved by the table's draw, the same for the same seed and not
+    // for another, and the bumpers meet the table where it really stands: the base stops
+    // short of or past where it stopped by the same distance in x (within a control cycle).
+    let mut off = surveyed(&robot, &asm, 0.02, 5);
+    let moved = roll_xy(&off);
+    let shift = [moved[0] - ROLL_AT[0], moved[1] - ROLL_AT[1]];
+    assert!(shift[0].hypot(shift[1]) > 1e-4 && shift[0].abs().max(shift[1].abs()) < 0.1, "{shift:?}");
+    assert_eq!(roll_xy(&surveyed(&robot, &asm, 0.02, 5)), moved);
+    assert_ne!(roll_xy(&surveyed(&robot, &asm, 0.02, 6)), moved);
+    let off_stop = stopped_at_the_table(&mut off);
+    assert!(
+        (off_stop - exact_stop - shift[0]).abs() < 1e-3,
+        "stopped {off_stop} against {exact_stop}, the table moved {shift:?}"
+    );
 }

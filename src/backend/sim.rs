@@ -34,6 +34,10 @@
 //! - The laser scanners are ray cast at their true poses against the true solids (table,
 //!   obstacles, the room's walls, parts and objects), each range with Gaussian noise; a beam
 //!   that meets nothing within range returns nothing.
+//! - The world file is the robot's map, and the true world may stand off it
+//!   ([`Noise::survey_m`]): the table with everything on it, each obstacle and the room each
+//!   moved by their own draw, as a world measured by hand is. Scans, bumpers and grasps meet
+//!   the true world; the skills know only the file.
 //! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
 //!   view is not detected), `base_drift` (extra heading drift per square root of a metre driven)
 //!   and `lidar_off` (every scan fails).
@@ -144,15 +148,22 @@ pub struct Noise {
     /// Detection error of a part's position (each axis) and orientation.
     pub detect_m: f64,
     pub detect_rad: f64,
+    /// How far the true world stands from where its file says (each axis of the floor plan,
+    /// drawn once per run on a stream of its own): the table with everything on it, every
+    /// obstacle and the room's walls each moved by their own error. The world file is the
+    /// robot's map, so this is the map's error, what keeps a real base's localization a
+    /// centimetre or so off (0 reads the file as the exact truth).
+    pub survey_m: f64,
 }
 
 impl Noise {
-    pub const NONE: Noise = Noise { base_scale: 0.0, base_heading_per_m: 0.0, detect_m: 0.0, detect_rad: 0.0 };
+    pub const NONE: Noise =
+        Noise { base_scale: 0.0, base_heading_per_m: 0.0, detect_m: 0.0, detect_rad: 0.0, survey_m: 0.0 };
 }
 
 impl Default for Noise {
     fn default() -> Self {
-        Noise { base_scale: 0.01, base_heading_per_m: 0.005, detect_m: 0.001, detect_rad: 0.005 }
+        Noise { base_scale: 0.01, base_heading_per_m: 0.005, detect_m: 0.001, detect_rad: 0.005, survey_m: 0.0 }
     }
 }
 
@@ -298,6 +309,8 @@ pub enum SimError {
 
 /// Mixed into the seed of the scanners' noise stream.
 const SCAN_STREAM: u64 = 0x5ca9_1a5e_0000_0016;
+/// Mixed into the seed of the survey error's stream ([`Noise::survey_m`]).
+const SURVEY_STREAM: u64 = 0x5a7e_7e40_0000_0016;
 
 /// The time step trajectories are followed at.
 const STEP_S: f64 = 0.02;
@@ -329,7 +342,7 @@ impl SimRobot {
             shapes.push(ty.shape.clone());
             names.push(part.name.clone());
         }
-        let objects = asm
+        let mut objects: Vec<Object> = asm
             .objects
             .iter()
             .enumerate()
@@ -349,18 +362,42 @@ impl SimRobot {
                 })
             })
             .collect();
-        let obstacles: Vec<(Iso3, Shape)> =
+        let mut obstacles: Vec<(Iso3, Shape)> =
             world.obstacles.iter().map(|o| (o.world_from_obstacle, o.shape.clone())).collect();
-        let walls = world.room.as_ref().map(crate::parts::Room::wall_solids).unwrap_or_default();
+        let mut walls = world.room.as_ref().map(crate::parts::Room::wall_solids).unwrap_or_default();
         let start = [world.robot_start.xy_m[0], world.robot_start.xy_m[1], world.robot_start.yaw_rad];
         let n_arm = model.chain.dof() - 3;
         if arm.len() != n_arm {
             return Err(SimError::ArmJoints { joints: n_arm, given: arm.len() });
         }
         let base = base_shapes(model);
+        let mut table = world.table.clone();
+        // The map's error: the table (and what stands on it), each obstacle and the room
+        // where the file puts them, each moved by its own draw.
+        let mut survey = StdRng::seed_from_u64(options.seed ^ SURVEY_STREAM);
+        let mut survey_shift = || {
+            let sigma = options.noise.survey_m;
+            Iso3::translation(gaussian(&mut survey, sigma), gaussian(&mut survey, sigma), 0.0)
+        };
+        let on_table = survey_shift();
+        table.center_xy_m[0] += on_table.translation.vector.x;
+        table.center_xy_m[1] += on_table.translation.vector.y;
+        for body in &mut bodies {
+            body.world_from_body = on_table * body.world_from_body;
+        }
+        for object in &mut objects {
+            object.world_from_object = on_table * object.world_from_object;
+        }
+        for (pose, _) in &mut obstacles {
+            *pose = survey_shift() * *pose;
+        }
+        let room = survey_shift();
+        for (pose, _) in &mut walls {
+            *pose = room * *pose;
+        }
         let table_solid = (
-            Iso3::translation(world.table.center_xy_m[0], world.table.center_xy_m[1], 0.5 * world.table.size_m.z),
-            Shape::Box { half_extents_m: world.table.size_m * 0.5 },
+            Iso3::translation(table.center_xy_m[0], table.center_xy_m[1], 0.5 * table.size_m.z),
+            Shape::Box { half_extents_m: table.size_m * 0.5 },
         );
         let static_circles = std::iter::once(&table_solid)
             .chain(&obstacles)
@@ -392,7 +429,7 @@ impl SimRobot {
             grip_width_m: None,
             pressure_kpa: [0.0; 2],
             table_solid,
-            table: world.table.clone(),
+            table,
             samples: vec![(0.0, start)],
             base_reach_m: base.iter().map(|(pose, shape)| reach_xy(pose, shape)).fold(0.0, f64::max),
             base_shapes: base,

@@ -314,10 +314,16 @@ pub struct ClosedLoopArgs {
     /// The base's odometry error as SCALE,HEADING: the standard deviation of its
     /// displacement scale error (drawn once per run) and of its heading's random walk, in
     /// rad per sqrt(m). The default, 3% and 0.02 (about 1 degree over the 1.5 m drive to
-    /// the table), is a real omnidirectional base's; `run`'s own default is 0.01,0.005, with
-    /// which the open-loop methods lose far less.
+    /// the table), is a real omnidirectional base's; `run`'s own default is 0.01,0.005. The
+    /// base localizes against its laser scans, so odometry matters only between scans.
     #[arg(long, default_value = "0.03,0.02")]
     pub odometry: String,
+    /// How far the true table, obstacles and walls stand from where the world file (the
+    /// base's map) puts them, in metres (standard deviation per axis, each drawn once per
+    /// trial): what keeps a real base's localization off by about a centimetre. The default,
+    /// 0.01, is a world measured by hand; 0 makes the map exact, as `run` does.
+    #[arg(long, default_value_t = 0.01)]
+    pub survey: f64,
     /// Where to write every trial (CSV: method, diameter, trial, seed, success, whether the roll
     /// was knocked over, seconds, why it failed).
     #[arg(long, default_value = "closed_loop.csv")]

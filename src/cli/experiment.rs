@@ -11,7 +11,7 @@ use skillasm::skills::tracked::Tracking;
 use std::process::ExitCode;
 
 pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
-    let ClosedLoopArgs { trials, seed, odometry, csv, svg } = args;
+    let ClosedLoopArgs { trials, seed, odometry, survey, csv, svg } = args;
     if *trials == 0 {
         return Err(CliError::flag("--trials", "`--trials` must be at least 1").help("the thesis ran 100 per cell"));
     }
@@ -31,19 +31,27 @@ pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
         )
         .help("the default is 0.03,0.02; `run` uses 0.01,0.005"));
     };
+    if !survey.is_finite() || *survey < 0.0 {
+        return Err(CliError::flag("--survey", format!("`--survey {survey}` must be a length in metres, 0 or more"))
+            .help("the default is 0.01 (a world measured by hand); 0 makes the map exact"));
+    }
     let total = 3 * experiment::DIAMETERS_M.len() * trials;
     let bar = progress(Some(total as u64), "closed loop [{bar:30}] {pos}/{len} trials, {elapsed} (eta {eta})");
     let started = std::time::Instant::now();
-    let noise = Noise { base_scale, base_heading_per_m, ..Default::default() };
+    let noise = Noise { base_scale, base_heading_per_m, survey_m: *survey, ..Default::default() };
     let result = experiment::closed_loop(&model, *trials, *seed, noise, &|| bar.inc(1));
     bar.finish_and_clear();
     let results = result.map_err(|e| CliError::input(e.to_string()))?;
     let rates = experiment::rates(&results);
     println!(
-        "closed-loop grasping, {trials} trials per cell, seed {seed}, odometry error {:.0}% and {base_heading_per_m} rad/sqrt(m) ({:.0} s)",
+        "closed-loop grasping, {trials} trials per cell, seed {seed}, odometry error {:.0}% and {base_heading_per_m} rad/sqrt(m), map error {:.0} mm ({:.0} s)",
         base_scale * 100.0,
+        survey * 1e3,
         started.elapsed().as_secs_f64()
     );
+    if let Some(line) = localization_line(&results) {
+        println!("{line}");
+    }
     print!("{:<34}", "method");
     for d in experiment::DIAMETERS_M {
         print!("{:>15}", format!("{:.0} cm", d * 100.0));
@@ -63,6 +71,24 @@ pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
     }
     println!("trials: {}\nchart: {}", csv.display(), svg.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// The base's localization error over every trial's localizations: median, 99th percentile
+/// and worst, in the plane.
+fn localization_line(results: &[Trial]) -> Option<String> {
+    let mut errors: Vec<f64> = results.iter().flat_map(|t| t.localization_errors_m.iter().copied()).collect();
+    if errors.is_empty() {
+        return None;
+    }
+    errors.sort_by(f64::total_cmp);
+    let at = |q: f64| errors[((errors.len() - 1) as f64 * q).round() as usize] * 1e3;
+    Some(format!(
+        "the base localized {} times, {:.1} mm from the truth (median), {:.1} mm (99th percentile), {:.1} mm at worst",
+        errors.len(),
+        at(0.5),
+        at(0.99),
+        at(1.0)
+    ))
 }
 
 /// The six commonest reasons trials failed, their numbers masked so that one reason counts
