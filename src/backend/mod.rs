@@ -8,6 +8,7 @@
 //! simulated. Ground truth ([`Robot::truth`]) is for traces and tests, never for decisions.
 
 mod fingers;
+pub mod physics;
 pub mod sim;
 
 use crate::assembly::{ObjectId, PartId};

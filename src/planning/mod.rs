@@ -10,7 +10,7 @@ pub mod cartesian;
 mod rays;
 pub mod rrt;
 pub mod scene;
-mod shapes;
+pub(crate) mod shapes;
 pub mod space;
 pub mod time;
 
