@@ -364,6 +364,12 @@ fn run_completes_the_radio_and_writes_its_trace_and_report_where_asked() {
     assert!(lines.lines().last().is_some_and(|l| l.contains("\"kind\":\"end\"") && l.contains("succeeded")));
     let html = std::fs::read_to_string(&report).expect("the report is written");
     assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"), "a page with drawings");
+    // How far the simulation ran ahead of real time, on standard error (it differs from run to
+    // run): the simulated total as stdout gives it, and a factor.
+    let stderr = text(&out.stderr);
+    let total = stdout.lines().find_map(|l| l.trim().strip_prefix("total time ")).and_then(|t| t.split(' ').next());
+    let total = total.expect("a total time");
+    assert!(stderr.contains(&format!("simulated {total} s in ")) && stderr.contains("x real time"), "{stderr}");
     // The same seed gives the same run.
     let again = skillasm(&["run", "programs/radio.asm", "--seed", "1"]);
     assert_eq!(

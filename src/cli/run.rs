@@ -42,6 +42,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
     let bar = progress(None, "{spinner} {msg}");
     let steps = program.asm.steps.len();
     let mut write_failed = None;
+    let started = std::time::Instant::now();
     let result = pipeline::run(&program, sim, &options, &interrupt, &mut |event| {
         if let Event::Enter { t_s, path } = event {
             bar.set_message(format!("{}  ({t_s:.1} s)", state_line(path, steps)));
@@ -60,12 +61,19 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
         write_failed.get_or_insert(e);
     }
     let run = result.map_err(run_error)?;
+    let wall_s = started.elapsed().as_secs_f64();
     // Computed once, for the text and the page.
     let summary = run.summary();
     match &summary {
         Ok(summary) => print!("{}", summary.render_text()),
         Err(e) => println!("(no summary: {e}); total {:.1} s", run.report.total_s),
     }
+    // On standard error: the wall time differs from run to run, the rest of the output not.
+    eprintln!(
+        "simulated {:.1} s in {wall_s:.1} s of wall time: {:.0}x real time",
+        run.report.total_s,
+        run.report.total_s / wall_s.max(1e-9)
+    );
     if let Some(e) = write_failed {
         return Err(CliError::failed(format!("cannot write the trace: {}", diag::io_reason(&e))));
     }
