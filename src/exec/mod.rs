@@ -297,6 +297,7 @@ fn emit_base(env: &mut Env, sink: &mut dyn FnMut(&Event)) {
             matched: l.matched,
             beams: l.beams,
             note: l.note,
+            odometry_only: l.odometry_only,
         });
     }
     for &(t_s, pose) in &samples[next..] {

@@ -54,6 +54,8 @@ pub struct Localization {
     pub localized: bool,
     pub truth: Option<[f64; 3]>,
     pub note: Option<String>,
+    /// The robot has no laser scanner: the base runs on odometry alone.
+    pub odometry_only: bool,
 }
 
 impl Localization {
@@ -241,7 +243,7 @@ impl Summary {
             return None;
         }
         let localized: Vec<&Localization> = all.iter().filter(|l| l.localized).collect();
-        if localized.is_empty() && all.iter().all(|l| l.note.as_deref().is_some_and(|n| n.starts_with("no laser"))) {
+        if all.iter().all(|l| l.odometry_only) {
             let worst = all.iter().filter_map(Localization::error).map(|e| e.0).reduce(f64::max);
             let worst = worst.map(|w| format!(" (belief up to {:.0} mm from the truth)", w * 1e3)).unwrap_or_default();
             return Some(format!("no laser scanner: the base ran on odometry alone{worst}"));
@@ -531,7 +533,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
                 }
                 s.bumps.push(Bump { began_s: *began_s, into: into.clone(), depth_m: *depth_m });
             }
-            Event::Localized { odometry, estimate, truth, note, .. } => {
+            Event::Localized { odometry, estimate, truth, note, odometry_only, .. } => {
                 let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
                 if !finite(odometry) || !estimate.iter().chain(truth).all(finite) {
                     return Err(SummaryError::NonFiniteBase { event: n });
@@ -542,6 +544,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
                     localized: estimate.is_some(),
                     truth: *truth,
                     note: note.clone(),
+                    odometry_only: *odometry_only,
                 });
             }
             Event::End { outcome, interrupted, moving_s, .. } => {
@@ -838,6 +841,7 @@ pub(crate) mod tests {
             matched: 900,
             beams: 1000,
             note: (!estimate).then(|| "the scanners are switched off".to_string()),
+            odometry_only: false,
         };
         events.extend([
             located(10.0, 1.0, true),
@@ -862,6 +866,7 @@ pub(crate) mod tests {
             matched: 0,
             beams: 0,
             note: Some("no laser scanner: odometry only".into()),
+            odometry_only: true,
         });
         blind.push(end);
         let text = Summary::from_events(&blind).expect("summary").render_text();

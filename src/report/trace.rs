@@ -53,6 +53,9 @@ pub enum Event {
         beams: usize,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         note: Option<String>,
+        /// The robot has no laser scanner: odometry stood (absent when false).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        odometry_only: bool,
     },
     /// The last line. `moving_s`: the seconds spent following trajectories (absent in traces
     /// of older versions).

@@ -35,6 +35,8 @@ pub struct Localized {
     pub beams: usize,
     /// Why the estimate is partial or missing: a degenerate view, a failure, no scanner.
     pub note: Option<String>,
+    /// The robot has no laser scanner: odometry stood, as it always will.
+    pub odometry_only: bool,
 }
 
 /// The map the base localizes against, and how long localizing took (wall clock; never in
@@ -67,7 +69,7 @@ impl Localizer {
 impl Localized {
     /// A localization that gave no estimate: odometry stood, for the reason `note`.
     fn without_estimate(t_s: f64, odometry: [f64; 3], note: String) -> Localized {
-        Localized { t_s, odometry, estimate: None, matched: 0, beams: 0, note: Some(note) }
+        Localized { t_s, odometry, estimate: None, matched: 0, beams: 0, note: Some(note), odometry_only: false }
     }
 }
 
@@ -111,7 +113,8 @@ pub fn localize(env: &mut Env) -> Result<(), Failure> {
     let t_s = env.robot.now_s();
     let Some(map) = &env.localizer.map else {
         env.localizer.once = true;
-        env.localizer.log.push(Localized::without_estimate(t_s, odometry, "no laser scanner: odometry only".into()));
+        let record = Localized::without_estimate(t_s, odometry, "no laser scanner: odometry only".into());
+        env.localizer.log.push(Localized { odometry_only: true, ..record });
         return Ok(());
     };
     let lost = |env: &mut Env, why: String| {
@@ -142,6 +145,7 @@ pub fn localize(env: &mut Env) -> Result<(), Failure> {
         matched: estimate.matched,
         beams: estimate.beams,
         note,
+        odometry_only: false,
     });
     env.belief.fit_base_clearance(env.model, &env.robot.configuration());
     Ok(())
