@@ -2,9 +2,9 @@
 //! control cycles, what the pads read, and the pushes that knock a roll over; and the base
 //! running into the table, which the simulator records.
 
-use skillasm::assembly::{Assembly, ObjectId};
+use skillasm::assembly::Assembly;
 use skillasm::backend::sim::{Noise, SimOptions, SimRobot};
-use skillasm::backend::{Fault, Grasped, Robot as _, Tactile};
+use skillasm::backend::{Fault, Grip, Robot as _, Tactile};
 use skillasm::exec::arm_start;
 use skillasm::geom::shape::Shape;
 use skillasm::geom::{Iso3, Rot3, Vec3};
@@ -88,10 +88,10 @@ fn a_centred_roll_is_squeezed_held_and_let_go() {
     for p in last.pressure_kpa {
         assert!((p - 30.0).abs() < 0.5, "{last:?}");
     }
-    assert_eq!(last.holding, Some(Grasped::Object(ObjectId(0))));
     // Until both pads touch they read next to nothing (centred to the IK's precision, one
     // may touch a hair before the other); squeezing, the pressure only grows.
-    let touched = felt.iter().position(|t| t.holding.is_some()).expect("held at some cycle");
+    let touched =
+        felt.iter().position(|t| t.pressure_kpa.iter().all(|p| *p >= 1.0)).expect("both pressed at some cycle");
     assert!(felt[..touched].iter().all(|t| t.pressure_kpa.iter().all(|p| *p < 1.0)));
     assert!(felt[touched..].windows(2).all(|w| w[1].pressure_kpa[0] >= w[0].pressure_kpa[0]));
     let (tilt, off, held) = roll_state(&sim);
@@ -99,7 +99,6 @@ fn a_centred_roll_is_squeezed_held_and_let_go() {
     // Opening past the roll lets it go, standing where it stood.
     let q = sim.configuration();
     let opened = sim.squeeze(&Trajectory::sampled(vec![q.clone(), q], 0.2), 0.1).expect("opening");
-    assert_eq!(opened.holding, None);
     assert_eq!(opened.pressure_kpa, [0.0; 2]);
     let (tilt, off, held) = roll_state(&sim);
     assert!(!held && tilt < 1e-9 && off < 1e-6, "{tilt} {off} {held}");
@@ -112,15 +111,17 @@ fn closing_off_centre_pushes_the_roll_and_knocks_a_small_one_over() {
     let (robot, asm) = roll_program(0.06);
     let mut sim = at_the_roll(&robot, &asm, 0.02);
     let felt = close(&mut sim);
-    let pushing: Vec<&Tactile> =
-        felt.iter().filter(|t| t.holding.is_none() && t.pressure_kpa.iter().any(|p| *p > 0.0)).collect();
+    let pushing: Vec<&Tactile> = felt
+        .iter()
+        .filter(|t| t.pressure_kpa.iter().any(|p| *p < 1.0) && t.pressure_kpa.iter().any(|p| *p > 0.0))
+        .collect();
     assert!(!pushing.is_empty(), "the near finger pushes before the far one touches");
     for t in &pushing {
         // One pad pushes a light roll and reads next to nothing; the other touches nothing.
         let [a, b] = t.pressure_kpa;
         assert!(a.min(b) == 0.0 && a.max(b) > 0.0 && a.max(b) < 1.0, "{t:?}");
     }
-    assert_eq!(felt.last().and_then(|t| t.holding), Some(Grasped::Object(ObjectId(0))));
+    assert!(felt.last().is_some_and(|t| t.pressure_kpa.iter().all(|p| *p > 5.0)), "squeezed at the end");
     let (tilt, off, held) = roll_state(&sim);
     assert!(held && tilt < 1e-9, "{tilt} {held}");
     assert!((off - 0.02).abs() < 1e-3, "the roll is pushed onto the tool's centre line: {off}");
@@ -129,7 +130,7 @@ fn closing_off_centre_pushes_the_roll_and_knocks_a_small_one_over() {
     let mut sim = at_the_roll(&robot, &asm, 0.02);
     let felt = close(&mut sim);
     let last = felt.last().expect("cycles");
-    assert_eq!(last.holding, None);
+    assert_eq!(last.pressure_kpa, [0.0; 2]);
     assert!(last.width_m < 1e-6, "nothing left between the fingers: {last:?}");
     let (tilt, _, held) = roll_state(&sim);
     assert!(!held && (tilt - std::f64::consts::FRAC_PI_2).abs() < 1e-6, "the roll lies on its side: {tilt}");
@@ -216,4 +217,22 @@ fn a_map_error_moves_the_true_table_with_what_stands_on_it() {
         (off_stop - exact_stop - shift[0]).abs() < 1e-3,
         "stopped {off_stop} against {exact_stop}, the table moved {shift:?}"
     );
+}
+
+#[test]
+fn closing_on_nothing_is_a_reading_not_a_fault() {
+    // The gripper says how far apart its fingers stand and what its pads feel, never what it
+    // holds: far from the roll, closing reads 0 mm and nothing; the truth says why.
+    let (robot, asm) = roll_program(0.04);
+    let mut sim = SimRobot::dry(&robot, &asm, &arm_start(&robot)).expect("sim");
+    let opened = sim.grip(Grip::Open).expect("opens");
+    assert!(opened.width_m > 0.05 && opened.pressure_kpa == [0.0; 2], "{opened:?}");
+    let closed = sim.grip(Grip::Close).expect("closing on nothing is no fault");
+    assert_eq!(closed, Tactile { width_m: 0.0, pressure_kpa: [0.0; 2] });
+    assert_eq!(sim.truth().expect("truth").last_miss.as_deref(), Some("nothing was between the fingers"));
+    // Squeezing the roll reads both pads pressed, the fingers stopped on it.
+    let mut sim = at_the_roll(&robot, &asm, 0.0);
+    let held = sim.grip(Grip::Close).expect("closes");
+    assert!((held.width_m - 0.04).abs() < 1e-3 && held.pressure_kpa.iter().all(|p| *p > 5.0), "{held:?}");
+    assert_eq!(sim.truth().expect("truth").last_miss, None);
 }

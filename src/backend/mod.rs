@@ -23,16 +23,9 @@ pub enum Fault {
     /// backed off to where the insert began.
     #[error("the insert jammed: the part was {lateral_mm:.1} mm and {angle_deg:.1} deg off the hole")]
     Jammed { lateral_mm: f64, angle_deg: f64 },
-    /// Nothing was between the fingers when they closed, or the part slipped out.
-    #[error("the gripper closed on nothing{}", if *.slipped { " (the part slipped)" } else { "" })]
-    Empty { slipped: bool },
     /// The camera saw no such part or object.
     #[error("the camera did not detect `{part}`{}", if *.in_view { "" } else { " (not in its view)" })]
     NotDetected { part: String, in_view: bool },
-    /// The fingers closed on an object but do not hold it: a finger hit it on the way in,
-    /// or the contacts are not in force closure.
-    #[error("the grasp failed: {why}")]
-    NoHold { why: String },
     /// The robot has no camera of that index.
     #[error("the robot has no camera {0}")]
     NoCamera(usize),
@@ -69,15 +62,16 @@ pub enum Grip {
     Close,
 }
 
-/// What the fingers feel at the end of a [`Robot::squeeze`] cycle.
+/// What the gripper measures after a command or a [`Robot::squeeze`] cycle: how far apart
+/// its fingers stand and what their pads feel. Not what they hold: a real gripper knows no
+/// more, and the skills infer a hold from these (the fingers stopped short of closing, both
+/// pads pressed).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tactile {
     /// How far apart the fingers stand.
     pub width_m: f64,
     /// Contact pressure on each finger's pad (finger 0 at the tool's +y).
     pub pressure_kpa: [f64; 2],
-    /// What the fingers hold, once both squeeze it in force closure.
-    pub holding: Option<Grasped>,
 }
 
 /// What an insert must achieve: the held part (`held`, its frame) mated to `base` at
@@ -89,14 +83,6 @@ pub struct Mate {
     pub base: PartId,
     pub base_from_held: Iso3,
     pub axis_in_base: crate::geom::Dir3,
-}
-
-/// What the robot reports holding after closing the gripper: a part, or an object nobody
-/// described.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Grasped {
-    Part(PartId),
-    Object(ObjectId),
 }
 
 /// Ground truth of a simulated robot: the true base pose and every part's true pose.
@@ -113,6 +99,9 @@ pub struct Truth {
     /// itself clear: its belief drifted from the truth), the deepest point of each; each also
     /// stopped the motion with [`Fault::Collision`].
     pub base_bumps: Vec<Bump>,
+    /// Why the last closing of the gripper held nothing, as the simulator knows it (a finger
+    /// hit the object on its way in, say): for reports and tests, never for the skills.
+    pub last_miss: Option<String>,
 }
 
 /// The true base inside the table or an obstacle, once: when it began and how deep it went.
@@ -149,8 +138,9 @@ pub trait Robot {
     /// something). Returns what the tactile sensors read at the end.
     fn squeeze(&mut self, motion: &Trajectory, width_rate_m_s: f64) -> Result<Tactile, Fault>;
 
-    /// Opens or closes the gripper. Closing reports the part now held.
-    fn grip(&mut self, command: Grip) -> Result<Option<Grasped>, Fault>;
+    /// Opens or closes the gripper; returns what it measures then. Closing on nothing is no
+    /// fault: the fingers close all the way and the pads feel nothing.
+    fn grip(&mut self, command: Grip) -> Result<Tactile, Fault>;
 
     /// A part's pose in the frame of camera `camera` (by index in the robot model), as the
     /// camera measures it.

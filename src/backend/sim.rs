@@ -45,7 +45,7 @@
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
 use super::fingers::{self, MAX_SQUEEZE_M, PUSH_KPA, SQUEEZE_KPA_PER_M};
-use super::{Bump, Fault, Grasped, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
+use super::{Bump, Fault, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
 use crate::assembly::{Assembly, ObjectId, PartId};
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3, wrap_angle};
@@ -290,6 +290,8 @@ pub struct SimRobot {
     bumps: Vec<Bump>,
     /// Whether the base is inside something now (the last bump goes on).
     bumping: bool,
+    /// Why the last closing held nothing (ground truth, for reports).
+    last_miss: Option<String>,
 }
 
 /// Why a simulated robot cannot be set up for a program.
@@ -436,6 +438,7 @@ impl SimRobot {
             static_circles,
             bumps: Vec::new(),
             bumping: false,
+            last_miss: None,
         })
     }
 
@@ -834,7 +837,7 @@ impl SimRobot {
     /// shape decides whether it is held; held, it shifts so that the contacts sit on the tool's
     /// closing axis, centred (a light roll pushed too far on the way falls over). Returns the
     /// object and how far apart the fingers stand on it.
-    fn close_on_object(&mut self) -> Result<Option<(usize, f64)>, Fault> {
+    fn close_on_object(&mut self) -> Closed {
         let world_from_tcp = self.world_from_tcp();
         let reach = self.opening_m + Fingers::default().approach_m;
         for o in 0..self.objects.len() {
@@ -858,38 +861,59 @@ impl SimRobot {
                         // Off-centre towards +y, the +y finger touches first and pushes to -y.
                         let away = world_from_tcp.rotation * Vec3::y() * -offset.y.signum();
                         self.tip(o, &away);
-                        return Err(Fault::NoHold {
-                            why: format!(
-                                "closing, a finger pushed `{}` over before the other touched it",
-                                self.objects[o].name
-                            ),
-                        });
+                        return Closed::Missed(format!(
+                            "closing, a finger pushed `{}` over before the other touched it",
+                            self.objects[o].name
+                        ));
                     }
                     // Closing pulls the contacts' midpoint onto the tool's centre along y.
                     let shift = world_from_tcp.rotation * Vec3::new(0.0, -offset.y, 0.0);
                     self.objects[o].world_from_object =
                         Iso3::translation(shift.x, shift.y, shift.z) * self.objects[o].world_from_object;
                     let y = world_from_tcp.rotation * Vec3::y();
-                    return Ok(Some((o, (a - b).dot(&y).abs())));
+                    return Closed::Held(o, (a - b).dot(&y).abs());
                 }
                 Verdict::Failure(oracle::Failure::ClosedOnNothing { .. }) => continue,
                 Verdict::Failure(oracle::Failure::ApproachCollision { finger }) => {
-                    return Err(Fault::NoHold {
-                        why: format!("finger {} hit `{}` on its way in", finger + 1, object.name),
-                    });
+                    return Closed::Missed(format!("finger {} hit `{}` on its way in", finger + 1, object.name));
                 }
                 Verdict::Failure(oracle::Failure::NoForceClosure { past_cone_deg }) => {
-                    return Err(Fault::NoHold {
-                        why: format!(
-                            "the contacts on `{}` are not in force closure (the contact line leaves a friction cone by {past_cone_deg:.0} deg)",
-                            object.name
-                        ),
-                    });
+                    return Closed::Missed(format!(
+                        "the contacts on `{}` are not in force closure (the contact line leaves a friction cone by {past_cone_deg:.0} deg)",
+                        object.name
+                    ));
                 }
             }
         }
-        Ok(None)
+        Closed::Nothing
     }
+
+    /// The fingers closed all the way on nothing: what the gripper then measures; `why` is
+    /// kept as the truth of the miss.
+    fn closed_empty(&mut self, why: String) -> Tactile {
+        self.opening_m = 0.0;
+        self.pressure_kpa = [0.0; 2];
+        self.last_miss = Some(why);
+        Tactile { width_m: 0.0, pressure_kpa: self.pressure_kpa }
+    }
+
+    /// The fingers closed on what they now hold, `width_m` apart, squeezing it to their stall.
+    fn closed_on(&mut self, width_m: f64) -> Tactile {
+        self.opening_m = width_m;
+        self.grip_width_m = Some(width_m);
+        self.pressure_kpa = [SQUEEZE_KPA_PER_M * MAX_SQUEEZE_M; 2];
+        self.last_miss = None;
+        Tactile { width_m, pressure_kpa: self.pressure_kpa }
+    }
+}
+
+/// What closing the fingers met among the objects.
+enum Closed {
+    /// This object, the contacts this far apart.
+    Held(usize, f64),
+    /// One of them, without holding it: why.
+    Missed(String),
+    Nothing,
 }
 
 impl RobotTrait for SimRobot {
@@ -966,15 +990,10 @@ impl RobotTrait for SimRobot {
             return Err(Fault::BadCommand(format!("a finger speed of {width_rate_m_s} m/s")));
         }
         self.run(motion, motion.duration_s(), width_rate_m_s)?;
-        let holding = self.held.map(|(h, _)| match h {
-            Holding::Object(o) => Grasped::Object(self.objects[o].id),
-            // A body held since `Grip::Close` (squeezing never takes one): its first part.
-            Holding::Body(b) => Grasped::Part(self.bodies[b].parts[0].0),
-        });
-        Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa, holding })
+        Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa })
     }
 
-    fn grip(&mut self, command: Grip) -> Result<Option<Grasped>, Fault> {
+    fn grip(&mut self, command: Grip) -> Result<Tactile, Fault> {
         self.clock_s += self.options.grip_s;
         self.pressure_kpa = [0.0; 2];
         match command {
@@ -989,27 +1008,29 @@ impl RobotTrait for SimRobot {
                     self.settle(holding);
                 }
                 self.push_light_objects();
-                Ok(None)
+                Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa })
             }
             Grip::Close => {
                 let opening = self.opening_m;
                 let candidate = (0..self.shapes.len() as u32)
                     .map(PartId)
                     .find_map(|p| self.between_fingers(p, opening).map(|y| (p, y)));
+                let slipped = |sim: &mut SimRobot| sim.rng.random::<f64>() < sim.options.faults.grasp_slip;
                 let Some((part, (ylo, yhi))) = candidate else {
-                    let Some((o, width_m)) = self.close_on_object()? else {
-                        return Err(Fault::Empty { slipped: false });
-                    };
-                    if self.rng.random::<f64>() < self.options.faults.grasp_slip {
-                        return Err(Fault::Empty { slipped: true });
-                    }
-                    let tcp_from_object = self.world_from_tcp().inverse() * self.objects[o].world_from_object;
-                    self.held = Some((Holding::Object(o), tcp_from_object));
-                    self.grip_width_m = Some(width_m);
-                    return Ok(Some(Grasped::Object(self.objects[o].id)));
+                    return Ok(match self.close_on_object() {
+                        Closed::Held(..) if slipped(self) => self.closed_empty("the object slipped out".into()),
+                        Closed::Held(o, width_m) => {
+                            let tcp_from_object = self.world_from_tcp().inverse() * self.objects[o].world_from_object;
+                            self.held = Some((Holding::Object(o), tcp_from_object));
+                            self.closed_on(width_m)
+                        }
+                        Closed::Missed(why) => self.closed_empty(why),
+                        Closed::Nothing => self.closed_empty("nothing was between the fingers".into()),
+                    });
                 };
-                if self.rng.random::<f64>() < self.options.faults.grasp_slip {
-                    return Err(Fault::Empty { slipped: true });
+                if slipped(self) {
+                    let name = self.names.get(part.0 as usize).cloned().unwrap_or_default();
+                    return Ok(self.closed_empty(format!("`{name}` slipped out")));
                 }
                 let b = self.body_of(part).expect("every part is in a body");
                 // Closing centres the part between the fingers.
@@ -1018,8 +1039,7 @@ impl RobotTrait for SimRobot {
                 self.bodies[b].world_from_body =
                     Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
                 self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
-                self.grip_width_m = Some(yhi - ylo);
-                Ok(Some(Grasped::Part(part)))
+                Ok(self.closed_on(yhi - ylo))
             }
         }
     }
@@ -1153,7 +1173,14 @@ impl RobotTrait for SimRobot {
             .enumerate()
             .map(|(i, o)| (o.id, o.world_from_object, held == Some(Holding::Object(i))))
             .collect();
-        Some(Truth { base: self.true_base, parts, bodies, objects, base_bumps: self.bumps.clone() })
+        Some(Truth {
+            base: self.true_base,
+            parts,
+            bodies,
+            objects,
+            base_bumps: self.bumps.clone(),
+            last_miss: self.last_miss.clone(),
+        })
     }
 }
 

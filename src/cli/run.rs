@@ -78,15 +78,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
         return Err(CliError::failed(format!("cannot write the trace: {}", diag::io_reason(&e))));
     }
     if let Some(path) = report_path {
-        match &summary {
-            Ok(summary) => {
-                std::fs::write(path, run.html(summary)).map_err(|e| {
-                    CliError::failed(format!("cannot write the report `{}`: {}", path.display(), diag::io_reason(&e)))
-                })?;
-                println!("report: {}", path.display());
-            }
-            Err(e) => eprintln!("error: no report: {e}"),
-        }
+        write_report(&run, &summary, path)?;
     }
     if let Some(path) = trace_path {
         println!("trace: {}", path.display());
@@ -99,6 +91,24 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
         None => Ok(ExitCode::SUCCESS),
         Some(f) => Err(CliError::failed(format!("the run failed at {f}"))),
     }
+}
+
+/// Writes the one-page HTML report of `run` to `path` (or says why there is none).
+fn write_report(
+    run: &pipeline::Run,
+    summary: &Result<skillasm::report::Summary, skillasm::report::SummaryError>,
+    path: &std::path::Path,
+) -> Result<(), CliError> {
+    match summary {
+        Ok(summary) => {
+            std::fs::write(path, run.html(summary)).map_err(|e| {
+                CliError::failed(format!("cannot write the report `{}`: {}", path.display(), diag::io_reason(&e)))
+            })?;
+            println!("report: {}", path.display());
+        }
+        Err(e) => eprintln!("error: no report: {e}"),
+    }
+    Ok(())
 }
 
 /// The progress line of a state entered: `step 3/9 P.I ... > PickObjectA > GraspObject`.

@@ -19,12 +19,11 @@ pub(super) fn infeasible(reason: impl Into<String>) -> Failure {
 }
 
 /// A backend fault fails the skill that met it, with the kind its recoveries expect: a jam
-/// locates the base part again, an empty or slipping grasp locates the part again.
+/// locates the base part again.
 impl From<Fault> for Failure {
     fn from(f: Fault) -> Failure {
         let kind = match f {
             Fault::Jammed { .. } => FailureKind::Jammed,
-            Fault::Empty { .. } | Fault::NoHold { .. } => FailureKind::Slipped,
             Fault::NotDetected { .. } => FailureKind::NotDetected,
             Fault::Collision { .. } => FailureKind::Collision,
             Fault::NoScan { .. } => FailureKind::Lost,
@@ -93,7 +92,6 @@ mod tests {
             (jam.kind, jam.reason.as_str()),
             (FailureKind::Jammed, "the insert jammed: the part was 1.0 mm and 2.0 deg off the hole")
         );
-        assert_eq!(Failure::from(Fault::Empty { slipped: true }).kind, FailureKind::Slipped);
         let lost = Failure::from(TrackerError::NoSegment);
         assert_eq!(lost.kind, FailureKind::NotDetected);
         assert!(lost.reason.starts_with("the tracker: "));

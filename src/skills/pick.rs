@@ -2,12 +2,12 @@
 //! Compute pick condition, Control gripper pre-grasp, Grasp strategy, Lift object. (Locate
 //! object and Move joint goal are in `locate` and `motion`.)
 
+use super::gripper::Meant;
 use super::gripper::close_on;
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, approach_config, line, raised, tool_pose};
 use super::{Chosen, Env, LIFT_M, PRE_GRASP_M, StepContext, Target, infeasible};
-use crate::assembly::tasks::parts_below;
-use crate::backend::{Grasped, Grip};
+use crate::backend::Grip;
 use crate::geom::Iso3;
 use crate::placement::finger_links;
 use crate::placement::select::{Verdict, select};
@@ -147,8 +147,14 @@ pub fn grasp_strategy(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let pre_grasp = tool_pose(env);
     let approach = line(env, &target, &allow)?;
     motion::follow(env, &approach)?;
-    let parts = parts_below(env.asm, node);
-    let Err(why) = close_on(env, |held| matches!(held, Grasped::Part(part) if parts.contains(&part))) else {
+    // The fingers stand on the picked part as wide as its grasp says (5 mm or a tenth either
+    // way: a grasp's width is the part's own, and detections are millimetres off).
+    let owner = env.asm.owner(node);
+    let index = cx.grasp.as_ref().map(|g| g.index).ok_or_else(|| infeasible("no grasp was chosen"))?;
+    let width_m = env.asm.part_type(owner).and_then(|ty| ty.grasps.get(index)).map_or(0.0, |g| g.width_m);
+    let name = env.asm.part(owner).name.clone();
+    let meant = Meant { name: &name, width_m: Some(width_m), tolerance_m: (0.1 * width_m).max(0.005) };
+    let Err(why) = close_on(env, meant) else {
         return Ok(());
     };
     env.robot.grip(Grip::Open)?;

@@ -24,12 +24,13 @@
 //! hand camera's view, a scan with no segment, an EKF whose covariance stops being positive
 //! definite, a pre-touch the arm cannot follow.
 
+use super::gripper::PRESSURE_THRESHOLD_KPA;
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, raised, tool_pose};
 use super::object::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
-use crate::backend::{Grasped, Grip};
+use crate::backend::Grip;
 use crate::bayes;
 use crate::control::dmp::{CartesianDmp, CoupledDmp, DmpConfig, STEP_S, approach_reference};
 use crate::control::redundancy::{
@@ -163,8 +164,6 @@ const FINGER_SPEED_M_S: f64 = 0.1;
 /// The Coulomb friction P.T assumes between a roll and the table: pushed from higher than
 /// r / mu, a roll tilts rather than slides.
 const TABLE_FRICTION: f64 = 0.5;
-/// A closing finger group stops above this tactile pressure (section 5.4.3).
-const PRESSURE_THRESHOLD_KPA: f64 = 5.0;
 
 /// How high over the table the fingers take (and the scan cuts) a roll `height_m` tall: the
 /// thesis takes half its height; we go up to 3 cm below its top (at most three quarters of
@@ -686,26 +685,18 @@ pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let felt = tactile.ok_or_else(|| infeasible("the force-closure motion took no step"))?;
     cx.width_m = felt.width_m;
     let squeezed = felt.pressure_kpa.iter().all(|k| *k > PRESSURE_THRESHOLD_KPA);
-    match felt.holding {
-        Some(Grasped::Object(o)) if o == cx.object && squeezed => Ok(()),
-        Some(Grasped::Object(o)) if o != cx.object => Err(Failure::new(
-            FailureKind::Slipped,
-            format!("the fingers closed on `{}` instead", env.asm.object(o).name),
-        )),
-        Some(Grasped::Part(part)) => Err(Failure::new(
-            FailureKind::Slipped,
-            format!("the fingers closed on `{}` instead", env.asm.part(part).name),
-        )),
-        _ => Err(Failure::new(
-            FailureKind::Slipped,
-            format!(
-                "the fingers closed to {:.0} mm without squeezing the roll (the pads read {:.1} and {:.1} kPa; the pinch had P(S)={p:.2})",
-                felt.width_m * 1e3,
-                felt.pressure_kpa[0],
-                felt.pressure_kpa[1]
-            ),
-        )),
+    if squeezed {
+        return Ok(());
     }
+    Err(Failure::new(
+        FailureKind::Slipped,
+        format!(
+            "the fingers closed to {:.0} mm without squeezing the roll (the pads read {:.1} and {:.1} kPa; the pinch had P(S)={p:.2})",
+            felt.width_m * 1e3,
+            felt.pressure_kpa[0],
+            felt.pressure_kpa[1]
+        ),
+    ))
 }
 
 /// The force-closure motion's two channels, sampled every DMP step: the fingers' width from

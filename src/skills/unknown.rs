@@ -8,13 +8,14 @@
 //! point, no shape) and depth images. The fused object enters the planning scene as the box
 //! around its surface points, so that motions to and from it keep clear of it.
 
+use super::gripper::Meant;
 use super::gripper::close_on;
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, approach_config, line, solve};
 use super::object::{back_off, camera_index, lift_held, place_held_back, release_held, world_from_camera};
 use super::{Env, PRE_GRASP_M, infeasible};
 use crate::assembly::ObjectId;
-use crate::backend::{Grasped, Grip};
+use crate::backend::Grip;
 use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Vec3};
 use crate::kinematics::Mode;
@@ -273,8 +274,11 @@ pub fn move_to_pre_touch(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// Close gripper: the fingers close on the object. When they do not hold it, open them and
 /// back off to the pre-grasp pose, so that another try starts clear.
 pub fn close_gripper(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let object = cx.object;
-    let Err(why) = close_on(env, |held| held == Grasped::Object(object)) else { return Ok(()) };
+    // Its width is known only from the depth images (the true one was 15 mm off the sensed
+    // contacts on the duck): whatever the fingers stop on is the object, the only one there.
+    let name = env.asm.object(cx.object).name.clone();
+    let meant = Meant { name: &name, width_m: None, tolerance_m: 0.0 };
+    let Err(why) = close_on(env, meant) else { return Ok(()) };
     let width_m = cx.grasp.as_ref().map_or(0.0, |g| g.width_m);
     env.robot.grip(Grip::Preshape { width_m })?;
     if let Some(pre_grasp) = cx.pre_grasp {
