@@ -35,6 +35,15 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
+impl Mesh {
+    /// The signed volume of the triangles: sum over triangles (a, b, c) of a · (b × c) / 6,
+    /// positive for a closed surface wound counter-clockwise seen from outside.
+    pub fn signed_volume_m3(&self) -> f64 {
+        let corner = |i: u32| self.vertices[i as usize].coords;
+        self.triangles.iter().map(|&[a, b, c]| corner(a).dot(&corner(b).cross(&corner(c)))).sum::<f64>() / 6.0
+    }
+}
+
 impl Shape {
     /// The interval [min, max] of `x · dir` over all points x of the shape.
     pub fn support_interval(&self, dir: &Dir3) -> (f64, f64) {
@@ -73,6 +82,23 @@ impl Shape {
     pub fn width_along(&self, dir: &Dir3) -> f64 {
         let (lo, hi) = self.support_interval(dir);
         hi - lo
+    }
+
+    /// The volume the shape encloses, cubic metres. A mesh's is the signed volume of its
+    /// triangles by the divergence theorem (the sum of the tetrahedra each triangle makes
+    /// with the origin), taken absolute so that inward-wound meshes count too; it is the
+    /// enclosed volume only for a closed surface. A compound's is the sum of its children's,
+    /// so children that overlap count their common part twice.
+    pub fn volume_m3(&self) -> f64 {
+        use std::f64::consts::PI;
+        match self {
+            Shape::Box { half_extents_m: h } => 8.0 * h.x * h.y * h.z,
+            Shape::Cylinder { radius_m: r, half_height_m: h } => PI * r * r * 2.0 * h,
+            Shape::Sphere { radius_m: r } => 4.0 / 3.0 * PI * r.powi(3),
+            Shape::Capsule { radius_m: r, half_height_m: h } => PI * r * r * 2.0 * h + 4.0 / 3.0 * PI * r.powi(3),
+            Shape::Mesh(mesh) => mesh.signed_volume_m3().abs(),
+            Shape::Compound(children) => children.iter().map(|(_, child)| child.volume_m3()).sum(),
+        }
     }
 
     /// Centre of the axis-aligned bounding box in the shape's frame.
@@ -226,5 +252,62 @@ mod tests {
         let compound = Shape::Compound(vec![(Iso3::identity(), b.clone()), (turned, b)]);
         assert!((compound.width_along(&Vec3::x_axis()) - 1.3).abs() < 1e-12);
         assert!((compound.aabb_center().x - 0.55).abs() < 1e-12);
+    }
+
+    #[test]
+    fn volumes_of_primitives_in_closed_form() {
+        use std::f64::consts::PI;
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * b.max(1.0);
+        let b = Shape::Box { half_extents_m: Vec3::new(0.1, 0.2, 0.3) };
+        assert!(close(b.volume_m3(), 0.2 * 0.4 * 0.6));
+        let c = Shape::Cylinder { radius_m: 0.02, half_height_m: 0.05 };
+        assert!(close(c.volume_m3(), PI * 0.02 * 0.02 * 0.1));
+        let s = Shape::Sphere { radius_m: 0.5 };
+        assert!(close(s.volume_m3(), PI / 6.0));
+        // A capsule is its cylinder and one whole sphere of its radius.
+        let k = Shape::Capsule { radius_m: 0.5, half_height_m: 1.0 };
+        assert!(close(k.volume_m3(), PI * 0.25 * 2.0 + PI / 6.0));
+        let compound = Shape::Compound(vec![(Iso3::identity(), b.clone()), (Iso3::translation(1.0, 0.0, 0.0), s)]);
+        assert!(close(compound.volume_m3(), b.volume_m3() + PI / 6.0));
+    }
+
+    /// A cube of side `side` centred on `centre`, its triangles wound outward.
+    fn cube_mesh(side: f64, centre: Vec3) -> Mesh {
+        let h = side / 2.0;
+        let vertices = (0..8)
+            .map(|i| {
+                let sign = |bit: u32| if i & bit == 0 { -h } else { h };
+                Pt3::from(centre + Vec3::new(sign(1), sign(2), sign(4)))
+            })
+            .collect();
+        // Vertex i has x from bit 0, y from bit 1, z from bit 2. Each face is a quad wound
+        // counter-clockwise seen from outside: -z, +z, -y, +y, -x, +x.
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let triangles = quads.iter().flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]]).collect();
+        Mesh { vertices, triangles }
+    }
+
+    #[test]
+    fn a_mesh_cube_of_side_2_has_volume_8_wherever_it_stands() {
+        for centre in [Vec3::zeros(), Vec3::new(3.0, -1.0, 0.5)] {
+            let cube = cube_mesh(2.0, centre);
+            assert!((cube.signed_volume_m3() - 8.0).abs() < 1e-12, "{}", cube.signed_volume_m3());
+            assert!((Shape::Mesh(cube.clone()).volume_m3() - 8.0).abs() < 1e-12);
+            // Wound inward, the signed volume turns negative and the volume stays.
+            let inward = Mesh { triangles: cube.triangles.iter().map(|&[a, b, c]| [a, c, b]).collect(), ..cube };
+            assert!((inward.signed_volume_m3() + 8.0).abs() < 1e-12);
+            assert!((Shape::Mesh(inward).volume_m3() - 8.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_mesh_tetrahedron_is_a_sixth_of_its_parallelepiped() {
+        let (a, b, c) = (Vec3::new(0.3, 0.0, 0.1), Vec3::new(0.1, 0.4, 0.0), Vec3::new(0.0, 0.1, 0.5));
+        let o = Vec3::new(1.0, 2.0, -1.0);
+        let vertices = vec![Pt3::from(o), Pt3::from(o + a), Pt3::from(o + b), Pt3::from(o + c)];
+        let triangles = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let tetrahedron = Shape::Mesh(Mesh { vertices, triangles });
+        let parallelepiped = a.dot(&b.cross(&c)).abs();
+        assert!((tetrahedron.volume_m3() - parallelepiped / 6.0).abs() < 1e-12, "{}", tetrahedron.volume_m3());
     }
 }
