@@ -486,6 +486,27 @@ fn key_text(node: &Node) -> Option<&str> {
     }
 }
 
+/// Which finite numbers a key takes, for [`Reader::number_in`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Accepts {
+    /// Greater than zero.
+    Positive,
+    /// Zero or more.
+    NonNegative,
+    /// From the first to the second, both included.
+    Between(f64, f64),
+}
+
+impl Accepts {
+    pub fn contains(self, v: f64) -> bool {
+        match self {
+            Accepts::Positive => v > 0.0,
+            Accepts::NonNegative => v >= 0.0,
+            Accepts::Between(lo, hi) => (lo..=hi).contains(&v),
+        }
+    }
+}
+
 /// Reads typed values out of nodes, collecting diagnostics. `path` arguments name the key in
 /// messages, like `planes.Top.normal`.
 pub struct Reader<'d> {
@@ -590,50 +611,72 @@ impl Reader<'_> {
 
     /// A number in the base unit of `dim`.
     pub fn number(&mut self, node: &Node, path: &KeyPath, dim: Dimension) -> Option<f64> {
+        self.quantity(node, path, dim).map_err(|d| self.push(d)).ok()
+    }
+
+    /// A number in the base unit of `dim`, or the diagnostic saying why the node is none.
+    fn quantity(&self, node: &Node, path: &KeyPath, dim: Dimension) -> Result<f64, Diagnostic> {
         let Value::Scalar { text, .. } = &node.value else {
-            self.schema(
+            return Err(Diagnostic::new(
+                Code::Schema,
                 node.span,
                 format!("`{path}` must be a number, found {}", node.kind_name()),
-                QuantityError::NotANumber.help(dim),
-            );
-            return None;
+            )
+            .help(QuantityError::NotANumber.help(dim)));
         };
-        match parse_quantity(text, dim) {
-            Ok(v) => Some(v),
-            Err(e) => {
-                let code = match e {
-                    QuantityError::NotANumber => Code::Schema,
-                    QuantityError::NotFinite => Code::NotFinite,
-                    QuantityError::UnknownUnit { .. } | QuantityError::WrongDimension { .. } => Code::BadUnit,
-                };
-                let message = match &e {
-                    QuantityError::NotANumber if node.is_null() => format!("`{path}` has no value"),
-                    QuantityError::NotANumber => {
-                        format!("`{path}` must be a number, found `{text}`")
-                    }
-                    QuantityError::NotFinite => {
-                        format!("`{path}` is not a finite number: `{text}`")
-                    }
-                    other => format!("`{path}`: {other}"),
-                };
-                self.push(Diagnostic::new(code, node.span, message).help(e.help(dim)));
-                None
-            }
-        }
+        parse_quantity(text, dim).map_err(|e| {
+            let code = match e {
+                QuantityError::NotANumber => Code::Schema,
+                QuantityError::NotFinite => Code::NotFinite,
+                QuantityError::UnknownUnit { .. } | QuantityError::WrongDimension { .. } => Code::BadUnit,
+            };
+            let message = match &e {
+                QuantityError::NotANumber if node.is_null() => format!("`{path}` has no value"),
+                QuantityError::NotANumber => format!("`{path}` must be a number, found `{text}`"),
+                QuantityError::NotFinite => format!("`{path}` is not a finite number: `{text}`"),
+                other => format!("`{path}`: {other}"),
+            };
+            Diagnostic::new(code, node.span, message).help(e.help(dim))
+        })
     }
 
     /// A positive number in the base unit of `dim`.
     pub fn positive(&mut self, node: &Node, path: &KeyPath, dim: Dimension) -> Option<f64> {
         let v = self.number(node, path, dim)?;
-        if v > 0.0 {
-            Some(v)
-        } else {
-            self.push(
-                Diagnostic::new(Code::InvalidValue, node.span, format!("`{path}` must be positive, found {v}"))
-                    .help("sizes, widths and masses are greater than zero"),
-            );
-            None
+        self.within(node, path, v, Accepts::Positive, "sizes, widths and masses are greater than zero")
+    }
+
+    /// A number in the base unit of `dim` that `accepts` allows. `help` says what the key
+    /// means, the values it takes and its default; it is the help line of a value out of
+    /// range, and a second one under a value that is no finite number.
+    pub fn number_in(
+        &mut self,
+        node: &Node,
+        path: &KeyPath,
+        dim: Dimension,
+        accepts: Accepts,
+        help: &str,
+    ) -> Option<f64> {
+        match self.quantity(node, path, dim) {
+            Ok(v) => self.within(node, path, v, accepts, help),
+            Err(d) => {
+                self.push(d.help(help));
+                None
+            }
         }
+    }
+
+    fn within(&mut self, node: &Node, path: &KeyPath, v: f64, accepts: Accepts, help: &str) -> Option<f64> {
+        if accepts.contains(v) {
+            return Some(v);
+        }
+        let must = match accepts {
+            Accepts::Positive => "must be positive".to_string(),
+            Accepts::NonNegative => "must not be negative".to_string(),
+            Accepts::Between(lo, hi) => format!("must be between {lo} and {hi}"),
+        };
+        self.push(Diagnostic::new(Code::InvalidValue, node.span, format!("`{path}` {must}, found {v}")).help(help));
+        None
     }
 
     /// A list of exactly `N` numbers.
@@ -889,5 +932,32 @@ mod tests {
         assert!(r.direction(m.get("q").unwrap(), &KeyPath::File("q")).is_none());
         let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
         assert_eq!(codes, vec![Code::Degenerate, Code::Normalized, Code::NotFinite]);
+    }
+
+    #[test]
+    fn numbers_in_a_range_say_the_range_also_when_they_are_no_numbers() {
+        let (_, node, _) = parse_text("a: 0.4\nb: -0.2\nc: 1.5\nd: .nan\ne: high\nf: 0\ng: 1\n");
+        let node = node.unwrap();
+        let mut diagnostics = Vec::new();
+        let mut r = Reader { diagnostics: &mut diagnostics };
+        let m = r.mapping(&node, &KeyPath::File("t"), &[], &[]).unwrap();
+        let mut read = |key: &str, accepts| {
+            r.number_in(m.get(key).unwrap(), &KeyPath::File("t").key(key), Dimension::Unitless, accepts, "from 0 to 1")
+        };
+        assert_eq!(read("a", Accepts::Between(0.0, 1.0)), Some(0.4));
+        assert_eq!(read("b", Accepts::NonNegative), None);
+        assert_eq!(read("c", Accepts::Between(0.0, 1.0)), None);
+        assert_eq!(read("d", Accepts::NonNegative), None);
+        assert_eq!(read("e", Accepts::NonNegative), None);
+        assert_eq!(read("f", Accepts::Positive), None);
+        assert_eq!(read("f", Accepts::NonNegative), Some(0.0));
+        assert_eq!(read("g", Accepts::Between(0.0, 1.0)), Some(1.0));
+        let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
+        assert_eq!(codes, [Code::InvalidValue, Code::InvalidValue, Code::NotFinite, Code::Schema, Code::InvalidValue]);
+        assert_eq!(diagnostics[0].message, "`b` must not be negative, found -0.2");
+        assert_eq!(diagnostics[1].message, "`c` must be between 0 and 1, found 1.5");
+        assert_eq!(diagnostics[4].message, "`f` must be positive, found 0");
+        assert!(diagnostics.iter().all(|d| d.help.last().is_some_and(|h| h == "from 0 to 1")), "{diagnostics:?}");
+        assert_eq!(diagnostics[2].help.len(), 2, "the finite-number help, then the range");
     }
 }

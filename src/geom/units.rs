@@ -1,6 +1,6 @@
 //! Quantities with units, as programs and part files write them: `10cm`, `5mm`, `0.1m`,
-//! `30deg`, `0.5rad`, `50g`. A bare number is in the base unit of its dimension (metres,
-//! radians, kilograms).
+//! `30deg`, `0.5rad`, `50g`, `20N`. A bare number is in the base unit of its dimension
+//! (metres, radians, kilograms, newtons).
 
 use std::fmt;
 
@@ -10,6 +10,7 @@ pub enum Dimension {
     Length,
     Angle,
     Mass,
+    Force,
     /// Directions and other pure numbers: no unit allowed.
     Unitless,
 }
@@ -21,6 +22,7 @@ impl Dimension {
             Dimension::Length => &[("m", 1.0), ("cm", 0.01), ("mm", 0.001)],
             Dimension::Angle => &[("rad", 1.0), ("deg", std::f64::consts::PI / 180.0)],
             Dimension::Mass => &[("kg", 1.0), ("g", 0.001)],
+            Dimension::Force => &[("N", 1.0)],
             Dimension::Unitless => &[],
         }
     }
@@ -30,6 +32,7 @@ impl Dimension {
             Dimension::Length => "length",
             Dimension::Angle => "angle",
             Dimension::Mass => "mass",
+            Dimension::Force => "force",
             Dimension::Unitless => "nothing",
         }
     }
@@ -39,13 +42,14 @@ impl Dimension {
             Dimension::Length => "a length",
             Dimension::Angle => "an angle",
             Dimension::Mass => "a mass",
+            Dimension::Force => "a force",
             Dimension::Unitless => "a plain number",
         }
     }
 
     /// The dimension a unit belongs to, if it is a unit at all.
     pub fn of_unit(unit: &str) -> Option<Dimension> {
-        [Dimension::Length, Dimension::Angle, Dimension::Mass]
+        [Dimension::Length, Dimension::Angle, Dimension::Mass, Dimension::Force]
             .into_iter()
             .find(|d| d.units().iter().any(|(u, _)| *u == unit))
     }
@@ -173,6 +177,9 @@ mod tests {
         assert!(close(parse_quantity("-2.5e-1", Dimension::Length).unwrap(), -0.25));
         assert!(close(parse_quantity("180deg", Dimension::Angle).unwrap(), std::f64::consts::PI));
         assert!(close(parse_quantity("50g", Dimension::Mass).unwrap(), 0.05));
+        assert!(close(parse_quantity("20N", Dimension::Force).unwrap(), 20.0));
+        assert!(close(parse_quantity("80 N", Dimension::Force).unwrap(), 80.0));
+        assert!(close(parse_quantity("35", Dimension::Force).unwrap(), 35.0));
         assert!(close(parse_quantity(".5", Dimension::Unitless).unwrap(), 0.5));
     }
 
@@ -185,5 +192,14 @@ mod tests {
         assert_eq!(parse_quantity("3in", Dimension::Length), Err(QuantityError::UnknownUnit { unit: "in".into() }));
         assert!(matches!(parse_quantity("30deg", Dimension::Length), Err(QuantityError::WrongDimension { .. })));
         assert!(matches!(parse_quantity("1cm", Dimension::Unitless), Err(QuantityError::WrongDimension { .. })));
+        assert_eq!(
+            parse_quantity("20kg", Dimension::Force),
+            Err(QuantityError::WrongDimension {
+                unit: "kg".into(),
+                expected: Dimension::Force,
+                found: Dimension::Mass
+            })
+        );
+        assert!(matches!(parse_quantity("2N", Dimension::Mass), Err(QuantityError::WrongDimension { .. })));
     }
 }
