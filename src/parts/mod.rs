@@ -16,9 +16,64 @@ pub use world::{ObjectTruth, Obstacle, PartPlacement, PlanarPose, Room, Table, W
 use crate::diag::{Code, Diagnostic, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::units::Dimension;
 use crate::geom::{Iso3, Rot3, Vec3};
-use crate::yaml::{self, KeyPath, Node, Reader};
+use crate::yaml::{self, Accepts, KeyPath, Mapping, Node, Reader};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+
+/// The Coulomb friction coefficient of a part or object whose file gives no `friction`: dry
+/// plastic on wood or plastic is about 0.3 to 0.6.
+pub const DEFAULT_FRICTION: f64 = 0.5;
+
+/// The coefficient of restitution of a part or object whose file gives no `restitution`
+/// (0 stops dead, 1 bounces back at the speed it came): plastic parts dropped on a table
+/// barely bounce.
+pub const DEFAULT_RESTITUTION: f64 = 0.1;
+
+/// The density that makes the mass of a part or object whose file gives no `mass`, kg/m³:
+/// ABS, the plastic of most injection-moulded parts (about 1040 to 1060).
+pub const DEFAULT_DENSITY_KG_M3: f64 = 1050.0;
+
+/// The mass of a body of `shape` made of [`DEFAULT_DENSITY_KG_M3`], kg.
+pub fn default_mass_kg(shape: &Shape) -> f64 {
+    shape.volume_m3() * DEFAULT_DENSITY_KG_M3
+}
+
+/// What a part file or a world object says of the physics: `mass` (`None` when left out,
+/// for the shape's volume times the density), and friction and restitution with their
+/// defaults applied.
+pub(crate) struct Physical {
+    mass_kg: Option<f64>,
+    friction: f64,
+    restitution: f64,
+}
+
+/// Reads `mass`, `friction` and `restitution` from the mapping `m` at `path`; `None` when one of them is wrong
+/// (reported, all three read first).
+pub(crate) fn read_physical(r: &mut Reader, m: &Mapping, path: &KeyPath) -> Option<Physical> {
+    let mass_help = format!(
+        "write a mass above 0, like `0.05` or `50g`, or leave `mass` out for the shape's volume \
+         times {DEFAULT_DENSITY_KG_M3} kg/m³ (ABS plastic)"
+    );
+    let friction_help = format!(
+        "write a Coulomb friction coefficient of at least 0, like `0.4`, or leave `friction` out for \
+         {DEFAULT_FRICTION}"
+    );
+    let restitution_help = format!(
+        "write a restitution from 0 (no bounce) to 1 (elastic), like `0.2`, or leave `restitution` out for \
+         {DEFAULT_RESTITUTION}"
+    );
+    let mass_kg = match m.get("mass") {
+        None => Some(None),
+        Some(n) => r.number_in(n, &path.key("mass"), Dimension::Mass, Accepts::Positive, &mass_help).map(Some),
+    };
+    let mut read = |key: &str, accepts: Accepts, default: f64, help: &str| match m.get(key) {
+        None => Some(default),
+        Some(n) => r.number_in(n, &path.key(key), Dimension::Unitless, accepts, help),
+    };
+    let friction = read("friction", Accepts::NonNegative, DEFAULT_FRICTION, &friction_help);
+    let restitution = read("restitution", Accepts::Between(0.0, 1.0), DEFAULT_RESTITUTION, &restitution_help);
+    Some(Physical { mass_kg: mass_kg?, friction: friction?, restitution: restitution? })
+}
 
 /// Index of a loaded part type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -277,5 +332,72 @@ mod tests {
         let missing = Library::open(here.join("parts/no such library")).err().expect("missing");
         assert!(matches!(&missing, LibraryError::Unreadable(e) if e.kind() == std::io::ErrorKind::NotFound));
         assert_eq!(missing.to_string(), "it does not exist");
+    }
+
+    /// Reads `text` as the part file `name.yaml`, with the diagnostics it gave.
+    fn part_from(name: &str, text: &str) -> (Option<PartType>, Vec<Diagnostic>) {
+        let mut sources = SourceMap::new();
+        let file = sources.add(Path::new(&format!("{name}.yaml")), text.to_string());
+        let (root, mut diagnostics) = yaml::parse(file, sources.get(file));
+        let part =
+            part::read_part(&mut Reader { diagnostics: &mut diagnostics }, &root.expect("YAML"), name, Path::new(""));
+        (part, diagnostics)
+    }
+
+    #[test]
+    fn a_part_without_physical_keys_gets_the_defaults() {
+        let (part, diagnostics) = part_from("cube", "name: cube\nshape: { box: [0.1, 0.2, 0.05] }\n");
+        assert!(diagnostics.is_empty(), "{diagnostics:?}");
+        let part = part.expect("a part");
+        assert_eq!((part.mass_kg, part.friction, part.restitution), (None, 0.5, 0.1));
+        assert_eq!((DEFAULT_FRICTION, DEFAULT_RESTITUTION, DEFAULT_DENSITY_KG_M3), (0.5, 0.1, 1050.0));
+        // 1 litre of ABS.
+        assert!((part.mass_or_default() - 0.001 * 1050.0).abs() < 1e-12, "{}", part.mass_or_default());
+        let text = "name: roll\nshape: { cylinder: { radius: 3cm, height: 10cm } }\n";
+        let roll = part_from("roll", text).0.expect("a part");
+        let volume = std::f64::consts::PI * 0.03 * 0.03 * 0.1;
+        assert!((roll.mass_or_default() - volume * DEFAULT_DENSITY_KG_M3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_part_with_physical_keys_gets_the_given_values() {
+        let text = "name: cube\nshape: { box: [0.1, 0.2, 0.05] }\nmass: 30g\nfriction: 0.8\nrestitution: 0\n";
+        let (part, diagnostics) = part_from("cube", text);
+        assert!(diagnostics.is_empty(), "{diagnostics:?}");
+        let part = part.expect("a part");
+        assert_eq!((part.mass_kg, part.friction, part.restitution), (Some(0.03), 0.8, 0.0));
+        assert_eq!(part.mass_or_default(), 0.03);
+        // The ends of the ranges are allowed.
+        let text = "name: cube\nshape: { box: [0.1, 0.2, 0.05] }\nfriction: 0\nrestitution: 1\n";
+        let part = part_from("cube", text).0.expect("a part");
+        assert_eq!((part.friction, part.restitution), (0.0, 1.0));
+    }
+
+    #[test]
+    fn a_part_with_a_bad_physical_key_is_refused_with_every_problem() {
+        let text = "name: cube\nshape: { box: [0.1, 0.2, 0.05] }\nmass: 0\nfriction: -0.1\nrestitution: 1.5\n";
+        let (part, diagnostics) = part_from("cube", text);
+        assert!(part.is_none());
+        let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
+        assert_eq!(codes, [Code::InvalidValue; 3], "{diagnostics:?}");
+    }
+
+    #[test]
+    fn world_objects_get_the_defaults_or_the_given_values() {
+        let text = "table: { size: [1, 1, 0.7], at: [0, 0] }\nobjects:\n  \
+            plain: { shape: { box: [0.1, 0.1, 0.1] }, at: [0, 0] }\n  \
+            given: { shape: { box: [0.1, 0.1, 0.1] }, at: [0.3, 0], mass: 0.2kg, friction: 0.3, restitution: 0.5 }\n";
+        let mut sources = SourceMap::new();
+        let file = sources.add(Path::new("w.world.yaml"), text.to_string());
+        let (root, mut diagnostics) = yaml::parse(file, sources.get(file));
+        let world =
+            world::read_world(&mut Reader { diagnostics: &mut diagnostics }, &root.expect("YAML"), Path::new(""));
+        assert!(diagnostics.is_empty(), "{diagnostics:?}");
+        let objects = world.expect("a world").objects;
+        let (plain, given) = (&objects[0], &objects[1]);
+        assert_eq!((plain.mass_kg, plain.friction, plain.restitution), (None, 0.5, 0.1));
+        assert!((plain.mass_or_default() - 1.05).abs() < 1e-12, "{}", plain.mass_or_default());
+        assert_eq!((given.mass_kg, given.friction, given.restitution), (Some(0.2), 0.3, 0.5));
+        assert_eq!(given.mass_or_default(), 0.2);
     }
 }

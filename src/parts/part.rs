@@ -1,6 +1,6 @@
 //! Part types: one YAML file per type in a part library (LANGUAGE.md "Part files").
 
-use super::read_shape;
+use super::{Physical, default_mass_kg, read_physical, read_shape};
 use crate::diag::{Code, Diagnostic, did_you_mean};
 use crate::geom::shape::Shape;
 use crate::geom::units::Dimension;
@@ -49,7 +49,14 @@ pub struct PartType {
     /// The part file's name as users read it (for messages about the type).
     pub file: String,
     pub shape: Shape,
+    /// `mass`, if the file gives one ([`PartType::mass_or_default`] otherwise).
     pub mass_kg: Option<f64>,
+    /// The Coulomb friction coefficient (`friction`, at least 0; default
+    /// [`super::DEFAULT_FRICTION`]).
+    pub friction: f64,
+    /// The coefficient of restitution (`restitution`, 0 to 1; default
+    /// [`super::DEFAULT_RESTITUTION`]).
+    pub restitution: f64,
     pub planes: Vec<Plane>,
     /// Planes the part may rest on.
     pub stable: Vec<PlaneId>,
@@ -78,9 +85,15 @@ impl PartType {
     pub fn is_stable(&self, id: PlaneId) -> bool {
         self.stable.contains(&id)
     }
+
+    /// The mass the file gives, else the shape's volume times [`super::DEFAULT_DENSITY_KG_M3`], kg.
+    pub fn mass_or_default(&self) -> f64 {
+        self.mass_kg.unwrap_or_else(|| default_mass_kg(&self.shape))
+    }
 }
 
-const PART_KEYS: &[&str] = &["name", "shape", "mass", "planes", "stable", "features", "grasps"];
+const PART_KEYS: &[&str] =
+    &["name", "shape", "mass", "friction", "restitution", "planes", "stable", "features", "grasps"];
 
 /// Reads a part type from its parsed file. `file_stem` is the type name the library file
 /// was found under; `dir` resolves mesh paths.
@@ -103,7 +116,7 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
         Some(name)
     });
     let shape = top.get("shape").and_then(|n| read_shape(r, n, &file.key("shape"), dir));
-    let mass_kg = top.get("mass").and_then(|n| r.positive(n, &file.key("mass"), Dimension::Mass));
+    let physical = read_physical(r, &top, &file);
     // Names of planes written in the file, also those whose values were wrong (reported), so
     // that `stable` does not report them a second time.
     let mut declared_planes = Vec::new();
@@ -126,11 +139,14 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
         (Some(_), None) => return None,
         (None, _) => (Vec::new(), GraspSource::Explicit),
     };
+    let Physical { mass_kg, friction, restitution } = physical?;
     Some(PartType {
         name: name?,
         file: String::new(),
         shape: shape?,
         mass_kg,
+        friction,
+        restitution,
         planes,
         stable,
         features,

@@ -1,6 +1,6 @@
 //! World files: the initial scene for dry runs and the simulator (LANGUAGE.md "World files").
 
-use super::read_shape;
+use super::{Physical, default_mass_kg, read_physical, read_shape};
 use crate::diag::{Code, Diagnostic, Span};
 use crate::geom::shape::Shape;
 use crate::geom::units::Dimension;
@@ -72,6 +72,22 @@ pub struct ObjectTruth {
     pub name_span: Span,
     pub shape: Shape,
     pub pose: PlanarPose,
+    /// `mass`, if the world file gives one ([`ObjectTruth::mass_or_default`] otherwise).
+    pub mass_kg: Option<f64>,
+    /// The Coulomb friction coefficient (`friction`, at least 0; default
+    /// [`super::DEFAULT_FRICTION`]).
+    pub friction: f64,
+    /// The coefficient of restitution (`restitution`, 0 to 1; default
+    /// [`super::DEFAULT_RESTITUTION`]).
+    pub restitution: f64,
+}
+
+impl ObjectTruth {
+    /// The mass the world file gives, else the shape's volume times
+    /// [`super::DEFAULT_DENSITY_KG_M3`], kg.
+    pub fn mass_or_default(&self) -> f64 {
+        self.mass_kg.unwrap_or_else(|| default_mass_kg(&self.shape))
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -206,6 +222,8 @@ fn table_outside(room: &Room, table: &Table) -> (Vec<[f64; 2]>, bool) {
 
 const WORLD_KEYS: &[&str] = &["table", "robot", "room", "parts", "objects", "obstacles"];
 
+const OBJECT_KEYS: &[&str] = &["shape", "at", "yaw", "mass", "friction", "restitution"];
+
 /// How tall a room's walls are when the world file does not say (`room.height`), metres.
 pub const DEFAULT_ROOM_HEIGHT_M: f64 = 2.5;
 
@@ -277,15 +295,23 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
     if let Some(m) = top.get("objects").and_then(|n| r.mapping(n, &objects_path, &[], &[])) {
         for (name, name_span, value) in m.entries() {
             let path = objects_path.key(name);
-            let Some(e) = r.mapping(value, &path, &["shape", "at", "yaw"], &["shape", "at"]) else {
+            let Some(e) = r.mapping(value, &path, OBJECT_KEYS, &["shape", "at"]) else {
                 rejected.push(name.to_string());
                 continue;
             };
             let shape = e.get("shape").and_then(|n| read_shape(r, n, &path.key("shape"), dir));
             let pose = planar(r, &e, &path);
-            match (shape, pose) {
-                (Some(shape), Some(pose)) => {
-                    objects.push(ObjectTruth { name: name.to_string(), name_span, shape, pose })
+            match (shape, pose, read_physical(r, &e, &path)) {
+                (Some(shape), Some(pose), Some(Physical { mass_kg, friction, restitution })) => {
+                    objects.push(ObjectTruth {
+                        name: name.to_string(),
+                        name_span,
+                        shape,
+                        pose,
+                        mass_kg,
+                        friction,
+                        restitution,
+                    })
                 }
                 _ => rejected.push(name.to_string()),
             }

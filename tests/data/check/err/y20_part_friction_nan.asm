@@ -1,0 +1,6 @@
+// a part whose friction coefficient is NaN
+assembly bad {
+    library "../lib_bad"
+    world   "../worlds/one.world.yaml"
+    part x : friction_nan
+}
