@@ -331,6 +331,22 @@ fn ik_database_returns_the_nearest_solution() {
     let _ = Tolerance::default();
 }
 
+/// The gripper's squeeze and its fingers' mass: as the built-in sidecars write them, the
+/// defaults when a sidecar leaves them out, and what a sidecar gives, in its units.
+#[test]
+fn gripper_force_and_finger_mass() {
+    let values = |robot: &Robot| {
+        let g = robot.gripper.as_ref().expect("a gripper");
+        (g.max_force_n, g.finger_mass_kg)
+    };
+    assert_eq!(values(&builtin()), (20.0, 0.06));
+    assert_eq!(values(&load("robots/default/robot_sdh.yaml", &[])), (20.0, 0.06));
+    let defaults = load("tests/data/robot/ok/gripper_defaults.yaml", &[]);
+    assert_eq!(values(&defaults), (robot::DEFAULT_MAX_FORCE_N, robot::DEFAULT_FINGER_MASS_KG));
+    assert_eq!((robot::DEFAULT_MAX_FORCE_N, robot::DEFAULT_FINGER_MASS_KG), (20.0, 0.06));
+    assert_eq!(values(&load("tests/data/robot/ok/strong_gripper.yaml", &[])), (80.0, 0.25));
+}
+
 /// Broken robot descriptions: every problem is a diagnostic naming the joint or link, at its
 /// place in the URDF or the sidecar, and the robot does not load.
 #[test]

@@ -16,6 +16,8 @@ gripper:
   types:
     pinch: { open: [0.05], close: [0.0] }      # P_b and P_e per grasp type
   max_width: 0.10
+  max_force: 20N                               # the force each finger squeezes with (N)
+  finger_mass: 60g                             # each finger; a physics solver needs a realistic mass
 cameras:                                       # camera links are optical frames: z forward
   head: { link: head_camera, fx: 525, fy: 525, width: 640, height: 480, range: [0.3, 4.0], noise: 0.01 }
   hand: { link: hand_camera, fx: 300, fy: 300, width: 320, height: 240, range: [0.1, 1.0], noise: 0.005 }

@@ -22,6 +22,8 @@ gripper:
     pinch:       { open: [1.5708, -0.6, 0.6, -0.6, 0.6, -0.6, 0.6], close: [1.5708, 0.3, 0.4, 0.3, 0.4, 0.3, 0.4] }
     cylindrical: { open: [1.0472, -0.8, 0.5, -0.8, 0.5, -0.8, 0.5], close: [1.0472, 0.2, 0.6, 0.2, 0.6, 0.2, 0.6] }
   max_width: 0.14
+  max_force: 20N                     # the force each finger squeezes with (N)
+  finger_mass: 60g                   # each finger; a physics solver needs a realistic mass
 cameras:
   head: { link: head_camera, fx: 525, fy: 525, width: 640, height: 480, range: [0.3, 4.0], noise: 0.01 }
   hand: { link: hand_camera, fx: 300, fy: 300, width: 320, height: 240, range: [0.1, 1.0], noise: 0.005 }

@@ -4,11 +4,14 @@
 
 use super::chain::{SerialChain, WholeBodyChain};
 use super::urdf::{self, Element, ElementError, MeshPaths};
-use super::{BaseLimits, Camera, GraspType, Gripper, JointId, Lidar, LinkId, Robot, tree};
+use super::{
+    BaseLimits, Camera, DEFAULT_FINGER_MASS_KG, DEFAULT_MAX_FORCE_N, GraspType, Gripper, JointId, Lidar, LinkId, Robot,
+    tree,
+};
 use crate::diag::{At, Code, Diagnostic, FileId, SourceMap, Span, did_you_mean, display_name};
 use crate::geom::Iso3;
 use crate::geom::units::Dimension;
-use crate::yaml::{self, KeyPath, Mapping, Node, Reader};
+use crate::yaml::{self, Accepts, KeyPath, Mapping, Node, Reader};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -453,7 +456,34 @@ fn joint_named(r: &mut Reader, robot: &Names, node: &Node, path: &KeyPath) -> Op
 }
 
 fn read_gripper(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> Option<Gripper> {
-    let m = r.mapping(node, path, &["joints", "groups", "types", "max_width"], &["joints", "max_width"])?;
+    let m = r.mapping(node, path, GRIPPER_KEYS, &["joints", "max_width"])?;
+    // The physical keys are read first, so that a problem elsewhere does not hide theirs.
+    let max_force_n = match m.get("max_force") {
+        None => Some(DEFAULT_MAX_FORCE_N),
+        Some(n) => r.number_in(
+            n,
+            &path.key("max_force"),
+            Dimension::Force,
+            Accepts::Positive,
+            &format!(
+                "write the force each finger squeezes with, above 0, like `20N`, or leave `max_force` out for \
+                 {DEFAULT_MAX_FORCE_N} N"
+            ),
+        ),
+    };
+    let finger_mass_kg = match m.get("finger_mass") {
+        None => Some(DEFAULT_FINGER_MASS_KG),
+        Some(n) => r.number_in(
+            n,
+            &path.key("finger_mass"),
+            Dimension::Mass,
+            Accepts::Positive,
+            &format!(
+                "write each finger's mass, above 0, like `60g`, or leave `finger_mass` out for \
+                 {DEFAULT_FINGER_MASS_KG} kg"
+            ),
+        ),
+    };
     let jp = path.key("joints");
     let items = r.list(m.get("joints")?, &jp, "joint names")?;
     let mut joints = Vec::new();
@@ -532,8 +562,10 @@ fn read_gripper(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> O
             types.push(GraspType { name: name.to_string(), open: open?, close: close? });
         }
     }
-    Some(Gripper { joints, groups, types, max_width_m })
+    Some(Gripper { joints, groups, types, max_width_m, max_force_n: max_force_n?, finger_mass_kg: finger_mass_kg? })
 }
+
+const GRIPPER_KEYS: &[&str] = &["joints", "groups", "types", "max_width", "max_force", "finger_mass"];
 
 fn read_cameras(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> Option<Vec<Camera>> {
     let m = r.mapping(node, path, &[], &[])?;

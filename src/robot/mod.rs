@@ -163,7 +163,19 @@ pub struct Gripper {
     pub groups: Vec<Vec<JointId>>,
     pub types: Vec<GraspType>,
     pub max_width_m: f64,
+    /// The force each finger can squeeze with (`max_force`; default [`DEFAULT_MAX_FORCE_N`]).
+    pub max_force_n: f64,
+    /// The mass of each finger (`finger_mass`; default [`DEFAULT_FINGER_MASS_KG`]).
+    pub finger_mass_kg: f64,
 }
+
+/// How hard each finger squeezes when the sidecar gives no `gripper.max_force`, newtons: a
+/// small parallel gripper's (the Schunk WSG 50 gives up to 80 N, the Robotiq 2F-85 20 to 235 N).
+pub const DEFAULT_MAX_FORCE_N: f64 = 20.0;
+
+/// The mass of each finger when the sidecar gives no `gripper.finger_mass`, kg: a physics
+/// solver needs fingers of realistic mass, neither massless nor as heavy as the arm.
+pub const DEFAULT_FINGER_MASS_KG: f64 = 0.06;
 
 /// A pinhole depth camera on a link whose frame is the optical frame (z forward, x right,
 /// y down).

@@ -76,12 +76,14 @@ fn gripper(robot: &Robot) -> String {
         .collect();
     let types: Vec<&str> = g.types.iter().map(|t| t.name.as_str()).collect();
     format!(
-        "gripper: {} ({}), {}{}, max width {:.3} m, grasp types: {}\n",
+        "gripper: {} ({}), {}{}, max width {:.3} m, max force {:.1} N, finger mass {:.3} kg, grasp types: {}\n",
         plural(g.joints.len(), "actuated joint"),
         names.join(", "),
         plural(g.groups.len(), "group"),
         if followers.is_empty() { String::new() } else { format!(", followed by {}", followers.join(", ")) },
         g.max_width_m,
+        g.max_force_n,
+        g.finger_mass_kg,
         if types.is_empty() { "none".to_string() } else { types.join(", ") }
     )
 }
