@@ -391,3 +391,24 @@ fn a_base_driven_into_the_table_stops_there_with_a_collision_naming_it_how_deep_
     assert_eq!(truth.base_bumps.len(), 1);
     assert_eq!(sim.now_s(), t_s, "the clock stops with the base");
 }
+
+#[test]
+fn a_radio_whose_case_weighs_5_kg_fails_cleanly_at_its_first_pick() {
+    // 2 mu F = 20 N at the built-in gripper's 20 N and mu 0.5 lifts 2 kg; the 120 g case of
+    // the radio rises with the fingers, a 5 kg one (49 N) slips out on physics.
+    let heavy = load("tests/data/plan/heavy_case.asm");
+    for seed in [1, 2] {
+        let (report, _, sim) = simulate_states(&heavy, seed);
+        let failure = report.failure().map(|f| f.to_string()).unwrap_or_default();
+        assert!(
+            failure.starts_with("step 1 P.R case > GraspObject > LiftObject: the part slipped out lifting it"),
+            "seed {seed}: {failure}"
+        );
+        let truth = sim.truth().expect("truth");
+        let why = truth.last_miss.unwrap_or_default();
+        assert!(why.starts_with("`case` (5.00 kg) slipped out of the fingers lifting it"), "seed {seed}: {why}");
+        // The case stays on the table, not in the hand.
+        let (_, pose, held) = truth.parts[0];
+        assert!(!held && (pose.translation.z - 0.79).abs() < 1e-3, "seed {seed}: {pose:?} {held}");
+    }
+}

@@ -8,6 +8,7 @@
 //! simulated. Ground truth ([`Robot::truth`]) is for traces and tests, never for decisions.
 
 mod fingers;
+pub mod hold;
 pub mod physics;
 pub mod sim;
 
@@ -37,6 +38,9 @@ pub enum Fault {
     /// The base ran into something (its bumpers stopped it): what, how deep and when.
     #[error("the base ran into {into}, {depth_mm:.1} mm deep, at {t_s:.1} s")]
     Collision { into: String, depth_mm: f64, t_s: f64 },
+    /// The physics under the simulation failed (a body exploded): the run cannot go on.
+    #[error("the simulation failed: {0}")]
+    Simulation(String),
     /// The laser scanners gave no scan (switched off, or the robot has none).
     #[error("the laser scanners gave no scan ({why})")]
     NoScan { why: String },
@@ -137,6 +141,9 @@ pub trait Robot {
     /// `width_rate_m_s` (negative closes; the fingers stop at their limits and where they meet
     /// something). Returns what the tactile sensors read at the end.
     fn squeeze(&mut self, motion: &Trajectory, width_rate_m_s: f64) -> Result<Tactile, Fault>;
+
+    /// What the gripper measures now (its fingers' distance apart and pad pressures).
+    fn gripper(&self) -> Tactile;
 
     /// Opens or closes the gripper; returns what it measures then. Closing on nothing is no
     /// fault: the fingers close all the way and the pads feel nothing.

@@ -264,6 +264,9 @@ pub struct SimRobot {
     bodies: Vec<Body>,
     shapes: Vec<Shape>,
     names: Vec<String>,
+    /// Every part's mass and friction (from its part file), by part.
+    masses_kg: Vec<f64>,
+    frictions: Vec<f64>,
     objects: Vec<Object>,
     obstacles: Vec<(Iso3, Shape)>,
     /// The room's walls as thin boxes standing outside its polygon, in the world file's order.
@@ -292,6 +295,9 @@ pub struct SimRobot {
     bumping: bool,
     /// Why the last closing held nothing (ground truth, for reports).
     last_miss: Option<String>,
+    /// A part the fingers closed on that physics says they cannot lift: it slips out at the
+    /// next motion (why, for the truth).
+    slipping: Option<String>,
 }
 
 /// Why a simulated robot cannot be set up for a program.
@@ -329,6 +335,7 @@ impl SimRobot {
         let mut bodies = Vec::new();
         let mut shapes = Vec::new();
         let mut names = Vec::new();
+        let (mut masses_kg, mut frictions) = (Vec::new(), Vec::new());
         for (i, part) in asm.parts.iter().enumerate() {
             let ty = asm.part_type(PartId(i as u32)).ok_or_else(|| SimError::NoPartType { part: part.name.clone() })?;
             let placement = world
@@ -342,6 +349,8 @@ impl SimRobot {
                 crate::parts::world::resting_pose(&ty.shape, &ty.plane(plane).normal, &placement.pose, &world.table);
             bodies.push(Body { parts: vec![(PartId(i as u32), Iso3::identity())], world_from_body: pose });
             shapes.push(ty.shape.clone());
+            masses_kg.push(ty.mass_or_default());
+            frictions.push(ty.friction);
             names.push(part.name.clone());
         }
         let mut objects: Vec<Object> = asm
@@ -423,6 +432,8 @@ impl SimRobot {
             bodies,
             shapes,
             names,
+            masses_kg,
+            frictions,
             objects,
             obstacles,
             walls,
@@ -439,6 +450,7 @@ impl SimRobot {
             bumps: Vec::new(),
             bumping: false,
             last_miss: None,
+            slipping: None,
         })
     }
 
@@ -539,6 +551,14 @@ impl SimRobot {
         let first = trajectory.sample(0.0);
         if first.q.len() != n {
             return Err(Fault::BadTrajectory { expected: n, found: first.q.len() });
+        }
+        // A grip too weak for its part: the part stays, the fingers close on nothing.
+        if let Some(why) = self.slipping.take() {
+            self.held = None;
+            self.grip_width_m = None;
+            self.opening_m = 0.0;
+            self.pressure_kpa = [0.0; 2];
+            self.last_miss = Some(why);
         }
         let mut previous = self.odometry;
         let mut t = 0.0;
@@ -888,6 +908,40 @@ impl SimRobot {
         Closed::Nothing
     }
 
+    /// Whether the fingers, closed on body `b` with its faces at `faces_y_m` along the tool's
+    /// y, would lose it lifting it (`backend::hold` on physics): why, if so.
+    fn lift_fails(&self, b: usize, faces_y_m: (f64, f64)) -> Result<Option<String>, super::physics::PhysicsError> {
+        let Some(gripper) = self.model.gripper.as_ref() else { return Ok(None) };
+        let body = &self.bodies[b];
+        let pieces: Vec<(Iso3, Shape)> =
+            body.parts.iter().map(|(p, body_from_part)| (*body_from_part, self.shapes[p.0 as usize].clone())).collect();
+        let mass_kg: f64 = body.parts.iter().map(|(p, _)| self.masses_kg[p.0 as usize]).sum();
+        // The product's friction: its first part's (the one its body is named by).
+        let friction = body.parts.first().map_or(crate::parts::DEFAULT_FRICTION, |(p, _)| self.frictions[p.0 as usize]);
+        let solid = Shape::Compound(pieces);
+        let half = self.table.size_m * 0.5;
+        let grip = super::hold::Grip {
+            world_from_tcp: self.world_from_tcp(),
+            solid: (&solid, body.world_from_body),
+            mass_kg,
+            friction,
+            faces_y_m,
+            table: (self.table_solid.0, half),
+            max_force_n: gripper.max_force_n,
+            finger_mass_kg: gripper.finger_mass_kg,
+        };
+        let held = super::hold::lift(&grip)?;
+        let name = body.parts.first().and_then(|(p, _)| self.names.get(p.0 as usize)).cloned().unwrap_or_default();
+        Ok((!held.holds).then(|| {
+            format!(
+                "`{name}` ({mass_kg:.2} kg) slipped out of the fingers lifting it: {:.0} N of squeeze, it rose {:.0} mm of {:.0}",
+                gripper.max_force_n,
+                held.rose_m * 1e3,
+                super::hold::LIFT_M * 1e3
+            )
+        }))
+    }
+
     /// The fingers closed all the way on nothing: what the gripper then measures; `why` is
     /// kept as the truth of the miss.
     fn closed_empty(&mut self, why: String) -> Tactile {
@@ -993,6 +1047,10 @@ impl RobotTrait for SimRobot {
         Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa })
     }
 
+    fn gripper(&self) -> Tactile {
+        Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa }
+    }
+
     fn grip(&mut self, command: Grip) -> Result<Tactile, Fault> {
         self.clock_s += self.options.grip_s;
         self.pressure_kpa = [0.0; 2];
@@ -1004,6 +1062,7 @@ impl RobotTrait for SimRobot {
                     Grip::Preshape { width_m } if width_m.is_finite() => width_m.clamp(0.0, max_m),
                     _ => max_m,
                 };
+                self.slipping = None;
                 if let Some((holding, _)) = self.held.take() {
                     self.settle(holding);
                 }
@@ -1039,6 +1098,8 @@ impl RobotTrait for SimRobot {
                 self.bodies[b].world_from_body =
                     Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
                 self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
+                let half = 0.5 * (yhi - ylo);
+                self.slipping = self.lift_fails(b, (-half, half)).map_err(|e| Fault::Simulation(e.to_string()))?;
                 Ok(self.closed_on(yhi - ylo))
             }
         }

@@ -87,6 +87,7 @@ pub fn grasp_object(candidates: u32) -> Machine<KnownSkill> {
     .recover("MoveJointGoal", On::AnyFailure, "ComputePickCondition", 2)
     .recover("GraspStrategy", On::Failure(FailureKind::Slipped), "LocateObject", 3)
     .recover("GraspStrategy", On::Failure(FailureKind::Infeasible), "ComputePickCondition", 2)
+    .recover("LiftObject", On::Failure(FailureKind::Slipped), "LocateObject", 1)
 }
 
 /// Fall-backs to the next-ranked grasp allowed in one Grasp object.

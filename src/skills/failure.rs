@@ -27,7 +27,9 @@ impl From<Fault> for Failure {
             Fault::NotDetected { .. } => FailureKind::NotDetected,
             Fault::Collision { .. } => FailureKind::Collision,
             Fault::NoScan { .. } => FailureKind::Lost,
-            Fault::BadTrajectory { .. } | Fault::BadCommand(_) | Fault::NoCamera(_) => FailureKind::Unsupported,
+            Fault::BadTrajectory { .. } | Fault::BadCommand(_) | Fault::NoCamera(_) | Fault::Simulation(_) => {
+                FailureKind::Unsupported
+            }
         };
         Failure::new(kind, f.to_string())
     }

@@ -44,6 +44,11 @@ pub(super) fn close_on(env: &mut Env, meant: Meant) -> Result<Tactile, NotHeld> 
     held(&felt, &meant).map(|()| felt)
 }
 
+/// Whether the fingers still hold what they closed on: both pads pressed, not closed.
+pub(super) fn still_held(felt: &Tactile) -> Result<(), NotHeld> {
+    held(felt, &Meant { name: "", width_m: None, tolerance_m: 0.0 })
+}
+
 /// Whether `felt` is a hold of what is `meant`.
 fn held(felt: &Tactile, meant: &Meant) -> Result<(), NotHeld> {
     let [left_kpa, right_kpa] = felt.pressure_kpa;

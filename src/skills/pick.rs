@@ -169,7 +169,24 @@ pub fn lift_object(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let grasp = cx.grasp.clone().ok_or_else(|| infeasible("no grasp was chosen"))?;
     env.belief.attach(env.model, node, grasp.object_from_tcp.inverse());
     let object = env.belief.object(node).ok_or_else(|| infeasible("the part is not in the scene"))?;
+    let before = tool_pose(env) * grasp.object_from_tcp.inverse();
     let up = raised(&tool_pose(env), LIFT_M);
     let trajectory = line(env, &up, &[(Entity::Object(object), Entity::Object(env.belief.table))])?;
-    motion::follow(env, &trajectory)
+    motion::follow(env, &trajectory)?;
+    // Lifted, the gripper tells whether the part came along: fingers collapsed, pads free,
+    // and it stayed where it stood.
+    let felt = env.robot.gripper();
+    if super::gripper::still_held(&felt).is_err() {
+        env.belief.detach(node, before);
+        env.robot.grip(Grip::Open)?;
+        let [left, right] = felt.pressure_kpa;
+        return Err(Failure::new(
+            FailureKind::Slipped,
+            format!(
+                "the part slipped out lifting it (the fingers closed to {:.0} mm, the pads read {left:.1} and {right:.1} kPa)",
+                felt.width_m * 1e3
+            ),
+        ));
+    }
+    Ok(())
 }
