@@ -455,6 +455,7 @@ fn bad_arguments_are_refused_with_exit_1_and_say_what_to_change() {
         (&["robot", "check", "--robot", "robots/default/robot.yaml", "--package-path", "no/such"], "is not a folder"),
         (&["grasp-unknown", "--object", "parts/objects/duck.obj", "--sensors", "head,head"], "names `head` twice"),
         (&["experiment", "closed-loop", "--trials", "1", "--survey=-0.01"], "`--survey -0.01` must be a length"),
+        (&["run", "programs/radio.asm", "--survey", "inf"], "`--survey inf` must be a length"),
         (&["experiment", "closed-loop", "--trials", "1", "--survey", "NaN"], "`--survey NaN` must be a length"),
     ] {
         let out = skillasm(args);

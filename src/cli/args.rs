@@ -295,6 +295,11 @@ pub struct RunArgs {
     /// scanners switched off, so the base cannot localize).
     #[arg(long, default_value = "")]
     pub faults: String,
+    /// How far the true table, obstacles and walls stand from where the world file (the
+    /// base's map) puts them, in metres: the standard deviation per axis, each drawn once per
+    /// run. 0 (the default) takes the world file as exact; 0.01 is a world measured by hand.
+    #[arg(long, default_value_t = 0.0)]
+    pub survey: f64,
     /// Write the trace (JSON lines: every state entered and left, base path, parts).
     #[arg(long)]
     pub trace: Option<PathBuf>,

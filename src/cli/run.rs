@@ -5,7 +5,7 @@ use super::args::RunArgs;
 use super::outputs::{files_read, named, refuse_overwrite};
 use super::plan::{exec_options, run_error};
 use super::{CliError, load_program, progress};
-use skillasm::backend::sim::{Faults, SimOptions};
+use skillasm::backend::sim::{Faults, Noise, SimOptions};
 use skillasm::diag;
 use skillasm::pipeline::{self, On};
 use skillasm::report::trace::{self, Event};
@@ -15,16 +15,13 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
-    let faults = Faults::parse(&args.faults).map_err(|e| {
-        CliError::flag("--faults", format!("`--faults {}`: {e}", args.faults))
-            .help("for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01,lidar_off`")
-    })?;
+    let sim_options = sim_options(args)?;
     let (program, sources) = load_program(&args.file)?;
     let (trace_path, report_path) = (args.trace.as_deref(), args.report.as_deref());
     let outputs = named(&[("--trace", trace_path), ("--report", report_path)]);
     let inputs: Vec<_> = files_read(&sources).into_iter().chain([args.file.clone()]).collect();
     refuse_overwrite(&outputs, &inputs).map_err(|e| e.help("name another file"))?;
-    let sim = program.setup(On::Simulator(SimOptions { seed: args.seed, faults, ..SimOptions::default() }));
+    let sim = program.setup(On::Simulator(sim_options));
     let sim = sim.map_err(run_error)?;
     let mut trace_file = match trace_path.map(std::fs::File::create).transpose() {
         Ok(file) => file.map(std::io::BufWriter::new),
@@ -38,7 +35,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
 
     let mode = if args.sequential { "sequential" } else { "coordinated" };
-    let options = exec_options(args.sequential, args.seed, mode, &args.faults);
+    let options = exec_options(args.sequential, args.seed, mode, &faults_label(args));
     let bar = progress(None, "{spinner} {msg}");
     let steps = program.asm.steps.len();
     let mut write_failed = None;
@@ -90,6 +87,31 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
     match run.report.failure() {
         None => Ok(ExitCode::SUCCESS),
         Some(f) => Err(CliError::failed(format!("the run failed at {f}"))),
+    }
+}
+
+/// The simulated robot's options from `--seed`, `--faults` and `--survey`.
+fn sim_options(args: &RunArgs) -> Result<SimOptions, CliError> {
+    let faults = Faults::parse(&args.faults).map_err(|e| {
+        CliError::flag("--faults", format!("`--faults {}`: {e}", args.faults))
+            .help("for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01,lidar_off`")
+    })?;
+    let survey_m = args.survey;
+    if !(survey_m.is_finite() && survey_m >= 0.0) {
+        return Err(CliError::flag("--survey", format!("`--survey {survey_m}` must be a length in metres, 0 or more"))
+            .help("0 takes the world file as exact; 0.01 is a world measured by hand"));
+    }
+    let noise = Noise { survey_m, ..Noise::default() };
+    Ok(SimOptions { seed: args.seed, faults, noise, ..SimOptions::default() })
+}
+
+/// The faults as the summary and the trace's start line tell them: `--faults`, and the map's
+/// error (`--survey`), which is the world's.
+fn faults_label(args: &RunArgs) -> String {
+    match (args.faults.is_empty(), args.survey > 0.0) {
+        (_, false) => args.faults.clone(),
+        (true, true) => format!("survey={}", args.survey),
+        (false, true) => format!("{},survey={}", args.faults, args.survey),
     }
 }
 
