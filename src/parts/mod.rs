@@ -75,6 +75,31 @@ pub(crate) fn read_physical(r: &mut Reader, m: &Mapping, path: &KeyPath) -> Opti
     Some(Physical { mass_kg: mass_kg?, friction: friction?, restitution: restitution? })
 }
 
+/// Below this volume a shape gives no mass: a mesh that encloses nothing (open, or flat).
+const MIN_VOLUME_M3: f64 = 1e-9;
+
+/// Whether `physical` gives a mass for `shape`: its own, or the shape's volume times the
+/// density. A shape that encloses no volume without a `mass` is reported at the shape (the
+/// simulator's physics needs a positive mass for every body).
+pub(crate) fn has_mass(r: &mut Reader, shape_node: &crate::yaml::Node, shape: &Shape, physical: &Physical) -> bool {
+    if physical.mass_kg.is_some() {
+        return true;
+    }
+    let volume = shape.volume_m3();
+    if volume.is_finite() && volume >= MIN_VOLUME_M3 {
+        return true;
+    }
+    r.push(
+        Diagnostic::new(
+            Code::InvalidValue,
+            shape_node.span,
+            format!("this shape encloses no volume ({volume:.1e} m³), so its mass cannot come from it"),
+        )
+        .help("give `mass`, like `mass: 50g`; a mesh that is open or flat has no inside"),
+    );
+    false
+}
+
 /// Index of a loaded part type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PartTypeId(pub u32);

@@ -139,7 +139,13 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
         (Some(_), None) => return None,
         (None, _) => (Vec::new(), GraspSource::Explicit),
     };
-    let Physical { mass_kg, friction, restitution } = physical?;
+    let physical = physical?;
+    if let (Some(node), Some(shape)) = (top.get("shape"), &shape)
+        && !super::has_mass(r, node, shape, &physical)
+    {
+        return None;
+    }
+    let Physical { mass_kg, friction, restitution } = physical;
     Some(PartType {
         name: name?,
         file: String::new(),

@@ -302,7 +302,10 @@ pub fn read_world(r: &mut Reader, root: &Node, dir: &Path) -> Option<World> {
             let shape = e.get("shape").and_then(|n| read_shape(r, n, &path.key("shape"), dir));
             let pose = planar(r, &e, &path);
             match (shape, pose, read_physical(r, &e, &path)) {
-                (Some(shape), Some(pose), Some(Physical { mass_kg, friction, restitution })) => {
+                (Some(shape), Some(pose), Some(physical))
+                    if e.get("shape").is_none_or(|node| super::has_mass(r, node, &shape, &physical)) =>
+                {
+                    let Physical { mass_kg, friction, restitution } = physical;
                     objects.push(ObjectTruth {
                         name: name.to_string(),
                         name_span,
