@@ -411,4 +411,10 @@ fn a_radio_whose_case_weighs_5_kg_fails_cleanly_at_its_first_pick() {
         let (_, pose, held) = truth.parts[0];
         assert!(!held && (pose.translation.z - 0.79).abs() < 1e-3, "seed {seed}: {pose:?} {held}");
     }
+    // The trace carries the simulator's truth of the slip beside the skill's reading, and the
+    // summary says it under the failure.
+    let mut events = Vec::new();
+    simulate_traced(&heavy, 1, "", &mut |e| events.push(e.clone()));
+    let text = skillasm::report::Summary::from_events(&events).expect("summary").render_text();
+    assert!(text.contains("\n  (the simulator saw the last closing miss: `case` (5.00 kg) slipped out"), "{text}");
 }

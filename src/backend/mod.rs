@@ -106,6 +106,8 @@ pub struct Truth {
     /// Why the last closing of the gripper held nothing, as the simulator knows it (a finger
     /// hit the object on its way in, say): for reports and tests, never for the skills.
     pub last_miss: Option<String>,
+    /// How many closings held nothing so far (each with its `last_miss` at the time).
+    pub misses: usize,
 }
 
 /// The true base inside the table or an obstacle, once: when it began and how deep it went.

@@ -298,6 +298,8 @@ pub struct SimRobot {
     /// A part the fingers closed on that physics says they cannot lift: it slips out at the
     /// next motion (why, for the truth).
     slipping: Option<String>,
+    /// Closings that held nothing, and slips.
+    misses: usize,
 }
 
 /// Why a simulated robot cannot be set up for a program.
@@ -451,6 +453,7 @@ impl SimRobot {
             bumping: false,
             last_miss: None,
             slipping: None,
+            misses: 0,
         })
     }
 
@@ -559,6 +562,7 @@ impl SimRobot {
             self.opening_m = 0.0;
             self.pressure_kpa = [0.0; 2];
             self.last_miss = Some(why);
+            self.misses += 1;
         }
         let mut previous = self.odometry;
         let mut t = 0.0;
@@ -936,7 +940,7 @@ impl SimRobot {
             format!(
                 "`{name}` ({mass_kg:.2} kg) slipped out of the fingers lifting it: {:.0} N of squeeze, it rose {:.0} mm of {:.0}",
                 gripper.max_force_n,
-                held.rose_m * 1e3,
+                held.rose_m.max(0.0) * 1e3,
                 super::hold::LIFT_M * 1e3
             )
         }))
@@ -948,6 +952,7 @@ impl SimRobot {
         self.opening_m = 0.0;
         self.pressure_kpa = [0.0; 2];
         self.last_miss = Some(why);
+        self.misses += 1;
         Tactile { width_m: 0.0, pressure_kpa: self.pressure_kpa }
     }
 
@@ -1241,6 +1246,7 @@ impl RobotTrait for SimRobot {
             objects,
             base_bumps: self.bumps.clone(),
             last_miss: self.last_miss.clone(),
+            misses: self.misses,
         })
     }
 }

@@ -165,19 +165,22 @@ pub fn execute(
     sink(&parts_event(&env, None));
     let mut steps = Vec::new();
     let mut interrupted = false;
+    let mut misses_seen = 0;
     for (k, step) in ready.into_iter().enumerate() {
         let number = k + 1;
         let began = env.robot.now_s();
         let (outcome, grasp, platform, pinch) = match step {
             Step::Known(machine, cx) => {
-                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, sink);
+                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink);
                 (outcome, cx.grasp, cx.platform, None)
             }
             Step::Unknown(machine, cx) => {
-                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, sink);
+                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink);
                 (outcome, None, None, cx.grasp)
             }
-            Step::Tracked(machine, cx) => (run_step(&mut env, &machine, cx, interrupt, sink).0, None, None, None),
+            Step::Tracked(machine, cx) => {
+                (run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink).0, None, None, None)
+            }
         };
         interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
         sink(&parts_event(&env, Some(number)));
@@ -244,6 +247,7 @@ fn run_step<S: Skill>(
     machine: &hsm::Machine<S>,
     cx: S::Context,
     interrupt: &AtomicBool,
+    misses_seen: &mut usize,
     sink: &mut dyn FnMut(&Event),
 ) -> (Result<(), Failure>, S::Context) {
     let top = vec![machine.name.clone()];
@@ -252,6 +256,9 @@ fn run_step<S: Skill>(
     let listen = |env: &mut Env, path: &[String], outcome: Option<&hsm::Outcome>| {
         emit_base(env, sink);
         let t_s = env.robot.now_s();
+        if let Some(Err(_)) = outcome {
+            emit_misses(env, misses_seen, t_s, sink);
+        }
         sink(&match outcome {
             None => Event::Enter { t_s, path: path.to_vec() },
             Some(o) => Event::Leave { t_s, path: path.to_vec(), outcome: traced(o) },
@@ -270,6 +277,18 @@ fn traced(outcome: &hsm::Outcome) -> trace::Outcome {
     match outcome {
         Ok(()) => trace::Outcome::Succeeded,
         Err(f) => trace::Outcome::Failed { reason: f.reason.clone() },
+    }
+}
+
+/// Writes why the closings since the last call held nothing, as the simulator knows it (the
+/// last miss only, should several have happened in one state).
+fn emit_misses(env: &mut Env, seen: &mut usize, t_s: f64, sink: &mut dyn FnMut(&Event)) {
+    let Some(truth) = env.robot.truth() else { return };
+    if truth.misses > *seen {
+        *seen = truth.misses;
+        if let Some(why) = truth.last_miss {
+            sink(&Event::Miss { t_s, why });
+        }
     }
 }
 

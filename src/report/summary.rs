@@ -42,6 +42,8 @@ pub struct Summary {
     pub bumps: Vec<Bump>,
     /// Every localization, in order.
     pub localizations: Vec<Localization>,
+    /// Why closings held nothing, as the simulator knew it (ground truth), in order.
+    pub misses: Vec<String>,
 }
 
 /// One localization as the trace tells it.
@@ -232,6 +234,7 @@ impl Summary {
             failure,
             bumps: scan.bumps,
             localizations: scan.localizations,
+            misses: scan.misses,
         })
     }
 
@@ -326,6 +329,9 @@ impl Summary {
         }
         if let Some(f) = &self.failure {
             let _ = writeln!(out, "  failed in {}: {}", f.path.join(" > "), f.reason);
+            if let Some(why) = self.misses.last() {
+                let _ = writeln!(out, "  (the simulator saw the last closing miss: {why})");
+            }
         } else if let RunOutcome::Failed { reason } = &self.outcome {
             let _ = writeln!(out, "  failed: {reason}");
         }
@@ -451,6 +457,7 @@ struct Scan<'a> {
     failure: Option<Failure>,
     bumps: Vec<Bump>,
     localizations: Vec<Localization>,
+    misses: Vec<String>,
 }
 
 /// Pairs every `Enter` with its `Leave` and checks the trace as it goes; `events` follow the
@@ -466,6 +473,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
         failure: None,
         bumps: Vec::new(),
         localizations: Vec::new(),
+        misses: Vec::new(),
     };
     // Indices into `s.intervals` of the states active now, outermost first.
     let mut open: Vec<usize> = Vec::new();
@@ -481,6 +489,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
             | Event::Base { t_s, .. }
             | Event::Parts { t_s, .. }
             | Event::Bump { t_s, .. }
+            | Event::Miss { t_s, .. }
             | Event::Localized { t_s, .. }
             | Event::End { t_s, .. } => *t_s,
         };
@@ -527,6 +536,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
                 }
                 s.parts = Some(parts);
             }
+            Event::Miss { why, .. } => s.misses.push(why.clone()),
             Event::Bump { began_s, into, depth_m, .. } => {
                 if !(began_s.is_finite() && depth_m.is_finite()) {
                     return Err(SummaryError::NonFiniteBump { event: n });

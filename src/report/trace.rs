@@ -38,6 +38,10 @@ pub enum Event {
     /// The true base ran into the table or an obstacle (its odometry had drifted from where
     /// it truly was): from `began_s`, into what, how deep at the deepest. Written before `end`.
     Bump { t_s: f64, began_s: f64, into: String, depth_m: f64 },
+    /// Why a closing of the gripper held nothing, as the simulator knows it (a finger hit the
+    /// object on its way in, the part slipped out lifting it): ground truth beside the skill's
+    /// failure, which knows only what the gripper measured. Absent from a real robot's trace.
+    Miss { t_s: f64, why: String },
     /// The base localized (or, with no scanner, took its odometry as it was): what odometry
     /// said before, what localization found (absent when it failed or there is no scanner),
     /// where the base truly was (absent on a real robot), the beams that matched the map of
