@@ -38,8 +38,8 @@ pub struct Grip<'a> {
     pub friction: f64,
     /// Where the solid's faces are along the tool's y (its closing axis), from the tool.
     pub faces_y_m: (f64, f64),
-    /// The table as a box: its pose and half extents.
-    pub table: (Iso3, Vec3),
+    /// The table as a solid: its pose and shape.
+    pub table: &'a (Iso3, Shape),
     /// The gripper: each finger's force and mass.
     pub max_force_n: f64,
     pub finger_mass_kg: f64,
@@ -58,8 +58,8 @@ pub struct Held {
 pub fn lift(grip: &Grip) -> Result<Held, PhysicsError> {
     let mut world = World::new();
     let tcp = grip.world_from_tcp;
-    let (table_pose, half) = grip.table;
-    world.add(&table_pose, &Shape::Box { half_extents_m: half }, Motion::Static, Material::new(0.5, 0.0))?;
+    let (table_pose, table) = grip.table;
+    world.add(table_pose, table, Motion::Static, Material::new(0.5, 0.0))?;
     let (shape, pose) = grip.solid;
     let part = world.add(&pose, shape, Motion::Dynamic { mass_kg: grip.mass_kg }, Material::new(grip.friction, 0.0))?;
     // The palm behind the pads along the approach (the tool's -z), out of the part's way.
@@ -68,7 +68,6 @@ pub fn lift(grip: &Grip) -> Result<Held, PhysicsError> {
         world.add(&palm_pose, &Shape::Sphere { radius_m: 0.005 }, Motion::Kinematic, Material::frictionless())?;
     let pad = Shape::Box { half_extents_m: Vec3::new(0.5 * PAD_M, 0.5 * PAD_THICKNESS_M, 0.5 * PAD_M) };
     let (lo, hi) = grip.faces_y_m;
-    let mut sliders = Vec::new();
     for (y, inward) in [(hi + PAD_GAP_M + 0.5 * PAD_THICKNESS_M, -1.0), (lo - PAD_GAP_M - 0.5 * PAD_THICKNESS_M, 1.0)] {
         let at = tcp * Iso3::translation(0.0, y, 0.0);
         let finger = Motion::Dynamic { mass_kg: grip.finger_mass_kg };
@@ -78,7 +77,6 @@ pub fn lift(grip: &Grip) -> Result<Held, PhysicsError> {
         let travel = [0.0, hi - lo + 2.0 * PAD_GAP_M];
         let slider = world.add_slider(palm, finger, axis, travel, grip.max_force_n)?;
         world.drive(slider, 0.1);
-        sliders.push(slider);
     }
     world.run(SQUEEZE_S)?;
     let from = world.pose(part).translation.vector.z;

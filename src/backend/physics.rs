@@ -283,24 +283,4 @@ impl World {
     pub fn pose(&self, body: BodyId) -> Iso3 {
         self.bodies.get(body.0).map_or_else(Iso3::identity, |b| *b.position())
     }
-
-    /// A body's linear velocity.
-    pub fn velocity(&self, body: BodyId) -> Vec3 {
-        self.bodies.get(body.0).map_or_else(Vec3::zeros, |b| *b.linvel())
-    }
-
-    /// The force two bodies press on each other with in the last step (the contact impulses
-    /// over the step), 0 when they do not touch.
-    pub fn contact_force_n(&self, a: BodyId, b: BodyId) -> f64 {
-        let colliders = |id: BodyId| self.bodies.get(id.0).map(|body| body.colliders().to_vec()).unwrap_or_default();
-        let mut impulse = 0.0;
-        for ca in colliders(a) {
-            for cb in colliders(b) {
-                if let Some(pair) = self.narrow_phase.contact_pair(ca, cb) {
-                    impulse += pair.total_impulse_magnitude();
-                }
-            }
-        }
-        impulse / STEP_S
-    }
 }

@@ -559,10 +559,7 @@ impl SimRobot {
         if let Some(why) = self.slipping.take() {
             self.held = None;
             self.grip_width_m = None;
-            self.opening_m = 0.0;
-            self.pressure_kpa = [0.0; 2];
-            self.last_miss = Some(why);
-            self.misses += 1;
+            self.closed_empty(why);
         }
         let mut previous = self.odometry;
         let mut t = 0.0;
@@ -923,14 +920,13 @@ impl SimRobot {
         // The product's friction: its first part's (the one its body is named by).
         let friction = body.parts.first().map_or(crate::parts::DEFAULT_FRICTION, |(p, _)| self.frictions[p.0 as usize]);
         let solid = Shape::Compound(pieces);
-        let half = self.table.size_m * 0.5;
         let grip = super::hold::Grip {
             world_from_tcp: self.world_from_tcp(),
             solid: (&solid, body.world_from_body),
             mass_kg,
             friction,
             faces_y_m,
-            table: (self.table_solid.0, half),
+            table: &self.table_solid,
             max_force_n: gripper.max_force_n,
             finger_mass_kg: gripper.finger_mass_kg,
         };
@@ -953,7 +949,7 @@ impl SimRobot {
         self.pressure_kpa = [0.0; 2];
         self.last_miss = Some(why);
         self.misses += 1;
-        Tactile { width_m: 0.0, pressure_kpa: self.pressure_kpa }
+        self.gripper()
     }
 
     /// The fingers closed on what they now hold, `width_m` apart, squeezing it to their stall.
@@ -962,7 +958,7 @@ impl SimRobot {
         self.grip_width_m = Some(width_m);
         self.pressure_kpa = [SQUEEZE_KPA_PER_M * MAX_SQUEEZE_M; 2];
         self.last_miss = None;
-        Tactile { width_m, pressure_kpa: self.pressure_kpa }
+        self.gripper()
     }
 }
 
@@ -1049,7 +1045,7 @@ impl RobotTrait for SimRobot {
             return Err(Fault::BadCommand(format!("a finger speed of {width_rate_m_s} m/s")));
         }
         self.run(motion, motion.duration_s(), width_rate_m_s)?;
-        Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa })
+        Ok(self.gripper())
     }
 
     fn gripper(&self) -> Tactile {
@@ -1072,7 +1068,7 @@ impl RobotTrait for SimRobot {
                     self.settle(holding);
                 }
                 self.push_light_objects();
-                Ok(Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa })
+                Ok(self.gripper())
             }
             Grip::Close => {
                 let opening = self.opening_m;

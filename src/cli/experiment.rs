@@ -31,14 +31,11 @@ pub fn closed_loop(args: &ClosedLoopArgs) -> Result<ExitCode, CliError> {
         )
         .help("the default is 0.03,0.02; `run` uses 0.01,0.005"));
     };
-    if !survey.is_finite() || *survey < 0.0 {
-        return Err(CliError::flag("--survey", format!("`--survey {survey}` must be a length in metres, 0 or more"))
-            .help("the default is 0.01 (a world measured by hand); 0 makes the map exact"));
-    }
+    let survey = super::survey_m(*survey)?;
     let total = 3 * experiment::DIAMETERS_M.len() * trials;
     let bar = progress(Some(total as u64), "closed loop [{bar:30}] {pos}/{len} trials, {elapsed} (eta {eta})");
     let started = std::time::Instant::now();
-    let noise = Noise { base_scale, base_heading_per_m, survey_m: *survey, ..Default::default() };
+    let noise = Noise { base_scale, base_heading_per_m, survey_m: survey, ..Default::default() };
     let result = experiment::closed_loop(&model, *trials, *seed, noise, &|| bar.inc(1));
     bar.finish_and_clear();
     let results = result.map_err(|e| CliError::input(e.to_string()))?;

@@ -238,3 +238,12 @@ fn builtin_robot() -> Result<skillasm::robot::Robot, CliError> {
     let (robot, _) = skillasm::robot::load_builtin(&mut SourceMap::new());
     robot.ok_or_else(|| CliError::input("the built-in robot does not load"))
 }
+
+/// The `--survey` of `run` and `experiment closed-loop`: the map's error in metres, 0 or more.
+fn survey_m(value: f64) -> Result<f64, CliError> {
+    if value.is_finite() && value >= 0.0 {
+        return Ok(value);
+    }
+    Err(CliError::flag("--survey", format!("`--survey {value}` must be a length in metres, 0 or more"))
+        .help("0 takes the world file as exact; 0.01 is a world measured by hand"))
+}

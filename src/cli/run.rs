@@ -96,12 +96,7 @@ fn sim_options(args: &RunArgs) -> Result<SimOptions, CliError> {
         CliError::flag("--faults", format!("`--faults {}`: {e}", args.faults))
             .help("for example `--faults grasp_slip=0.1,detect_fail=0.1,base_drift=0.01,lidar_off`")
     })?;
-    let survey_m = args.survey;
-    if !(survey_m.is_finite() && survey_m >= 0.0) {
-        return Err(CliError::flag("--survey", format!("`--survey {survey_m}` must be a length in metres, 0 or more"))
-            .help("0 takes the world file as exact; 0.01 is a world measured by hand"));
-    }
-    let noise = Noise { survey_m, ..Noise::default() };
+    let noise = Noise { survey_m: super::survey_m(args.survey)?, ..Noise::default() };
     Ok(SimOptions { seed: args.seed, faults, noise, ..SimOptions::default() })
 }
 

@@ -44,6 +44,11 @@ pub(super) fn close_on(env: &mut Env, meant: Meant) -> Result<Tactile, NotHeld> 
     held(&felt, &meant).map(|()| felt)
 }
 
+/// Whether both pads press on something.
+pub(super) fn both_pressed(felt: &Tactile) -> bool {
+    felt.pressure_kpa.iter().all(|k| *k > PRESSURE_THRESHOLD_KPA)
+}
+
 /// Whether the fingers still hold what they closed on: both pads pressed, not closed.
 pub(super) fn still_held(felt: &Tactile) -> Result<(), NotHeld> {
     held(felt, &Meant { name: "", width_m: None, tolerance_m: 0.0 })
@@ -52,8 +57,7 @@ pub(super) fn still_held(felt: &Tactile) -> Result<(), NotHeld> {
 /// Whether `felt` is a hold of what is `meant`.
 fn held(felt: &Tactile, meant: &Meant) -> Result<(), NotHeld> {
     let [left_kpa, right_kpa] = felt.pressure_kpa;
-    let pressed = left_kpa > PRESSURE_THRESHOLD_KPA && right_kpa > PRESSURE_THRESHOLD_KPA;
-    if !pressed || felt.width_m < EMPTY_WIDTH_M {
+    if !both_pressed(felt) || felt.width_m < EMPTY_WIDTH_M {
         return Err(NotHeld::Nothing { width_mm: felt.width_m * 1e3, left_kpa, right_kpa });
     }
     if let Some(width_m) = meant.width_m

@@ -2,8 +2,7 @@
 //! Compute pick condition, Control gripper pre-grasp, Grasp strategy, Lift object. (Locate
 //! object and Move joint goal are in `locate` and `motion`.)
 
-use super::gripper::Meant;
-use super::gripper::close_on;
+use super::gripper::{Meant, close_on};
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::{self, approach_config, line, raised, tool_pose};
 use super::{Chosen, Env, LIFT_M, PRE_GRASP_M, StepContext, Target, infeasible};

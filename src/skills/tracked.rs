@@ -684,7 +684,7 @@ pub fn force_closure_phase(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     cx.lifted_m = tool_pose(env).translation.z - start_pose.translation.z;
     let felt = tactile.ok_or_else(|| infeasible("the force-closure motion took no step"))?;
     cx.width_m = felt.width_m;
-    let squeezed = felt.pressure_kpa.iter().all(|k| *k > PRESSURE_THRESHOLD_KPA);
+    let squeezed = super::gripper::both_pressed(&felt);
     if squeezed {
         return Ok(());
     }
