@@ -355,7 +355,7 @@ fn inner_parts_resolve_through_the_mates() {
     assert!(close(&[-0.02, 0.0, 0.07], point.coords), "{point:?}");
 
     // The speaker went into the front opening base first: its base lies on the opening's
-    // floor facing into the case, its membrane flush with the case front.
+    // floor (1.2 cm in from the case front) facing into the case, its membrane 1.8 cm out.
     let base = FeatureRef {
         part: part("speaker"),
         feature: ty("speaker").feature_id("base").unwrap(),
@@ -364,7 +364,7 @@ fn inner_parts_resolve_through_the_mates() {
     };
     let (normal, point) = asm.feature_in(root, &base).unwrap();
     assert!(close(&[0.0, 1.0, 0.0], normal.into_inner()), "{normal:?}");
-    assert!(close(&[0.0, -0.005, 0.0], point.coords), "{point:?}");
+    assert!(close(&[0.0, -0.023, 0.0], point.coords), "{point:?}");
     let membrane = PlaneRef {
         part: part("speaker"),
         plane: ty("speaker").plane_id("Top").unwrap(),
@@ -373,7 +373,7 @@ fn inner_parts_resolve_through_the_mates() {
     };
     let (normal, point) = asm.plane_in(root, &membrane).unwrap();
     assert!(close(&[0.0, -1.0, 0.0], normal.into_inner()), "{normal:?}");
-    assert!(close(&[0.0, -0.035, 0.0], point.coords), "{point:?}");
+    assert!(close(&[0.0, -0.053, 0.0], point.coords), "{point:?}");
 }
 
 /// Part and world files mutated at random (lines deleted, duplicated or swapped, bytes

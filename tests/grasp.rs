@@ -91,7 +91,8 @@ mod radio {
     struct Expected<'a> {
         pose: &'a Iso3,
         point: &'a Pt3,
-        held: Option<Iso3>,
+        /// The grasp held at the place: the tool in the part's frame, the fingers' width.
+        held: Option<(Iso3, f64)>,
     }
 
     fn check_constraints(
@@ -115,13 +116,18 @@ mod radio {
         let scene = StepScene::new(robot, asm, task).unwrap();
         let scene = match held {
             None => scene.at_pick(robot),
-            Some(object_from_tcp) => scene.at_place(robot, object_from_tcp),
+            Some((object_from_tcp, width_m)) => scene.at_place(robot, object_from_tcp, *width_m),
         };
         let mut values = open_hand_values(robot);
         robot.set_chain_config(&mut values, q);
         let mut checker = scene.checker(robot);
         let contact = checker.first_contact(&values);
         assert!(contact.is_none(), "collision: {:?}", contact.map(|c| checker.describe(&c)));
+        if held.is_some() {
+            // The hand, closed on the part, keeps its clearance from what it may not touch.
+            let clearance = checker.clearance(&values);
+            assert!(clearance >= skillasm::placement::HAND_CLEARANCE_M, "{clearance} m from something");
+        }
     }
 
     /// Every step of the radio: a grasp is chosen, and both platform locations satisfy every
@@ -151,15 +157,17 @@ mod radio {
             let at_place = Expected {
                 pose: &poses.world_from_tcp_place,
                 point: &poses.p4,
-                held: Some(grasp.object_from_tcp(flipped)),
+                held: Some((grasp.object_from_tcp(flipped), grasp.width_m)),
             };
             check_constraints(&robot, &asm, task, &plan.place, &at_place, &options);
             let d = base_distance(&plan.pick, &plan.place);
             assert!((d - plan.cost).abs() < 1e-12);
             // Alg. 2 against ten times as many blind samples on both sides, same grasp.
             let step_scene = StepScene::new(&robot, &asm, task).unwrap();
-            let (pick_scene, place_scene) =
-                (step_scene.at_pick(&robot), step_scene.at_place(&robot, &grasp.object_from_tcp(flipped)));
+            let (pick_scene, place_scene) = (
+                step_scene.at_pick(&robot),
+                step_scene.at_place(&robot, &grasp.object_from_tcp(flipped), grasp.width_m),
+            );
             let (pick, place) = poses.constraints(&pick_scene, &place_scene);
             let mut blind = Sampler::new(&robot, &PlacementOptions { use_database: false, ..options.clone() }).unwrap();
             let mut rng = StdRng::seed_from_u64(99 + u64::from(task.step.0));

@@ -90,18 +90,21 @@ fn passes_through(states: &[String], order: &[&str]) -> bool {
 }
 
 /// How far every part is from where the assembly tree mates it relative to `base`: the worst
-/// distance in metres and angle in radians.
-fn worst_mate_error(program: &Program, sim: &SimRobot, base: &str) -> (f64, f64) {
+/// distance in metres and angle in radians, and the part that is farthest.
+fn worst_mate_error(program: &Program, sim: &SimRobot, base: &str) -> (f64, f64, String) {
     let truth = sim.truth().expect("the simulator knows the truth");
     let id = |name: &str| PartId(program.asm.parts.iter().position(|p| p.name == name).expect("part") as u32);
     let world_from = |p: PartId| truth.parts.iter().find(|(q, _, _)| *q == p).expect("every part is somewhere").1;
     let base = id(base);
-    let mut worst = (0.0f64, 0.0f64);
-    for (i, _) in program.asm.parts.iter().enumerate() {
+    let mut worst = (0.0f64, 0.0f64, String::new());
+    for (i, p) in program.asm.parts.iter().enumerate() {
         let part = PartId(i as u32);
         let actual = world_from(base).inverse() * world_from(part);
         let mated = program.asm.owner_from_part(base, part);
         let error = mated.inverse() * actual;
+        if error.translation.vector.norm() > worst.0 {
+            worst.2 = p.name.clone();
+        }
         worst.0 = worst.0.max(error.translation.vector.norm());
         worst.1 = worst.1.max(error.rotation.angle());
     }
@@ -125,10 +128,10 @@ fn the_radio_is_assembled_within_2_mm_and_2_degrees_on_seeds_1_to_20() {
             if truth.parts.iter().any(|(_, _, held)| *held) {
                 return Some(format!("seed {seed}: a part is still in the gripper"));
             }
-            let (distance, angle) = worst_mate_error(&program, &sim, "case");
+            let (distance, angle, part) = worst_mate_error(&program, &sim, "case");
             (distance > 0.002 || angle > 2f64.to_radians()).then(|| {
                 format!(
-                    "seed {seed}: a part is {:.2} mm and {:.2} deg off its mate",
+                    "seed {seed}: a part ({part} the farthest) is {:.2} mm and {:.2} deg off its mate",
                     distance * 1e3,
                     angle.to_degrees()
                 )
@@ -382,8 +385,8 @@ fn a_base_driven_into_the_table_stops_there_with_a_collision_naming_it_how_deep_
     // 1 m along x in 4 s: the base (0.3 m ahead of its centre) meets the table's edge (x = 0.6)
     // after 1.2 s, and the 1 mm it must go deeper takes one 20 ms step at 0.25 m/s.
     let fault = sim.follow(&Trajectory::sampled(vec![start, end], 4.0)).expect_err("the table is in the way");
-    let Fault::Collision { into, depth_mm, t_s } = fault else { panic!("{fault:?}") };
-    assert_eq!(into, "the table");
+    let Fault::Collision { link, into, depth_mm, t_s, .. } = fault else { panic!("{fault:?}") };
+    assert_eq!((link.as_str(), into.as_str()), ("the base", "the table"));
     assert!(depth_mm > 1.0 && depth_mm < 6.0, "{depth_mm} mm");
     assert!((t_s - 1.2).abs() < 0.05, "{t_s} s");
     let truth = sim.truth().expect("truth");
@@ -417,4 +420,21 @@ fn a_radio_whose_case_weighs_5_kg_fails_cleanly_at_its_first_pick() {
     simulate_traced(&heavy, 1, "", &mut |e| events.push(e.clone()));
     let text = skillasm::report::Summary::from_events(&events).expect("summary").render_text();
     assert!(text.contains("\n  (the simulator saw the last closing miss: `case` (5.00 kg) slipped out"), "{text}");
+}
+
+#[test]
+fn a_slot_that_swallows_the_fingers_with_the_part_is_refused_at_the_insert_pose() {
+    // The speaker sinks all of its 3 cm into a case opening only 2 mm wider than it: closed on
+    // it, either finger would go into the case's walls. The planner checks the hand as it
+    // holds the part (closed to the grasp's width), so no grasp is valid at the insert pose,
+    // and the step says which link hits what.
+    let tight = load("tests/data/plan/tight_slot.asm");
+    let (report, _) = simulate(&tight, 1, "");
+    let failure = report.failure().map(|f| f.to_string()).unwrap_or_default();
+    assert!(failure.starts_with("step 2 P.I speaker > PlanPlatformLocations: no grasp of `speaker`"), "{failure}");
+    assert!(failure.contains("no valid configuration at the place pose"), "{failure}");
+    assert!(
+        failure.contains("link `finger_left` with `case`") || failure.contains("link `finger_right` with `case`"),
+        "{failure}"
+    );
 }

@@ -16,4 +16,4 @@ grasps:
   - { position: [0, 0, 0], approach: [-1, 0, 0], closing: [0, 1, 0], width: 6cm }
   - { position: [0, 0, 0], approach: [0, 1, 0],  closing: [1, 0, 0], width: 8cm }
   - { position: [0, 0, 0], approach: [0, -1, 0], closing: [1, 0, 0], width: 8cm }
-  - { position: [0, 0, 0.004], approach: [0, 0, -1], closing: [0, 1, 0], width: 6cm }   # high: fingertips clear the table
+  - { position: [0, 0, 0.0065], approach: [0, 0, -1], closing: [0, 1, 0], width: 6cm }  # high: the fingertips (8 mm past it) stay 3.5 mm above the Back face, clear of the table and the case

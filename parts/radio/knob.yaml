@@ -9,4 +9,14 @@ planes:
 stable: [Bottom, Top]
 features:
   shaft: { point: [0, 0, -0.01], normal: [0, 0, -1] }
-grasps: { generate: { step: 30deg } }
+# Held 4 mm above its centre, so that the fingers (which reach 8 mm past the grasp point, and
+# 1 cm to either side of it across their width) stay clear of the panel it goes onto.
+grasps:
+  - { position: [0, 0, 0.004], approach: [0, 0, -1], closing: [1, 0, 0], width: 24mm }
+  - { position: [0, 0, 0.004], approach: [0, 0, -1], closing: [0.70710678, 0.70710678, 0], width: 24mm }
+  - { position: [0, 0, 0.004], approach: [0, 0, -1], closing: [0, 1, 0], width: 24mm }
+  - { position: [0, 0, 0.004], approach: [0, 0, -1], closing: [-0.70710678, 0.70710678, 0], width: 24mm }
+  - { position: [0, 0, 0.004], approach: [1, 0, 0], closing: [0, 1, 0], width: 24mm }
+  - { position: [0, 0, 0.004], approach: [-1, 0, 0], closing: [0, 1, 0], width: 24mm }
+  - { position: [0, 0, 0.004], approach: [0, 1, 0], closing: [1, 0, 0], width: 24mm }
+  - { position: [0, 0, 0.004], approach: [0, -1, 0], closing: [1, 0, 0], width: 24mm }

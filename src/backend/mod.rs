@@ -11,6 +11,7 @@ mod fingers;
 pub mod hold;
 pub mod physics;
 pub mod sim;
+mod stage;
 
 use crate::assembly::{ObjectId, PartId};
 use crate::geom::{Iso3, Pt3};
@@ -35,15 +36,22 @@ pub enum Fault {
     /// A command out of what the robot takes (a speed that is not a number).
     #[error("the robot cannot take {0}")]
     BadCommand(String),
-    /// The base ran into something (its bumpers stopped it): what, how deep and when.
-    #[error("the base ran into {into}, {depth_mm:.1} mm deep, at {t_s:.1} s")]
-    Collision { into: String, depth_mm: f64, t_s: f64 },
+    /// The robot ran into something and stopped: which of it (`the base`, whose bumpers
+    /// stopped it, a link, or the part it holds), into what, how deep, how hard (0 where
+    /// the depth alone counted) and when.
+    #[error("{link} ran into {into}, {}, at {t_s:.1} s", contact(*depth_mm, *force_n))]
+    Collision { link: String, into: String, depth_mm: f64, force_n: f64, t_s: f64 },
     /// The physics under the simulation failed (a body exploded): the run cannot go on.
     #[error("the simulation failed: {0}")]
     Simulation(String),
     /// The laser scanners gave no scan (switched off, or the robot has none).
     #[error("the laser scanners gave no scan ({why})")]
     NoScan { why: String },
+}
+
+/// How a collision is said: the force where one pushed, else the depth.
+fn contact(depth_mm: f64, force_n: f64) -> String {
+    if force_n > 0.0 { format!("pushing it with {force_n:.0} N") } else { format!("{depth_mm:.1} mm deep") }
 }
 
 /// One scan of one laser scanner ([`crate::robot::Lidar`], by index in the robot model): a

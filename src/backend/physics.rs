@@ -21,10 +21,12 @@
 use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Vec3};
 use rapier3d_f64::prelude::{
-    CCDSolver, CoefficientCombineRule, ColliderBuilder, ColliderSet, DefaultBroadPhase, ImpulseJointHandle,
-    ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet, NarrowPhase, PhysicsPipeline,
-    PrismaticJointBuilder, RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SpringCoefficients,
+    ActiveCollisionTypes, ActiveHooks, CCDSolver, CoefficientCombineRule, ColliderBuilder, ColliderSet,
+    DefaultBroadPhase, ImpulseJointHandle, ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet,
+    NarrowPhase, PairFilterContext, PhysicsHooks, PhysicsPipeline, PrismaticJointBuilder, RigidBodyBuilder,
+    RigidBodyHandle, RigidBodySet, RigidBodyType, SolverFlags, SpringCoefficients,
 };
+use std::collections::HashSet;
 
 /// The physics step.
 pub const STEP_S: f64 = 0.002;
@@ -38,6 +40,10 @@ pub const GRAVITY_M_S2: f64 = 9.80665;
 /// a tenth of a millimetre; the solver stays stable, the springs being solved implicitly.
 const CONTACT_HZ: f64 = 300.0;
 const CONTACT_DAMPING_RATIO: f64 = 5.0;
+/// How deep contacts may sink before the solver pushes them apart: rapier's default of 1 mm
+/// would rest every part a millimetre in the table, as deep as a collision counts from
+/// (`stage::DEPTH_LIMIT_M`); a tenth of that keeps resting contacts well inside it.
+const ALLOWED_PENETRATION_M: f64 = 1e-4;
 /// How hard a slider's motor tracks its speed: acceleration per unit of speed error, 1/s
 /// (rapier's acceleration-based motor damping). At 10^4 a finger reaches its speed within a
 /// few steps; the force limit, not the gain, decides how hard it squeezes.
@@ -113,7 +119,41 @@ pub struct World {
     joints: ImpulseJointSet,
     multibody_joints: MultibodyJointSet,
     ccd: CCDSolver,
+    hooks: PassThrough,
     steps: u64,
+}
+
+/// Pairs of bodies whose contacts are measured but not solved: each passes through the other.
+#[derive(Default)]
+struct PassThrough(HashSet<(RigidBodyHandle, RigidBodyHandle)>);
+
+impl PassThrough {
+    fn key(a: RigidBodyHandle, b: RigidBodyHandle) -> (RigidBodyHandle, RigidBodyHandle) {
+        if a.into_raw_parts() <= b.into_raw_parts() { (a, b) } else { (b, a) }
+    }
+}
+
+impl PhysicsHooks for PassThrough {
+    fn filter_contact_pair(&self, context: &PairFilterContext) -> Option<SolverFlags> {
+        let through = match (context.rigid_body1, context.rigid_body2) {
+            (Some(a), Some(b)) => self.0.contains(&PassThrough::key(a, b)),
+            _ => false,
+        };
+        Some(if through { SolverFlags::empty() } else { SolverFlags::default() })
+    }
+}
+
+/// Two bodies in contact after a step: how deep they interpenetrate and the impulse the
+/// solver pushed them apart with in it (0 for a pair it does not solve: a kinematic body in a
+/// static one, or a pair that passes through).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Touching {
+    pub a: BodyId,
+    pub b: BodyId,
+    pub depth_m: f64,
+    pub impulse_n_s: f64,
+    /// The deepest contact's normal, world frame, pointing from `a` towards `b`.
+    pub normal: Vec3,
 }
 
 impl Default for World {
@@ -129,6 +169,7 @@ impl World {
             dt: STEP_S,
             num_solver_iterations: SOLVER_ITERATIONS,
             contact_softness: SpringCoefficients::new(CONTACT_HZ, CONTACT_DAMPING_RATIO),
+            normalized_allowed_linear_error: ALLOWED_PENETRATION_M,
             ..IntegrationParameters::default()
         };
         World {
@@ -142,11 +183,14 @@ impl World {
             joints: ImpulseJointSet::new(),
             multibody_joints: MultibodyJointSet::new(),
             ccd: CCDSolver::new(),
+            hooks: PassThrough::default(),
             steps: 0,
         }
     }
 
-    /// Adds a body of `shape` at `pose`. Meshes collide as their convex hulls.
+    /// Adds a body of `shape` at `pose`. Meshes collide as their convex hulls. Contacts of a
+    /// kinematic body with static ones are measured (never solved: neither gives way), so that
+    /// [`World::contacts`] sees a link that runs into the table.
     pub fn add(
         &mut self,
         pose: &Iso3,
@@ -166,7 +210,11 @@ impl World {
         }
         .pose(*pose)
         .build();
-        let mut collider = ColliderBuilder::new(collision).friction(friction).restitution(restitution);
+        let mut collider = ColliderBuilder::new(collision)
+            .friction(friction)
+            .restitution(restitution)
+            .active_collision_types(ActiveCollisionTypes::default() | ActiveCollisionTypes::KINEMATIC_FIXED)
+            .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
         if take_lower {
             collider = collider.friction_combine_rule(CoefficientCombineRule::Min);
         }
@@ -227,6 +275,88 @@ impl World {
         }
     }
 
+    /// Removes a body (and the joints on it).
+    pub fn remove(&mut self, body: BodyId) {
+        self.hooks.0.retain(|&(a, b)| a != body.0 && b != body.0);
+        self.bodies.remove(
+            body.0,
+            &mut self.islands,
+            &mut self.colliders,
+            &mut self.joints,
+            &mut self.multibody_joints,
+            true,
+        );
+    }
+
+    /// Makes a body kinematic (it follows [`World::set_target`] from where it stands) or
+    /// dynamic again (with the mass it was added with), waking it.
+    pub fn set_kinematic(&mut self, body: BodyId, kinematic: bool) {
+        if let Some(b) = self.bodies.get_mut(body.0) {
+            let kind = if kinematic { RigidBodyType::KinematicPositionBased } else { RigidBodyType::Dynamic };
+            b.set_body_type(kind, true);
+            if kinematic {
+                let here = *b.position();
+                b.set_next_kinematic_position(here);
+            }
+        }
+    }
+
+    /// Whether the contacts of `a` and `b` are solved (the default) or only measured, each
+    /// passing through the other.
+    pub fn set_pass_through(&mut self, a: BodyId, b: BodyId, through: bool) {
+        let key = PassThrough::key(a.0, b.0);
+        if through {
+            self.hooks.0.insert(key);
+        } else {
+            self.hooks.0.remove(&key);
+        }
+        // A pair the narrow phase already holds keeps its solver flags until it is filtered
+        // again; waking both makes that happen in the next step.
+        for body in [a, b] {
+            if let Some(body) = self.bodies.get_mut(body.0) {
+                body.wake_up(true);
+            }
+        }
+    }
+
+    /// Every pair of bodies whose shapes interpenetrate or pushed each other in the last step.
+    pub fn contacts(&self) -> impl Iterator<Item = Touching> + '_ {
+        self.narrow_phase.contact_pairs().filter_map(|pair| {
+            let a = self.colliders.get(pair.collider1)?.parent()?;
+            let b = self.colliders.get(pair.collider2)?.parent()?;
+            let mut depth_m: f64 = 0.0;
+            let mut impulse_n_s = 0.0;
+            let mut normal = Vec3::zeros();
+            for manifold in &pair.manifolds {
+                for point in &manifold.points {
+                    if -point.dist > depth_m {
+                        depth_m = -point.dist;
+                        normal = manifold.data.normal;
+                    }
+                    impulse_n_s += point.data.impulse;
+                }
+            }
+            (depth_m > 0.0 || impulse_n_s > 0.0).then_some(Touching {
+                a: BodyId(a),
+                b: BodyId(b),
+                depth_m,
+                impulse_n_s,
+                normal,
+            })
+        })
+    }
+
+    /// Puts a body at `pose` at rest, at once (no motion in between: nothing it passes is
+    /// pushed).
+    pub fn place(&mut self, body: BodyId, pose: &Iso3) {
+        if let Some(b) = self.bodies.get_mut(body.0) {
+            b.set_position(*pose, true);
+            b.set_next_kinematic_position(*pose);
+            b.set_linvel(Vec3::zeros(), true);
+            b.set_angvel(Vec3::zeros(), true);
+        }
+    }
+
     /// Where a kinematic body is to be at the end of the next step.
     pub fn set_target(&mut self, body: BodyId, pose: &Iso3) {
         if let Some(b) = self.bodies.get_mut(body.0) {
@@ -248,7 +378,7 @@ impl World {
             &mut self.joints,
             &mut self.multibody_joints,
             &mut self.ccd,
-            &(),
+            &self.hooks,
             &(),
         );
         self.steps += 1;

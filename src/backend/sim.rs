@@ -45,6 +45,8 @@
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
 use super::fingers::{self, MAX_SQUEEZE_M, PUSH_KPA, SQUEEZE_KPA_PER_M};
+use super::physics::Material;
+use super::stage::{PartBody, Stage};
 use super::{Bump, Fault, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
 use crate::assembly::{Assembly, ObjectId, PartId};
 use crate::geom::shape::Shape;
@@ -264,9 +266,13 @@ pub struct SimRobot {
     bodies: Vec<Body>,
     shapes: Vec<Shape>,
     names: Vec<String>,
-    /// Every part's mass and friction (from its part file), by part.
+    /// Every part's mass and surface (from its part file), by part.
     masses_kg: Vec<f64>,
     frictions: Vec<f64>,
+    restitutions: Vec<f64>,
+    /// The true world on physics: the static solids, the bodies of parts (in `bodies`'
+    /// order) and the links above the base.
+    stage: Stage,
     objects: Vec<Object>,
     obstacles: Vec<(Iso3, Shape)>,
     /// The room's walls as thin boxes standing outside its polygon, in the world file's order.
@@ -315,6 +321,8 @@ pub enum SimError {
     NoRestingPlane { part: String },
     #[error("the arm has {joints} joints; {given} were given")]
     ArmJoints { joints: usize, given: usize },
+    #[error("the physics cannot take the world: {0}")]
+    Physics(#[from] super::physics::PhysicsError),
 }
 
 /// Mixed into the seed of the scanners' noise stream.
@@ -337,7 +345,7 @@ impl SimRobot {
         let mut bodies = Vec::new();
         let mut shapes = Vec::new();
         let mut names = Vec::new();
-        let (mut masses_kg, mut frictions) = (Vec::new(), Vec::new());
+        let (mut masses_kg, mut frictions, mut restitutions) = (Vec::new(), Vec::new(), Vec::new());
         for (i, part) in asm.parts.iter().enumerate() {
             let ty = asm.part_type(PartId(i as u32)).ok_or_else(|| SimError::NoPartType { part: part.name.clone() })?;
             let placement = world
@@ -353,6 +361,7 @@ impl SimRobot {
             shapes.push(ty.shape.clone());
             masses_kg.push(ty.mass_or_default());
             frictions.push(ty.friction);
+            restitutions.push(ty.restitution);
             names.push(part.name.clone());
         }
         let mut objects: Vec<Object> = asm
@@ -420,7 +429,8 @@ impl SimRobot {
                 ([centre.x, centre.y], reach_xy(&Iso3::identity(), shape))
             })
             .collect();
-        Ok(SimRobot {
+        let mut robot = SimRobot {
+            stage: Stage::empty(),
             model: model.clone(),
             options,
             rng,
@@ -436,6 +446,7 @@ impl SimRobot {
             names,
             masses_kg,
             frictions,
+            restitutions,
             objects,
             obstacles,
             walls,
@@ -454,7 +465,114 @@ impl SimRobot {
             last_miss: None,
             slipping: None,
             misses: 0,
-        })
+        };
+        robot.stage = robot.make_stage()?;
+        Ok(robot)
+    }
+
+    /// The true world as physics takes it.
+    fn make_stage(&self) -> Result<Stage, super::physics::PhysicsError> {
+        let mut statics = vec![(self.table_solid.0, &self.table_solid.1, "the table".to_string())];
+        for (k, (pose, shape)) in self.obstacles.iter().enumerate() {
+            statics.push((*pose, shape, format!("obstacle {}", k + 1)));
+        }
+        for (k, (pose, shape)) in self.walls.iter().enumerate() {
+            statics.push((*pose, shape, format!("wall {}", k + 1)));
+        }
+        let parts: Vec<PartBody> = (0..self.bodies.len()).map(|b| self.part_body(b)).collect();
+        let base = self.model.rigid_group(self.model.root);
+        let fingers = self.model.finger_links();
+        Stage::new(&statics, &parts, &self.model, &base, &fingers, &self.true_link_poses())
+    }
+
+    /// Body `b` as the stage takes it: its parts' shapes, their masses summed, the surface of
+    /// its first part (the one the product is named by).
+    fn part_body(&self, b: usize) -> PartBody {
+        let body = &self.bodies[b];
+        let first = body.parts.first().map_or(0, |(p, _)| p.0 as usize);
+        PartBody {
+            pieces: body.parts.iter().map(|(p, f)| (*f, self.shapes[p.0 as usize].clone())).collect(),
+            world_from_body: body.world_from_body,
+            mass_kg: body.parts.iter().map(|(p, _)| self.masses_kg[p.0 as usize]).sum(),
+            material: Material::new(self.frictions[first], self.restitutions[first]),
+            name: self.names[first].clone(),
+        }
+    }
+
+    /// Every link's true pose: the base where it is, the arm as commanded, the fingers
+    /// `opening_m` apart (`Gripper::posture`).
+    fn true_link_poses(&self) -> Vec<Iso3> {
+        let mut values = self.model.zero_values();
+        self.model.set_chain_config(&mut values, &self.true_config());
+        if let Some(g) = &self.model.gripper {
+            for (j, v) in g.posture(self.opening_m) {
+                values.joints[j.0 as usize] = self.model.joint(j).limits.clamp(v);
+            }
+        }
+        self.model.link_poses(&values)
+    }
+
+    /// Steps the true world through `dt_s` while the robot moves to where it now is; the parts
+    /// not held go where physics puts them. A link or the held part that ran into something
+    /// is the fault that stops the robot.
+    fn advance(&mut self, dt_s: f64, t_s: f64) -> Result<(), Fault> {
+        if dt_s <= 0.0 {
+            return Ok(());
+        }
+        let held = match self.held {
+            Some((Holding::Body(b), _)) => Some((b, self.bodies[b].world_from_body)),
+            _ => None,
+        };
+        let poses = self.true_link_poses();
+        let (hit, slid_m) = self
+            .stage
+            .advance(dt_s, &poses, held.map(|(_, pose)| pose))
+            .map_err(|e| Fault::Simulation(format!("{e} (in the step ending at {t_s:.2} s of the run)")))?;
+        if slid_m > 0.0
+            && let Some((holding, tcp_from_held)) = self.held
+        {
+            // Pressed onto the table, the part slid up in the fingers.
+            let world_from_tcp = self.world_from_tcp();
+            let world_from_held = Iso3::translation(0.0, 0.0, slid_m) * world_from_tcp * tcp_from_held;
+            self.held = Some((holding, world_from_tcp.inverse() * world_from_held));
+            if let Holding::Body(b) = holding {
+                self.bodies[b].world_from_body = world_from_held;
+            }
+        }
+        for b in 0..self.bodies.len() {
+            if held.map(|(h, _)| h) != Some(b) {
+                self.bodies[b].world_from_body = self.stage.pose(b);
+            }
+        }
+        match hit {
+            Some(hit) => Err(Fault::Collision {
+                link: hit.link,
+                into: hit.with,
+                depth_mm: hit.depth_m * 1e3,
+                force_n: hit.force_n,
+                t_s,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// The jam of a held part arriving at `arrives` off its mate with a base part at
+    /// `world_from_base` by more than the chamfer (across the insertion axis, or in angle).
+    fn off_the_chamfer(&self, arrives: &Iso3, world_from_base: &Iso3, mate: &Mate) -> Option<Fault> {
+        let target = world_from_base * mate.base_from_held;
+        let axis = world_from_base.rotation * mate.axis_in_base;
+        let error = arrives.translation.vector - target.translation.vector;
+        let lateral = (error - axis.into_inner() * error.dot(&axis)).norm();
+        let angle = arrives.rotation.angle_to(&target.rotation);
+        (lateral > self.options.chamfer_m || angle > self.options.chamfer_rad)
+            .then(|| Fault::Jammed { lateral_mm: lateral * 1e3, angle_deg: angle.to_degrees() })
+    }
+
+    /// The gripper lets go of what it held, where it is.
+    fn let_go(&mut self) {
+        self.held = None;
+        self.grip_width_m = None;
+        self.stage.release();
     }
 
     /// Records the true base running into the table, an obstacle or a wall (deeper than
@@ -492,7 +610,7 @@ impl SimRobot {
                     _ => self.bumps.push(Bump { t_s, into: into.clone(), depth_m }),
                 }
                 self.bumping = true;
-                Some(Fault::Collision { into, depth_mm: depth_m * 1e3, t_s })
+                Some(Fault::Collision { link: "the base".into(), into, depth_mm: depth_m * 1e3, force_n: 0.0, t_s })
             }
             None => {
                 self.bumping = false;
@@ -557,8 +675,7 @@ impl SimRobot {
         }
         // A grip too weak for its part: the part stays, the fingers close on nothing.
         if let Some(why) = self.slipping.take() {
-            self.held = None;
-            self.grip_width_m = None;
+            self.let_go();
             self.closed_empty(why);
         }
         let mut previous = self.odometry;
@@ -591,6 +708,13 @@ impl SimRobot {
                 self.move_fingers(self.opening_m + width_rate_m_s * dt);
             }
             self.push_light_objects();
+            if let Err(fault) = self.advance(dt, self.clock_s + before) {
+                // The arm stops where it touched.
+                self.samples.push((self.clock_s + before, self.true_base));
+                self.clock_s += before;
+                self.moving_s += before;
+                return Err(fault);
+            }
             // A roll no finger pushes in a step stands again.
             if dt > 0.0 {
                 for o in self.objects.iter_mut().filter(|o| !o.pushed_now) {
@@ -674,8 +798,7 @@ impl SimRobot {
         if let Some((holding, _)) = self.held {
             let grip = self.grip_width_m.unwrap_or(self.opening_m);
             if to_m >= grip {
-                self.held = None;
-                self.grip_width_m = None;
+                self.let_go();
                 self.settle(holding);
                 self.opening_m = to_m;
             } else {
@@ -836,16 +959,11 @@ impl SimRobot {
         (lowest - floor).max(0.0)
     }
 
-    /// Lowers a released thing onto the table (or the floor beside it).
+    /// A released object drops onto the table (or the floor beside it); a released body of
+    /// parts is the stage's again, which lets it fall and settle.
     fn settle(&mut self, holding: Holding) {
         match holding {
-            Holding::Body(b) => {
-                let body = &self.bodies[b];
-                let placed: Vec<(Iso3, &Shape)> =
-                    body.parts.iter().map(|(p, f)| (body.world_from_body * f, &self.shapes[p.0 as usize])).collect();
-                let dz = self.drop_m(&placed);
-                self.bodies[b].world_from_body = Iso3::translation(0.0, 0.0, -dz) * self.bodies[b].world_from_body;
-            }
+            Holding::Body(_) => self.stage.release(),
             Holding::Object(o) => {
                 let object = &self.objects[o];
                 let dz = self.drop_m(&[(object.world_from_object, &object.shape)]);
@@ -960,6 +1078,63 @@ impl SimRobot {
         self.last_miss = None;
         self.gripper()
     }
+
+    /// A gripper command, at once: what the fingers then read.
+    fn grip_now(&mut self, command: Grip) -> Result<Tactile, Fault> {
+        self.pressure_kpa = [0.0; 2];
+        match command {
+            Grip::Open | Grip::Preshape { .. } => {
+                let max_m = self.max_width_m();
+                self.grip_width_m = None;
+                self.opening_m = match command {
+                    Grip::Preshape { width_m } if width_m.is_finite() => width_m.clamp(0.0, max_m),
+                    _ => max_m,
+                };
+                self.slipping = None;
+                if let Some((holding, _)) = self.held.take() {
+                    self.settle(holding);
+                }
+                self.push_light_objects();
+                Ok(self.gripper())
+            }
+            Grip::Close => {
+                let opening = self.opening_m;
+                let candidate = (0..self.shapes.len() as u32)
+                    .map(PartId)
+                    .find_map(|p| self.between_fingers(p, opening).map(|y| (p, y)));
+                let slipped = |sim: &mut SimRobot| sim.rng.random::<f64>() < sim.options.faults.grasp_slip;
+                let Some((part, (ylo, yhi))) = candidate else {
+                    return Ok(match self.close_on_object() {
+                        Closed::Held(..) if slipped(self) => self.closed_empty("the object slipped out".into()),
+                        Closed::Held(o, width_m) => {
+                            let tcp_from_object = self.world_from_tcp().inverse() * self.objects[o].world_from_object;
+                            self.held = Some((Holding::Object(o), tcp_from_object));
+                            self.closed_on(width_m)
+                        }
+                        Closed::Missed(why) => self.closed_empty(why),
+                        Closed::Nothing => self.closed_empty("nothing was between the fingers".into()),
+                    });
+                };
+                let b = self.body_of(part).expect("every part is in a body");
+                if slipped(self) {
+                    let name = self.names.get(part.0 as usize).cloned().unwrap_or_default();
+                    // The fingers closed through it as it slipped away from between them.
+                    self.stage.fingers_close_on(b);
+                    return Ok(self.closed_empty(format!("`{name}` slipped out")));
+                }
+                // Closing centres the part between the fingers.
+                let world_from_tcp = self.world_from_tcp();
+                let shift = world_from_tcp.rotation * Vec3::new(0.0, -0.5 * (ylo + yhi), 0.0);
+                self.bodies[b].world_from_body =
+                    Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
+                self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
+                self.stage.grab(b, self.bodies[b].world_from_body);
+                let half = 0.5 * (yhi - ylo);
+                self.slipping = self.lift_fails(b, (-half, half)).map_err(|e| Fault::Simulation(e.to_string()))?;
+                Ok(self.closed_on(yhi - ylo))
+            }
+        }
+    }
 }
 
 /// What closing the fingers met among the objects.
@@ -1007,21 +1182,29 @@ impl RobotTrait for SimRobot {
         q_end[3..].copy_from_slice(&end.q[3..]);
         let world_from_tcp_end = self.model.chain.tip(&q_end);
         let arrives = world_from_tcp_end * world_from_tcp_now.inverse() * world_from_held_now;
-        let target = world_from_base * mate.base_from_held;
-        let axis = world_from_base.rotation * mate.axis_in_base;
-        let error = arrives.translation.vector - target.translation.vector;
-        let lateral = (error - axis.into_inner() * error.dot(&axis)).norm();
-        let angle = arrives.rotation.angle_to(&target.rotation);
-        if lateral > self.options.chamfer_m || angle > self.options.chamfer_rad {
+        if let Some(jam) = self.off_the_chamfer(&arrives, &world_from_base, mate) {
             // Down to contact and back: the arm ends where the insert began.
             self.clock_s += trajectory.duration_s();
             self.moving_s += trajectory.duration_s();
             self.samples.push((self.clock_s, self.true_base));
-            return Err(Fault::Jammed { lateral_mm: lateral * 1e3, angle_deg: angle.to_degrees() });
+            return Err(jam);
+        }
+        let (hb, bb) = (self.body_of(mate.held), self.body_of(mate.base));
+        // No cavities yet: the held part passes through the one it goes into.
+        if let Some(bb) = bb {
+            self.stage.pass_through(Some(bb));
         }
         self.run(trajectory, trajectory.duration_s(), 0.0)?;
+        // Where the base part stands now (a finger may have pushed it on the way in).
+        let world_from_base = self.world_from_part(mate.base).unwrap_or(world_from_base);
+        let target = world_from_base * mate.base_from_held;
+        if let Some(arrived) = self.world_from_part(mate.held)
+            && let Some(jam) = self.off_the_chamfer(&arrived, &world_from_base, mate)
+        {
+            return Err(jam);
+        }
         // Home: the held body joins the base's, at the mated pose.
-        if let (Some(hb), Some(bb)) = (self.body_of(mate.held), self.body_of(mate.base))
+        if let (Some(hb), Some(bb)) = (hb, bb)
             && hb != bb
         {
             let held_body = self.bodies[hb].clone();
@@ -1034,8 +1217,13 @@ impl RobotTrait for SimRobot {
                 self.bodies[bb].parts.push((p, base_body_from_world * world_from_held_body * body_from_part));
             }
             self.bodies.remove(hb);
-            // The fingers still close on the part, which now sits in the product.
-            self.held = None;
+            // The fingers still close on the part, which now sits in the product: they hold
+            // the product where it stands until they open.
+            let product = if hb < bb { bb - 1 } else { bb };
+            let body = self.part_body(product);
+            self.stage.merge(hb, bb, &body).map_err(|e| Fault::Simulation(e.to_string()))?;
+            let tcp_from_product = self.world_from_tcp().inverse() * self.bodies[product].world_from_body;
+            self.held = Some((Holding::Body(product), tcp_from_product));
         }
         Ok(())
     }
@@ -1053,57 +1241,11 @@ impl RobotTrait for SimRobot {
     }
 
     fn grip(&mut self, command: Grip) -> Result<Tactile, Fault> {
+        let reading = self.grip_now(command)?;
+        // The world goes on while the fingers move: a released part falls and settles.
+        self.advance(self.options.grip_s, self.clock_s + self.options.grip_s)?;
         self.clock_s += self.options.grip_s;
-        self.pressure_kpa = [0.0; 2];
-        match command {
-            Grip::Open | Grip::Preshape { .. } => {
-                let max_m = self.max_width_m();
-                self.grip_width_m = None;
-                self.opening_m = match command {
-                    Grip::Preshape { width_m } if width_m.is_finite() => width_m.clamp(0.0, max_m),
-                    _ => max_m,
-                };
-                self.slipping = None;
-                if let Some((holding, _)) = self.held.take() {
-                    self.settle(holding);
-                }
-                self.push_light_objects();
-                Ok(self.gripper())
-            }
-            Grip::Close => {
-                let opening = self.opening_m;
-                let candidate = (0..self.shapes.len() as u32)
-                    .map(PartId)
-                    .find_map(|p| self.between_fingers(p, opening).map(|y| (p, y)));
-                let slipped = |sim: &mut SimRobot| sim.rng.random::<f64>() < sim.options.faults.grasp_slip;
-                let Some((part, (ylo, yhi))) = candidate else {
-                    return Ok(match self.close_on_object() {
-                        Closed::Held(..) if slipped(self) => self.closed_empty("the object slipped out".into()),
-                        Closed::Held(o, width_m) => {
-                            let tcp_from_object = self.world_from_tcp().inverse() * self.objects[o].world_from_object;
-                            self.held = Some((Holding::Object(o), tcp_from_object));
-                            self.closed_on(width_m)
-                        }
-                        Closed::Missed(why) => self.closed_empty(why),
-                        Closed::Nothing => self.closed_empty("nothing was between the fingers".into()),
-                    });
-                };
-                if slipped(self) {
-                    let name = self.names.get(part.0 as usize).cloned().unwrap_or_default();
-                    return Ok(self.closed_empty(format!("`{name}` slipped out")));
-                }
-                let b = self.body_of(part).expect("every part is in a body");
-                // Closing centres the part between the fingers.
-                let world_from_tcp = self.world_from_tcp();
-                let shift = world_from_tcp.rotation * Vec3::new(0.0, -0.5 * (ylo + yhi), 0.0);
-                self.bodies[b].world_from_body =
-                    Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
-                self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
-                let half = 0.5 * (yhi - ylo);
-                self.slipping = self.lift_fails(b, (-half, half)).map_err(|e| Fault::Simulation(e.to_string()))?;
-                Ok(self.closed_on(yhi - ylo))
-            }
-        }
+        Ok(reading)
     }
 
     fn detect(&mut self, part: PartId, camera: usize) -> Result<Iso3, Fault> {

@@ -133,42 +133,30 @@ impl StepScene {
     }
 
     /// The scene at the place or insert pose: the robot holds the picked node with the tool
-    /// at `object_from_tcp`; the node may touch what it is put on (the table for `P.R`, the
-    /// base node for `P.I`).
-    pub fn at_place(&self, robot: &Robot, object_from_tcp: &Iso3) -> Scene {
+    /// at `object_from_tcp`, the fingers `width_m` apart on it; the node may touch what it is
+    /// put on (the table for `P.R`, the base node for `P.I`).
+    pub fn at_place(&self, robot: &Robot, object_from_tcp: &Iso3, width_m: f64) -> Scene {
         let mut scene = self.scene.clone();
         scene.attach_at(self.picked, robot.chain.arm.tip, object_from_tcp.inverse());
+        if let Some(gripper) = &robot.gripper {
+            scene.grip_with(robot, &gripper.posture(width_m));
+        }
         let support = self.base.unwrap_or(self.table);
         scene.allow(Entity::Object(self.picked), Entity::Object(support), robot);
         scene
     }
 }
 
-/// The links that close on an object: those moved by the gripper's joints (or by joints
-/// that mimic them), and everything rigidly below them.
+/// How far the hand and the part it holds stay from everything they may not touch at a place
+/// or insert pose, where they come closest to other parts: three times the standard deviation
+/// of a part's detected position with the built-in camera noise (1 mm), so that a part seen a
+/// little off does not put a finger on its neighbour. Nothing at the pick: the fingers close
+/// on the part they pick, on the table it rests on.
+pub const HAND_CLEARANCE_M: f64 = 0.003;
+
+/// The links that close on an object ([`Robot::finger_links`]).
 pub fn finger_links(robot: &Robot) -> Vec<LinkId> {
-    let Some(gripper) = &robot.gripper else { return Vec::new() };
-    let mut links: Vec<LinkId> = robot
-        .joints
-        .iter()
-        .enumerate()
-        .filter(|(i, j)| {
-            let id = crate::robot::JointId(*i as u32);
-            gripper.joints.contains(&id) || j.mimic.is_some_and(|m| gripper.joints.contains(&m.joint))
-        })
-        .map(|(_, j)| j.child)
-        .collect();
-    let mut k = 0;
-    while k < links.len() {
-        let l = links[k];
-        for j in &robot.joints {
-            if j.parent == l && !j.kind.is_movable() && !links.contains(&j.child) {
-                links.push(j.child);
-            }
-        }
-        k += 1;
-    }
-    links
+    robot.finger_links()
 }
 
 /// The robot's joint values for collision checks: the gripper open (the first grasp type's

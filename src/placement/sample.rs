@@ -34,6 +34,9 @@ pub struct Constraints<'a> {
     /// A tool pose the arm alone must also reach, collision-free, from the sample's base: the
     /// pre-grasp, pre-place or pre-insert pose the skill approaches from.
     pub approach: Option<Iso3>,
+    /// How far the robot and what it holds must stay from everything they may not touch (0:
+    /// not touching is enough). Places and inserts keep [`super::HAND_CLEARANCE_M`].
+    pub clearance_m: f64,
 }
 
 /// Why samples were rejected, counted over the attempts of one search.
@@ -48,6 +51,8 @@ pub struct Rejections {
     pub out_of_view: usize,
     /// Valid, but the approach pose was out of the arm's reach from there.
     pub no_approach: usize,
+    /// Free of collisions, but nearer than the constraints' clearance to something.
+    pub too_close: usize,
 }
 
 impl Rejections {
@@ -65,6 +70,7 @@ impl Rejections {
         self.low_manipulability += other.low_manipulability;
         self.out_of_view += other.out_of_view;
         self.no_approach += other.no_approach;
+        self.too_close += other.too_close;
         for (pair, n) in &other.contacts {
             self.count_contact(pair.clone(), *n);
         }
@@ -94,6 +100,9 @@ impl std::fmt::Display for Rejections {
         }
         if self.no_approach > 0 {
             parts.push(format!("approach pose out of reach {}x", self.no_approach));
+        }
+        if self.too_close > 0 {
+            parts.push(format!("within the hand's clearance of something {}x", self.too_close));
         }
         if parts.is_empty() {
             return write!(f, "no attempt made");
@@ -267,6 +276,10 @@ impl<'r> Sampler<'r> {
             if let Some(contact) = checker.first_contact(&values) {
                 rejections.collision += 1;
                 rejections.count_contact(checker.describe(&contact), 1);
+                continue;
+            }
+            if c.clearance_m > 0.0 && checker.clearance(&values) < c.clearance_m {
+                rejections.too_close += 1;
                 continue;
             }
             if let Some(approach) = &c.approach

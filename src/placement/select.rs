@@ -95,12 +95,14 @@ impl Poses {
                 look_at: self.p3,
                 scene: pick_scene,
                 approach: Some(self.pre_pick),
+                clearance_m: 0.0,
             },
             Constraints {
                 world_from_tcp: self.world_from_tcp_place,
                 look_at: self.p4,
                 scene: place_scene,
                 approach: Some(self.pre_place),
+                clearance_m: super::HAND_CLEARANCE_M,
             },
         )
     }
@@ -141,7 +143,7 @@ pub fn select(
         let mut found = None;
         for flipped in [false, true] {
             let poses = Poses::of(task, grasp, flipped);
-            let place_scene = step_scene.at_place(robot, &grasp.object_from_tcp(flipped));
+            let place_scene = step_scene.at_place(robot, &grasp.object_from_tcp(flipped), grasp.width_m);
             let (pick, place) = poses.constraints(&pick_scene, &place_scene);
             let c1 = match sampler.sample(&pick, start, &mut rng) {
                 Ok(c1) => c1,
@@ -162,7 +164,7 @@ pub fn select(
             Some((flipped, pick, place)) => {
                 if chosen.is_none() {
                     let poses = Poses::of(task, grasp, flipped);
-                    let place_scene = step_scene.at_place(robot, &grasp.object_from_tcp(flipped));
+                    let place_scene = step_scene.at_place(robot, &grasp.object_from_tcp(flipped), grasp.width_m);
                     let (pick_c, place_c) = poses.constraints(&pick_scene, &place_scene);
                     // Alg. 2 line 2 is done: c1 is the pick configuration just found.
                     if let Ok(plan) = plan_platform_locations(

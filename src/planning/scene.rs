@@ -8,7 +8,7 @@ use super::shapes::{grown_to_parry, placed_to_parry, to_parry};
 use crate::control::redundancy::LinkDistances;
 use crate::geom::Iso3;
 use crate::geom::shape::Shape;
-use crate::robot::{JointValues, LinkId, Robot};
+use crate::robot::{JointId, JointValues, LinkId, Robot};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query::{self, ClosestPoints};
@@ -96,6 +96,9 @@ pub struct Scene {
     allowed: HashSet<(Entity, Entity)>,
     /// Robot link pairs that are checked (not allowed).
     self_pairs: Vec<(LinkId, LinkId)>,
+    /// The gripper's joints while the robot holds an object (the fingers closed on it), which
+    /// every check takes instead of the caller's; empty when nothing is held.
+    grip: Vec<(JointId, f64)>,
     /// Broad phase over the free objects (leaf data: object index).
     bvh: Bvh,
     free_aabbs: Vec<(u32, Aabb)>,
@@ -125,6 +128,7 @@ impl Scene {
             objects: Vec::new(),
             allowed: HashSet::new(),
             self_pairs: Vec::new(),
+            grip: Vec::new(),
             bvh: Bvh::new(),
             free_aabbs: Vec::new(),
         };
@@ -352,9 +356,16 @@ impl Scene {
         self.rebuild_bvh();
     }
 
+    /// The fingers stand at `posture` (the gripper's joint values) while the robot holds what
+    /// it holds: closed on it, not open as callers' templates have them. Letting go opens them.
+    pub fn grip_with(&mut self, robot: &Robot, posture: &[(JointId, f64)]) {
+        self.grip = posture.iter().map(|&(j, v)| (j, robot.joint(j).limits.clamp(v))).collect();
+    }
+
     /// The robot lets go of an object (thesis "Detach object"): it stays where the hand left
     /// it, as a free object that the hand may no longer touch.
     pub fn detach(&mut self, id: ObjectId, robot: &Robot, values: &JointValues) {
+        self.grip.clear();
         let poses = robot.link_poses(values);
         let hand = self.hand.clone();
         if let Some(o) = self.object_mut(id)
@@ -371,6 +382,7 @@ impl Scene {
     /// [`Scene::detach`] with the object's pose given: where the hand is believed to have
     /// left it.
     pub fn release_at(&mut self, id: ObjectId, world_from_object: Iso3) {
+        self.grip.clear();
         let hand = self.hand.clone();
         if let Some(o) = self.object_mut(id) {
             o.held = None;
@@ -416,7 +428,7 @@ impl Scene {
 
     /// A checker that reuses buffers across many collision tests.
     pub fn checker<'a>(&'a self, robot: &'a Robot) -> Checker<'a> {
-        Checker { scene: self, robot, poses: Vec::with_capacity(robot.links.len()) }
+        Checker { scene: self, robot, poses: Vec::with_capacity(robot.links.len()), values: robot.zero_values() }
     }
 
     /// The ids of all objects.
@@ -441,13 +453,28 @@ pub struct Checker<'a> {
     scene: &'a Scene,
     robot: &'a Robot,
     poses: Vec<Iso3>,
+    /// The caller's joint values with the scene's grip applied.
+    values: JointValues,
 }
 
 impl<'a> Checker<'a> {
+    /// Every link's pose at `values`, the fingers where the scene's grip holds them.
+    fn pose_links(&mut self, values: &JointValues) {
+        if self.scene.grip.is_empty() {
+            self.robot.link_poses_into(values, &mut self.poses);
+            return;
+        }
+        self.values.clone_from(values);
+        for &(j, v) in &self.scene.grip {
+            self.values.joints[j.0 as usize] = v;
+        }
+        self.robot.link_poses_into(&self.values, &mut self.poses);
+    }
+
     /// The first pair found touching at `values`, if any.
     pub fn first_contact(&mut self, values: &JointValues) -> Option<Contact> {
         let scene = self.scene;
-        self.robot.link_poses_into(values, &mut self.poses);
+        self.pose_links(values);
         let poses = &self.poses;
         // Robot links against free objects.
         for (i, shape) in scene.world_shapes.iter().enumerate() {
@@ -515,7 +542,7 @@ impl<'a> Checker<'a> {
     /// stand before any arm is solved for.
     pub fn base_contact(&mut self, values: &JointValues) -> Option<Contact> {
         let scene = self.scene;
-        self.robot.link_poses_into(values, &mut self.poses);
+        self.pose_links(values);
         for link in self.robot.rigid_group(self.robot.root) {
             let Some(shape) = &scene.world_shapes[link.0 as usize] else { continue };
             let me = Entity::Link(link);
@@ -530,7 +557,7 @@ impl<'a> Checker<'a> {
     /// world with the base at `values.base`; 0 when they touch.
     pub fn base_distance(&mut self, values: &JointValues) -> f64 {
         let scene = self.scene;
-        self.robot.link_poses_into(values, &mut self.poses);
+        self.pose_links(values);
         let mut best = f64::INFINITY;
         for link in self.robot.rigid_group(self.robot.root) {
             let Some(shape) = &scene.link_shapes[link.0 as usize] else { continue };
@@ -587,7 +614,7 @@ impl<'a> Checker<'a> {
     /// free). Held objects are not links and are left out.
     pub fn self_distances(&mut self, values: &JointValues, out: &mut Vec<f64>) {
         let scene = self.scene;
-        self.robot.link_poses_into(values, &mut self.poses);
+        self.pose_links(values);
         out.clear();
         out.extend(scene.self_pairs.iter().map(|&(a, b)| {
             let (a, b) = (a.0 as usize, b.0 as usize);
@@ -603,7 +630,7 @@ impl<'a> Checker<'a> {
     /// over pairs that are not allowed to touch; 0 when something touches.
     pub fn clearance(&mut self, values: &JointValues) -> f64 {
         let scene = self.scene;
-        self.robot.link_poses_into(values, &mut self.poses);
+        self.pose_links(values);
         let mut best = f64::INFINITY;
         let mut movers: Vec<(Entity, &SharedShape, Iso3)> = scene
             .link_shapes

@@ -169,6 +169,23 @@ pub struct Gripper {
     pub finger_mass_kg: f64,
 }
 
+impl Gripper {
+    /// The gripper's joints with the fingers `width_m` apart: between the first grasp type's
+    /// close and open postures in proportion to the width over the gripper's widest (exact for
+    /// a parallel gripper whose open posture is its widest, as the built-in one's; for other
+    /// hands the sound reading of a width the sidecar cannot map otherwise).
+    pub fn posture(&self, width_m: f64) -> Vec<(JointId, f64)> {
+        let Some(t) = self.types.first() else { return Vec::new() };
+        let s = if self.max_width_m > 0.0 { (width_m / self.max_width_m).clamp(0.0, 1.0) } else { 1.0 };
+        self.joints
+            .iter()
+            .zip(&t.open)
+            .zip(&t.close)
+            .map(|((j, open), close)| (*j, close + s * (open - close)))
+            .collect()
+    }
+}
+
 /// How hard each finger squeezes when the sidecar gives no `gripper.max_force`, newtons: a
 /// small parallel gripper's (the Schunk WSG 50 gives up to 80 N, the Robotiq 2F-85 20 to 235 N).
 pub const DEFAULT_MAX_FORCE_N: f64 = 20.0;
@@ -315,6 +332,33 @@ impl Robot {
             let q = self.position_of(values, id);
             poses[j.child.0 as usize] = poses[j.parent.0 as usize] * j.parent_from_origin * j.motion(q);
         }
+    }
+
+    /// The links that close on an object: those moved by the gripper's joints (or by joints
+    /// that mimic them), and everything rigidly below them.
+    pub fn finger_links(&self) -> Vec<LinkId> {
+        let Some(gripper) = &self.gripper else { return Vec::new() };
+        let mut links: Vec<LinkId> = self
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(i, j)| {
+                let id = JointId(*i as u32);
+                gripper.joints.contains(&id) || j.mimic.is_some_and(|m| gripper.joints.contains(&m.joint))
+            })
+            .map(|(_, j)| j.child)
+            .collect();
+        let mut k = 0;
+        while k < links.len() {
+            let l = links[k];
+            for j in &self.joints {
+                if j.parent == l && !j.kind.is_movable() && !links.contains(&j.child) {
+                    links.push(j.child);
+                }
+            }
+            k += 1;
+        }
+        links
     }
 
     /// The links of the rigid body `link` belongs to: it and every link joined to it by fixed

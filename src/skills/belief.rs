@@ -130,10 +130,14 @@ impl Belief {
         }
     }
 
-    /// The gripper takes hold of `node` with the tool at `tcp_from_node`.
-    pub fn attach(&mut self, model: &Robot, node: NodeId, tcp_from_node: Iso3) {
+    /// The gripper takes hold of `node` with the tool at `tcp_from_node`, its fingers
+    /// `width_m` apart on it (the planning scene checks them there until it lets go).
+    pub fn attach(&mut self, model: &Robot, node: NodeId, tcp_from_node: Iso3, width_m: f64) {
         if let Some(id) = self.object(node) {
             self.scene.attach_at(id, model.chain.arm.tip, tcp_from_node);
+            if let Some(gripper) = &model.gripper {
+                self.scene.grip_with(model, &gripper.posture(width_m));
+            }
         }
         self.held = Some((node, tcp_from_node));
     }

@@ -9,6 +9,7 @@ use crate::assembly::tasks::Placing;
 use crate::assembly::{StepOp, TreeNode};
 use crate::backend::Mate;
 use crate::geom::Iso3;
+use crate::placement::HAND_CLEARANCE_M;
 use crate::placement::sample::Constraints;
 use crate::planning::Entity;
 
@@ -29,7 +30,7 @@ pub fn compute_pre_insert_ik(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let seed = cx.platform.as_ref().map(|p| p.place.clone()).unwrap_or_else(|| env.robot.configuration());
     let scene = env.belief.scene.clone();
     let seated = seated_scene(env, cx)?;
-    approach_config(env, &insert, &pre_insert, &seed, &seated, &scene)
+    approach_config(env, &insert, &pre_insert, &seed, (&seated, &scene), HAND_CLEARANCE_M)
         .ok_or_else(|| infeasible("no IK for the insert and pre-insert poses from the place location"))?;
     Ok(())
 }
@@ -52,13 +53,19 @@ pub fn compute_insert_pose(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let current = env.robot.configuration();
     let scene = env.belief.scene.clone();
     let seated = seated_scene(env, cx)?;
-    let q = match approach_config(env, &insert, &pre_insert, &current, &seated, &scene) {
+    let q = match approach_config(env, &insert, &pre_insert, &current, (&seated, &scene), HAND_CLEARANCE_M) {
         Some(q) => q,
         None => {
             // Out of reach from here: another place location, from which the base part is
             // located again.
             let look_at = cx.task.world_from_placed.translation.vector.into();
-            let c = Constraints { world_from_tcp: insert, look_at, scene: &seated, approach: Some(pre_insert) };
+            let c = Constraints {
+                world_from_tcp: insert,
+                look_at,
+                scene: &seated,
+                approach: Some(pre_insert),
+                clearance_m: HAND_CLEARANCE_M,
+            };
             let elsewhere = env.sampler.sample(&c, &current, &mut env.rng).map_err(|r| {
                 Failure::new(FailureKind::Infeasible, format!("no configuration reaches the insert pose ({r})"))
             })?;

@@ -270,21 +270,27 @@ const IK_ATTEMPTS: usize = 30;
 /// also reaches the pose it ends at (`end`): the end pose is solved first (the arm from
 /// `seed`'s base, else the base moving near it, less and less tightly held to it), then the
 /// start pose from there, and kept only if the straight tool line from it to the end pose is
-/// free in `end_scene`: that line then runs with the base still.
+/// free in `end_scene`: that line then runs with the base still. At the end pose the robot
+/// and what it holds stay `clearance_m` from what they may not touch.
 pub fn approach_config(
     env: &mut Env,
     end: &Iso3,
     pre: &Iso3,
     seed: &[f64],
-    end_scene: &Scene,
-    pre_scene: &Scene,
+    (end_scene, pre_scene): (&Scene, &Scene),
+    clearance_m: f64,
 ) -> Option<Vec<f64>> {
     for attempt in 0..APPROACH_TRIES {
         let at_end = match attempt {
             0 => solve(env, end, seed, Mode::ArmOnly, end_scene),
             k => solve_pulled(env, end, seed, Mode::WholeBody, end_scene, 2.0 / k as f64),
         };
-        if let Some(at_end) = at_end
+        let clear = |q: &Vec<f64>| {
+            let mut values = open_hand_values(env.model);
+            env.model.set_chain_config(&mut values, q);
+            clearance_m <= 0.0 || end_scene.checker(env.model).clearance(&values) >= clearance_m
+        };
+        if let Some(at_end) = at_end.filter(clear)
             && let Some(q) = solve(env, pre, &at_end, Mode::ArmOnly, pre_scene)
             && line_path(env, &q, end, end_scene, Mode::ArmOnly).is_ok()
         {

@@ -105,7 +105,7 @@ pub fn compute_pick_condition(env: &mut Env, cx: &mut StepContext) -> Outcome {
         let object_from_tcp = ty.grasps[index].object_from_tcp(flipped);
         let world_from_grasp = world_from_node * object_from_tcp;
         let pre_grasp = world_from_grasp * Iso3::translation(0.0, 0.0, -PRE_GRASP_M);
-        let q = approach_config(env, &world_from_grasp, &pre_grasp, &current, &at_grasp, &scene);
+        let q = approach_config(env, &world_from_grasp, &pre_grasp, &current, (&at_grasp, &scene), 0.0);
         if let Some(q) = q {
             cx.grasp = Some(Chosen { index, flipped, object_from_tcp, p_task: p });
             cx.goal = Some(q);
@@ -166,7 +166,9 @@ pub fn grasp_strategy(env: &mut Env, cx: &mut StepContext) -> Outcome {
 pub fn lift_object(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let node = cx.picked();
     let grasp = cx.grasp.clone().ok_or_else(|| infeasible("no grasp was chosen"))?;
-    env.belief.attach(env.model, node, grasp.object_from_tcp.inverse());
+    // The fingers stand where they stopped on the part.
+    let width_m = env.robot.gripper().width_m;
+    env.belief.attach(env.model, node, grasp.object_from_tcp.inverse(), width_m);
     let object = env.belief.object(node).ok_or_else(|| infeasible("the part is not in the scene"))?;
     let before = tool_pose(env) * grasp.object_from_tcp.inverse();
     let up = raised(&tool_pose(env), LIFT_M);

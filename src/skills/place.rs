@@ -7,7 +7,7 @@ use super::{Env, LIFT_M, StepContext, infeasible};
 use crate::assembly::NodeId;
 use crate::backend::Grip;
 use crate::geom::Iso3;
-use crate::placement::finger_links;
+use crate::placement::{HAND_CLEARANCE_M, finger_links};
 use crate::planning::Entity;
 
 /// Move to pre-place: to a configuration 10 cm above the place pose, from the planned place
@@ -22,7 +22,7 @@ pub fn move_to_pre_place(env: &mut Env, cx: &mut StepContext) -> Outcome {
     if let Some(object) = env.belief.object(cx.picked()) {
         on_table.allow(Entity::Object(object), Entity::Object(env.belief.table), env.model);
     }
-    let q = approach_config(env, &place, &pre_place, &seed, &on_table, &scene)
+    let q = approach_config(env, &place, &pre_place, &seed, (&on_table, &scene), HAND_CLEARANCE_M)
         .ok_or_else(|| infeasible("no IK for the place and pre-place poses from the place location"))?;
     cx.tool_target = Some(place);
     move_to(env, &q)

@@ -355,7 +355,8 @@ pub fn plan_pre_grasp(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     let scene = near_roll_scene(env, cx);
     let mut found = Err(Default::default());
     for approach in [Some(pre_touch), None] {
-        let constraints = Constraints { world_from_tcp: pre_grasp, look_at: foot, scene: &scene, approach };
+        let constraints =
+            Constraints { world_from_tcp: pre_grasp, look_at: foot, scene: &scene, approach, clearance_m: 0.0 };
         env.sampler.reseed(env.rng.random());
         found = env.sampler.sample(&constraints, &start, &mut env.rng);
         if found.is_ok() {

@@ -137,8 +137,13 @@ pub fn plan_view_location(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
         })
         .collect();
     let scene = env.belief.scene.clone();
-    let constraints =
-        Constraints { world_from_tcp: cx.views[0], look_at: foot, scene: &scene, approach: cx.views.get(1).copied() };
+    let constraints = Constraints {
+        world_from_tcp: cx.views[0],
+        look_at: foot,
+        scene: &scene,
+        approach: cx.views.get(1).copied(),
+        clearance_m: 0.0,
+    };
     env.sampler.reseed(rand::Rng::random(&mut env.rng));
     let q = env.sampler.sample(&constraints, &start, &mut env.rng).map_err(|why| {
         infeasible(format!("no platform location views `{}` ({why})", env.asm.object(cx.object).name))
@@ -248,7 +253,7 @@ pub fn compute_pre_grasp_ik(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
         at_grasp.allow(a, b, env.model);
     }
     let seed = cx.platform.clone().unwrap_or_else(|| env.robot.configuration());
-    let q = approach_config(env, &pre_touch, &pre_grasp, &seed, &at_grasp, &scene).ok_or_else(|| {
+    let q = approach_config(env, &pre_touch, &pre_grasp, &seed, (&at_grasp, &scene), 0.0).ok_or_else(|| {
         infeasible(format!("no IK for the pre-grasp of the synthesized pinch (P(S)={:.2})", grasp.probability))
     })?;
     cx.goal = Some(q);

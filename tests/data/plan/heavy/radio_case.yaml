@@ -1,14 +1,15 @@
 # The radio's case: a 9 x 7 x 8 cm shell. Part frame at its centre, x to the right, y to the
-# back, z up. The front (-y) has a 6.2 cm square opening 3 cm deep for the speaker; the top
-# carries the front panel.
+# back, z up. The front (-y) has a 6.2 cm square opening 1.2 cm deep for the speaker, shallow
+# enough that the fingers holding the 3 cm speaker stay above its rim; the top carries the
+# front panel.
 name: radio_case
 shape:
   compound:
-    - { shape: { box: [0.090, 0.040, 0.080] }, at: [0.0, 0.015, 0.0] }        # rear block
-    - { shape: { box: [0.014, 0.030, 0.080] }, at: [-0.038, -0.020, 0.0] }    # front left pillar
-    - { shape: { box: [0.014, 0.030, 0.080] }, at: [0.038, -0.020, 0.0] }     # front right pillar
-    - { shape: { box: [0.062, 0.030, 0.009] }, at: [0.0, -0.020, 0.0355] }    # front top bar
-    - { shape: { box: [0.062, 0.030, 0.009] }, at: [0.0, -0.020, -0.0355] }   # front bottom bar
+    - { shape: { box: [0.090, 0.058, 0.080] }, at: [0.0, 0.006, 0.0] }        # rear block
+    - { shape: { box: [0.014, 0.012, 0.080] }, at: [-0.038, -0.029, 0.0] }    # front left pillar
+    - { shape: { box: [0.014, 0.012, 0.080] }, at: [0.038, -0.029, 0.0] }     # front right pillar
+    - { shape: { box: [0.062, 0.012, 0.009] }, at: [0.0, -0.029, 0.0355] }    # front top bar
+    - { shape: { box: [0.062, 0.012, 0.009] }, at: [0.0, -0.029, -0.0355] }   # front bottom bar
 mass: 5kg                  # a case of steel, not of plastic
 planes:
   Bottom: { normal: [0, 0, -1], point: [0, 0, -0.04] }
@@ -19,6 +20,6 @@ planes:
   Right:  { normal: [1, 0, 0],  point: [0.045, 0, 0] }
 stable: [Bottom, Back, Left, Right]
 features:
-  speaker_slot: { point: [0, -0.005, 0], normal: [0, -1, 0] }   # floor of the front opening
+  speaker_slot: { point: [0, -0.023, 0], normal: [0, -1, 0] }   # floor of the front opening
   top_slot:     { point: [0, 0, 0.04],   normal: [0, 0, 1] }      # where the panel sits
 grasps: { generate: { step: 45deg } }

@@ -1,0 +1,155 @@
+//! The simulated robot's world on physics: parts are bodies that fall, settle and are pushed,
+//! and every link or held part that runs into the table is a fault naming both.
+
+use skillasm::assembly::{Assembly, PartId};
+use skillasm::backend::sim::SimRobot;
+use skillasm::backend::{Fault, Grip, Robot as _};
+use skillasm::exec::arm_start;
+use skillasm::geom::{Iso3, Rot3, Vec3};
+use skillasm::kinematics::{Budget, IkOptions, Mode, Solver};
+use skillasm::planning::Trajectory;
+use skillasm::robot::Robot;
+use std::path::Path;
+
+/// The radio's case: where the world file puts it (resting on its Bottom, 8 cm tall).
+const CASE: PartId = PartId(0);
+const CASE_AT: [f64; 3] = [1.0, 0.25, 0.79];
+
+fn radio() -> (Robot, Assembly) {
+    let mut checked = skillasm::pipeline::check_file(Path::new("programs/radio.asm"));
+    let robot = checked.robot().expect("the robot loads");
+    (robot, checked.checked().cloned().expect("radio.asm checks"))
+}
+
+/// The tool pointing down, its fingers closing along the world's y, at `at`.
+fn down_at(at: [f64; 3]) -> Iso3 {
+    let basis = nalgebra::Rotation3::from_basis_unchecked(&[-Vec3::x(), Vec3::y(), -Vec3::z()]);
+    Iso3::from_parts(Vec3::new(at[0], at[1], at[2]).into(), Rot3::from_rotation_matrix(&basis))
+}
+
+/// Moves the tool to `to` through `waypoints` arm-only IK solutions on the straight line from
+/// where it is, in `duration_s`.
+fn tool_line(robot: &Robot, sim: &mut SimRobot, to: [f64; 3], waypoints: usize, duration_s: f64) -> Result<(), Fault> {
+    let mut solver = Solver::new(&robot.chain);
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(7);
+    let options = IkOptions { mode: Mode::ArmOnly, budget: Budget::Attempts(60), ..IkOptions::default() };
+    let start = sim.configuration();
+    let from = robot.chain.tip(&start).translation.vector;
+    let mut path = vec![start];
+    for k in 1..=waypoints {
+        let s = k as f64 / waypoints as f64;
+        let p = from + (Vec3::new(to[0], to[1], to[2]) - from) * s;
+        let seed = path.last().expect("a start").clone();
+        let q = solver.solve(&down_at([p.x, p.y, p.z]), &seed, &options, &[], &mut rng).expect("in reach").q;
+        path.push(q);
+    }
+    let steps = path.len() - 1;
+    for pair in path.windows(2) {
+        sim.follow(&Trajectory::sampled(pair.to_vec(), duration_s / steps as f64))?;
+    }
+    Ok(())
+}
+
+/// The dry robot with its tool pointing down at `at` (through a pose 20 cm above it), the
+/// base placed by whole-body IK.
+fn tool_down_at(robot: &Robot, asm: &Assembly, at: [f64; 3]) -> SimRobot {
+    let mut sim = SimRobot::dry(robot, asm, &arm_start(robot)).expect("sim");
+    let mut solver = Solver::new(&robot.chain);
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
+    let options = IkOptions { mode: Mode::WholeBody, budget: Budget::Attempts(60), ..IkOptions::default() };
+    let start = sim.configuration();
+    let above = solver.solve(&down_at([at[0], at[1], at[2] + 0.2]), &start, &options, &[], &mut rng).expect("reach").q;
+    sim.follow(&Trajectory::sampled(vec![start, above], 10.0)).expect("above the spot");
+    tool_line(robot, &mut sim, at, 8, 4.0).expect("down to the spot");
+    sim
+}
+
+fn case_pose(sim: &SimRobot) -> (Iso3, bool) {
+    let truth = sim.truth().expect("truth");
+    let (_, pose, held) = truth.parts[CASE.0 as usize];
+    (pose, held)
+}
+
+fn tilt_deg(pose: &Iso3) -> f64 {
+    (pose.rotation * Vec3::z()).angle(&Vec3::z()).to_degrees()
+}
+
+#[test]
+fn fingers_lowered_into_the_table_stop_there_with_a_collision_naming_the_finger() {
+    let (robot, asm) = radio();
+    // A free spot of the table (its top at z = 0.75), the tool 10 cm over it.
+    let mut sim = tool_down_at(&robot, &asm, [0.75, 0.0, 0.85]);
+    // Down to 1 cm below the top in 4 s: the fingertips, 8 mm past the tool, meet it first
+    // and go on for one 2 ms physics step (0.05 mm) past the 1 mm a collision counts from;
+    // the arm stops at the end of that control cycle (20 ms, 1 mm of travel here).
+    let fault = tool_line(&robot, &mut sim, [0.75, 0.0, 0.74], 10, 4.0).expect_err("the table is in the way");
+    let Fault::Collision { link, into, depth_mm, force_n, t_s } = fault else { panic!("{fault:?}") };
+    assert!(link.starts_with("finger_"), "{link}");
+    assert_eq!(into, "the table");
+    assert!(depth_mm > 1.0 && depth_mm < 1.2 && force_n == 0.0, "{depth_mm} mm, {force_n} N");
+    assert_eq!(sim.now_s(), t_s, "the clock stops with the arm");
+    let fingertip_z = robot.chain.tip(&sim.configuration()).translation.z - 0.008;
+    assert!(fingertip_z > 0.7475 && fingertip_z < 0.749, "the fingertips stopped at z = {fingertip_z}");
+    // Backing out of the table is no collision.
+    tool_line(&robot, &mut sim, [0.75, 0.0, 0.85], 4, 2.0).expect("back out");
+}
+
+#[test]
+fn a_part_let_go_in_the_air_falls_back_onto_the_table_and_one_pressed_into_it_slides_in_the_fingers() {
+    let (robot, asm) = radio();
+    // The tool 1 cm above the case's centre, the fingers across its 7 cm.
+    let grasp = [CASE_AT[0], CASE_AT[1], CASE_AT[2] + 0.01];
+    let mut sim = tool_down_at(&robot, &asm, grasp);
+    let closed = sim.grip(Grip::Close).expect("closes");
+    assert!((closed.width_m - 0.07).abs() < 1e-3, "{closed:?}");
+    // Pressed 4 mm into the table, the case slides 3 mm up between the fingers: no fault,
+    // and it stands at most the 1 mm a collision counts from in the table.
+    tool_line(&robot, &mut sim, [grasp[0], grasp[1], grasp[2] - 0.004], 4, 2.0).expect("it slides");
+    let (pressed, held) = case_pose(&sim);
+    assert!(held && pressed.translation.z > CASE_AT[2] - 1.1e-3, "{pressed:?}");
+    // Pressed 2 cm more, it would slide past the 1 cm fingers allow: the case ran into the
+    // table.
+    let fault = tool_line(&robot, &mut sim, [grasp[0], grasp[1], grasp[2] - 0.024], 8, 4.0).expect_err("too deep");
+    assert!(
+        matches!(&fault, Fault::Collision { link, into, .. } if link == "case" && into == "the table"),
+        "{fault:?}"
+    );
+    // Lifted 6 cm and let go, it falls onto the table and stands upright where it fell.
+    let here = robot.chain.tip(&sim.configuration()).translation.vector;
+    tool_line(&robot, &mut sim, [here.x, here.y, here.z + 0.06], 6, 3.0).expect("up");
+    let (up, _) = case_pose(&sim);
+    assert!(up.translation.z > CASE_AT[2] + 0.05, "{up:?}");
+    sim.grip(Grip::Open).expect("opens");
+    let (landed, held) = case_pose(&sim);
+    assert!(!held, "the case is let go");
+    assert!((landed.translation.z - CASE_AT[2]).abs() < 5e-4, "it rests on the table: {landed:?}");
+    assert!(tilt_deg(&landed) < 0.5, "upright: {} deg", tilt_deg(&landed));
+    let drift = (landed.translation.vector - up.translation.vector).xy().norm();
+    assert!(drift < 2e-3, "it fell straight down: {drift} m aside");
+}
+
+#[test]
+fn a_finger_pushes_a_part_that_stands_in_its_way_and_the_camera_sees_it_where_it_went() {
+    let (robot, asm) = radio();
+    // The open fingers' inner faces stand 10 cm apart along y, each 1.5 cm thick: with the
+    // tool 10.5 cm on the case's +y side at its mid-height, the -y finger is 5 mm off the
+    // case's +y face (3.5 cm from its centre).
+    let mut sim = tool_down_at(&robot, &asm, [CASE_AT[0], CASE_AT[1] + 0.105, CASE_AT[2]]);
+    let (before, _) = case_pose(&sim);
+    assert!((before.translation.y - CASE_AT[1]).abs() < 1e-3, "{before:?}");
+    // 2.5 cm toward -y in 5 s: the finger meets the case after 5 mm and pushes it 2 cm, a
+    // 120 g part sliding on the table (0.6 N) far under the force a collision counts from.
+    tool_line(&robot, &mut sim, [CASE_AT[0], CASE_AT[1] + 0.08, CASE_AT[2]], 10, 5.0).expect("a push is no fault");
+    let (after, held) = case_pose(&sim);
+    let moved = after.translation.vector - before.translation.vector;
+    assert!(!held && (moved.y + 0.02).abs() < 3e-3 && moved.x.abs() < 3e-3, "moved {moved:?}");
+    assert!((after.translation.z - CASE_AT[2]).abs() < 5e-4 && tilt_deg(&after) < 1.0, "{after:?}");
+    // The head camera sees it where it now stands (the dry robot's detections are exact).
+    let world_from_camera = {
+        let mut values = robot.zero_values();
+        robot.set_chain_config(&mut values, &sim.configuration());
+        robot.link_poses(&values)[robot.cameras[0].link.0 as usize]
+    };
+    let seen = world_from_camera * sim.detect(CASE, 0).expect("in view");
+    assert!((seen.translation.vector - after.translation.vector).norm() < 1e-9, "{seen:?}");
+}
