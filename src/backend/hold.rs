@@ -1,7 +1,7 @@
 //! Whether a grip holds: the part between two pads squeezing it with the gripper's force,
 //! lifted, on rigid-body physics (`physics`), instead of being assumed held once the fingers
-//! close on it. The simulator's kinematic world asks this at every closing on a part, until
-//! its whole truth is on physics.
+//! close on it. The simulator asks this at every closing on a part; the held part then rides
+//! with the tool on its stage (`stage`), so the transport's accelerations never test it.
 //!
 //! The pads are 2 cm square and 1 cm thick, the fingers' mass each (the sidecar's
 //! `gripper.finger_mass`), on sliders of the sidecar's `gripper.max_force`, with friction

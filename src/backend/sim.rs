@@ -1,4 +1,5 @@
-//! The simulated robot: kinematic, on a simulated clock, seeded.
+//! The simulated robot: on a simulated clock, seeded, its parts and arm on physics
+//! (`stage`).
 //!
 //! - The arm follows trajectories exactly; the base drifts: every motion's displacement is
 //!   scaled by a per-run error and its heading disturbed in proportion to the distance, while
@@ -6,9 +7,13 @@
 //!   ways as it drives, as on a real mobile base.
 //! - Cameras detect a part only when its origin projects into the image within range, with
 //!   Gaussian pose noise.
+//! - The parts are rigid bodies on physics, and so are the links above the base (kinematic,
+//!   following the true configuration): parts rest, are pushed and fall; a link or the held
+//!   part that runs into the static world or shoves a part stops the robot with
+//!   [`Fault::Collision`] (`stage` says when).
 //! - The gripper closes on a part only if the part is really between the fingers (it fits the
 //!   opening and the tool centre lies within it); closing centres it between the fingers. A
-//!   held part moves with the gripper; released, it drops onto the table.
+//!   held part moves with the gripper; released, physics lets it fall and settle.
 //! - An insert goes home only when the held part arrives within the chamfer of its mated pose
 //!   (across the insertion axis, and in angle); otherwise it jams and the arm backs off.
 //! - Objects nobody described (`object NAME : unknown`) stand upright on the table in their

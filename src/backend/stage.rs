@@ -149,6 +149,7 @@ impl Stage {
             }
             let pieces = link.collisions.iter().map(|c| (c.link_from_shape, c.shape.clone())).collect();
             let pose = link_poses[i];
+            // A link whose shapes enclose no volume has nothing to collide with.
             let Ok(body) = world.add(&pose, &Shape::Compound(pieces), Motion::Kinematic, rigid) else {
                 continue;
             };
