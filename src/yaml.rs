@@ -49,6 +49,15 @@ impl Node {
     pub fn is_null(&self) -> bool {
         matches!(&self.value, Value::Scalar { text, quoted: false } if is_null(text))
     }
+
+    /// The value of `key` if this node is a mapping that has it (to find where a value
+    /// already read was written).
+    pub fn get(&self, key: &str) -> Option<&Node> {
+        match &self.value {
+            Value::Map(entries) => entries.iter().find(|(k, _)| key_text(k) == Some(key)).map(|(_, v)| v),
+            _ => None,
+        }
+    }
 }
 
 fn is_null(text: &str) -> bool {

@@ -145,6 +145,11 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
     {
         return None;
     }
+    if let (Some(node), Some(shape)) = (top.get("planes"), &shape)
+        && !stable_planes_on_shape(r, node, shape, &planes, &stable)
+    {
+        return None;
+    }
     let Physical { mass_kg, friction, restitution } = physical;
     Some(PartType {
         name: name?,
@@ -159,6 +164,49 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
         grasps,
         grasp_source,
     })
+}
+
+/// How far a stable plane may lie off its part's shape along its normal.
+const PLANE_ON_SHAPE_TOLERANCE_M: f64 = 1e-3;
+
+/// Whether every stable plane lies on its part's shape: the shape's farthest extent along the
+/// plane's outward normal is the plane, within [`PLANE_ON_SHAPE_TOLERANCE_M`]. The part rests
+/// on its shape (the simulator's physics, and `resting_pose`), so a stable plane off it would
+/// have the part stand a few millimetres off where its mates put it, or on a face it does not
+/// have. Reported at the plane's `point`.
+fn stable_planes_on_shape(r: &mut Reader, node: &Node, shape: &Shape, planes: &[Plane], stable: &[PlaneId]) -> bool {
+    let mut ok = true;
+    for id in stable {
+        let plane = &planes[id.0 as usize];
+        let face_m = shape.support_interval(&plane.normal).1;
+        let plane_m = plane.point.coords.dot(&plane.normal);
+        let off_m = plane_m - face_m;
+        if off_m.abs() <= PLANE_ON_SHAPE_TOLERANCE_M || !off_m.is_finite() {
+            continue;
+        }
+        let span = node.get(&plane.name).and_then(|n| n.get("point")).map_or(node.span, |n| n.span);
+        let (how, fix) = if off_m > 0.0 {
+            ("outside", "the part would rest on its shape's face, short of the plane")
+        } else {
+            ("inside", "the shape reaches past the plane, and the part would rest on what sticks out")
+        };
+        r.push(
+            Diagnostic::new(
+                Code::InvalidValue,
+                span,
+                format!(
+                    "stable plane `{}` lies {:.1} mm {how} the part's shape along its normal",
+                    plane.name,
+                    off_m.abs() * 1e3
+                ),
+            )
+            .help(format!(
+                "{fix}: the shape's face along this normal is {face_m:.4} m from the part's origin; put `point` on it, or change the shape"
+            )),
+        );
+        ok = false;
+    }
+    ok
 }
 
 /// A mapping of named faces (planes or features: each an outward `normal` and a `point`).
