@@ -79,17 +79,20 @@ fn fingers_lowered_into_the_table_stop_there_with_a_collision_naming_the_finger(
     let (robot, asm) = radio();
     // A free spot of the table (its top at z = 0.75), the tool 10 cm over it.
     let mut sim = tool_down_at(&robot, &asm, [0.75, 0.0, 0.85]);
-    // Down to 1 cm below the top in 4 s: the fingertips, 8 mm past the tool, meet it first
-    // and go on for one 2 ms physics step (0.05 mm) past the 1 mm a collision counts from;
-    // the arm stops at the end of that control cycle (20 ms, 1 mm of travel here).
+    // Down to 1 cm below the top in 4 s: the fingertips, 8 mm past the tool, meet it first;
+    // past the 1 mm a collision counts from, the arm stops at the end of that control cycle
+    // (20 ms, about 1 mm of travel here), and the fault says how deep it stopped.
     let fault = tool_line(&robot, &mut sim, [0.75, 0.0, 0.74], 10, 4.0).expect_err("the table is in the way");
     let Fault::Collision { link, into, depth_mm, force_n, t_s } = fault else { panic!("{fault:?}") };
     assert!(link.starts_with("finger_"), "{link}");
     assert_eq!(into, "the table");
-    assert!(depth_mm > 1.0 && depth_mm < 1.2 && force_n == 0.0, "{depth_mm} mm, {force_n} N");
+    assert!(depth_mm > 1.0 && depth_mm < 2.5 && force_n == 0.0, "{depth_mm} mm, {force_n} N");
     assert_eq!(sim.now_s(), t_s, "the clock stops with the arm");
+    // The depth is the fingertips' where the arm stopped, within one 2 ms physics step of
+    // travel (contacts are those a step began with) and the tool's tilt over the pad.
     let fingertip_z = robot.chain.tip(&sim.configuration()).translation.z - 0.008;
-    assert!(fingertip_z > 0.7475 && fingertip_z < 0.749, "the fingertips stopped at z = {fingertip_z}");
+    let stopped_mm = (0.75 - fingertip_z) * 1e3;
+    assert!((stopped_mm - depth_mm).abs() < 0.3, "stopped {stopped_mm} mm deep, reported {depth_mm} mm");
     // Backing out of the table is no collision.
     tool_line(&robot, &mut sim, [0.75, 0.0, 0.85], 4, 2.0).expect("back out");
 }

@@ -143,7 +143,7 @@ impl PhysicsHooks for PassThrough {
     }
 }
 
-/// Two bodies in contact after a step: how deep they interpenetrate and the impulse the
+/// Two bodies in contact in a step (as it began): how deep they interpenetrate and the impulse the
 /// solver pushed them apart with in it (0 for a pair it does not solve: a kinematic body in a
 /// static one, or a pair that passes through).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -319,7 +319,9 @@ impl World {
         }
     }
 
-    /// Every pair of bodies whose shapes interpenetrate or pushed each other in the last step.
+    /// Every pair of bodies whose shapes interpenetrate or pushed each other in the last step:
+    /// the contacts it began with (rapier detects them before it moves the bodies), and the
+    /// impulses it solved them with.
     pub fn contacts(&self) -> impl Iterator<Item = Touching> + '_ {
         self.narrow_phase.contact_pairs().filter_map(|pair| {
             let a = self.colliders.get(pair.collider1)?.parent()?;

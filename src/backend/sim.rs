@@ -15,7 +15,8 @@
 //!   opening and the tool centre lies within it); closing centres it between the fingers. A
 //!   held part moves with the gripper; released, physics lets it fall and settle.
 //! - An insert goes home only when the held part arrives within the chamfer of its mated pose
-//!   (across the insertion axis, and in angle); otherwise it jams and the arm backs off.
+//!   (across the insertion axis, and in angle), before the motion and again at its end against
+//!   where the base part then stands; otherwise it jams and the arm backs off.
 //! - Objects nobody described (`object NAME : unknown`) stand upright on the table in their
 //!   true shapes. Depth images are rendered by ray casting against the table, the obstacles,
 //!   the parts and the objects, with each camera's noise. Closing the fingers on an object is
@@ -534,15 +535,13 @@ impl SimRobot {
             .advance(dt_s, &poses, held.map(|(_, pose)| pose))
             .map_err(|e| Fault::Simulation(format!("{e} (in the step ending at {t_s:.2} s of the run)")))?;
         if slid_m > 0.0
-            && let Some((holding, tcp_from_held)) = self.held
+            && let Some((Holding::Body(b), tcp_from_held)) = self.held
         {
             // Pressed onto the table, the part slid up in the fingers.
             let world_from_tcp = self.world_from_tcp();
             let world_from_held = Iso3::translation(0.0, 0.0, slid_m) * world_from_tcp * tcp_from_held;
-            self.held = Some((holding, world_from_tcp.inverse() * world_from_held));
-            if let Holding::Body(b) = holding {
-                self.bodies[b].world_from_body = world_from_held;
-            }
+            self.held = Some((Holding::Body(b), world_from_tcp.inverse() * world_from_held));
+            self.bodies[b].world_from_body = world_from_held;
         }
         for b in 0..self.bodies.len() {
             if held.map(|(h, _)| h) != Some(b) {
@@ -967,13 +966,10 @@ impl SimRobot {
     /// A released object drops onto the table (or the floor beside it); a released body of
     /// parts is the stage's again, which lets it fall and settle.
     fn settle(&mut self, holding: Holding) {
-        match holding {
-            Holding::Body(_) => self.stage.release(),
-            Holding::Object(o) => {
-                let object = &self.objects[o];
-                let dz = self.drop_m(&[(object.world_from_object, &object.shape)]);
-                self.objects[o].world_from_object = Iso3::translation(0.0, 0.0, -dz) * object.world_from_object;
-            }
+        if let Holding::Object(o) = holding {
+            let object = &self.objects[o];
+            let dz = self.drop_m(&[(object.world_from_object, &object.shape)]);
+            self.objects[o].world_from_object = Iso3::translation(0.0, 0.0, -dz) * object.world_from_object;
         }
     }
 
@@ -1096,7 +1092,8 @@ impl SimRobot {
                     _ => max_m,
                 };
                 self.slipping = None;
-                if let Some((holding, _)) = self.held.take() {
+                if let Some((holding, _)) = self.held {
+                    self.let_go();
                     self.settle(holding);
                 }
                 self.push_light_objects();
@@ -1133,7 +1130,8 @@ impl SimRobot {
                 self.bodies[b].world_from_body =
                     Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
                 self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
-                self.stage.grab(b, self.bodies[b].world_from_body);
+                let closing = self.bodies[b].world_from_body.rotation.inverse() * (world_from_tcp.rotation * Vec3::y());
+                self.stage.grab(b, self.bodies[b].world_from_body, closing);
                 let half = 0.5 * (yhi - ylo);
                 self.slipping = self.lift_fails(b, (-half, half)).map_err(|e| Fault::Simulation(e.to_string()))?;
                 Ok(self.closed_on(yhi - ylo))
@@ -1199,6 +1197,7 @@ impl RobotTrait for SimRobot {
         if let Some(bb) = bb {
             self.stage.pass_through(Some(bb));
         }
+        let start = self.configuration();
         self.run(trajectory, trajectory.duration_s(), 0.0)?;
         // Where the base part stands now (a finger may have pushed it on the way in).
         let world_from_base = self.world_from_part(mate.base).unwrap_or(world_from_base);
@@ -1206,6 +1205,10 @@ impl RobotTrait for SimRobot {
         if let Some(arrived) = self.world_from_part(mate.held)
             && let Some(jam) = self.off_the_chamfer(&arrived, &world_from_base, mate)
         {
+            // Back out the way it went in, the part still passing through.
+            let back = Trajectory::sampled(vec![self.configuration(), start], trajectory.duration_s());
+            self.run(&back, back.duration_s(), 0.0)?;
+            self.stage.pass_through(None);
             return Err(jam);
         }
         // Home: the held body joins the base's, at the mated pose.
@@ -1226,8 +1229,10 @@ impl RobotTrait for SimRobot {
             // the product where it stands until they open.
             let product = if hb < bb { bb - 1 } else { bb };
             let body = self.part_body(product);
-            self.stage.merge(hb, bb, &body).map_err(|e| Fault::Simulation(e.to_string()))?;
-            let tcp_from_product = self.world_from_tcp().inverse() * self.bodies[product].world_from_body;
+            let world_from_tcp = self.world_from_tcp();
+            let closing = body.world_from_body.rotation.inverse() * (world_from_tcp.rotation * Vec3::y());
+            self.stage.merge(hb, bb, &body, closing).map_err(|e| Fault::Simulation(e.to_string()))?;
+            let tcp_from_product = world_from_tcp.inverse() * self.bodies[product].world_from_body;
             self.held = Some((Holding::Body(product), tcp_from_product));
         }
         Ok(())
@@ -1247,10 +1252,12 @@ impl RobotTrait for SimRobot {
 
     fn grip(&mut self, command: Grip) -> Result<Tactile, Fault> {
         let reading = self.grip_now(command)?;
-        // The world goes on while the fingers move: a released part falls and settles.
-        self.advance(self.options.grip_s, self.clock_s + self.options.grip_s)?;
+        // The world goes on while the fingers move: a released part falls and settles. The
+        // command takes its time whether or not a finger runs into something meanwhile.
+        let moved = self.advance(self.options.grip_s, self.clock_s + self.options.grip_s);
         self.clock_s += self.options.grip_s;
-        Ok(reading)
+        self.samples.push((self.clock_s, self.true_base));
+        moved.map(|()| reading)
     }
 
     fn detect(&mut self, part: PartId, camera: usize) -> Result<Iso3, Fault> {

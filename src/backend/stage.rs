@@ -25,8 +25,8 @@
 //! `synthesis::oracle`) and are not bodies here yet.
 
 use super::physics::{BodyId, Material, Motion, PhysicsError, STEP_S, Touching, World};
-use crate::geom::Iso3;
 use crate::geom::shape::Shape;
+use crate::geom::{Iso3, Vec3};
 use crate::robot::{LinkId, Robot};
 use std::collections::HashMap;
 
@@ -82,9 +82,9 @@ pub struct Stage {
     link_names: Vec<String>,
     /// The bodies of parts, in the simulator's order, and their names.
     parts: Vec<(BodyId, String)>,
-    /// The part body the gripper holds (kinematic), where it stood after the last advance, and
-    /// the part body it passes through (an insert).
-    held: Option<(usize, Iso3)>,
+    /// The part body the gripper holds (kinematic), where it stood after the last advance, the
+    /// fingers' closing axis in its frame, and the part body it passes through (an insert).
+    held: Option<(usize, Iso3, Vec3)>,
     through: Option<usize>,
     /// How far the held part slid up in the fingers since it was taken.
     slid_m: f64,
@@ -180,36 +180,45 @@ impl Stage {
         held_pose: Option<Iso3>,
     ) -> Result<(Option<Hit>, f64), PhysicsError> {
         let steps = (duration_s / STEP_S).round().max(1.0) as usize;
-        let mut hit = None;
+        let mut hit: Option<(Hit, (BodyId, BodyId))> = None;
         let mut slide_m = 0.0;
+        // Contacts are those the last step began with (rapier detects them before it moves
+        // the bodies): the slide of the step before is not in them yet.
+        let mut last_slide_m = 0.0;
         let mut fingers_touch = false;
+        let mut contacts: Vec<Touching> = Vec::new();
         for k in 1..=steps {
             let s = k as f64 / steps as f64;
             for link in &self.links {
                 let to = link_poses[link.link.0 as usize];
                 self.world.set_target(link.body, &link.pose.lerp_slerp(&to, s));
             }
-            if let (Some((b, from)), Some(to)) = (self.held, held_pose) {
+            if let (Some((b, from, _)), Some(to)) = (self.held, held_pose) {
                 let up = Iso3::translation(0.0, 0.0, slide_m);
                 self.world.set_target(self.parts[b].0, &(up * from.lerp_slerp(&to, s)));
             }
             self.world.step()?;
-            let contacts: Vec<Touching> = self.world.contacts().collect();
+            contacts = self.world.contacts().collect();
             fingers_touch = self.closed_on.is_some_and(|b| contacts.iter().any(|t| self.finger_in(t, b)));
+            let mut slid_now_m = 0.0;
             for t in &contacts {
-                if let Some(depth_m) = self.pressed_down(t) {
+                if let Some(depth_m) = self.pressed_down(t, held_pose) {
                     // Pressed onto its support, the part slides up in the fingers.
-                    slide_m += depth_m - DEPTH_LIMIT_M;
-                    self.slid_m += depth_m - DEPTH_LIMIT_M;
+                    slid_now_m = f64::max(slid_now_m, depth_m - DEPTH_LIMIT_M - last_slide_m);
                 } else if let Some(fault) = self.fault(t) {
                     // Every contact the robot stopped in, as deep as it went before stopping.
                     if fault.force_n == 0.0 {
                         let depth = self.stopped.entry((t.a, t.b)).or_insert(0.0);
                         *depth = depth.max(t.depth_m);
                     }
-                    hit.get_or_insert(fault);
+                    if hit.is_none() {
+                        hit = Some((fault, (t.a, t.b)));
+                    }
                 }
             }
+            slide_m += slid_now_m;
+            self.slid_m += slid_now_m;
+            last_slide_m = slid_now_m;
             let deep =
                 |pair: &(BodyId, BodyId)| contacts.iter().any(|t| (t.a, t.b) == *pair && t.depth_m > DEPTH_LIMIT_M);
             self.stopped.retain(|pair, _| deep(pair));
@@ -217,21 +226,31 @@ impl Stage {
         for link in &mut self.links {
             link.pose = link_poses[link.link.0 as usize];
         }
-        if let (Some((_, pose)), Some(to)) = (&mut self.held, held_pose) {
+        if let (Some((_, pose, _)), Some(to)) = (&mut self.held, held_pose) {
             *pose = Iso3::translation(0.0, 0.0, slide_m) * to;
         }
         // Held (kinematic like the fingers), it has no contacts with them to tell.
-        let held = self.held.map(|(b, _)| b);
+        let held = self.held.map(|(b, _, _)| b);
         if !fingers_touch && self.closed_on != held {
             self.fingers_leave();
         }
+        // The robot stops at the end of the cycle: the depth it stopped at.
+        let hit = hit.map(|(mut hit, pair)| {
+            if let Some(t) = contacts.iter().find(|t| (t.a, t.b) == pair) {
+                hit.depth_m = hit.depth_m.max(t.depth_m);
+            }
+            hit
+        });
         Ok((hit, slide_m))
     }
 
     /// How deep the held part is pressed down onto a static support, when it is deeper than
-    /// [`DEPTH_LIMIT_M`] and may still slide up in the fingers.
-    fn pressed_down(&self, t: &Touching) -> Option<f64> {
-        let held = self.parts[self.held?.0].0;
+    /// [`DEPTH_LIMIT_M`] and may still slide up in the fingers: their closing axis lies within
+    /// 30 degrees of level (fingers that close vertically cannot let it rise between them).
+    fn pressed_down(&self, t: &Touching, held_pose: Option<Iso3>) -> Option<f64> {
+        let (b, _, closing) = self.held?;
+        let held = self.parts[b].0;
+        let level = held_pose.is_some_and(|pose| (pose.rotation * closing).z.abs() < 0.5);
         // The normal pointing from the support up into the held part.
         let up = if t.a == held {
             -t.normal
@@ -241,7 +260,8 @@ impl Stage {
             return None;
         };
         let support = if t.a == held { t.b } else { t.a };
-        let pressed = t.depth_m > DEPTH_LIMIT_M
+        let pressed = level
+            && t.depth_m > DEPTH_LIMIT_M
             && up.z > 0.5
             && self.statics.iter().any(|(b, _)| *b == support)
             && self.slid_m + t.depth_m - DEPTH_LIMIT_M <= SLIDE_LIMIT_M;
@@ -276,7 +296,7 @@ impl Stage {
 
     /// Whether a contact is a fault, and which.
     fn fault(&self, t: &Touching) -> Option<Hit> {
-        let held = self.held.map(|(b, _)| self.parts[b].0);
+        let held = self.held.map(|(b, _, _)| self.parts[b].0);
         let mover = |body: BodyId| -> Option<String> {
             if Some(body) == held {
                 return Some(self.parts[self.held?.0].1.clone());
@@ -309,14 +329,14 @@ impl Stage {
         self.world.pose(self.parts[b].0)
     }
 
-    /// The gripper takes part body `b` at `pose` (where the simulator holds it): it rides
-    /// with the tool from now on.
-    pub fn grab(&mut self, b: usize, pose: Iso3) {
+    /// The gripper takes part body `b` at `pose` (where the simulator holds it), the fingers
+    /// closing along `closing` in its frame: it rides with the tool from now on.
+    pub fn grab(&mut self, b: usize, pose: Iso3, closing: Vec3) {
         self.release();
         self.world.set_kinematic(self.parts[b].0, true);
         // The closing centres the part between the fingers.
         self.world.place(self.parts[b].0, &pose);
-        self.held = Some((b, pose));
+        self.held = Some((b, pose, closing));
         self.slid_m = 0.0;
         self.fingers_close_on(b);
     }
@@ -324,14 +344,14 @@ impl Stage {
     /// The gripper lets go of what it holds: a dynamic body again, under gravity.
     pub fn release(&mut self) {
         self.pass_through(None);
-        if let Some((b, _)) = self.held.take() {
+        if let Some((b, _, _)) = self.held.take() {
             self.world.set_kinematic(self.parts[b].0, false);
         }
     }
 
     /// The held part passes through part body `b` (an insert into it), or through nothing.
     pub fn pass_through(&mut self, b: Option<usize>) {
-        let Some((h, _)) = self.held else { return };
+        let Some((h, _, _)) = self.held else { return };
         if let Some(old) = self.through.take() {
             self.world.set_pass_through(self.parts[h].0, self.parts[old].0, false);
         }
@@ -343,8 +363,9 @@ impl Stage {
 
     /// The held body `held` joined body `base` (a seated insert): both are replaced by one
     /// body, `product`, at the index of `base` once `held` is removed (the simulator's own
-    /// order); the gripper holds the product where it stands.
-    pub fn merge(&mut self, held: usize, base: usize, product: &PartBody) -> Result<(), PhysicsError> {
+    /// order); the gripper holds the product where it stands, closing along `closing` in its
+    /// frame.
+    pub fn merge(&mut self, held: usize, base: usize, product: &PartBody, closing: Vec3) -> Result<(), PhysicsError> {
         self.pass_through(None);
         self.fingers_leave();
         self.held = None;
@@ -360,7 +381,7 @@ impl Stage {
         self.parts[base] = (body, product.name.clone());
         self.parts.remove(held);
         let b = if held < base { base - 1 } else { base };
-        self.grab(b, product.world_from_body);
+        self.grab(b, product.world_from_body, closing);
         Ok(())
     }
 }

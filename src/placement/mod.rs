@@ -149,7 +149,7 @@ impl StepScene {
 
 /// How far the hand and the part it holds stay from everything they may not touch at a place
 /// or insert pose, where they come closest to other parts: three times the standard deviation
-/// of a part's detected position with the built-in camera noise (1 mm), so that a part seen a
+/// of a part's detected position in the simulator (`Noise::detect_m`, 1 mm), so that a part seen a
 /// little off does not put a finger on its neighbour. Nothing at the pick: the fingers close
 /// on the part they pick, on the table it rests on.
 pub const HAND_CLEARANCE_M: f64 = 0.003;

@@ -24,7 +24,7 @@ pub enum FailureKind {
     Slipped,
     /// An insert jammed.
     Jammed,
-    /// The base ran into something and stopped.
+    /// The robot (its base, a link or what it holds) ran into something and stopped.
     Collision,
     /// The base cannot tell where it is: no scan, or a scan that does not match the map.
     Lost,

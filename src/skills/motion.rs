@@ -131,8 +131,9 @@ fn arm_group(env: &Env) -> Group {
 /// Follows `trajectory`, localizing the base after every [`LOCALIZE_EVERY_M`] of its travel
 /// and at its end: the robot follows the motion in pieces, each ending where the base is
 /// found, so that the next piece steers it back onto the planned path (as a base controller
-/// tracking its path in the map frame does). A base that runs into something stops there
-/// with [`FailureKind::Collision`], localized (if it can be) for whatever comes next.
+/// tracking its path in the map frame does). A robot that runs into something (its base, a
+/// link, what it holds) stops there with [`FailureKind::Collision`], localized (if it can be)
+/// for whatever comes next.
 pub fn follow(env: &mut Env, trajectory: &Trajectory) -> Outcome {
     for piece in pieces(trajectory) {
         let start = piece.sample(0.0).q;
