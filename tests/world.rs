@@ -1,5 +1,6 @@
 //! The simulated robot's world on physics: parts are bodies that fall, settle and are pushed,
-//! and every link or held part that runs into the table is a fault naming both.
+//! and every link or held part that runs into the table is a fault naming both, in a motion
+//! or while the gripper moves.
 
 use skillasm::assembly::{Assembly, PartId};
 use skillasm::backend::sim::SimRobot;
@@ -155,4 +156,33 @@ fn a_finger_pushes_a_part_that_stands_in_its_way_and_the_camera_sees_it_where_it
     };
     let seen = world_from_camera * sim.detect(CASE, 0).expect("in view");
     assert!((seen.translation.vector - after.translation.vector).norm() < 1e-9, "{seen:?}");
+}
+
+#[test]
+fn fingers_opened_into_the_table_stop_the_gripper_and_its_time_still_passes() {
+    let (robot, asm) = radio();
+    // The tool tilted 30 degrees about x over a free spot, its closed fingers about 2 cm above
+    // the table: opening, the lower finger travels 5 cm along the tilted closing axis, 2.5 cm
+    // of it downwards, into the table.
+    let mut sim = SimRobot::dry(&robot, &asm, &arm_start(&robot)).expect("sim");
+    let tilt = Rot3::from_axis_angle(&Vec3::x_axis(), 30f64.to_radians());
+    let tool = |z: f64| {
+        let down = down_at([0.75, 0.0, z]);
+        Iso3::from_parts(down.translation, tilt * down.rotation)
+    };
+    let mut solver = Solver::new(&robot.chain);
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
+    let options = IkOptions { mode: Mode::WholeBody, budget: Budget::Attempts(60), ..IkOptions::default() };
+    let start = sim.configuration();
+    let q = solver.solve(&tool(0.85), &start, &options, &[], &mut rng).expect("reach").q;
+    sim.follow(&Trajectory::sampled(vec![start, q.clone()], 10.0)).expect("over the spot");
+    sim.grip(Grip::Close).expect("closes on nothing");
+    let arm_only = IkOptions { mode: Mode::ArmOnly, ..options };
+    let low = solver.solve(&tool(0.778), &q, &arm_only, &[], &mut rng).expect("reach").q;
+    sim.follow(&Trajectory::sampled(vec![q, low], 2.0)).expect("down, the fingers clear of the table");
+    let before = sim.now_s();
+    let fault = sim.grip(Grip::Open).expect_err("a finger opens into the table");
+    let Fault::Collision { link, into, t_s, .. } = fault else { panic!("{fault:?}") };
+    assert!(link.starts_with("finger_") && into == "the table", "{link} into {into}");
+    assert!((sim.now_s() - before - 0.8).abs() < 1e-9 && t_s == sim.now_s(), "{before} -> {} ({t_s})", sim.now_s());
 }
