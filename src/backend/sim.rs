@@ -506,14 +506,12 @@ impl SimRobot {
     }
 
     /// Every link's true pose: the base where it is, the arm as commanded, the fingers
-    /// `opening_m` apart (`Gripper::posture`).
+    /// `opening_m` apart (`Robot::hand_posture`).
     fn true_link_poses(&self) -> Vec<Iso3> {
         let mut values = self.model.zero_values();
         self.model.set_chain_config(&mut values, &self.true_config());
-        if let Some(g) = &self.model.gripper {
-            for (j, v) in g.posture(self.opening_m) {
-                values.joints[j.0 as usize] = self.model.joint(j).limits.clamp(v);
-            }
+        for (j, v) in self.model.hand_posture(self.opening_m) {
+            values.joints[j.0 as usize] = v;
         }
         self.model.link_poses(&values)
     }
@@ -1032,25 +1030,19 @@ impl SimRobot {
     /// y, would lose it lifting it (`backend::hold` on physics): why, if so.
     fn lift_fails(&self, b: usize, faces_y_m: (f64, f64)) -> Result<Option<String>, super::physics::PhysicsError> {
         let Some(gripper) = self.model.gripper.as_ref() else { return Ok(None) };
-        let body = &self.bodies[b];
-        let pieces: Vec<(Iso3, Shape)> =
-            body.parts.iter().map(|(p, body_from_part)| (*body_from_part, self.shapes[p.0 as usize].clone())).collect();
-        let mass_kg: f64 = body.parts.iter().map(|(p, _)| self.masses_kg[p.0 as usize]).sum();
-        // The product's friction: its first part's (the one its body is named by).
-        let friction = body.parts.first().map_or(crate::parts::DEFAULT_FRICTION, |(p, _)| self.frictions[p.0 as usize]);
+        let PartBody { pieces, world_from_body, mass_kg, material, name } = self.part_body(b);
         let solid = Shape::Compound(pieces);
         let grip = super::hold::Grip {
             world_from_tcp: self.world_from_tcp(),
-            solid: (&solid, body.world_from_body),
+            solid: (&solid, world_from_body),
             mass_kg,
-            friction,
+            friction: material.friction,
             faces_y_m,
             table: &self.table_solid,
             max_force_n: gripper.max_force_n,
             finger_mass_kg: gripper.finger_mass_kg,
         };
         let held = super::hold::lift(&grip)?;
-        let name = body.parts.first().and_then(|(p, _)| self.names.get(p.0 as usize)).cloned().unwrap_or_default();
         Ok((!held.holds).then(|| {
             format!(
                 "`{name}` ({mass_kg:.2} kg) slipped out of the fingers lifting it: {:.0} N of squeeze, it rose {:.0} mm of {:.0}",
@@ -1130,7 +1122,7 @@ impl SimRobot {
                 self.bodies[b].world_from_body =
                     Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
                 self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
-                let closing = self.bodies[b].world_from_body.rotation.inverse() * (world_from_tcp.rotation * Vec3::y());
+                let closing = closing_axis(&world_from_tcp, &self.bodies[b].world_from_body);
                 self.stage.grab(b, self.bodies[b].world_from_body, closing);
                 let half = 0.5 * (yhi - ylo);
                 self.slipping = self.lift_fails(b, (-half, half)).map_err(|e| Fault::Simulation(e.to_string()))?;
@@ -1230,7 +1222,7 @@ impl RobotTrait for SimRobot {
             let product = if hb < bb { bb - 1 } else { bb };
             let body = self.part_body(product);
             let world_from_tcp = self.world_from_tcp();
-            let closing = body.world_from_body.rotation.inverse() * (world_from_tcp.rotation * Vec3::y());
+            let closing = closing_axis(&world_from_tcp, &body.world_from_body);
             self.stage.merge(hb, bb, &body, closing).map_err(|e| Fault::Simulation(e.to_string()))?;
             let tcp_from_product = world_from_tcp.inverse() * self.bodies[product].world_from_body;
             self.held = Some((Holding::Body(product), tcp_from_product));
@@ -1399,6 +1391,11 @@ impl RobotTrait for SimRobot {
             misses: self.misses,
         })
     }
+}
+
+/// The fingers' closing axis (the tool's y) in the frame of a body at `world_from_body`.
+fn closing_axis(world_from_tcp: &Iso3, world_from_body: &Iso3) -> Vec3 {
+    world_from_body.rotation.inverse() * (world_from_tcp.rotation * Vec3::y())
 }
 
 /// How far `shape` placed at `pose` reaches from the origin in the floor plane, at most (the

@@ -64,6 +64,14 @@ pub struct PartBody {
     pub name: String,
 }
 
+impl PartBody {
+    /// The body as a dynamic one of `world`: its pieces one compound.
+    fn add_to(&self, world: &mut World) -> Result<BodyId, PhysicsError> {
+        let shape = Shape::Compound(self.pieces.clone());
+        world.add(&self.world_from_body, &shape, Motion::Dynamic { mass_kg: self.mass_kg }, self.material)
+    }
+}
+
 struct StageLink {
     body: BodyId,
     link: LinkId,
@@ -133,13 +141,7 @@ impl Stage {
         }
         let mut stage_parts = Vec::new();
         for part in parts {
-            let body = world.add(
-                &part.world_from_body,
-                &Shape::Compound(part.pieces.clone()),
-                Motion::Dynamic { mass_kg: part.mass_kg },
-                part.material,
-            )?;
-            stage_parts.push((body, part.name.clone()));
+            stage_parts.push((part.add_to(&mut world)?, part.name.clone()));
         }
         let mut links = Vec::new();
         for (i, link) in robot.links.iter().enumerate() {
@@ -372,12 +374,7 @@ impl Stage {
         let (h, b) = (self.parts[held].0, self.parts[base].0);
         self.world.remove(h);
         self.world.remove(b);
-        let body = self.world.add(
-            &product.world_from_body,
-            &Shape::Compound(product.pieces.clone()),
-            Motion::Dynamic { mass_kg: product.mass_kg },
-            product.material,
-        )?;
+        let body = product.add_to(&mut self.world)?;
         self.parts[base] = (body, product.name.clone());
         self.parts.remove(held);
         let b = if held < base { base - 1 } else { base };

@@ -21,7 +21,7 @@ use crate::assembly::tasks::{Placing, StepTask, node_shape};
 use crate::assembly::{Assembly, NodeId};
 use crate::geom::Iso3;
 use crate::planning::{self, Entity, ObjectId, ObjectKind, Scene, SceneError};
-use crate::robot::{JointValues, LinkId, Robot};
+use crate::robot::{JointValues, Robot};
 
 /// The approach motions the skills make (thesis 3.6: the pre-grasp pose is 10 cm back from
 /// the grasp along the approach; 3.5.2: the pre-insert pose 5 cm out along the base feature's
@@ -126,7 +126,7 @@ impl StepScene {
     /// the palm and the rest of the robot may not.
     pub fn at_pick(&self, robot: &Robot) -> Scene {
         let mut scene = self.scene.clone();
-        for link in finger_links(robot) {
+        for link in robot.finger_links() {
             scene.allow(Entity::Link(link), Entity::Object(self.picked), robot);
         }
         scene
@@ -138,9 +138,7 @@ impl StepScene {
     pub fn at_place(&self, robot: &Robot, object_from_tcp: &Iso3, width_m: f64) -> Scene {
         let mut scene = self.scene.clone();
         scene.attach_at(self.picked, robot.chain.arm.tip, object_from_tcp.inverse());
-        if let Some(gripper) = &robot.gripper {
-            scene.grip_with(robot, &gripper.posture(width_m));
-        }
+        scene.grip_with(robot, width_m);
         let support = self.base.unwrap_or(self.table);
         scene.allow(Entity::Object(self.picked), Entity::Object(support), robot);
         scene
@@ -153,11 +151,6 @@ impl StepScene {
 /// little off does not put a finger on its neighbour. Nothing at the pick: the fingers close
 /// on the part they pick, on the table it rests on.
 pub const HAND_CLEARANCE_M: f64 = 0.003;
-
-/// The links that close on an object ([`Robot::finger_links`]).
-pub fn finger_links(robot: &Robot) -> Vec<LinkId> {
-    robot.finger_links()
-}
 
 /// The robot's joint values for collision checks: the gripper open (the first grasp type's
 /// open posture), everything else at zero.

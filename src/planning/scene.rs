@@ -356,10 +356,10 @@ impl Scene {
         self.rebuild_bvh();
     }
 
-    /// The fingers stand at `posture` (the gripper's joint values) while the robot holds what
+    /// The fingers stand `width_m` apart ([`Robot::hand_posture`]) while the robot holds what
     /// it holds: closed on it, not open as callers' templates have them. Letting go opens them.
-    pub fn grip_with(&mut self, robot: &Robot, posture: &[(JointId, f64)]) {
-        self.grip = posture.iter().map(|&(j, v)| (j, robot.joint(j).limits.clamp(v))).collect();
+    pub fn grip_with(&mut self, robot: &Robot, width_m: f64) {
+        self.grip = robot.hand_posture(width_m);
     }
 
     /// The robot lets go of an object (thesis "Detach object"): it stays where the hand left

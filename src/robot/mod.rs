@@ -334,6 +334,13 @@ impl Robot {
         }
     }
 
+    /// The gripper's joints with the fingers `width_m` apart ([`Gripper::posture`]), within
+    /// their limits; none without a gripper.
+    pub fn hand_posture(&self, width_m: f64) -> Vec<(JointId, f64)> {
+        let Some(gripper) = &self.gripper else { return Vec::new() };
+        gripper.posture(width_m).into_iter().map(|(j, v)| (j, self.joint(j).limits.clamp(v))).collect()
+    }
+
     /// The links that close on an object: those moved by the gripper's joints (or by joints
     /// that mimic them), and everything rigidly below them.
     pub fn finger_links(&self) -> Vec<LinkId> {

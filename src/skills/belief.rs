@@ -135,9 +135,7 @@ impl Belief {
     pub fn attach(&mut self, model: &Robot, node: NodeId, tcp_from_node: Iso3, width_m: f64) {
         if let Some(id) = self.object(node) {
             self.scene.attach_at(id, model.chain.arm.tip, tcp_from_node);
-            if let Some(gripper) = &model.gripper {
-                self.scene.grip_with(model, &gripper.posture(width_m));
-            }
+            self.scene.grip_with(model, width_m);
         }
         self.held = Some((node, tcp_from_node));
     }

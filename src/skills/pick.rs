@@ -8,7 +8,6 @@ use super::motion::{self, approach_config, line, raised, tool_pose};
 use super::{Chosen, Env, LIFT_M, PRE_GRASP_M, StepContext, Target, infeasible};
 use crate::backend::Grip;
 use crate::geom::Iso3;
-use crate::placement::finger_links;
 use crate::placement::select::{Verdict, select};
 use crate::planning::Entity;
 use rand::Rng;
@@ -95,7 +94,7 @@ pub fn compute_pick_condition(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let scene = env.belief.scene.clone();
     let mut at_grasp = scene.clone();
     if let Some(object) = env.belief.object(node) {
-        for link in finger_links(env.model) {
+        for link in env.model.finger_links() {
             at_grasp.allow(Entity::Link(link), Entity::Object(object), env.model);
         }
     }
@@ -142,7 +141,7 @@ pub fn grasp_strategy(env: &mut Env, cx: &mut StepContext) -> Outcome {
     }
     let object = env.belief.object(node).ok_or_else(|| infeasible("the part is not in the scene"))?;
     let allow: Vec<(Entity, Entity)> =
-        finger_links(env.model).into_iter().map(|l| (Entity::Link(l), Entity::Object(object))).collect();
+        env.model.finger_links().into_iter().map(|l| (Entity::Link(l), Entity::Object(object))).collect();
     let pre_grasp = tool_pose(env);
     let approach = line(env, &target, &allow)?;
     motion::follow(env, &approach)?;

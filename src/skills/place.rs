@@ -7,7 +7,7 @@ use super::{Env, LIFT_M, StepContext, infeasible};
 use crate::assembly::NodeId;
 use crate::backend::Grip;
 use crate::geom::Iso3;
-use crate::placement::{HAND_CLEARANCE_M, finger_links};
+use crate::placement::HAND_CLEARANCE_M;
 use crate::planning::Entity;
 
 /// Move to pre-place: to a configuration 10 cm above the place pose, from the planned place
@@ -68,7 +68,7 @@ pub fn move_to_pre_place_linear(env: &mut Env, cx: &mut StepContext) -> Outcome 
 pub fn retreat(env: &mut Env, node: NodeId, target: &Iso3) -> Outcome {
     let allow: Vec<(Entity, Entity)> = match env.belief.object(node) {
         Some(object) => {
-            finger_links(env.model).into_iter().map(|l| (Entity::Link(l), Entity::Object(object))).collect()
+            env.model.finger_links().into_iter().map(|l| (Entity::Link(l), Entity::Object(object))).collect()
         }
         None => Vec::new(),
     };

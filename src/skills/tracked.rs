@@ -388,7 +388,7 @@ fn near_roll_scene(env: &Env, cx: &TrackedContext) -> planning::Scene {
 /// The hand: the links rigidly joined to the arm's tip (palm, camera, tool frame) and the
 /// fingers with what rides on them.
 fn hand_links(model: &crate::robot::Robot) -> Vec<crate::robot::LinkId> {
-    let mut hand = crate::placement::finger_links(model);
+    let mut hand = model.finger_links();
     let mut root = model.chain.arm.tip;
     while let Some(j) = model.joints.iter().find(|j| j.child == root && !j.kind.is_movable()) {
         root = j.parent;

@@ -20,8 +20,8 @@ use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Vec3};
 use crate::kinematics::Mode;
 use crate::perception::{DepthCamera, ObjectBox, Psdf, looking_at};
+use crate::placement::open_hand_values;
 use crate::placement::sample::Constraints;
-use crate::placement::{finger_links, open_hand_values};
 use crate::planning::{self, Entity, ObjectKind};
 use crate::synthesis::unknown::grasp_on_table;
 use crate::synthesis::{PreTouch, SearchOptions};
@@ -238,7 +238,7 @@ pub fn synthesize_grasp(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 /// The fingers may touch the fused object's box: they close on it.
 fn finger_contacts(env: &Env, cx: &UnknownContext) -> Vec<(Entity, Entity)> {
     let Some(id) = cx.in_scene else { return Vec::new() };
-    finger_links(env.model).into_iter().map(|l| (Entity::Link(l), Entity::Object(id))).collect()
+    env.model.finger_links().into_iter().map(|l| (Entity::Link(l), Entity::Object(id))).collect()
 }
 
 /// Compute pre-grasp IK: the pre-grasp pose 10 cm back from the pre-touch pose along the
