@@ -675,6 +675,22 @@ impl Reader<'_> {
         }
     }
 
+    /// [`Reader::number_in`] of an optional key: `default` where the file leaves it out.
+    pub fn number_or(
+        &mut self,
+        node: Option<&Node>,
+        path: &KeyPath,
+        dim: Dimension,
+        accepts: Accepts,
+        default: f64,
+        help: &str,
+    ) -> Option<f64> {
+        match node {
+            None => Some(default),
+            Some(n) => self.number_in(n, path, dim, accepts, help),
+        }
+    }
+
     fn within(&mut self, node: &Node, path: &KeyPath, v: f64, accepts: Accepts, help: &str) -> Option<f64> {
         if accepts.contains(v) {
             return Some(v);

@@ -66,9 +66,8 @@ pub(crate) fn read_physical(r: &mut Reader, m: &Mapping, path: &KeyPath) -> Opti
         None => Some(None),
         Some(n) => r.number_in(n, &path.key("mass"), Dimension::Mass, Accepts::Positive, &mass_help).map(Some),
     };
-    let mut read = |key: &str, accepts: Accepts, default: f64, help: &str| match m.get(key) {
-        None => Some(default),
-        Some(n) => r.number_in(n, &path.key(key), Dimension::Unitless, accepts, help),
+    let mut read = |key: &str, accepts: Accepts, default: f64, help: &str| {
+        r.number_or(m.get(key), &path.key(key), Dimension::Unitless, accepts, default, help)
     };
     let friction = read("friction", Accepts::NonNegative, DEFAULT_FRICTION, &friction_help);
     let restitution = read("restitution", Accepts::Between(0.0, 1.0), DEFAULT_RESTITUTION, &restitution_help);

@@ -458,32 +458,28 @@ fn joint_named(r: &mut Reader, robot: &Names, node: &Node, path: &KeyPath) -> Op
 fn read_gripper(r: &mut Reader, node: &Node, path: &KeyPath, robot: &Names) -> Option<Gripper> {
     let m = r.mapping(node, path, GRIPPER_KEYS, &["joints", "max_width"])?;
     // The physical keys are read first, so that a problem elsewhere does not hide theirs.
-    let max_force_n = match m.get("max_force") {
-        None => Some(DEFAULT_MAX_FORCE_N),
-        Some(n) => r.number_in(
-            n,
-            &path.key("max_force"),
-            Dimension::Force,
-            Accepts::Positive,
-            &format!(
-                "write the force each finger squeezes with, above 0, like `20N`, or leave `max_force` out for \
-                 {DEFAULT_MAX_FORCE_N} N"
-            ),
+    let max_force_n = r.number_or(
+        m.get("max_force"),
+        &path.key("max_force"),
+        Dimension::Force,
+        Accepts::Positive,
+        DEFAULT_MAX_FORCE_N,
+        &format!(
+            "write the force each finger squeezes with, above 0, like `20N`, or leave `max_force` out for \
+             {DEFAULT_MAX_FORCE_N} N"
         ),
-    };
-    let finger_mass_kg = match m.get("finger_mass") {
-        None => Some(DEFAULT_FINGER_MASS_KG),
-        Some(n) => r.number_in(
-            n,
-            &path.key("finger_mass"),
-            Dimension::Mass,
-            Accepts::Positive,
-            &format!(
-                "write each finger's mass, above 0, like `60g`, or leave `finger_mass` out for \
-                 {DEFAULT_FINGER_MASS_KG} kg"
-            ),
+    );
+    let finger_mass_kg = r.number_or(
+        m.get("finger_mass"),
+        &path.key("finger_mass"),
+        Dimension::Mass,
+        Accepts::Positive,
+        DEFAULT_FINGER_MASS_KG,
+        &format!(
+            "write each finger's mass, above 0, like `60g`, or leave `finger_mass` out for \
+             {DEFAULT_FINGER_MASS_KG} kg"
         ),
-    };
+    );
     let jp = path.key("joints");
     let items = r.list(m.get("joints")?, &jp, "joint names")?;
     let mut joints = Vec::new();
