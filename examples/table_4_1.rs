@@ -2,7 +2,9 @@
 //! irregular test objects (`perception::objects::test_objects`), 20 attempts each with a
 //! random turn about the vertical and its own seed, judged by the oracle on the true shape:
 //! success and success with precision. Next to it the ablations: without the uncertainty
-//! criterion (w4 = 0, eq. 4.8) and from a single view (no fusion).
+//! criterion (w4 = 0, eq. 4.8) and from a single view (no fusion); and last the fused grasps
+//! judged on physics instead (`backend::trial`: closed with the built-in gripper's 20 N,
+//! lifted 10 cm, held 2 s; the object solid ABS, friction 0.5).
 //!
 //! Run: `cargo run --release --example table_4_1 [-- --attempts N]`. The last line is
 //! `table_4_1: ours <success %> | peer <success % from one view> | ratio <ours/peer>` (here the
@@ -10,7 +12,8 @@
 
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use rayon::prelude::*;
-use skillasm::geom::shape::Mesh;
+use skillasm::backend::trial::{Outcome, Setup, try_pinch};
+use skillasm::geom::shape::{Mesh, Shape};
 use skillasm::geom::{Rot3, Vec3};
 use skillasm::grasp::criteria::Weights;
 use skillasm::perception::{DepthCamera, objects};
@@ -43,14 +46,18 @@ fn main() {
     };
     let single_view = UnknownOptions { views: 1, ..full.clone() };
     let methods = [("fused, all criteria", &full), ("w4 = 0", &no_uncertainty), ("one view", &single_view)];
-    println!("{:<18} {:>26} {:>26} {:>26}", "object", methods[0].0, methods[1].0, methods[2].0);
-    println!("{:<18} {:>26} {:>26} {:>26}", "", "success / precise", "success / precise", "success / precise");
-    let mut totals = [[0usize; 2]; 3];
+    let gripper = robot.gripper.clone().expect("the built-in gripper");
+    let header = ["object", methods[0].0, methods[1].0, methods[2].0, "fused, on physics"];
+    println!("{:<18} {:>26} {:>26} {:>26} {:>26}", header[0], header[1], header[2], header[3], header[4]);
+    let column = "success / precise";
+    println!("{:<18} {column:>26} {column:>26} {column:>26} {column:>26}", "");
+    let mut totals = [[0usize; 2]; 4];
     let mut count = 0;
     for (name, mesh) in objects::test_objects() {
         let mut cells = Vec::new();
         for (m, (_, options)) in methods.iter().enumerate() {
-            let results: Vec<(bool, bool)> = (0..attempts)
+            // Per attempt: the oracle's (success, precise), and on physics for the fused grasps.
+            let results: Vec<[(bool, bool); 2]> = (0..attempts)
                 .into_par_iter()
                 .map(|k| {
                     let mut rng = StdRng::seed_from_u64(1000 + k);
@@ -58,37 +65,62 @@ fn main() {
                     let turned = turn(&mesh, yaw);
                     let scaled = objects::upright_scaled(&turned, 0.12).expect("a test object scales");
                     let options = UnknownOptions { seed: 17 * k + 1, ..(*options).clone() };
-                    match grasp_unknown(&scaled, &options) {
-                        Ok(r) => match r.evaluation.verdict {
-                            Verdict::SuccessWithPrecision => (true, true),
-                            Verdict::Success => (true, false),
-                            Verdict::Failure(_) => (false, false),
-                        },
-                        Err(_) => (false, false),
+                    let Ok(r) = grasp_unknown(&scaled, &options) else { return [(false, false); 2] };
+                    let oracle = match r.evaluation.verdict {
+                        Verdict::SuccessWithPrecision => (true, true),
+                        Verdict::Success => (true, false),
+                        Verdict::Failure(_) => (false, false),
+                    };
+                    if m != 0 {
+                        return [oracle, (false, false)];
                     }
+                    let object = Shape::Mesh(scaled.clone());
+                    let (table_pose, table) = skillasm::synthesis::unknown::table();
+                    let pad = (options.fingers.pad_m, options.fingers.thickness_m);
+                    let best = &r.synthesis.best;
+                    let setup = Setup::unknown(
+                        (&object, r.world_from_object),
+                        (table_pose, &table),
+                        best.world_from_tool,
+                        best.width_m,
+                        pad,
+                        &gripper,
+                    );
+                    let physics = match try_pinch(&setup).map(|t| t.outcome) {
+                        Ok(Outcome::SuccessWithPrecision) => (true, true),
+                        Ok(Outcome::Success) => (true, false),
+                        _ => (false, false),
+                    };
+                    [oracle, physics]
                 })
                 .collect();
-            let success = results.iter().filter(|r| r.0).count();
-            let precise = results.iter().filter(|r| r.1).count();
-            totals[m][0] += success;
-            totals[m][1] += precise;
-            cells.push(format!(
-                "{:>3.0}% / {:>3.0}%",
-                100.0 * success as f64 / attempts as f64,
-                100.0 * precise as f64 / attempts as f64
-            ));
+            let mut judged = vec![(m, 0)];
+            if m == 0 {
+                judged.push((3, 1));
+            }
+            for (total, judge) in judged {
+                let success = results.iter().filter(|r| r[judge].0).count();
+                let precise = results.iter().filter(|r| r[judge].1).count();
+                totals[total][0] += success;
+                totals[total][1] += precise;
+                cells.push((
+                    total,
+                    format!(
+                        "{:>3.0}% / {:>3.0}%",
+                        100.0 * success as f64 / attempts as f64,
+                        100.0 * precise as f64 / attempts as f64
+                    ),
+                ));
+            }
         }
+        cells.sort_by_key(|(total, _)| *total);
+        let cells: Vec<String> = cells.into_iter().map(|(_, cell)| cell).collect();
         count += attempts as usize;
-        println!("{name:<18} {:>26} {:>26} {:>26}", cells[0], cells[1], cells[2]);
+        println!("{name:<18} {:>26} {:>26} {:>26} {:>26}", cells[0], cells[1], cells[2], cells[3]);
     }
     let pct = |x: usize| 100.0 * x as f64 / count as f64;
-    println!(
-        "{:<18} {:>26} {:>26} {:>26}",
-        "all",
-        format!("{:>3.0}% / {:>3.0}%", pct(totals[0][0]), pct(totals[0][1])),
-        format!("{:>3.0}% / {:>3.0}%", pct(totals[1][0]), pct(totals[1][1])),
-        format!("{:>3.0}% / {:>3.0}%", pct(totals[2][0]), pct(totals[2][1]))
-    );
+    let all: Vec<String> = totals.iter().map(|t| format!("{:>3.0}% / {:>3.0}%", pct(t[0]), pct(t[1]))).collect();
+    println!("{:<18} {:>26} {:>26} {:>26} {:>26}", "all", all[0], all[1], all[2], all[3]);
     let (ours, peer) = (pct(totals[0][0]), pct(totals[2][0]));
     println!(
         "table_4_1: ours {ours:.1} | peer {peer:.1} | ratio {:.2}",

@@ -104,6 +104,14 @@ pub fn closed_loop(
         .collect())
 }
 
+/// A paper roll's mass (thesis section 5.5.3's rolls are very light): a tube of
+/// [`ROLL_HEIGHT_M`] and `diameter_m` whose 1 mm wall of paperboard (about 700 kg/m^3) weighs
+/// 0.7 kg per square metre; 11 g for the 4 cm roll.
+fn paper_roll_kg(diameter_m: f64) -> f64 {
+    const WALL_KG_PER_M2: f64 = 0.7;
+    std::f64::consts::PI * diameter_m * ROLL_HEIGHT_M * WALL_KG_PER_M2
+}
+
 fn run_trial(base: &Program, method: Tracking, diameter_m: f64, index: usize, seed: u64, noise: Noise) -> Trial {
     let mut rng = StdRng::seed_from_u64(seed);
     let mut program = base.clone();
@@ -111,6 +119,7 @@ fn run_trial(base: &Program, method: Tracking, diameter_m: f64, index: usize, se
         && let Some(roll) = world.objects.first_mut()
     {
         roll.shape = Shape::Cylinder { radius_m: 0.5 * diameter_m, half_height_m: 0.5 * ROLL_HEIGHT_M };
+        roll.mass_kg = Some(paper_roll_kg(diameter_m));
         roll.pose.xy_m = [rng.random_range(NEAR_X_M.0..NEAR_X_M.1), rng.random_range(ACROSS_Y_M.0..ACROSS_Y_M.1)];
     }
     let failed = |why: String| Trial {

@@ -589,7 +589,9 @@ fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
     let over = skillasm(&["grasp-unknown", "--object", path, "--report", path]);
     assert_eq!(over.status.code(), Some(1));
     assert!(text(&over.stderr).contains("would write over the object's mesh"), "{}", text(&over.stderr));
-    assert!(stdout.contains("oracle on the true shape: success with precision"), "{stdout}");
+    assert!(stdout.contains("oracle on the true shape (a prediction): success with precision"), "{stdout}");
+    // Judged on physics: closed with the built-in gripper's 20 N, it rises the 10 cm.
+    assert!(stdout.contains("physics (closed, lifted 10 cm, held 2 s): success"), "{stdout}");
     let json = skillasm(&["grasp-unknown", "--object", path, "--json"]);
     assert_eq!(json.status.code(), Some(0));
     let value: serde_json::Value = serde_json::from_slice(&json.stdout).expect("JSON on stdout");
@@ -603,6 +605,9 @@ fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
         assert!((on - 1.0).abs() < 0.25, "contact ({x}, {y}, {z}) is off the surface: {on}");
     }
     assert_eq!(value["oracle"]["verdict"], "success with precision");
+    assert!(value["physics"]["outcome"].as_str().is_some_and(|o| o.starts_with("success")), "{value}");
+    let rose = value["physics"]["rose_m"].as_f64().expect("how far it rose");
+    assert!(rose > 0.09 && rose < 0.101, "{value}");
 }
 
 #[test]

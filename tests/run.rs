@@ -213,25 +213,22 @@ fn an_object_nobody_modelled_is_picked_lifted_and_put_back_where_it_stood() {
     let failures: Vec<String> =
         runs.iter().filter_map(|(seed, f, _, _)| f.as_ref().map(|f| format!("seed {seed}: {f}"))).collect();
     assert!(completed >= 7, "{completed} of 8 runs completed:\n{}", failures.join("\n"));
-    // Closing centres the duck between the contacts (the simulator's kinematic grasp), so it
-    // goes back where the fingers centred it: within 1 cm of where it stood but for at most
-    // two runs of the eight whose pinch met it off centre, within 2.5 cm (seeds 6 and 7 today:
-    // 18.5 and 19.2 mm; on odometry alone the same seeds end within 5.5 mm, their pinches
-    // synthesized from other views). Issue 17's physics replaces the centring.
-    let mut off_centre = 0;
-    for (seed, failure, succeeded, sim) in &runs {
+    // On physics the pinch pushes the duck as the fingers close, and it turns and slides
+    // between them; P.U lets it go 2 cm above where it stood. So it lands near where it stood,
+    // not on it: upright within 15 degrees and within 4 cm (the thesis's success, not its
+    // success with precision, which asks 1 cm and 30 degrees), resting on the table; but for
+    // at most one of the eight (seed 5 today, let go turned in the fingers, falls over).
+    let mut ends = Vec::new();
+    for (seed, _, _, sim) in &runs {
         let (_, now, held) = sim.truth().expect("truth").objects[0];
         assert!(!held, "seed {seed}: the duck is still in the gripper");
         let moved = now.translation.vector - stood.translation.vector;
         let tilt = (now.rotation * skillasm::geom::Vec3::z()).angle(&skillasm::geom::Vec3::z());
-        off_centre += usize::from(moved.xy().norm() >= 0.01);
-        assert!(
-            off_centre <= 2 && moved.xy().norm() < 0.025 && moved.z.abs() < 0.002 && tilt < 2f64.to_radians(),
-            "seed {seed}: the duck ended {:.1} mm away, {:.1} mm up, tilted {:.1} deg",
-            moved.xy().norm() * 1e3,
-            moved.z * 1e3,
-            tilt.to_degrees()
-        );
+        ends.push((*seed, moved.xy().norm() * 1e3, moved.z * 1e3, tilt.to_degrees()));
+    }
+    let far: Vec<_> = ends.iter().filter(|(_, xy, z, tilt)| *xy >= 40.0 || z.abs() >= 2.0 || *tilt >= 15.0).collect();
+    assert!(far.len() <= 1, "(seed, mm away, mm up, deg tilted): {far:.1?} of {ends:.1?}");
+    for (seed, failure, succeeded, _) in &runs {
         if failure.is_none() {
             let order =
                 ["ObserveObject", "SynthesizeGrasp", "CloseGripper", "LiftObject", "PlaceBack", "ReleaseObject"];
@@ -398,7 +395,8 @@ fn a_base_driven_into_the_table_stops_there_with_a_collision_naming_it_how_deep_
 #[test]
 fn a_radio_whose_case_weighs_5_kg_fails_cleanly_at_its_first_pick() {
     // 2 mu F = 20 N at the built-in gripper's 20 N and mu 0.5 lifts 2 kg; the 120 g case of
-    // the radio rises with the fingers, a 5 kg one (49 N) slips out on physics.
+    // the radio rises with the fingers, a 5 kg one (49 N) slips out of them as the arm lifts,
+    // and the fingers close on nothing.
     let heavy = load("tests/data/plan/heavy_case.asm");
     for seed in [1, 2] {
         let (report, _, sim) = simulate_states(&heavy, seed);
@@ -409,7 +407,7 @@ fn a_radio_whose_case_weighs_5_kg_fails_cleanly_at_its_first_pick() {
         );
         let truth = sim.truth().expect("truth");
         let why = truth.last_miss.unwrap_or_default();
-        assert!(why.starts_with("`case` (5.00 kg) slipped out of the fingers lifting it"), "seed {seed}: {why}");
+        assert!(why.starts_with("`case` (5.00 kg) slipped out of the fingers at "), "seed {seed}: {why}");
         // The case stays on the table, not in the hand.
         let (_, pose, held) = truth.parts[0];
         assert!(!held && (pose.translation.z - 0.79).abs() < 1e-3, "seed {seed}: {pose:?} {held}");

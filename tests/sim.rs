@@ -1,6 +1,6 @@
-//! The simulated robot's fingers against light rolls (`object NAME : cylinder`): squeezing in
-//! control cycles, what the pads read, and the pushes that knock a roll over; and the base
-//! running into the table, which the simulator records.
+//! The simulated robot's fingers against light rolls (`object NAME : cylinder`, bodies on
+//! physics): squeezing in control cycles, what the pads read, and the pushes that knock a roll
+//! over; and the base running into the table, which the simulator records.
 
 use skillasm::assembly::Assembly;
 use skillasm::backend::sim::{Noise, SimOptions, SimRobot};
@@ -60,7 +60,8 @@ fn close(sim: &mut SimRobot) -> Vec<Tactile> {
     let mut felt: Vec<Tactile> = Vec::new();
     for _ in 0..400 {
         let t = sim.squeeze(&still, -0.05).expect("a squeeze cycle");
-        let stalled = felt.last().is_some_and(|last| (last.width_m - t.width_m).abs() < 1e-9);
+        let stalled =
+            felt.len() > 5 && felt[felt.len() - 5..].iter().all(|last| (last.width_m - t.width_m).abs() < 1e-5);
         felt.push(t);
         if stalled {
             break;
@@ -69,12 +70,22 @@ fn close(sim: &mut SimRobot) -> Vec<Tactile> {
     felt
 }
 
-/// The roll's tilt from upright, and its axis' distance from the tool's centre line.
+/// The roll's tilt from upright, its axis' distance from where it stood across the closing
+/// direction (the world's y), and whether it is held.
 fn roll_state(sim: &SimRobot) -> (f64, f64, bool) {
     let truth = sim.truth().expect("truth");
     let (_, pose, held) = truth.objects[0];
     let tilt = (pose.rotation * Vec3::z()).angle(&Vec3::z());
     (tilt, (pose.translation.y - (ROLL_AT[1])).abs(), held)
+}
+
+/// What a pad reads stalled on something while closing at `width_m_s`, kPa: a finger's motor
+/// pushes with its speed error times its gain and mass (`physics::MOTOR_GAIN`), at most the
+/// gripper's force, over a 2 cm pad.
+fn squeeze_kpa(robot: &Robot, width_m_s: f64) -> f64 {
+    let gripper = robot.gripper.as_ref().expect("a gripper");
+    let motor_n = gripper.finger_mass_kg * skillasm::backend::physics::MOTOR_GAIN * 0.5 * width_m_s.abs();
+    motor_n.min(gripper.max_force_n) / skillasm::backend::stage::PAD_AREA_M2 * 1e-3
 }
 
 #[test]
@@ -83,57 +94,58 @@ fn a_centred_roll_is_squeezed_held_and_let_go() {
     let mut sim = at_the_roll(&robot, &asm, 0.0);
     let felt = close(&mut sim);
     let last = felt.last().expect("cycles");
-    // Both pads touch at 40 mm; the fingers squeeze 3 mm more and stall, 10 kPa per mm.
-    assert!((last.width_m - 0.037).abs() < 1e-4, "stalled at {:.1} mm", last.width_m * 1e3);
+    // The fingers stop on the 40 mm roll (the contacts sink a fraction of a millimetre) and
+    // squeeze it with what their motors give at 2.5 cm/s each: 15 N over a 2 cm pad. The
+    // solver's contact impulses read up to 10% over the force they hold (a resting 1 kg box
+    // reads 10.6 N).
+    assert!((last.width_m - 0.04).abs() < 1e-3, "stalled at {:.2} mm", last.width_m * 1e3);
+    let full = squeeze_kpa(&robot, -0.05);
     for p in last.pressure_kpa {
-        assert!((p - 30.0).abs() < 0.5, "{last:?}");
+        assert!(p > 0.95 * full && p < 1.1 * full, "{last:?} against {full:.1} kPa");
     }
-    // Until both pads touch they read next to nothing (centred to the IK's precision, one
-    // may touch a hair before the other); squeezing, the pressure only grows.
-    let touched =
-        felt.iter().position(|t| t.pressure_kpa.iter().all(|p| *p >= 1.0)).expect("both pressed at some cycle");
+    // Until both pads touch they read nothing.
+    let touched = felt.iter().position(|t| t.pressure_kpa.iter().all(|p| *p >= 1.0)).expect("both pressed");
     assert!(felt[..touched].iter().all(|t| t.pressure_kpa.iter().all(|p| *p < 1.0)));
-    assert!(felt[touched..].windows(2).all(|w| w[1].pressure_kpa[0] >= w[0].pressure_kpa[0]));
     let (tilt, off, held) = roll_state(&sim);
-    assert!(held && tilt < 1e-9 && off < 1e-6, "{tilt} {off} {held}");
+    assert!(held && tilt < 1f64.to_radians() && off < 1e-3, "{tilt} {off} {held}");
     // Opening past the roll lets it go, standing where it stood.
     let q = sim.configuration();
     let opened = sim.squeeze(&Trajectory::sampled(vec![q.clone(), q], 0.2), 0.1).expect("opening");
     assert_eq!(opened.pressure_kpa, [0.0; 2]);
     let (tilt, off, held) = roll_state(&sim);
-    assert!(!held && tilt < 1e-9 && off < 1e-6, "{tilt} {off} {held}");
+    assert!(!held && tilt < 1f64.to_radians() && off < 1e-3, "{tilt} {off} {held}");
 }
 
 #[test]
-fn closing_off_centre_pushes_the_roll_and_knocks_a_small_one_over() {
-    // 2 cm off-centre: the 6 cm roll, pushed 9 cm up, tilts but falls only past 4.7 cm of
-    // push; it is pushed onto the tool's centre line and held. The 2 cm roll falls past 1.5 cm.
-    let (robot, asm) = roll_program(0.06);
-    let mut sim = at_the_roll(&robot, &asm, 0.02);
-    let felt = close(&mut sim);
-    let pushing: Vec<&Tactile> = felt
-        .iter()
-        .filter(|t| t.pressure_kpa.iter().any(|p| *p < 1.0) && t.pressure_kpa.iter().any(|p| *p > 0.0))
-        .collect();
-    assert!(!pushing.is_empty(), "the near finger pushes before the far one touches");
-    for t in &pushing {
-        // One pad pushes a light roll and reads next to nothing; the other touches nothing.
-        let [a, b] = t.pressure_kpa;
-        assert!(a.min(b) == 0.0 && a.max(b) > 0.0 && a.max(b) < 1.0, "{t:?}");
+fn closing_off_centre_pushes_the_roll_onto_the_tool_s_centre_line() {
+    // Off-centre, the near finger pushes the roll 9 cm up along the table until the far one
+    // meets it. Above r / mu, a frictionless push would tip it (tests/physics.rs); the pad's
+    // own friction on its side holds its top back, and 11 g of roll slide upright: the 4 cm
+    // roll pushed 1 cm and 3 cm, the 2 cm roll pushed 3 cm all end on the tool's centre line,
+    // squeezed and held.
+    for (diameter_m, off_m) in [(0.04, 0.01), (0.04, 0.03), (0.02, 0.03)] {
+        let (robot, asm) = roll_program(diameter_m);
+        let mut sim = at_the_roll(&robot, &asm, off_m);
+        let felt = close(&mut sim);
+        let pushing: Vec<&Tactile> = felt
+            .iter()
+            .filter(|t| {
+                let [a, b] = t.pressure_kpa;
+                a.min(b) < 1.0 && a.max(b) > 0.0
+            })
+            .collect();
+        assert!(!pushing.is_empty(), "{diameter_m} m, {off_m} m off: the near finger pushes first");
+        for t in &pushing {
+            // One pad pushes an 11 g roll along the table and reads next to nothing.
+            let [a, b] = t.pressure_kpa;
+            assert!(a.max(b) < 2.0, "{t:?}");
+        }
+        let last = felt.last().expect("cycles");
+        assert!(last.pressure_kpa.iter().all(|p| *p > 0.95 * squeeze_kpa(&robot, -0.05)), "squeezed: {last:?}");
+        let (tilt, off, held) = roll_state(&sim);
+        assert!(held && tilt < 1f64.to_radians(), "{} deg, held {held}", tilt.to_degrees());
+        assert!((off - off_m).abs() < 1e-3, "pushed onto the tool's centre line: {off} m of {off_m}");
     }
-    assert!(felt.last().is_some_and(|t| t.pressure_kpa.iter().all(|p| *p > 5.0)), "squeezed at the end");
-    let (tilt, off, held) = roll_state(&sim);
-    assert!(held && tilt < 1e-9, "{tilt} {held}");
-    assert!((off - 0.02).abs() < 1e-3, "the roll is pushed onto the tool's centre line: {off}");
-
-    let (robot, asm) = roll_program(0.02);
-    let mut sim = at_the_roll(&robot, &asm, 0.02);
-    let felt = close(&mut sim);
-    let last = felt.last().expect("cycles");
-    assert_eq!(last.pressure_kpa, [0.0; 2]);
-    assert!(last.width_m < 1e-6, "nothing left between the fingers: {last:?}");
-    let (tilt, _, held) = roll_state(&sim);
-    assert!(!held && (tilt - std::f64::consts::FRAC_PI_2).abs() < 1e-6, "the roll lies on its side: {tilt}");
 }
 
 #[test]

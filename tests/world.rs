@@ -1,6 +1,6 @@
-//! The simulated robot's world on physics: parts are bodies that fall, settle and are pushed,
-//! and every link or held part that runs into the table is a fault naming both, in a motion
-//! or while the gripper moves.
+//! The simulated robot's world on physics: parts are bodies that fall, settle, are pushed and
+//! slide between the fingers that hold them; a finger pushed into the table is a fault naming
+//! both, and a finger opened into it stalls there.
 
 use skillasm::assembly::{Assembly, PartId};
 use skillasm::backend::sim::SimRobot;
@@ -80,44 +80,39 @@ fn fingers_lowered_into_the_table_stop_there_with_a_collision_naming_the_finger(
     let (robot, asm) = radio();
     // A free spot of the table (its top at z = 0.75), the tool 10 cm over it.
     let mut sim = tool_down_at(&robot, &asm, [0.75, 0.0, 0.85]);
-    // Down to 1 cm below the top in 4 s: the fingertips, 8 mm past the tool, meet it first;
-    // past the 1 mm a collision counts from, the arm stops at the end of that control cycle
-    // (20 ms, about 1 mm of travel here), and the fault says how deep it stopped.
+    // Down to 1 cm below the top in 4 s: the fingertips, 8 mm past the tool, meet it first.
+    // The fingers are bodies on physics: the table holds them up, and once the arm pushes them
+    // into it with more than the 50 N a collision counts from, it stops at the end of that
+    // control cycle (20 ms, about 1 mm of travel here).
     let fault = tool_line(&robot, &mut sim, [0.75, 0.0, 0.74], 10, 4.0).expect_err("the table is in the way");
     let Fault::Collision { link, into, depth_mm, force_n, t_s } = fault else { panic!("{fault:?}") };
     assert!(link.starts_with("finger_"), "{link}");
     assert_eq!(into, "the table");
-    assert!(depth_mm > 1.0 && depth_mm < 2.5 && force_n == 0.0, "{depth_mm} mm, {force_n} N");
+    assert!(force_n > 50.0 && depth_mm < 1.0, "{depth_mm} mm, {force_n} N");
     assert_eq!(sim.now_s(), t_s, "the clock stops with the arm");
-    // The depth is the fingertips' where the arm stopped, within one 2 ms physics step of
-    // travel (contacts are those a step began with) and the tool's tilt over the pad.
+    // The arm stopped within a cycle of the fingertips meeting the table.
     let fingertip_z = robot.chain.tip(&sim.configuration()).translation.z - 0.008;
     let stopped_mm = (0.75 - fingertip_z) * 1e3;
-    assert!((stopped_mm - depth_mm).abs() < 0.3, "stopped {stopped_mm} mm deep, reported {depth_mm} mm");
+    assert!(stopped_mm > -0.5 && stopped_mm < 2.0, "the fingertips' place stopped {stopped_mm} mm deep");
     // Backing out of the table is no collision.
     tool_line(&robot, &mut sim, [0.75, 0.0, 0.85], 4, 2.0).expect("back out");
 }
 
 #[test]
-fn a_part_let_go_in_the_air_falls_back_onto_the_table_and_one_pressed_into_it_slides_in_the_fingers() {
+fn a_part_pressed_into_the_table_slides_in_the_fingers_and_let_go_in_the_air_falls_back_upright() {
     let (robot, asm) = radio();
     // The tool 1 cm above the case's centre, the fingers across its 7 cm.
     let grasp = [CASE_AT[0], CASE_AT[1], CASE_AT[2] + 0.01];
     let mut sim = tool_down_at(&robot, &asm, grasp);
     let closed = sim.grip(Grip::Close).expect("closes");
     assert!((closed.width_m - 0.07).abs() < 1e-3, "{closed:?}");
-    // Pressed 4 mm into the table, the case slides 3 mm up between the fingers: no fault,
-    // and it stands at most the 1 mm a collision counts from in the table.
-    tool_line(&robot, &mut sim, [grasp[0], grasp[1], grasp[2] - 0.004], 4, 2.0).expect("it slides");
+    // Pressed 2.4 cm into the table, the case slides up between the fingers (their squeeze's
+    // friction, 2 mu F = 20 N, is what holds it): no fault, and it stands on the table.
+    tool_line(&robot, &mut sim, [grasp[0], grasp[1], grasp[2] - 0.024], 8, 4.0).expect("it slides");
     let (pressed, held) = case_pose(&sim);
-    assert!(held && pressed.translation.z > CASE_AT[2] - 1.1e-3, "{pressed:?}");
-    // Pressed 2 cm more, it would slide past the 1 cm fingers allow: the case ran into the
-    // table.
-    let fault = tool_line(&robot, &mut sim, [grasp[0], grasp[1], grasp[2] - 0.024], 8, 4.0).expect_err("too deep");
-    assert!(
-        matches!(&fault, Fault::Collision { link, into, .. } if link == "case" && into == "the table"),
-        "{fault:?}"
-    );
+    assert!(held && (pressed.translation.z - CASE_AT[2]).abs() < 1e-3, "{pressed:?}");
+    let tool_z = robot.chain.tip(&sim.configuration()).translation.z;
+    assert!((pressed.translation.z - tool_z - 0.014).abs() < 2e-3, "slid 2.4 cm: the tool at {tool_z}");
     // Lifted 6 cm and let go, it falls onto the table and stands upright where it fell.
     let here = robot.chain.tip(&sim.configuration()).translation.vector;
     tool_line(&robot, &mut sim, [here.x, here.y, here.z + 0.06], 6, 3.0).expect("up");
@@ -128,8 +123,10 @@ fn a_part_let_go_in_the_air_falls_back_onto_the_table_and_one_pressed_into_it_sl
     assert!(!held, "the case is let go");
     assert!((landed.translation.z - CASE_AT[2]).abs() < 5e-4, "it rests on the table: {landed:?}");
     assert!(tilt_deg(&landed) < 0.5, "upright: {} deg", tilt_deg(&landed));
+    // The pads let go of it as they open, not both at the same instant: it lands near below
+    // where it hung (1.2 cm aside today), not on the spot.
     let drift = (landed.translation.vector - up.translation.vector).xy().norm();
-    assert!(drift < 2e-3, "it fell straight down: {drift} m aside");
+    assert!(drift < 0.02, "it fell near straight down: {drift} m aside");
 }
 
 #[test]
@@ -159,7 +156,7 @@ fn a_finger_pushes_a_part_that_stands_in_its_way_and_the_camera_sees_it_where_it
 }
 
 #[test]
-fn fingers_opened_into_the_table_stop_the_gripper_and_its_time_still_passes() {
+fn fingers_opened_into_the_table_stall_there_and_the_command_s_time_still_passes() {
     let (robot, asm) = radio();
     // The tool tilted 30 degrees about x over a free spot, its closed fingers about 2 cm above
     // the table: opening, the lower finger travels 5 cm along the tilted closing axis, 2.5 cm
@@ -181,8 +178,10 @@ fn fingers_opened_into_the_table_stop_the_gripper_and_its_time_still_passes() {
     let low = solver.solve(&tool(0.778), &q, &arm_only, &[], &mut rng).expect("reach").q;
     sim.follow(&Trajectory::sampled(vec![q, low], 2.0)).expect("down, the fingers clear of the table");
     let before = sim.now_s();
-    let fault = sim.grip(Grip::Open).expect_err("a finger opens into the table");
-    let Fault::Collision { link, into, t_s, .. } = fault else { panic!("{fault:?}") };
-    assert!(link.starts_with("finger_") && into == "the table", "{link} into {into}");
-    assert!((sim.now_s() - before - 0.8).abs() < 1e-9 && t_s == sim.now_s(), "{before} -> {} ({t_s})", sim.now_s());
+    // The lower finger stalls on the table with the gripper's force (20 N, under the 50 N of a
+    // collision), and the other stops with it: the width stops short of the open 10 cm, and
+    // the command's 0.8 s pass.
+    let felt = sim.grip(Grip::Open).expect("a stalled opening is no fault");
+    assert!(felt.width_m < 0.09, "{felt:?}");
+    assert!((sim.now_s() - before - 0.8).abs() < 1e-9, "{before} -> {}", sim.now_s());
 }

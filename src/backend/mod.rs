@@ -7,11 +7,10 @@
 //! **Invariant:** skills see only this trait; nothing above it knows whether the robot is
 //! simulated. Ground truth ([`Robot::truth`]) is for traces and tests, never for decisions.
 
-mod fingers;
-pub mod hold;
 pub mod physics;
 pub mod sim;
-mod stage;
+pub mod stage;
+pub mod trial;
 
 use crate::assembly::{ObjectId, PartId};
 use crate::geom::{Iso3, Pt3};

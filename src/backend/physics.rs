@@ -22,9 +22,10 @@ use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Pt3, Vec3};
 use rapier3d_f64::prelude::{
     ActiveCollisionTypes, ActiveHooks, CCDSolver, CoefficientCombineRule, ColliderBuilder, ColliderSet,
-    DefaultBroadPhase, ImpulseJointHandle, ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet,
-    NarrowPhase, PairFilterContext, PhysicsHooks, PhysicsPipeline, PrismaticJointBuilder, RigidBodyBuilder,
-    RigidBodyHandle, RigidBodySet, RigidBodyType, SolverFlags, SpringCoefficients,
+    DefaultBroadPhase, Group, ImpulseJointHandle, ImpulseJointSet, IntegrationParameters, InteractionGroups,
+    InteractionTestMode, IslandManager, MultibodyJointSet, NarrowPhase, PairFilterContext, PhysicsHooks,
+    PhysicsPipeline, PrismaticJointBuilder, RigidBodyBuilder, RigidBodyHandle, RigidBodySet, RigidBodyType,
+    SolverFlags, SpringCoefficients,
 };
 use std::collections::HashSet;
 
@@ -47,7 +48,10 @@ const ALLOWED_PENETRATION_M: f64 = 1e-4;
 /// How hard a slider's motor tracks its speed: acceleration per unit of speed error, 1/s
 /// (rapier's acceleration-based motor damping). At 10^4 a finger reaches its speed within a
 /// few steps; the force limit, not the gain, decides how hard it squeezes.
-const MOTOR_GAIN: f64 = 1.0e4;
+pub const MOTOR_GAIN: f64 = 1.0e4;
+/// The collision group of the robot's bodies ([`World::set_robot`]); every other body is in
+/// rapier's default, group 1.
+const ROBOT_GROUP: Group = Group::GROUP_2;
 /// A body faster than this has exploded (a solver blow-up, not a motion of the world).
 pub const MAX_SPEED_M_S: f64 = 50.0;
 
@@ -154,6 +158,8 @@ pub struct Touching {
     pub impulse_n_s: f64,
     /// The deepest contact's normal, world frame, pointing from `a` towards `b`.
     pub normal: Vec3,
+    /// The impulse on `b`, as a vector: every contact point's along its manifold's normal.
+    pub push_n_s: Vec3,
 }
 
 impl Default for World {
@@ -202,7 +208,7 @@ impl World {
         if !(friction >= 0.0 && friction.is_finite() && (0.0..=1.0).contains(&restitution)) {
             return Err(PhysicsError::BadMaterial { friction, restitution });
         }
-        let collision = crate::planning::shapes::to_parry(shape).ok_or(PhysicsError::NoVolume)?;
+        let collision = crate::planning::shapes::to_parry_solid(shape).ok_or(PhysicsError::NoVolume)?;
         let body = match motion {
             Motion::Static => RigidBodyBuilder::fixed(),
             Motion::Dynamic { .. } => RigidBodyBuilder::dynamic(),
@@ -243,13 +249,17 @@ impl World {
         if !(max_force_n > 0.0 && max_force_n.is_finite()) {
             return Err(PhysicsError::BadForce(max_force_n));
         }
-        // Anchored at the child's origin, as it stands in the parent's frame now.
-        let anchor = self.pose(parent).inverse() * Pt3::from(self.pose(child).translation.vector);
+        // Anchored at the child's centre of mass, as it stands in the parent's frame now: a
+        // motor pushing anywhere else levers the finger against the joint's locked turns, and
+        // the solver then passes on a fraction of its force (a finger whose pad stands 4 cm
+        // from its origin squeezed with 8 N of 20).
+        let centre = self.bodies.get(child.0).map_or(Pt3::origin(), |b| *b.center_of_mass());
+        let anchor = self.pose(parent).inverse() * centre;
         let child_from_parent = self.pose(child).inverse() * self.pose(parent);
         let axis = nalgebra::Unit::new_normalize(axis);
         let joint = PrismaticJointBuilder::new(axis)
             .local_anchor1(anchor)
-            .local_anchor2(Pt3::origin())
+            .local_anchor2(self.pose(child).inverse() * centre)
             .local_axis2(child_from_parent * axis)
             .limits(travel_m)
             .motor_velocity(0.0, MOTOR_GAIN)
@@ -272,6 +282,61 @@ impl World {
             if let Some(body) = self.bodies.get_mut(body) {
                 body.wake_up(true);
             }
+        }
+    }
+
+    /// A kinematic body with no shape at `pose`: something to hang sliders on that touches
+    /// nothing (a finger's place on its palm).
+    pub fn add_anchor(&mut self, pose: &Iso3) -> BodyId {
+        BodyId(self.bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(*pose).build()))
+    }
+
+    /// Puts a body among the robot's: its shapes meet no other robot body's (a finger slides
+    /// along its palm without touching it), and everything else as before.
+    pub fn set_robot(&mut self, body: BodyId) {
+        let groups = InteractionGroups::new(ROBOT_GROUP, Group::ALL.difference(ROBOT_GROUP), InteractionTestMode::And);
+        let Some(b) = self.bodies.get(body.0) else { return };
+        for collider in b.colliders().to_vec() {
+            if let Some(c) = self.colliders.get_mut(collider) {
+                c.set_collision_groups(groups);
+            }
+        }
+    }
+
+    /// How far a slider's child stands along its axis from where it was joined.
+    pub fn slider_travel(&self, slider: Slider) -> f64 {
+        let Some(joint) = self.joints.get(slider.0) else { return 0.0 };
+        let (parent, child) = (self.pose(BodyId(joint.body1)), self.pose(BodyId(joint.body2)));
+        let frame = joint.data.local_frame1;
+        let anchor = parent * Pt3::from(frame.translation.vector);
+        let axis = parent.rotation * (frame.rotation * Vec3::x());
+        (child * Pt3::from(joint.data.local_frame2.translation.vector) - anchor).dot(&axis)
+    }
+
+    /// Resists `body` turning about `axis` (a unit vector) relative to `reference` with a torque
+    /// of at most `max_torque_nm` through the next step, as the torsional friction of a soft
+    /// contact patch does: an impulse that stops the relative turn if it can.
+    pub fn resist_turn(&mut self, body: BodyId, reference: BodyId, axis: Vec3, max_torque_nm: f64) {
+        let reference_spin = self.bodies.get(reference.0).map_or(0.0, |b| b.angvel().dot(&axis));
+        let Some(b) = self.bodies.get_mut(body.0) else { return };
+        if !b.is_dynamic() {
+            return;
+        }
+        let spin = b.angvel().dot(&axis) - reference_spin;
+        let props = &b.mass_properties().local_mprops;
+        let in_principal = (b.position().rotation * props.principal_inertia_local_frame).inverse() * axis;
+        let inverse = props.inv_principal_inertia.component_mul(&in_principal).dot(&in_principal);
+        if inverse.is_nan() || inverse <= 0.0 {
+            return;
+        }
+        let impulse = (spin / inverse).clamp(-max_torque_nm * STEP_S, max_torque_nm * STEP_S);
+        b.apply_torque_impulse(-axis * impulse, true);
+    }
+
+    /// Sets the most a slider's motor pushes with, N (0 or more).
+    pub fn set_slider_force(&mut self, slider: Slider, max_force_n: f64) {
+        if let Some(prismatic) = self.joints.get_mut(slider.0, false).and_then(|j| j.data.as_prismatic_mut()) {
+            prismatic.set_motor_max_force(max_force_n.max(0.0));
         }
     }
 
@@ -329,6 +394,7 @@ impl World {
             let mut depth_m: f64 = 0.0;
             let mut impulse_n_s = 0.0;
             let mut normal = Vec3::zeros();
+            let mut push_n_s = Vec3::zeros();
             for manifold in &pair.manifolds {
                 for point in &manifold.points {
                     if -point.dist > depth_m {
@@ -336,6 +402,7 @@ impl World {
                         normal = manifold.data.normal;
                     }
                     impulse_n_s += point.data.impulse;
+                    push_n_s += manifold.data.normal * point.data.impulse;
                 }
             }
             (depth_m > 0.0 || impulse_n_s > 0.0).then_some(Touching {
@@ -344,6 +411,7 @@ impl World {
                 depth_m,
                 impulse_n_s,
                 normal,
+                push_n_s,
             })
         })
     }

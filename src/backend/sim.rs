@@ -1,5 +1,5 @@
-//! The simulated robot: on a simulated clock, seeded, its parts and arm on physics
-//! (`stage`).
+//! The simulated robot: on a simulated clock, seeded, its parts, objects, arm and fingers on
+//! physics (`stage`).
 //!
 //! - The arm follows trajectories exactly; the base drifts: every motion's displacement is
 //!   scaled by a per-run error and its heading disturbed in proportion to the distance, while
@@ -7,33 +7,24 @@
 //!   ways as it drives, as on a real mobile base.
 //! - Cameras detect a part only when its origin projects into the image within range, with
 //!   Gaussian pose noise.
-//! - The parts are rigid bodies on physics, and so are the links above the base (kinematic,
-//!   following the true configuration): parts rest, are pushed and fall; a link or the held
-//!   part that runs into the static world or shoves a part stops the robot with
+//! - The parts and the objects nobody described are rigid bodies on physics, the links above
+//!   the base kinematic ones following the true configuration, and the fingers bodies on
+//!   force-limited sliders: things rest, are pushed, tip and fall; a link, a finger or the held
+//!   thing that runs into the static world or shoves something stops the robot with
 //!   [`Fault::Collision`] (`stage` says when).
-//! - The gripper closes on a part only if the part is really between the fingers (it fits the
-//!   opening and the tool centre lies within it); closing centres it between the fingers. A
-//!   held part moves with the gripper; released, physics lets it fall and settle.
+//! - The gripper closes until its fingers meet something and squeezes it with the sidecar's
+//!   force; what they press between them they hold by friction alone, and it slides or falls
+//!   out when friction gives (in a closing, a lift, a transport, a place). The pads read their
+//!   normal force, and the width is the fingers' travel: [`Robot::gripper`](super::Robot::gripper)
+//!   says what a real gripper would, never what it holds.
 //! - An insert goes home only when the held part arrives within the chamfer of its mated pose
 //!   (across the insertion axis, and in angle), before the motion and again at its end against
 //!   where the base part then stands; otherwise it jams and the arm backs off.
 //! - Objects nobody described (`object NAME : unknown`) stand upright on the table in their
-//!   true shapes. Depth images are rendered by ray casting against the table, the obstacles,
-//!   the parts and the objects, with each camera's noise. Closing the fingers on an object is
-//!   judged by the kinematic oracle of `synthesis::oracle` on its true shape: a finger that
-//!   hits it on the way in, or contacts out of force closure, and the object is not held; held,
-//!   it is centred between the contacts (its turn is not modelled).
-//! - Objects declared `cylinder` are very light upright rolls (thesis section 5.5.3), pushed
-//!   by the fingers as `backend::fingers` describes: a push from higher than r / mu over the
-//!   table tilts one and, carried far enough, tips it over (it then lies on its side); a
-//!   lower one slides it. The two fingers close together, so off-centre the near one pushes
-//!   the roll until the far one touches.
+//!   true shapes (a mesh as its convex pieces). Depth images are rendered by ray casting
+//!   against the table, the obstacles, the parts and the objects, with each camera's noise.
 //! - [`Robot::squeeze`](super::Robot::squeeze) runs arm and fingers together in control
-//!   cycles and reads the pads' tactile pressure: next to nothing while a finger pushes a
-//!   light roll, growing with the squeeze once both hold it in force closure (then it rides
-//!   with the tool); out of force closure the squeeze drives it out of the hand.
-//!   Squeezing models objects only: the fingers pass through parts, which `Grip::Close`
-//!   closes on in one go (as on objects).
+//!   cycles, the fingers at the commanded rate until they stall on what they meet.
 //! - Where the base's true shapes enter the table, an obstacle or a wall deeper than 1 mm (its
 //!   odometry drifted; plans keep the believed base clear), its bumpers stop it: the motion
 //!   ends there with [`Fault::Collision`] and the bump is recorded (`Truth::base_bumps`).
@@ -44,24 +35,22 @@
 //!   ([`Noise::survey_m`]): the table with everything on it, each obstacle and the room each
 //!   moved by their own draw, as a world measured by hand is. Scans, bumpers and grasps meet
 //!   the true world; the skills know only the file.
-//! - Faults: `grasp_slip` (the part slips out as the fingers close), `detect_fail` (a part in
+//! - Faults: `grasp_slip` (what the fingers hold halfway through a closing slips from between
+//!   them: they pass through it until they leave it), `detect_fail` (a part in
 //!   view is not detected), `base_drift` (extra heading drift per square root of a metre driven)
 //!   and `lidar_off` (every scan fails).
 //!
 //! The dry-run robot ([`SimRobot::dry`]) is the same machine with no noise and no faults.
 
-use super::fingers::{self, MAX_SQUEEZE_M, PUSH_KPA, SQUEEZE_KPA_PER_M};
 use super::physics::Material;
-use super::stage::{PartBody, Stage};
+use super::stage::{Drive, FINGER_SPEED_M_S, PartBody, Stage, Thing};
 use super::{Bump, Fault, Grip, Mate, Robot as RobotTrait, Tactile, Truth};
 use crate::assembly::{Assembly, ObjectId, PartId};
 use crate::geom::shape::Shape;
 use crate::geom::{Dir3, Iso3, Pt3, Rot3, Vec3, wrap_angle};
-use crate::parts::Table;
 use crate::perception::{DepthCamera, DepthImage};
 use crate::planning::{RayCaster, Trajectory};
 use crate::robot::Robot;
-use crate::synthesis::oracle::{self, Fingers, Verdict};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
@@ -210,46 +199,15 @@ struct Body {
     world_from_body: Iso3,
 }
 
-/// An object nobody described: its true shape and where it stands.
+/// An object nobody described: its true shape, where it stands, its mass and surface.
 #[derive(Clone, Debug)]
 struct Object {
     id: ObjectId,
     name: String,
     shape: Shape,
     world_from_object: Iso3,
-    /// A light roll that a finger's push may tip over (an `object NAME : cylinder`).
-    light: bool,
-    tipped: bool,
-    /// How far fingers have pushed it in the contact going on (a tall roll tilts; see
-    /// `fingers`), and whether they pushed it this step.
-    pushed_m: f64,
-    pushed_now: bool,
-}
-
-impl Object {
-    /// The height of its lowest point.
-    fn foot_z(&self) -> f64 {
-        let up = Dir3::new_normalize(self.world_from_object.rotation.inverse() * Vec3::z());
-        self.world_from_object.translation.z + self.shape.support_interval(&up).0
-    }
-
-    /// Whether a push of `push_m` at `height_m` over its foot knocks it over: a light roll
-    /// pushed past its tipping point (`fingers::push_limit_m`).
-    fn falls_when_pushed(&self, push_m: f64, height_m: f64) -> bool {
-        match (self.light, &self.shape) {
-            (true, Shape::Cylinder { radius_m, half_height_m }) => {
-                push_m > fingers::push_limit_m(height_m, *radius_m, *half_height_m)
-            }
-            _ => false,
-        }
-    }
-}
-
-/// What the gripper holds: a body of parts or an object, by index.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Holding {
-    Body(usize),
-    Object(usize),
+    mass_kg: f64,
+    material: Material,
 }
 
 /// A simulated mobile manipulator in a world of parts on a table.
@@ -285,15 +243,8 @@ pub struct SimRobot {
     walls: Vec<(Iso3, Shape)>,
     /// The table as a solid box.
     table_solid: (Iso3, Shape),
-    /// What the gripper holds and its pose in the tool frame.
-    held: Option<(Holding, Iso3)>,
-    /// How far apart the fingers stand.
-    opening_m: f64,
-    /// How far apart the fingers stood when both first touched what they hold (what a
-    /// squeeze is measured from), and what their pads read.
-    grip_width_m: Option<f64>,
-    pressure_kpa: [f64; 2],
-    table: Table,
+    /// What the fingers press between them (the stage's, after the last advance).
+    held: Option<Thing>,
     samples: Vec<(f64, [f64; 3])>,
     /// The base's collision shapes (the root link and what is fixed to it) in the base frame,
     /// and how far they reach from its centre in the floor plane.
@@ -307,9 +258,8 @@ pub struct SimRobot {
     bumping: bool,
     /// Why the last closing held nothing (ground truth, for reports).
     last_miss: Option<String>,
-    /// A part the fingers closed on that physics says they cannot lift: it slips out at the
-    /// next motion (why, for the truth).
-    slipping: Option<String>,
+    /// The part or object a `grasp_slip` fault let slip from between the fingers (its name).
+    slipped: Option<String>,
     /// Closings that held nothing, and slips.
     misses: usize,
 }
@@ -383,10 +333,8 @@ impl SimRobot {
                     name: o.name.clone(),
                     shape: truth.shape.clone(),
                     world_from_object: pose,
-                    light: o.kind == crate::assembly::ObjectKind::Cylinder,
-                    tipped: false,
-                    pushed_m: 0.0,
-                    pushed_now: false,
+                    mass_kg: truth.mass_or_default(),
+                    material: Material::new(truth.friction, truth.restitution),
                 })
             })
             .collect();
@@ -457,11 +405,7 @@ impl SimRobot {
             obstacles,
             walls,
             held: None,
-            opening_m: model.gripper.as_ref().map_or(0.0, |g| g.max_width_m),
-            grip_width_m: None,
-            pressure_kpa: [0.0; 2],
             table_solid,
-            table,
             samples: vec![(0.0, start)],
             base_reach_m: base.iter().map(|(pose, shape)| reach_xy(pose, shape)).fold(0.0, f64::max),
             base_shapes: base,
@@ -469,7 +413,7 @@ impl SimRobot {
             bumps: Vec::new(),
             bumping: false,
             last_miss: None,
-            slipping: None,
+            slipped: None,
             misses: 0,
         };
         robot.stage = robot.make_stage()?;
@@ -486,9 +430,19 @@ impl SimRobot {
             statics.push((*pose, shape, format!("wall {}", k + 1)));
         }
         let parts: Vec<PartBody> = (0..self.bodies.len()).map(|b| self.part_body(b)).collect();
+        let objects: Vec<PartBody> = self
+            .objects
+            .iter()
+            .map(|o| PartBody {
+                pieces: vec![(Iso3::identity(), o.shape.clone())],
+                world_from_body: o.world_from_object,
+                mass_kg: o.mass_kg,
+                material: o.material,
+                name: o.name.clone(),
+            })
+            .collect();
         let base = self.model.rigid_group(self.model.root);
-        let fingers = self.model.finger_links();
-        Stage::new(&statics, &parts, &self.model, &base, &fingers, &self.true_link_poses())
+        Stage::new(&statics, &parts, &objects, &self.model, &base, &self.true_link_poses())
     }
 
     /// Body `b` as the stage takes it: its parts' shapes, their masses summed, the surface of
@@ -505,46 +459,47 @@ impl SimRobot {
         }
     }
 
-    /// Every link's true pose: the base where it is, the arm as commanded, the fingers
-    /// `opening_m` apart (`Robot::hand_posture`).
+    /// Every link's true pose: the base where it is, the arm as commanded, the hand open
+    /// (`Robot::hand_posture`: where the stage's fingers slide from).
     fn true_link_poses(&self) -> Vec<Iso3> {
         let mut values = self.model.zero_values();
         self.model.set_chain_config(&mut values, &self.true_config());
-        for (j, v) in self.model.hand_posture(self.opening_m) {
+        for (j, v) in self.model.hand_posture(self.max_width_m()) {
             values.joints[j.0 as usize] = v;
         }
         self.model.link_poses(&values)
     }
 
     /// Steps the true world through `dt_s` while the robot moves to where it now is; the parts
-    /// not held go where physics puts them. A link or the held part that ran into something
-    /// is the fault that stops the robot.
+    /// and objects go where physics puts them, and what the fingers press between them is
+    /// held. A link, a finger or the held thing that ran into something is the fault that
+    /// stops the robot.
     fn advance(&mut self, dt_s: f64, t_s: f64) -> Result<(), Fault> {
         if dt_s <= 0.0 {
             return Ok(());
         }
-        let held = match self.held {
-            Some((Holding::Body(b), _)) => Some((b, self.bodies[b].world_from_body)),
-            _ => None,
-        };
         let poses = self.true_link_poses();
-        let (hit, slid_m) = self
+        let hit = self
             .stage
-            .advance(dt_s, &poses, held.map(|(_, pose)| pose))
+            .advance(dt_s, &poses)
             .map_err(|e| Fault::Simulation(format!("{e} (in the step ending at {t_s:.2} s of the run)")))?;
-        if slid_m > 0.0
-            && let Some((Holding::Body(b), tcp_from_held)) = self.held
-        {
-            // Pressed onto the table, the part slid up in the fingers.
-            let world_from_tcp = self.world_from_tcp();
-            let world_from_held = Iso3::translation(0.0, 0.0, slid_m) * world_from_tcp * tcp_from_held;
-            self.held = Some((Holding::Body(b), world_from_tcp.inverse() * world_from_held));
-            self.bodies[b].world_from_body = world_from_held;
-        }
         for b in 0..self.bodies.len() {
-            if held.map(|(h, _)| h) != Some(b) {
-                self.bodies[b].world_from_body = self.stage.pose(b);
-            }
+            self.bodies[b].world_from_body = self.stage.pose(b);
+        }
+        for o in 0..self.objects.len() {
+            self.objects[o].world_from_object = self.stage.object_pose(o);
+        }
+        let was = self.held;
+        self.held = self.stage.held();
+        if let Some(thing) = was
+            && self.held.is_none()
+            && self.stage.closing()
+            && self.slipped.is_none()
+        {
+            // Lost while the fingers still close: it slipped out (the truth of it).
+            let (name, mass_kg) = (self.thing_name(thing), self.thing_mass_kg(thing));
+            self.last_miss = Some(format!("`{name}` ({mass_kg:.2} kg) slipped out of the fingers at {t_s:.1} s"));
+            self.misses += 1;
         }
         match hit {
             Some(hit) => Err(Fault::Collision {
@@ -568,13 +523,6 @@ impl SimRobot {
         let angle = arrives.rotation.angle_to(&target.rotation);
         (lateral > self.options.chamfer_m || angle > self.options.chamfer_rad)
             .then(|| Fault::Jammed { lateral_mm: lateral * 1e3, angle_deg: angle.to_degrees() })
-    }
-
-    /// The gripper lets go of what it held, where it is.
-    fn let_go(&mut self) {
-        self.held = None;
-        self.grip_width_m = None;
-        self.stage.release();
     }
 
     /// Records the true base running into the table, an obstacle or a wall (deeper than
@@ -667,18 +615,12 @@ impl SimRobot {
         self.odometry = to;
     }
 
-    /// Follows `trajectory` from its start to `until_s`, the fingers' distance apart changing
-    /// at `width_rate_m_s` meanwhile.
-    fn run(&mut self, trajectory: &Trajectory, until_s: f64, width_rate_m_s: f64) -> Result<(), Fault> {
+    /// Follows `trajectory` from its start to `until_s`, the fingers as they are driven.
+    fn run(&mut self, trajectory: &Trajectory, until_s: f64) -> Result<(), Fault> {
         let n = self.model.chain.dof();
         let first = trajectory.sample(0.0);
         if first.q.len() != n {
             return Err(Fault::BadTrajectory { expected: n, found: first.q.len() });
-        }
-        // A grip too weak for its part: the part stays, the fingers close on nothing.
-        if let Some(why) = self.slipping.take() {
-            self.let_go();
-            self.closed_empty(why);
         }
         let mut previous = self.odometry;
         let mut t = 0.0;
@@ -700,28 +642,14 @@ impl SimRobot {
                 return Err(fault);
             }
             self.arm.copy_from_slice(&state.q[3..]);
-            self.carry_held();
-            for o in &mut self.objects {
-                o.pushed_now = false;
-            }
             let dt = t.min(until_s) - before;
             before = t.min(until_s);
-            if width_rate_m_s != 0.0 {
-                self.move_fingers(self.opening_m + width_rate_m_s * dt);
-            }
-            self.push_light_objects();
             if let Err(fault) = self.advance(dt, self.clock_s + before) {
                 // The arm stops where it touched.
                 self.samples.push((self.clock_s + before, self.true_base));
                 self.clock_s += before;
                 self.moving_s += before;
                 return Err(fault);
-            }
-            // A roll no finger pushes in a step stands again.
-            if dt > 0.0 {
-                for o in self.objects.iter_mut().filter(|o| !o.pushed_now) {
-                    o.pushed_m = 0.0;
-                }
             }
             if since_sample >= SAMPLE_S || last {
                 self.samples.push((self.clock_s + t.min(until_s), self.true_base));
@@ -738,166 +666,8 @@ impl SimRobot {
         Ok(())
     }
 
-    /// Puts what the gripper holds where the tool holds it.
-    fn carry_held(&mut self) {
-        if let Some((holding, tcp_from_held)) = self.held {
-            let pose = self.world_from_tcp() * tcp_from_held;
-            match holding {
-                Holding::Body(b) => self.bodies[b].world_from_body = pose,
-                Holding::Object(o) => self.objects[o].world_from_object = pose,
-            }
-        }
-    }
-
-    /// Fingers that stand in a light roll push it: it tips over, or slides out of their way.
-    fn push_light_objects(&mut self) {
-        let world_from_tcp = self.world_from_tcp();
-        let held = self.held.map(|(h, _)| h);
-        for o in 0..self.objects.len() {
-            let object = &self.objects[o];
-            if !object.light || object.tipped || held == Some(Holding::Object(o)) {
-                continue;
-            }
-            let Shape::Cylinder { radius_m, half_height_m } = object.shape else { continue };
-            let Some(push) = fingers::finger_push(
-                &world_from_tcp,
-                self.opening_m,
-                &object.world_from_object,
-                radius_m,
-                half_height_m,
-            ) else {
-                continue;
-            };
-            // The roll gives way as deep as the finger stands in it.
-            self.push_object(o, &push.direction, push.depth_m, push.height_m);
-        }
-    }
-
-    /// A finger pushes object `o` by `amount_m` along `direction` (its horizontal part), at
-    /// `height_m` over its foot: a light roll tall enough to tilt falls once the pushes of
-    /// this contact add up past its tipping point; otherwise the object slides.
-    fn push_object(&mut self, o: usize, direction: &Vec3, amount_m: f64, height_m: f64) {
-        let horizontal = Vec3::new(direction.x, direction.y, 0.0);
-        let Some(along) = horizontal.try_normalize(1e-9) else { return };
-        let object = &mut self.objects[o];
-        object.pushed_now = true;
-        object.pushed_m += amount_m;
-        if object.falls_when_pushed(object.pushed_m, height_m) {
-            self.tip(o, &along);
-            return;
-        }
-        let shift = along * amount_m;
-        object.world_from_object = Iso3::translation(shift.x, shift.y, 0.0) * object.world_from_object;
-    }
-
-    /// The fingers move to `to_m` apart within one step (clamped to the gripper's range):
-    /// what they hold they squeeze (or let go, opening past it); closing on a standing object,
-    /// the near finger pushes it until the far one touches, and both touching in force
-    /// closure hold it. Sets what the pads read.
-    fn move_fingers(&mut self, to_m: f64) {
-        let to_m = to_m.clamp(0.0, self.max_width_m());
-        self.pressure_kpa = [0.0; 2];
-        if let Some((holding, _)) = self.held {
-            let grip = self.grip_width_m.unwrap_or(self.opening_m);
-            if to_m >= grip {
-                self.let_go();
-                self.settle(holding);
-                self.opening_m = to_m;
-            } else {
-                let squeeze = (grip - to_m).min(MAX_SQUEEZE_M);
-                self.opening_m = grip - squeeze;
-                self.pressure_kpa = [SQUEEZE_KPA_PER_M * squeeze; 2];
-            }
-            return;
-        }
-        let travel = 0.5 * (self.opening_m - to_m);
-        if travel > 0.0 {
-            let world_from_tcp = self.world_from_tcp();
-            let closing = [-(world_from_tcp.rotation * Vec3::y()), world_from_tcp.rotation * Vec3::y()];
-            let pad = Fingers::default();
-            for o in 0..self.objects.len() {
-                let object = &self.objects[o];
-                if object.tipped {
-                    continue;
-                }
-                let foot_z = object.foot_z();
-                let caster = RayCaster::new(&[(object.world_from_object, &object.shape)]);
-                let touches = oracle::touches(&caster, &world_from_tcp, self.opening_m, &pad);
-                let reached = touches.map(|t| t.filter(|t| t.distance_m <= travel));
-                match reached {
-                    [None, None] => continue,
-                    [Some(t), None] | [None, Some(t)] => {
-                        // One finger touches: it pushes the object the rest of its travel.
-                        let finger = if reached[0].is_some() { 0 } else { 1 };
-                        self.push_object(o, &closing[finger], travel - t.distance_m, t.point.z - foot_z);
-                        self.pressure_kpa[finger] = PUSH_KPA;
-                    }
-                    [Some(a), Some(b)] => self.close_on(o, [a, b], travel, foot_z, &world_from_tcp),
-                }
-                break;
-            }
-        }
-        if self.held.is_none() {
-            self.opening_m = to_m;
-        }
-    }
-
-    /// Both fingers reach object `o` within this step's `travel`: the nearer one pushes it
-    /// until the other touches; in force closure they hold it and squeeze it for the rest of
-    /// their travel; out of force closure the squeeze drives it out of the hand.
-    fn close_on(&mut self, o: usize, touches: [oracle::Touch; 2], travel: f64, foot_z: f64, world_from_tcp: &Iso3) {
-        let y = world_from_tcp.rotation * Vec3::y();
-        let first = if touches[0].distance_m <= touches[1].distance_m { 0 } else { 1 };
-        let closing = if first == 0 { -y } else { y };
-        let push = 0.5 * (touches[0].distance_m - touches[1].distance_m).abs();
-        let before = self.objects[o].world_from_object.translation.vector;
-        self.push_object(o, &closing, push, touches[first].point.z - foot_z);
-        if self.objects[o].tipped {
-            return;
-        }
-        let moved = self.objects[o].world_from_object.translation.vector - before;
-        let met = 0.5 * (touches[0].distance_m + touches[1].distance_m);
-        let shifted =
-            touches.map(|t| Some(oracle::Touch { distance_m: met, point: t.point + moved, normal: t.normal }));
-        let touch_width = self.opening_m - 2.0 * met;
-        match oracle::closure(&shifted, world_from_tcp, &Fingers::default()) {
-            Ok(_) => {
-                let squeeze = (2.0 * (travel - met)).clamp(0.0, MAX_SQUEEZE_M);
-                self.held = Some((Holding::Object(o), world_from_tcp.inverse() * self.objects[o].world_from_object));
-                self.grip_width_m = Some(touch_width);
-                self.opening_m = touch_width - squeeze;
-                self.pressure_kpa = [SQUEEZE_KPA_PER_M * squeeze; 2];
-            }
-            Err(_) => {
-                // The contact line misses the friction cones: the pads' squeeze drives the
-                // object out along their normals' resultant, clear of the pads.
-                let out = -(touches[0].normal + touches[1].normal);
-                let out = out - y * out.dot(&y);
-                let along = out.try_normalize(1e-9).unwrap_or(world_from_tcp.rotation * Vec3::z());
-                let height = touches[first].point.z - foot_z;
-                self.push_object(o, &along, Fingers::default().pad_m, height);
-            }
-        }
-    }
-
     fn max_width_m(&self) -> f64 {
         self.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m)
-    }
-
-    /// A light roll falls on its side, away from the push.
-    fn tip(&mut self, o: usize, away: &Vec3) {
-        let object = &mut self.objects[o];
-        let Shape::Cylinder { radius_m, half_height_m } = object.shape else { return };
-        let centre = object.world_from_object.translation.vector;
-        let foot_z = centre.z - half_height_m;
-        let horizontal = Vec3::new(away.x, away.y, 0.0);
-        let direction = if horizontal.norm() > 1e-9 { horizontal.normalize() } else { Vec3::x() };
-        let about = Dir3::new_normalize(Vec3::z().cross(&direction));
-        let turned = Rot3::from_axis_angle(&about, std::f64::consts::FRAC_PI_2) * object.world_from_object.rotation;
-        // Lying on its side, its axis along the push, its foot where it stood.
-        let lying = Vec3::new(centre.x, centre.y, foot_z + radius_m) + direction * (radius_m + half_height_m);
-        object.world_from_object = Iso3::from_parts(lying.into(), turned);
-        object.tipped = true;
     }
 
     /// The world pose of camera `camera` (by index in the robot model), where it truly is.
@@ -923,222 +693,84 @@ impl SimRobot {
         solids
     }
 
-    /// Whether part `p`'s shape lies between the open fingers at the tool's true pose: it
-    /// fits the opening along the closing axis (y), and the tool centre lies within it along
-    /// the other two axes (with a small margin). Returns the part's extent along y.
-    fn between_fingers(&self, p: PartId, opening_m: f64) -> Option<(f64, f64)> {
-        let world_from_tcp = self.world_from_tcp();
-        let tcp_from_part = world_from_tcp.inverse() * self.world_from_part(p)?;
-        let shape = &self.shapes[p.0 as usize];
-        let interval = |axis: Vec3| {
-            let in_part = Dir3::new_normalize(tcp_from_part.rotation.inverse() * axis);
-            let (lo, hi) = shape.support_interval(&in_part);
-            let offset = tcp_from_part.translation.vector.dot(&axis);
-            (lo + offset, hi + offset)
+    /// Opens or closes the gripper through the command's time, the world going on meanwhile.
+    /// Closing, the fingers press what they meet with the gripper's force; with the
+    /// `grasp_slip` fault, what they hold halfway through slips from between them.
+    fn grip_through(&mut self, command: Grip) -> Result<(), Fault> {
+        let max_m = self.max_width_m();
+        let drive = match command {
+            Grip::Open => Drive::To { width_m: max_m },
+            Grip::Preshape { width_m } if width_m.is_finite() => Drive::To { width_m: width_m.clamp(0.0, max_m) },
+            Grip::Preshape { .. } => Drive::To { width_m: max_m },
+            Grip::Close => Drive::Rate { width_m_s: -2.0 * FINGER_SPEED_M_S },
         };
-        const MARGIN_M: f64 = 0.005;
-        let (ylo, yhi) = interval(Vec3::y());
-        let (xlo, xhi) = interval(Vec3::x());
-        let (zlo, zhi) = interval(Vec3::z());
-        let fits = ylo >= -0.5 * opening_m && yhi <= 0.5 * opening_m;
-        let overlaps = xlo <= MARGIN_M && xhi >= -MARGIN_M && zlo <= MARGIN_M && zhi >= -MARGIN_M;
-        (fits && overlaps).then_some((ylo, yhi))
-    }
-
-    /// How far a released thing of these placed shapes drops: onto the table if its centre is
-    /// over it, else to the floor; its orientation kept.
-    fn drop_m(&self, placed: &[(Iso3, &Shape)]) -> f64 {
-        let mut lowest = f64::INFINITY;
-        let mut centre = Vec3::zeros();
-        for (world_from_shape, shape) in placed {
-            let down = Dir3::new_normalize(world_from_shape.rotation.inverse() * Vec3::z());
-            let (lo, _) = shape.support_interval(&down);
-            lowest = lowest.min(lo + world_from_shape.translation.z);
-            centre += world_from_shape.translation.vector;
+        self.stage.set_drive(drive);
+        if command != Grip::Close {
+            self.slipped = None;
         }
-        centre /= placed.len().max(1) as f64;
-        let floor = if self.table.covers([centre.x, centre.y]) { self.table.top_z_m() } else { 0.0 };
-        (lowest - floor).max(0.0)
-    }
-
-    /// A released object drops onto the table (or the floor beside it); a released body of
-    /// parts is the stage's again, which lets it fall and settle.
-    fn settle(&mut self, holding: Holding) {
-        if let Holding::Object(o) = holding {
-            let object = &self.objects[o];
-            let dz = self.drop_m(&[(object.world_from_object, &object.shape)]);
-            self.objects[o].world_from_object = Iso3::translation(0.0, 0.0, -dz) * object.world_from_object;
+        let half_s = 0.5 * self.options.grip_s;
+        self.advance(half_s, self.clock_s + half_s)?;
+        if command == Grip::Close
+            && let Some(thing) = self.held
+            && self.rng.random::<f64>() < self.options.faults.grasp_slip
+        {
+            self.stage.fingers_pass_through(thing);
+            self.slipped = Some(self.thing_name(thing));
         }
+        self.advance(half_s, self.clock_s + 2.0 * half_s)?;
+        if command == Grip::Close {
+            self.judge_closing();
+        }
+        Ok(())
     }
 
-    /// Closes the fingers on an object, if one stands between them: the oracle on its true
-    /// shape decides whether it is held; held, it shifts so that the contacts sit on the tool's
-    /// closing axis, centred (a light roll pushed too far on the way falls over). Returns the
-    /// object and how far apart the fingers stand on it.
-    fn close_on_object(&mut self) -> Closed {
-        let world_from_tcp = self.world_from_tcp();
-        let reach = self.opening_m + Fingers::default().approach_m;
-        for o in 0..self.objects.len() {
-            let object = &self.objects[o];
-            let caster = RayCaster::new(&[(object.world_from_object, &object.shape)]);
-            let Some((lo, hi)) = caster.bounds() else { continue };
-            let nearest = world_from_tcp.translation.vector.sup(&lo.coords).inf(&hi.coords);
-            if (nearest - world_from_tcp.translation.vector).norm() > reach {
-                continue;
-            }
-            let evaluation = oracle::evaluate(&caster, &world_from_tcp, self.opening_m, &Fingers::default());
-            match evaluation.verdict {
-                Verdict::Success | Verdict::SuccessWithPrecision => {
-                    let [a, b] = evaluation.contacts.expect("a held object has contacts");
-                    let middle = 0.5 * (a.coords + b.coords);
-                    let offset = world_from_tcp.inverse() * Pt3::from(middle);
-                    // The near finger pushes the object until the far one touches: a light
-                    // roll may fall.
-                    let height = middle.z - object.foot_z();
-                    if object.falls_when_pushed(evaluation.displacement_m, height) {
-                        // Off-centre towards +y, the +y finger touches first and pushes to -y.
-                        let away = world_from_tcp.rotation * Vec3::y() * -offset.y.signum();
-                        self.tip(o, &away);
-                        return Closed::Missed(format!(
-                            "closing, a finger pushed `{}` over before the other touched it",
-                            self.objects[o].name
-                        ));
-                    }
-                    // Closing pulls the contacts' midpoint onto the tool's centre along y.
-                    let shift = world_from_tcp.rotation * Vec3::new(0.0, -offset.y, 0.0);
-                    self.objects[o].world_from_object =
-                        Iso3::translation(shift.x, shift.y, shift.z) * self.objects[o].world_from_object;
-                    let y = world_from_tcp.rotation * Vec3::y();
-                    return Closed::Held(o, (a - b).dot(&y).abs());
-                }
-                Verdict::Failure(oracle::Failure::ClosedOnNothing { .. }) => continue,
-                Verdict::Failure(oracle::Failure::ApproachCollision { finger }) => {
-                    return Closed::Missed(format!("finger {} hit `{}` on its way in", finger + 1, object.name));
-                }
-                Verdict::Failure(oracle::Failure::NoForceClosure { past_cone_deg }) => {
-                    return Closed::Missed(format!(
-                        "the contacts on `{}` are not in force closure (the contact line leaves a friction cone by {past_cone_deg:.0} deg)",
-                        object.name
-                    ));
+    /// After a closing: the truth of why it holds nothing, if it does not.
+    fn judge_closing(&mut self) {
+        if self.held.is_some() {
+            self.last_miss = None;
+            return;
+        }
+        let touched: Vec<String> = self.stage.touched().iter().map(|t| self.thing_name(*t)).collect();
+        let why = match (&self.slipped, touched.first()) {
+            (Some(name), _) => format!("`{name}` slipped out"),
+            (None, Some(_)) => {
+                let fell = self.stage.touched().iter().find_map(|t| match t {
+                    Thing::Object(o) if self.fallen(*o) => Some(self.objects[*o].name.clone()),
+                    _ => None,
+                });
+                match fell {
+                    Some(name) => format!("closing, a finger pushed `{name}` over"),
+                    None => format!("the fingers met `{}` but closed past it", touched.join("`, `")),
                 }
             }
-        }
-        Closed::Nothing
-    }
-
-    /// Whether the fingers, closed on body `b` with its faces at `faces_y_m` along the tool's
-    /// y, would lose it lifting it (`backend::hold` on physics): why, if so.
-    fn lift_fails(&self, b: usize, faces_y_m: (f64, f64)) -> Result<Option<String>, super::physics::PhysicsError> {
-        let Some(gripper) = self.model.gripper.as_ref() else { return Ok(None) };
-        let PartBody { pieces, world_from_body, mass_kg, material, name } = self.part_body(b);
-        let solid = Shape::Compound(pieces);
-        let grip = super::hold::Grip {
-            world_from_tcp: self.world_from_tcp(),
-            solid: (&solid, world_from_body),
-            mass_kg,
-            friction: material.friction,
-            faces_y_m,
-            table: &self.table_solid,
-            max_force_n: gripper.max_force_n,
-            finger_mass_kg: gripper.finger_mass_kg,
+            (None, None) => "nothing was between the fingers".to_string(),
         };
-        let held = super::hold::lift(&grip)?;
-        Ok((!held.holds).then(|| {
-            format!(
-                "`{name}` ({mass_kg:.2} kg) slipped out of the fingers lifting it: {:.0} N of squeeze, it rose {:.0} mm of {:.0}",
-                gripper.max_force_n,
-                held.rose_m.max(0.0) * 1e3,
-                super::hold::LIFT_M * 1e3
-            )
-        }))
-    }
-
-    /// The fingers closed all the way on nothing: what the gripper then measures; `why` is
-    /// kept as the truth of the miss.
-    fn closed_empty(&mut self, why: String) -> Tactile {
-        self.opening_m = 0.0;
-        self.pressure_kpa = [0.0; 2];
         self.last_miss = Some(why);
         self.misses += 1;
-        self.gripper()
     }
 
-    /// The fingers closed on what they now hold, `width_m` apart, squeezing it to their stall.
-    fn closed_on(&mut self, width_m: f64) -> Tactile {
-        self.opening_m = width_m;
-        self.grip_width_m = Some(width_m);
-        self.pressure_kpa = [SQUEEZE_KPA_PER_M * MAX_SQUEEZE_M; 2];
-        self.last_miss = None;
-        self.gripper()
+    /// Whether object `o` has fallen over (tilted more than 45 degrees from how it stood).
+    fn fallen(&self, o: usize) -> bool {
+        (self.objects[o].world_from_object.rotation * Vec3::z()).z < std::f64::consts::FRAC_1_SQRT_2
     }
 
-    /// A gripper command, at once: what the fingers then read.
-    fn grip_now(&mut self, command: Grip) -> Result<Tactile, Fault> {
-        self.pressure_kpa = [0.0; 2];
-        match command {
-            Grip::Open | Grip::Preshape { .. } => {
-                let max_m = self.max_width_m();
-                self.grip_width_m = None;
-                self.opening_m = match command {
-                    Grip::Preshape { width_m } if width_m.is_finite() => width_m.clamp(0.0, max_m),
-                    _ => max_m,
-                };
-                self.slipping = None;
-                if let Some((holding, _)) = self.held {
-                    self.let_go();
-                    self.settle(holding);
-                }
-                self.push_light_objects();
-                Ok(self.gripper())
-            }
-            Grip::Close => {
-                let opening = self.opening_m;
-                let candidate = (0..self.shapes.len() as u32)
-                    .map(PartId)
-                    .find_map(|p| self.between_fingers(p, opening).map(|y| (p, y)));
-                let slipped = |sim: &mut SimRobot| sim.rng.random::<f64>() < sim.options.faults.grasp_slip;
-                let Some((part, (ylo, yhi))) = candidate else {
-                    return Ok(match self.close_on_object() {
-                        Closed::Held(..) if slipped(self) => self.closed_empty("the object slipped out".into()),
-                        Closed::Held(o, width_m) => {
-                            let tcp_from_object = self.world_from_tcp().inverse() * self.objects[o].world_from_object;
-                            self.held = Some((Holding::Object(o), tcp_from_object));
-                            self.closed_on(width_m)
-                        }
-                        Closed::Missed(why) => self.closed_empty(why),
-                        Closed::Nothing => self.closed_empty("nothing was between the fingers".into()),
-                    });
-                };
-                let b = self.body_of(part).expect("every part is in a body");
-                if slipped(self) {
-                    let name = self.names.get(part.0 as usize).cloned().unwrap_or_default();
-                    // The fingers closed through it as it slipped away from between them.
-                    self.stage.fingers_close_on(b);
-                    return Ok(self.closed_empty(format!("`{name}` slipped out")));
-                }
-                // Closing centres the part between the fingers.
-                let world_from_tcp = self.world_from_tcp();
-                let shift = world_from_tcp.rotation * Vec3::new(0.0, -0.5 * (ylo + yhi), 0.0);
-                self.bodies[b].world_from_body =
-                    Iso3::translation(shift.x, shift.y, shift.z) * self.bodies[b].world_from_body;
-                self.held = Some((Holding::Body(b), world_from_tcp.inverse() * self.bodies[b].world_from_body));
-                let closing = closing_axis(&world_from_tcp, &self.bodies[b].world_from_body);
-                self.stage.grab(b, self.bodies[b].world_from_body, closing);
-                let half = 0.5 * (yhi - ylo);
-                self.slipping = self.lift_fails(b, (-half, half)).map_err(|e| Fault::Simulation(e.to_string()))?;
-                Ok(self.closed_on(yhi - ylo))
-            }
+    /// The mass of a part body (its parts' summed) or an object, kg.
+    fn thing_mass_kg(&self, thing: Thing) -> f64 {
+        match thing {
+            Thing::Part(b) => self.bodies[b].parts.iter().map(|(p, _)| self.masses_kg[p.0 as usize]).sum(),
+            Thing::Object(o) => self.objects[o].mass_kg,
         }
     }
-}
 
-/// What closing the fingers met among the objects.
-enum Closed {
-    /// This object, the contacts this far apart.
-    Held(usize, f64),
-    /// One of them, without holding it: why.
-    Missed(String),
-    Nothing,
+    /// The name of a part body (its first part's) or an object.
+    fn thing_name(&self, thing: Thing) -> String {
+        match thing {
+            Thing::Part(b) => {
+                self.bodies[b].parts.first().map(|(p, _)| self.names[p.0 as usize].clone()).unwrap_or_default()
+            }
+            Thing::Object(o) => self.objects[o].name.clone(),
+        }
+    }
 }
 
 impl RobotTrait for SimRobot {
@@ -1157,7 +789,7 @@ impl RobotTrait for SimRobot {
     }
 
     fn follow(&mut self, trajectory: &Trajectory) -> Result<(), Fault> {
-        self.run(trajectory, trajectory.duration_s(), 0.0)
+        self.run(trajectory, trajectory.duration_s())
     }
 
     fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault> {
@@ -1190,7 +822,7 @@ impl RobotTrait for SimRobot {
             self.stage.pass_through(Some(bb));
         }
         let start = self.configuration();
-        self.run(trajectory, trajectory.duration_s(), 0.0)?;
+        self.run(trajectory, trajectory.duration_s())?;
         // Where the base part stands now (a finger may have pushed it on the way in).
         let world_from_base = self.world_from_part(mate.base).unwrap_or(world_from_base);
         let target = world_from_base * mate.base_from_held;
@@ -1199,7 +831,7 @@ impl RobotTrait for SimRobot {
         {
             // Back out the way it went in, the part still passing through.
             let back = Trajectory::sampled(vec![self.configuration(), start], trajectory.duration_s());
-            self.run(&back, back.duration_s(), 0.0)?;
+            self.run(&back, back.duration_s())?;
             self.stage.pass_through(None);
             return Err(jam);
         }
@@ -1221,11 +853,8 @@ impl RobotTrait for SimRobot {
             // the product where it stands until they open.
             let product = if hb < bb { bb - 1 } else { bb };
             let body = self.part_body(product);
-            let world_from_tcp = self.world_from_tcp();
-            let closing = closing_axis(&world_from_tcp, &body.world_from_body);
-            self.stage.merge(hb, bb, &body, closing).map_err(|e| Fault::Simulation(e.to_string()))?;
-            let tcp_from_product = world_from_tcp.inverse() * self.bodies[product].world_from_body;
-            self.held = Some((Holding::Body(product), tcp_from_product));
+            self.stage.merge(hb, bb, &body).map_err(|e| Fault::Simulation(e.to_string()))?;
+            self.held = None;
         }
         Ok(())
     }
@@ -1234,22 +863,22 @@ impl RobotTrait for SimRobot {
         if !width_rate_m_s.is_finite() {
             return Err(Fault::BadCommand(format!("a finger speed of {width_rate_m_s} m/s")));
         }
-        self.run(motion, motion.duration_s(), width_rate_m_s)?;
+        self.stage.set_drive(Drive::Rate { width_m_s: width_rate_m_s });
+        self.run(motion, motion.duration_s())?;
         Ok(self.gripper())
     }
 
     fn gripper(&self) -> Tactile {
-        Tactile { width_m: self.opening_m, pressure_kpa: self.pressure_kpa }
+        let reading = self.stage.reading();
+        Tactile { width_m: reading.width_m, pressure_kpa: reading.pressure_kpa }
     }
 
     fn grip(&mut self, command: Grip) -> Result<Tactile, Fault> {
-        let reading = self.grip_now(command)?;
-        // The world goes on while the fingers move: a released part falls and settles. The
-        // command takes its time whether or not a finger runs into something meanwhile.
-        let moved = self.advance(self.options.grip_s, self.clock_s + self.options.grip_s);
+        // The command takes its time whether or not a finger runs into something meanwhile.
+        let moved = self.grip_through(command);
         self.clock_s += self.options.grip_s;
         self.samples.push((self.clock_s, self.true_base));
-        moved.map(|()| reading)
+        moved.map(|()| self.gripper())
     }
 
     fn detect(&mut self, part: PartId, camera: usize) -> Result<Iso3, Fault> {
@@ -1366,11 +995,11 @@ impl RobotTrait for SimRobot {
     }
 
     fn truth(&self) -> Option<Truth> {
-        let held = self.held.map(|(h, _)| h);
+        let held = self.held;
         let mut parts = Vec::new();
         for (b, body) in self.bodies.iter().enumerate() {
             for (p, body_from_part) in &body.parts {
-                parts.push((*p, body.world_from_body * body_from_part, held == Some(Holding::Body(b))));
+                parts.push((*p, body.world_from_body * body_from_part, held == Some(Thing::Part(b))));
             }
         }
         parts.sort_by_key(|(p, _, _)| *p);
@@ -1379,7 +1008,7 @@ impl RobotTrait for SimRobot {
             .objects
             .iter()
             .enumerate()
-            .map(|(i, o)| (o.id, o.world_from_object, held == Some(Holding::Object(i))))
+            .map(|(i, o)| (o.id, o.world_from_object, held == Some(Thing::Object(i))))
             .collect();
         Some(Truth {
             base: self.true_base,
@@ -1391,11 +1020,6 @@ impl RobotTrait for SimRobot {
             misses: self.misses,
         })
     }
-}
-
-/// The fingers' closing axis (the tool's y) in the frame of a body at `world_from_body`.
-fn closing_axis(world_from_tcp: &Iso3, world_from_body: &Iso3) -> Vec3 {
-    world_from_body.rotation.inverse() * (world_from_tcp.rotation * Vec3::y())
 }
 
 /// How far `shape` placed at `pose` reaches from the origin in the floor plane, at most (the

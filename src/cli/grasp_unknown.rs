@@ -1,13 +1,14 @@
 //! `skillasm grasp-unknown`: an object nobody described, seen by the built-in robot's depth
-//! cameras, fused, grasped and judged on its true shape (thesis chapter 4).
+//! cameras, fused, grasped, predicted by the oracle on its true shape and judged on physics
+//! (thesis chapter 4).
 
 use super::CliError;
 use super::args::GraspUnknownArgs;
 use super::outputs::{refuse_missing_folders, same_file};
+use skillasm::backend::trial::{Outcome, Setup, Tried, try_pinch};
 use skillasm::diag;
-use skillasm::geom::shape::Mesh;
+use skillasm::geom::shape::{Mesh, Shape};
 use skillasm::perception::{DepthCamera, objects};
-use skillasm::synthesis::oracle::Verdict;
 use skillasm::synthesis::unknown::{UnknownError, UnknownOptions, UnknownReport, grasp_json};
 use std::process::ExitCode;
 
@@ -51,16 +52,44 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
             CliError::input(format!("cannot write the report `{}`: {}", out.display(), diag::io_reason(&e)))
         })?;
     }
+    let tried = try_on_physics(&found, &mesh, &options)?;
     if *json {
-        println!("{}", serde_json::to_string_pretty(&grasp_json(&found)).unwrap_or_default());
+        let mut value = grasp_json(&found);
+        value["physics"] = serde_json::json!({
+            "outcome": tried.outcome.to_string(),
+            "displaced_m": tried.displaced_m,
+            "turned_rad": tried.turned_rad,
+            "rose_m": tried.rose_m,
+        });
+        println!("{}", serde_json::to_string_pretty(&value).unwrap_or_default());
     } else {
-        print_found(&found, args);
+        print_found(&found, &tried, args);
     }
-    // The grasp came out but fails on the object's true shape: the run failed.
-    if let Verdict::Failure(f) = &found.evaluation.verdict {
-        return Err(CliError::failed(format!("the synthesized grasp fails on the true shape: {f}")));
+    // The grasp came out but fails on the object on physics: the run failed.
+    if let Outcome::Failure(why) = &tried.outcome {
+        return Err(CliError::failed(format!("the synthesized grasp fails on physics: {why}")));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The synthesized pinch closed, lifted 10 cm and held 2 s on the true object on physics
+/// (`backend::trial`), with the built-in gripper's force and finger mass.
+fn try_on_physics(found: &UnknownReport, mesh: &Mesh, options: &UnknownOptions) -> Result<Tried, CliError> {
+    let robot = super::builtin_robot()?;
+    let gripper = robot.gripper.as_ref().ok_or_else(|| CliError::failed("the built-in robot has no gripper"))?;
+    let object = Shape::Mesh(mesh.clone());
+    let (table_pose, table) = skillasm::synthesis::unknown::table();
+    let best = &found.synthesis.best;
+    let pad = (options.fingers.pad_m, options.fingers.thickness_m);
+    let setup = Setup::unknown(
+        (&object, found.world_from_object),
+        (table_pose, &table),
+        best.world_from_tool,
+        best.width_m,
+        pad,
+        gripper,
+    );
+    try_pinch(&setup).map_err(|e| CliError::failed(format!("the physics trial failed: {e}")))
 }
 
 /// The object's mesh, welded, closed, outward and stood upright at `size` metres.
@@ -101,7 +130,7 @@ fn cameras(sensors: &str) -> Result<Vec<(String, DepthCamera)>, CliError> {
     Ok(cameras)
 }
 
-fn print_found(found: &UnknownReport, args: &GraspUnknownArgs) {
+fn print_found(found: &UnknownReport, tried: &Tried, args: &GraspUnknownArgs) {
     let (b, e) = (&found.synthesis.best, &found.evaluation);
     println!("`{}` scaled to {} m, seen in {} views ({})", args.object.display(), args.size, args.views, args.sensors);
     println!(
@@ -118,10 +147,17 @@ fn print_found(found: &UnknownReport, args: &GraspUnknownArgs) {
         b.probability, found.synthesis.evaluated, stages[0], stages[1], stages[2], stages[3], b.width_m
     );
     println!(
-        "  oracle on the true shape: {} (slid {:.1} mm, turned {:.1} deg)",
+        "  oracle on the true shape (a prediction): {} (slid {:.1} mm, turned {:.1} deg)",
         e.verdict,
         e.displacement_m * 1e3,
         e.rotation_rad.to_degrees()
+    );
+    println!(
+        "  physics (closed, lifted 10 cm, held 2 s): {} (moved {:.1} mm and turned {:.1} deg closing, rose {:.0} mm)",
+        tried.outcome,
+        tried.displaced_m * 1e3,
+        tried.turned_rad.to_degrees(),
+        tried.rose_m * 1e3
     );
     if let Some(out) = &args.report {
         println!("report: {}", out.display());

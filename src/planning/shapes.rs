@@ -16,6 +16,74 @@ use parry3d_f64::shape::SharedShape;
 pub fn to_parry(shape: &Shape) -> Option<SharedShape> {
     let mut pieces = Vec::new();
     flatten(shape, &Iso3::identity(), &mut pieces);
+    one_shape(pieces)
+}
+
+/// The collision shape of `shape` as a rigid-body simulation takes it: a mesh is the convex
+/// pieces of its decomposition ([`decompose`]) rather than its hull, so that a hollow, a neck
+/// or a handle is there to touch. `None` when it has no volume at all.
+pub fn to_parry_solid(shape: &Shape) -> Option<SharedShape> {
+    let mut pieces = Vec::new();
+    flatten_with(shape, &Iso3::identity(), &mut pieces, true);
+    one_shape(pieces)
+}
+
+/// How finely a mesh is voxelized for its convex decomposition, and how far each piece may
+/// stand off the mesh, as a share of the mesh's size (V-HACD's resolution and concavity): a
+/// 9 cm duck becomes 8 pieces in 0.1 s; parry's defaults (64, 0.01) take 0.4 s for 9.
+const DECOMPOSITION_RESOLUTION: u32 = 32;
+const DECOMPOSITION_CONCAVITY: f64 = 0.01;
+
+/// A mesh's convex pieces (V-HACD, parry's), each a hull of mesh vertices; `None` when the
+/// mesh has no triangles or the decomposition gives no piece with volume.
+pub fn decompose(mesh: &crate::geom::shape::Mesh) -> Option<Vec<SharedShape>> {
+    use parry3d_f64::transformation::vhacd::VHACDParameters;
+    if mesh.triangles.is_empty() {
+        return None;
+    }
+    let params = VHACDParameters {
+        resolution: DECOMPOSITION_RESOLUTION,
+        concavity: DECOMPOSITION_CONCAVITY,
+        ..VHACDParameters::default()
+    };
+    // parry's V-HACD panics on some meshes (an internal convex hull that fails: "exiting an
+    // unfinished work"); such a mesh has no decomposition, and its hull stands in for it.
+    let decomposed = quietly(|| SharedShape::convex_decomposition_with_params(&mesh.vertices, &mesh.triangles, &params));
+    let shape = decomposed?;
+    let pieces: Vec<SharedShape> = match shape.as_compound() {
+        Some(compound) => compound.shapes().iter().map(|(_, s)| s.clone()).collect(),
+        None => vec![shape],
+    };
+    let solid = |s: &SharedShape| s.mass_properties(1.0).mass() > 0.0;
+    let pieces: Vec<SharedShape> = pieces.into_iter().filter(solid).collect();
+    (!pieces.is_empty()).then_some(pieces)
+}
+
+thread_local! {
+    /// Whether a panic on this thread is caught by [`quietly`] and its message kept quiet.
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f`, `None` if it panics, without the panic's message on stderr: a process-wide panic
+/// hook (installed once, passing every other panic to the hook before it) stays silent for a
+/// panic on a thread inside `quietly`.
+fn quietly<T>(f: impl FnOnce() -> T) -> Option<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let before = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(|q| q.get()) {
+                before(info);
+            }
+        }));
+    });
+    QUIET.with(|q| q.set(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).ok();
+    QUIET.with(|q| q.set(false));
+    result
+}
+
+fn one_shape(mut pieces: Vec<(Iso3, SharedShape)>) -> Option<SharedShape> {
     match pieces.len() {
         0 => None,
         1 if pieces[0].0 == Iso3::identity() => pieces.pop().map(|p| p.1),
@@ -158,7 +226,16 @@ fn penetration((pose1, shape1): &(Iso3, SharedShape), (pose2, shape2): &(Iso3, S
 }
 
 fn flatten(shape: &Shape, pose: &Iso3, out: &mut Vec<(Iso3, SharedShape)>) {
+    flatten_with(shape, pose, out, false);
+}
+
+/// [`flatten`], meshes decomposed into convex pieces when `decomposed` (else their hulls).
+fn flatten_with(shape: &Shape, pose: &Iso3, out: &mut Vec<(Iso3, SharedShape)>, decomposed: bool) {
     match shape {
+        Shape::Mesh(mesh) if decomposed => match decompose(mesh) {
+            Some(pieces) => out.extend(pieces.into_iter().map(|p| (*pose, p))),
+            None => flatten_with(shape, pose, out, false),
+        },
         Shape::Box { half_extents_m: h } => out.push((*pose, SharedShape::cuboid(h.x, h.y, h.z))),
         // parry's cylinder stands along y; ours along z.
         Shape::Cylinder { radius_m, half_height_m } => {
@@ -189,7 +266,7 @@ fn flatten(shape: &Shape, pose: &Iso3, out: &mut Vec<(Iso3, SharedShape)>) {
         },
         Shape::Compound(children) => {
             for (child_pose, child) in children {
-                flatten(child, &(pose * child_pose), out);
+                flatten_with(child, &(pose * child_pose), out, decomposed);
             }
         }
     }

@@ -49,10 +49,20 @@ pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lif
     motion::follow(env, &trajectory)
 }
 
-/// The tool straight down by `lift_m`, with what it holds, to where it was lifted from.
-pub(super) fn place_held_back(env: &mut Env, in_scene: Option<planning::ObjectId>, lift_m: f64) -> Outcome {
+/// The tool straight down by `lift_m`, with what it holds, to `above_m` above where it was
+/// lifted from, where the fingers let it go: the skills know the object only as the cameras
+/// saw it, and it may have slid or turned in the fingers as they closed, so an arm under
+/// position control driven all the way down would press it into the table (squeezing it out
+/// of the fingers, or stopping on the collision). A place by contact needs a force the robot
+/// trait does not report.
+pub(super) fn place_held_back(
+    env: &mut Env,
+    in_scene: Option<planning::ObjectId>,
+    lift_m: f64,
+    above_m: f64,
+) -> Outcome {
     let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
-    let down = raised(&tool_pose(env), -lift_m);
+    let down = raised(&tool_pose(env), -(lift_m - above_m).max(0.0));
     let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
     let trajectory = motion::line_reaching(env, &down, &allow)?;
     motion::follow(env, &trajectory)

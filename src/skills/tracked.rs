@@ -721,8 +721,14 @@ pub fn lift_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     lift_held(env, cx.in_scene, (cx.lift_m - cx.lifted_m).max(0.0))
 }
 
+/// How far above where it stood P.T lets a roll go: none. The pinch closed on the tracked
+/// estimate and lifted the roll straight up, so it hangs where it stood and goes back down onto
+/// its foot; a tall light roll let go even 3 mm up lands on its rim and falls (5 of 6 2 cm
+/// rolls, measured, against 1 of 6 let go on the table).
+const LET_GO_ABOVE_M: f64 = 0.0;
+
 pub fn place_back(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
-    place_held_back(env, cx.in_scene, cx.lift_m.max(cx.lifted_m))
+    place_held_back(env, cx.in_scene, cx.lift_m.max(cx.lifted_m), LET_GO_ABOVE_M)
 }
 
 /// Release object: the fingers open all the way (a pinch refined on an estimate smaller than

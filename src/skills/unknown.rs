@@ -300,8 +300,13 @@ pub fn lift_object(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
 }
 
 /// Place back: down by `lift`, to where the object stood.
+/// How far above where it stood P.U lets an object go: the pinch is synthesized on a fused
+/// model and the object slides and turns between the fingers as they close (1.5 cm along the
+/// approach, measured on the duck); dropped 2 cm, a light object lands where it stood.
+const LET_GO_ABOVE_M: f64 = 0.02;
+
 pub fn place_back(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    place_held_back(env, cx.in_scene, cx.lift_m)
+    place_held_back(env, cx.in_scene, cx.lift_m, LET_GO_ABOVE_M)
 }
 
 /// Release object: the fingers open to the pre-touch width; the object stays in the scene

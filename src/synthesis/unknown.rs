@@ -84,9 +84,8 @@ pub enum UnknownError {
 pub fn grasp_unknown(mesh: &Mesh, options: &UnknownOptions) -> Result<UnknownReport, UnknownError> {
     let object = Shape::Mesh(mesh.clone());
     let world_from_object = Iso3::translation(0.0, 0.0, TABLE_TOP_M);
-    let table = Shape::Box { half_extents_m: Vec3::new(0.6, 0.4, 0.5 * TABLE_TOP_M) };
-    let scene =
-        RayCaster::new(&[(world_from_object, &object), (Iso3::translation(0.0, 0.0, 0.5 * TABLE_TOP_M), &table)]);
+    let (table_pose, table) = table();
+    let scene = RayCaster::new(&[(world_from_object, &object), (table_pose, &table)]);
     let (lo, hi) =
         mesh.vertices.iter().fold((Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| {
             (lo.inf(&v.coords), hi.sup(&v.coords))
@@ -136,6 +135,12 @@ pub fn grasp_unknown(mesh: &Mesh, options: &UnknownOptions) -> Result<UnknownRep
         &options.fingers,
     );
     Ok(UnknownReport { world_from_object, model, object_box, synthesis, evaluation, views })
+}
+
+/// The table the object stands on, as a solid: its pose and shape (1.2 by 0.8 m, its top at
+/// [`TABLE_TOP_M`]).
+pub fn table() -> (Iso3, Shape) {
+    (Iso3::translation(0.0, 0.0, 0.5 * TABLE_TOP_M), Shape::Box { half_extents_m: Vec3::new(0.6, 0.4, 0.5 * TABLE_TOP_M) })
 }
 
 /// Surface points closer than this belong to one cluster (at least two voxels).

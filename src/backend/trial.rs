@@ -1,0 +1,225 @@
+//! A pinch tried on physics, as table 4.1 judges a grasp of an unknown object (thesis section
+//! 4.8): the object stands on a table, two pads close on it from the pre-touch width with the
+//! gripper's force, the palm lifts it 10 cm and holds it 2 s. Success with precision: lifted,
+//! and not displaced more than 1 cm or turned more than 30 degrees while the fingers closed;
+//! success: lifted anyway; failure: not lifted, or slipped out, with why.
+//!
+//! The pads are the grasp search's (`synthesis::oracle::Fingers`, given here by their size),
+//! bodies of the gripper's finger mass on sliders of its force, with the stage's pad friction
+//! and patch torsion; the object is its mesh's convex pieces with its mass and friction. The
+//! approach is not simulated: the pads start at the pre-touch pose, and one that stands in the
+//! object there fails the trial (the oracle's approach check says where a finger meets it on
+//! the way in).
+
+use super::physics::{BodyId, Material, Motion, PhysicsError, STEP_S, World};
+use super::stage::{PAD_FRICTION, PATCH_RADIUS_M};
+use crate::geom::shape::Shape;
+use crate::geom::{Iso3, Vec3};
+
+/// How long the pads close, how far and how fast the palm lifts, and how long it holds.
+pub const CLOSE_S: f64 = 0.6;
+pub const LIFT_M: f64 = 0.10;
+pub const LIFT_S: f64 = 1.0;
+pub const HOLD_S: f64 = 2.0;
+/// Table 4.1's precision: displaced at most this far, turned at most this much, while the
+/// fingers close.
+pub const PRECISE_M: f64 = 0.01;
+pub const PRECISE_RAD: f64 = 30.0 * std::f64::consts::PI / 180.0;
+/// How fast each pad closes, m/s.
+const CLOSING_M_S: f64 = 0.1;
+/// How long the object settles before the pads close.
+const SETTLE_S: f64 = 0.2;
+/// A pad deeper than this in the object at the pre-touch pose stands in it.
+const INSIDE_M: f64 = 1e-3;
+
+/// What is tried: the object and where it stands, the table, the pinch, the gripper.
+pub struct Setup<'a> {
+    pub object: (&'a Shape, Iso3),
+    pub mass_kg: f64,
+    pub friction: f64,
+    /// The table as a solid: its pose and shape.
+    pub table: (Iso3, &'a Shape),
+    /// The tool at the grasp: z the approach, y the closing direction, the pads `width_m`
+    /// apart across y.
+    pub world_from_tool: Iso3,
+    pub width_m: f64,
+    /// Each pad's size across x and z, and its thickness along y.
+    pub pad_m: f64,
+    pub pad_thickness_m: f64,
+    pub max_force_n: f64,
+    pub finger_mass_kg: f64,
+}
+
+impl<'a> Setup<'a> {
+    /// The pinch at `world_from_tool`, `width_m` apart, of pads `pad` (size, thickness) on
+    /// `gripper`, on `object` of the default density and friction (an unknown object's
+    /// mass and surface are unknown too: solid ABS) standing on `table`.
+    pub fn unknown(
+        object: (&'a Shape, Iso3),
+        table: (Iso3, &'a Shape),
+        world_from_tool: Iso3,
+        width_m: f64,
+        pad: (f64, f64),
+        gripper: &crate::robot::Gripper,
+    ) -> Setup<'a> {
+        Setup {
+            object,
+            mass_kg: crate::parts::default_mass_kg(object.0),
+            friction: crate::parts::DEFAULT_FRICTION,
+            table,
+            world_from_tool,
+            width_m,
+            pad_m: pad.0,
+            pad_thickness_m: pad.1,
+            max_force_n: gripper.max_force_n,
+            finger_mass_kg: gripper.finger_mass_kg,
+        }
+    }
+}
+
+/// How a trial ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    SuccessWithPrecision,
+    Success,
+    Failure(String),
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Outcome::SuccessWithPrecision => write!(f, "success with precision"),
+            Outcome::Success => write!(f, "success"),
+            Outcome::Failure(why) => write!(f, "failure: {why}"),
+        }
+    }
+}
+
+/// A trial's outcome and what it measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tried {
+    pub outcome: Outcome,
+    /// How far the object moved and turned while the fingers closed.
+    pub displaced_m: f64,
+    pub turned_rad: f64,
+    /// How far it rose with the palm by the end of the hold.
+    pub rose_m: f64,
+}
+
+/// Closes, lifts and holds the pinch of `setup` on physics.
+pub fn try_pinch(setup: &Setup) -> Result<Tried, PhysicsError> {
+    let mut world = World::new();
+    let (table_pose, table) = setup.table;
+    world.add(&table_pose, table, Motion::Static, Material::new(crate::parts::DEFAULT_FRICTION, 0.0))?;
+    let (shape, pose) = setup.object;
+    let object = world.add(&pose, shape, Motion::Dynamic { mass_kg: setup.mass_kg }, Material::new(setup.friction, 0.0))?;
+    let tool = setup.world_from_tool;
+    let mut palm_pose = tool;
+    let palm = world.add_anchor(&palm_pose);
+    let pad = Shape::Box { half_extents_m: Vec3::new(0.5 * setup.pad_m, 0.5 * setup.pad_thickness_m, 0.5 * setup.pad_m) };
+    let mut pads = Vec::new();
+    for side in [1.0, -1.0] {
+        let at = tool * Iso3::translation(0.0, side * (0.5 * setup.width_m + 0.5 * setup.pad_thickness_m), 0.0);
+        let body = world.add(&at, &pad, Motion::Dynamic { mass_kg: setup.finger_mass_kg }, Material::new(PAD_FRICTION, 0.0))?;
+        world.set_robot(body);
+        let inward = Vec3::new(0.0, -side, 0.0);
+        let slider = world.add_slider(palm, body, inward, [0.0, 0.5 * setup.width_m], setup.max_force_n)?;
+        pads.push((body, slider));
+    }
+    let failed = |why: String| Tried { outcome: Outcome::Failure(why), displaced_m: 0.0, turned_rad: 0.0, rose_m: 0.0 };
+    // The object settles on the table first (its convex pieces meet it a hair off its mesh).
+    world.run(SETTLE_S)?;
+    if world.contacts().any(|t| touches(&t, object, &pads) && t.depth_m > INSIDE_M) {
+        return Ok(failed("a finger stands in the object at the pre-touch pose".into()));
+    }
+    let before = world.pose(object);
+    for _ in 0..steps(CLOSE_S) {
+        for (_, slider) in &pads {
+            world.drive(*slider, CLOSING_M_S);
+        }
+        twist(&mut world, object, palm, &pads, &tool);
+        world.step()?;
+    }
+    let closed = world.pose(object);
+    let displaced_m = (closed.translation.vector - before.translation.vector).norm();
+    let turned_rad = closed.rotation.angle_to(&before.rotation);
+    let both = pads.iter().all(|(pad, _)| world.contacts().any(|t| (t.a == *pad && t.b == object) || (t.b == *pad && t.a == object)));
+    if !both {
+        return Ok(failed("the fingers closed without holding it between them".into()));
+    }
+    let lift_steps = steps(LIFT_S);
+    for k in 1..=lift_steps + steps(HOLD_S) {
+        palm_pose.translation.vector = tool.translation.vector + Vec3::z() * LIFT_M * (k.min(lift_steps) as f64 / lift_steps as f64);
+        world.set_target(palm, &palm_pose);
+        for (_, slider) in &pads {
+            world.drive(*slider, CLOSING_M_S);
+        }
+        twist(&mut world, object, palm, &pads, &tool);
+        world.step()?;
+    }
+    let rose_m = world.pose(object).translation.z - closed.translation.z;
+    let outcome = if rose_m < 0.9 * LIFT_M {
+        Outcome::Failure(format!("it slipped out of the fingers: it rose {:.0} mm of {:.0}", rose_m.max(0.0) * 1e3, LIFT_M * 1e3))
+    } else if displaced_m <= PRECISE_M && turned_rad <= PRECISE_RAD {
+        Outcome::SuccessWithPrecision
+    } else {
+        Outcome::Success
+    };
+    Ok(Tried { outcome, displaced_m, turned_rad, rose_m })
+}
+
+fn steps(duration_s: f64) -> usize {
+    (duration_s / STEP_S).round() as usize
+}
+
+/// Whether a contact is between a pad and the object.
+fn touches(t: &super::physics::Touching, object: BodyId, pads: &[(BodyId, super::physics::Slider)]) -> bool {
+    pads.iter().any(|(pad, _)| (t.a == *pad && t.b == object) || (t.b == *pad && t.a == object))
+}
+
+/// The pads' patch torsion on the object about the closing axis (`stage::PATCH_RADIUS_M`).
+fn twist(world: &mut World, object: BodyId, palm: BodyId, pads: &[(BodyId, super::physics::Slider)], tool: &Iso3) {
+    let squeeze: f64 = world.contacts().filter(|t| touches(t, object, pads)).map(|t| t.impulse_n_s / STEP_S).sum();
+    let axis = tool.rotation * Vec3::y();
+    world.resist_turn(object, palm, axis, 2.0 / 3.0 * PAD_FRICTION * squeeze * PATCH_RADIUS_M);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A box of `mass_kg`, 6 cm across, on the table at the origin, pinched at its middle
+    /// from above across its 6 cm, the pads 7 cm apart.
+    fn box_trial(mass_kg: f64) -> Tried {
+        let object = Shape::Box { half_extents_m: Vec3::new(0.03, 0.03, 0.04) };
+        let table = Shape::Box { half_extents_m: Vec3::new(0.5, 0.5, 0.375) };
+        // The tool pointing down (z to the world's -z), closing along the world's y.
+        let down = nalgebra::Rotation3::from_basis_unchecked(&[-Vec3::x(), Vec3::y(), -Vec3::z()]);
+        let tool = Iso3::from_parts(Vec3::new(0.0, 0.0, 0.79).into(), crate::geom::Rot3::from_rotation_matrix(&down));
+        let setup = Setup {
+            object: (&object, Iso3::translation(0.0, 0.0, 0.79)),
+            mass_kg,
+            friction: 0.5,
+            table: (Iso3::translation(0.0, 0.0, 0.375), &table),
+            world_from_tool: tool,
+            width_m: 0.07,
+            pad_m: 0.016,
+            pad_thickness_m: 0.01,
+            max_force_n: 20.0,
+            finger_mass_kg: 0.06,
+        };
+        try_pinch(&setup).expect("the trial runs")
+    }
+
+    #[test]
+    fn a_pinch_lifts_what_friction_holds_and_drops_what_it_does_not() {
+        // 2 mu F = 20 N: 0.5 kg (4.9 N) rises with the palm, undisturbed; 3 kg (29 N) slips
+        // out. (1 kg, at half of what friction holds, rises 89 mm of the 100: rapier's friction
+        // acts on velocities and lets a steady load creep, 11 mm in the 3 s of lift and hold.)
+        let light = box_trial(0.5);
+        assert_eq!(light.outcome, Outcome::SuccessWithPrecision, "{light:?}");
+        assert!((light.rose_m - LIFT_M).abs() < 0.05 * LIFT_M, "{light:?}");
+        let heavy = box_trial(3.0);
+        assert!(matches!(&heavy.outcome, Outcome::Failure(why) if why.starts_with("it slipped out")), "{heavy:?}");
+    }
+}
