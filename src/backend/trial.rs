@@ -112,15 +112,22 @@ pub fn try_pinch(setup: &Setup) -> Result<Tried, PhysicsError> {
     let (table_pose, table) = setup.table;
     world.add(&table_pose, table, Motion::Static, Material::new(crate::parts::DEFAULT_FRICTION, 0.0))?;
     let (shape, pose) = setup.object;
-    let object = world.add(&pose, shape, Motion::Dynamic { mass_kg: setup.mass_kg }, Material::new(setup.friction, 0.0))?;
+    let object =
+        world.add(&pose, shape, Motion::Dynamic { mass_kg: setup.mass_kg }, Material::new(setup.friction, 0.0))?;
     let tool = setup.world_from_tool;
     let mut palm_pose = tool;
     let palm = world.add_anchor(&palm_pose);
-    let pad = Shape::Box { half_extents_m: Vec3::new(0.5 * setup.pad_m, 0.5 * setup.pad_thickness_m, 0.5 * setup.pad_m) };
+    let pad =
+        Shape::Box { half_extents_m: Vec3::new(0.5 * setup.pad_m, 0.5 * setup.pad_thickness_m, 0.5 * setup.pad_m) };
     let mut pads = Vec::new();
     for side in [1.0, -1.0] {
         let at = tool * Iso3::translation(0.0, side * (0.5 * setup.width_m + 0.5 * setup.pad_thickness_m), 0.0);
-        let body = world.add(&at, &pad, Motion::Dynamic { mass_kg: setup.finger_mass_kg }, Material::new(PAD_FRICTION, 0.0))?;
+        let body = world.add(
+            &at,
+            &pad,
+            Motion::Dynamic { mass_kg: setup.finger_mass_kg },
+            Material::new(PAD_FRICTION, 0.0),
+        )?;
         world.set_robot(body);
         let inward = Vec3::new(0.0, -side, 0.0);
         let slider = world.add_slider(palm, body, inward, [0.0, 0.5 * setup.width_m], setup.max_force_n)?;
@@ -143,13 +150,16 @@ pub fn try_pinch(setup: &Setup) -> Result<Tried, PhysicsError> {
     let closed = world.pose(object);
     let displaced_m = (closed.translation.vector - before.translation.vector).norm();
     let turned_rad = closed.rotation.angle_to(&before.rotation);
-    let both = pads.iter().all(|(pad, _)| world.contacts().any(|t| (t.a == *pad && t.b == object) || (t.b == *pad && t.a == object)));
+    let both = pads
+        .iter()
+        .all(|(pad, _)| world.contacts().any(|t| (t.a == *pad && t.b == object) || (t.b == *pad && t.a == object)));
     if !both {
         return Ok(failed("the fingers closed without holding it between them".into()));
     }
     let lift_steps = steps(LIFT_S);
     for k in 1..=lift_steps + steps(HOLD_S) {
-        palm_pose.translation.vector = tool.translation.vector + Vec3::z() * LIFT_M * (k.min(lift_steps) as f64 / lift_steps as f64);
+        palm_pose.translation.vector =
+            tool.translation.vector + Vec3::z() * LIFT_M * (k.min(lift_steps) as f64 / lift_steps as f64);
         world.set_target(palm, &palm_pose);
         for (_, slider) in &pads {
             world.drive(*slider, CLOSING_M_S);
@@ -159,7 +169,11 @@ pub fn try_pinch(setup: &Setup) -> Result<Tried, PhysicsError> {
     }
     let rose_m = world.pose(object).translation.z - closed.translation.z;
     let outcome = if rose_m < 0.9 * LIFT_M {
-        Outcome::Failure(format!("it slipped out of the fingers: it rose {:.0} mm of {:.0}", rose_m.max(0.0) * 1e3, LIFT_M * 1e3))
+        Outcome::Failure(format!(
+            "it slipped out of the fingers: it rose {:.0} mm of {:.0}",
+            rose_m.max(0.0) * 1e3,
+            LIFT_M * 1e3
+        ))
     } else if displaced_m <= PRECISE_M && turned_rad <= PRECISE_RAD {
         Outcome::SuccessWithPrecision
     } else {

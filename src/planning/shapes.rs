@@ -48,7 +48,8 @@ pub fn decompose(mesh: &crate::geom::shape::Mesh) -> Option<Vec<SharedShape>> {
     };
     // parry's V-HACD panics on some meshes (an internal convex hull that fails: "exiting an
     // unfinished work"); such a mesh has no decomposition, and its hull stands in for it.
-    let decomposed = quietly(|| SharedShape::convex_decomposition_with_params(&mesh.vertices, &mesh.triangles, &params));
+    let decomposed =
+        quietly(|| SharedShape::convex_decomposition_with_params(&mesh.vertices, &mesh.triangles, &params));
     let shape = decomposed?;
     let pieces: Vec<SharedShape> = match shape.as_compound() {
         Some(compound) => compound.shapes().iter().map(|(_, s)| s.clone()).collect(),

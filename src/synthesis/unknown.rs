@@ -140,7 +140,10 @@ pub fn grasp_unknown(mesh: &Mesh, options: &UnknownOptions) -> Result<UnknownRep
 /// The table the object stands on, as a solid: its pose and shape (1.2 by 0.8 m, its top at
 /// [`TABLE_TOP_M`]).
 pub fn table() -> (Iso3, Shape) {
-    (Iso3::translation(0.0, 0.0, 0.5 * TABLE_TOP_M), Shape::Box { half_extents_m: Vec3::new(0.6, 0.4, 0.5 * TABLE_TOP_M) })
+    (
+        Iso3::translation(0.0, 0.0, 0.5 * TABLE_TOP_M),
+        Shape::Box { half_extents_m: Vec3::new(0.6, 0.4, 0.5 * TABLE_TOP_M) },
+    )
 }
 
 /// Surface points closer than this belong to one cluster (at least two voxels).
