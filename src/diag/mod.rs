@@ -94,6 +94,7 @@ codes! {
     Normalized = "W0005", Warning, "direction that is not unit length, normalized";
     Orthogonalized = "W0006", Warning, "grasp closing direction not perpendicular to its approach, corrected";
     Assumed = "W0007", Warning, "robot modelled with an assumption (a joint held fixed, a default limit)";
+    NoDecomposition = "W0008", Warning, "mesh with no convex decomposition: the simulator's physics takes its hull";
 }
 
 /// One problem in a user's input.

@@ -6,6 +6,7 @@ use crate::assembly::{self, Assembly};
 use crate::diag::{self, Code, Diagnostic, SourceMap, Span, display_name};
 use crate::dsl;
 use crate::dsl::ast::{self, Item, RobotSpec};
+use crate::geom::shape::Shape;
 use crate::parts::{self, Inputs, Library};
 use crate::robot::{self, Robot};
 use std::path::Path;
@@ -123,6 +124,25 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
     Checked { sources, diagnostics, assembly: Some(assembly), robot_file }
 }
 
+/// A warning for every object of `world` whose mesh has no convex decomposition: the
+/// simulator's physics takes a mesh as its convex pieces (`planning::shapes::decompose`), and
+/// one that gives none (flat, or too thin for the decomposition's voxels) collides as its hull.
+fn undecomposable(world: &parts::World) -> Vec<Diagnostic> {
+    world
+        .objects
+        .iter()
+        .filter(|o| matches!(&o.shape, Shape::Mesh(mesh) if crate::planning::shapes::decompose(mesh).is_none()))
+        .map(|o| {
+            Diagnostic::new(
+                Code::NoDecomposition,
+                o.name_span,
+                format!("the mesh of `{}` has no convex decomposition; the simulator takes its convex hull", o.name),
+            )
+            .help("the physics of `run` takes a mesh as convex pieces; this one gives none (is it flat, or thinner than a few millimetres?), so a hollow or a neck in it is filled in")
+        })
+        .collect()
+}
+
 /// Loads what the program's statements name: the part types of its `part` statements from
 /// its library, and its world file. Paths are relative to the program's folder. The first
 /// `library` and `world` statements count; repeated or missing ones are the checker's to
@@ -169,6 +189,9 @@ fn load_inputs(
         let path = base.join(&lit.value);
         inputs.world_name = Some(display_name(&path));
         inputs.world = parts::read_world_file(&path, lit.span, sources, &mut diagnostics);
+        if let Some(world) = &inputs.world {
+            diagnostics.extend(undecomposable(world));
+        }
     }
 
     // A robot file is loaded and checked in full; the built-in robot is known to load.
