@@ -497,7 +497,7 @@ impl SimRobot {
             && self.slipped.is_none()
         {
             // Lost while the fingers still close: it slipped out (the truth of it).
-            let (name, mass_kg) = (self.thing_name(thing), self.thing_mass_kg(thing));
+            let (name, mass_kg) = (self.stage.name(thing), self.stage.mass_kg(thing));
             self.last_miss = Some(format!("`{name}` ({mass_kg:.2} kg) slipped out of the fingers at {t_s:.1} s"));
             self.misses += 1;
         }
@@ -715,7 +715,7 @@ impl SimRobot {
             && self.rng.random::<f64>() < self.options.faults.grasp_slip
         {
             self.stage.fingers_pass_through(thing);
-            self.slipped = Some(self.thing_name(thing));
+            self.slipped = Some(self.stage.name(thing));
         }
         self.advance(half_s, self.clock_s + 2.0 * half_s)?;
         if command == Grip::Close {
@@ -730,7 +730,7 @@ impl SimRobot {
             self.last_miss = None;
             return;
         }
-        let touched: Vec<String> = self.stage.touched().iter().map(|t| self.thing_name(*t)).collect();
+        let touched: Vec<String> = self.stage.touched().iter().map(|t| self.stage.name(*t)).collect();
         let why = match (&self.slipped, touched.first()) {
             (Some(name), _) => format!("`{name}` slipped out"),
             (None, Some(_)) => {
@@ -752,24 +752,6 @@ impl SimRobot {
     /// Whether object `o` has fallen over (tilted more than 45 degrees from how it stood).
     fn fallen(&self, o: usize) -> bool {
         (self.objects[o].world_from_object.rotation * Vec3::z()).z < std::f64::consts::FRAC_1_SQRT_2
-    }
-
-    /// The mass of a part body (its parts' summed) or an object, kg.
-    fn thing_mass_kg(&self, thing: Thing) -> f64 {
-        match thing {
-            Thing::Part(b) => self.bodies[b].parts.iter().map(|(p, _)| self.masses_kg[p.0 as usize]).sum(),
-            Thing::Object(o) => self.objects[o].mass_kg,
-        }
-    }
-
-    /// The name of a part body (its first part's) or an object.
-    fn thing_name(&self, thing: Thing) -> String {
-        match thing {
-            Thing::Part(b) => {
-                self.bodies[b].parts.first().map(|(p, _)| self.names[p.0 as usize].clone()).unwrap_or_default()
-            }
-            Thing::Object(o) => self.objects[o].name.clone(),
-        }
     }
 }
 

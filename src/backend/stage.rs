@@ -124,6 +124,20 @@ pub enum Drive {
     Rate { width_m_s: f64 },
 }
 
+impl Drive {
+    /// Whether it closes the fingers, or keeps them squeezing.
+    pub fn closes(&self) -> bool {
+        matches!(self, Drive::Rate { width_m_s } if *width_m_s <= 0.0)
+    }
+}
+
+/// The most torque the pads' contact patches resist a held thing's turn about the closing
+/// axis with, squeezing it with `squeeze_n` (both sides' forces summed), N m: (2/3) mu N a per
+/// pad for a uniformly pressed disc of radius a ([`PATCH_RADIUS_M`]) pressed with N.
+pub fn patch_torque_nm(squeeze_n: f64) -> f64 {
+    2.0 / 3.0 * PAD_FRICTION * squeeze_n * PATCH_RADIUS_M
+}
+
 /// What the gripper's sensors read.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reading {
@@ -309,8 +323,7 @@ impl Stage {
 
     /// Tells the fingers what to do from now on.
     pub fn set_drive(&mut self, drive: Drive) {
-        let closes = matches!(drive, Drive::Rate { width_m_s } if width_m_s <= 0.0);
-        if closes && !self.closing() {
+        if drive.closes() && !self.closing() {
             self.touched.clear();
         }
         self.drive = drive;
@@ -318,7 +331,7 @@ impl Stage {
 
     /// Whether the fingers are told to close (or to keep squeezing).
     pub fn closing(&self) -> bool {
-        matches!(self.drive, Drive::Rate { width_m_s } if width_m_s <= 0.0)
+        self.drive.closes()
     }
 
     /// What the gripper's sensors read after the last advance.
@@ -458,17 +471,14 @@ impl Stage {
             .collect()
     }
 
-    /// The torsional friction of the pads on what they hold ([`PATCH_RADIUS_M`]): rigid bodies
+    /// The torsional friction of the pads on what they hold ([`patch_torque_nm`]): rigid bodies
     /// touch a curved surface at a point, which lets a held thing swing about the closing axis
-    /// freely, where real pads touch it over a patch and hold it up to (2/3) mu N a per pad for
-    /// a patch of radius a pressed with N (a uniformly pressed disc).
+    /// freely, where real pads touch it over a patch.
     fn twist_friction(&mut self, squeeze_n: [f64; 2]) {
         let (Some(held), Some(finger)) = (self.held, self.fingers.first()) else { return };
         let axis = self.world.pose(finger.anchor).rotation * finger.axis;
-        let friction = PAD_FRICTION;
-        let max_torque_nm = 2.0 / 3.0 * friction * (squeeze_n[0] + squeeze_n[1]) * PATCH_RADIUS_M;
         let anchor = finger.anchor;
-        self.world.resist_turn(self.body(held), anchor, axis, max_torque_nm);
+        self.world.resist_turn(self.body(held), anchor, axis, patch_torque_nm(squeeze_n[0] + squeeze_n[1]));
     }
 
     /// Each side's squeeze in the step just taken: the force against its fingers' closing, N
@@ -554,11 +564,17 @@ impl Stage {
         }
     }
 
-    fn name(&self, thing: Thing) -> String {
+    /// What a part body (its first part's name) or an object is called.
+    pub fn name(&self, thing: Thing) -> String {
         match thing {
             Thing::Part(b) => self.parts[b].1.clone(),
             Thing::Object(o) => self.objects[o].1.clone(),
         }
+    }
+
+    /// The mass of a part body (its parts' summed) or an object, kg.
+    pub fn mass_kg(&self, thing: Thing) -> f64 {
+        self.masses_kg.get(&self.body(thing)).copied().unwrap_or(0.0)
     }
 
     /// The part or object a finger touches in a contact.

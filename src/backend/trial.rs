@@ -12,7 +12,7 @@
 //! the way in).
 
 use super::physics::{BodyId, Material, Motion, PhysicsError, STEP_S, World};
-use super::stage::{PAD_FRICTION, PATCH_RADIUS_M};
+use super::stage::{PAD_FRICTION, patch_torque_nm};
 use crate::geom::shape::Shape;
 use crate::geom::{Iso3, Vec3};
 
@@ -191,11 +191,11 @@ fn touches(t: &super::physics::Touching, object: BodyId, pads: &[(BodyId, super:
     pads.iter().any(|(pad, _)| (t.a == *pad && t.b == object) || (t.b == *pad && t.a == object))
 }
 
-/// The pads' patch torsion on the object about the closing axis (`stage::PATCH_RADIUS_M`).
+/// The pads' patch torsion on the object about the closing axis (`stage::patch_torque_nm`).
 fn twist(world: &mut World, object: BodyId, palm: BodyId, pads: &[(BodyId, super::physics::Slider)], tool: &Iso3) {
     let squeeze: f64 = world.contacts().filter(|t| touches(t, object, pads)).map(|t| t.impulse_n_s / STEP_S).sum();
     let axis = tool.rotation * Vec3::y();
-    world.resist_turn(object, palm, axis, 2.0 / 3.0 * PAD_FRICTION * squeeze * PATCH_RADIUS_M);
+    world.resist_turn(object, palm, axis, patch_torque_nm(squeeze));
 }
 
 #[cfg(test)]
