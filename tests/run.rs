@@ -3,7 +3,7 @@
 //! recorded trace gives.
 
 use rayon::prelude::*;
-use skillasm::assembly::PartId;
+use skillasm::assembly::{PartId, TreeNode};
 use skillasm::backend::Robot as _;
 use skillasm::backend::sim::{Faults, SimOptions, SimRobot};
 use skillasm::exec::{ExecOptions, RunReport};
@@ -90,23 +90,40 @@ fn passes_through(states: &[String], order: &[&str]) -> bool {
 }
 
 /// How far every part is from where the assembly tree mates it relative to `base`: the worst
-/// distance in metres and angle in radians, and the part that is farthest.
+/// distance in metres and tilt in radians, and the part that is farthest. A part's tilt is
+/// how far the normal of the feature it was inserted by turned from where the mate puts it: a
+/// feature has no roll about its normal (LANGUAGE.md leaves a mate's roll open), so a knob
+/// turned on its round spindle is where it belongs. A part inserted by nothing counts its
+/// whole rotation.
 fn worst_mate_error(program: &Program, sim: &SimRobot, base: &str) -> (f64, f64, String) {
+    let asm = &program.asm;
     let truth = sim.truth().expect("the simulator knows the truth");
-    let id = |name: &str| PartId(program.asm.parts.iter().position(|p| p.name == name).expect("part") as u32);
+    let id = |name: &str| PartId(asm.parts.iter().position(|p| p.name == name).expect("part") as u32);
     let world_from = |p: PartId| truth.parts.iter().find(|(q, _, _)| *q == p).expect("every part is somewhere").1;
+    let inserted_by = |part: PartId| {
+        asm.tree.node_weights().find_map(|node| match node {
+            TreeNode::Subproduct { mate, .. } if mate.inserted.part == part => {
+                asm.part_type(part).map(|ty| ty.feature(mate.inserted.feature).normal)
+            }
+            _ => None,
+        })
+    };
     let base = id(base);
     let mut worst = (0.0f64, 0.0f64, String::new());
-    for (i, p) in program.asm.parts.iter().enumerate() {
+    for (i, p) in asm.parts.iter().enumerate() {
         let part = PartId(i as u32);
         let actual = world_from(base).inverse() * world_from(part);
-        let mated = program.asm.owner_from_part(base, part);
+        let mated = asm.owner_from_part(base, part);
         let error = mated.inverse() * actual;
+        let tilt = match inserted_by(part) {
+            Some(normal) => (error.rotation * normal).angle(&normal),
+            None => error.rotation.angle(),
+        };
         if error.translation.vector.norm() > worst.0 {
             worst.2 = p.name.clone();
         }
         worst.0 = worst.0.max(error.translation.vector.norm());
-        worst.1 = worst.1.max(error.rotation.angle());
+        worst.1 = worst.1.max(tilt);
     }
     worst
 }

@@ -1,10 +1,11 @@
 //! The simulated robot's world on physics: parts are bodies that fall, settle, are pushed and
 //! slide between the fingers that hold them; a finger pushed into the table is a fault naming
-//! both, and a finger opened into it stalls there.
+//! both, and a finger opened into it stalls there; an insert goes in as far as the part's
+//! shapes let it, and a part released off its seat stays a part of its own.
 
-use skillasm::assembly::{Assembly, PartId};
+use skillasm::assembly::{Assembly, PartId, StepOp, TreeNode};
 use skillasm::backend::sim::SimRobot;
-use skillasm::backend::{Fault, Grip, Robot as _};
+use skillasm::backend::{Fault, Grip, Mate, Robot as _};
 use skillasm::exec::arm_start;
 use skillasm::geom::{Iso3, Rot3, Vec3};
 use skillasm::kinematics::{Budget, IkOptions, Mode, Solver};
@@ -184,4 +185,124 @@ fn fingers_opened_into_the_table_stall_there_and_the_command_s_time_still_passes
     let felt = sim.grip(Grip::Open).expect("a stalled opening is no fault");
     assert!(felt.width_m < 0.09, "{felt:?}");
     assert!((sim.now_s() - before - 0.8).abs() < 1e-9, "{before} -> {}", sim.now_s());
+}
+
+/// The radio's front panel, lying on its Back with its spindles up, and its left knob.
+const FRONT: PartId = PartId(2);
+const KNOB_L: PartId = PartId(3);
+/// Where the tool holds the left knob: 4 mm above its centre (its grasps' height).
+const KNOB_GRASP: [f64; 3] = [1.05, -0.25, 0.764];
+
+/// The radio with its front panel moved beside the left knob (lying on its Back, square to
+/// the table, its left spindle 12 cm from the knob), both within the arm's reach from one
+/// base pose.
+fn radio_with_the_panel_by_the_knob() -> (Robot, Assembly) {
+    let (robot, mut asm) = radio();
+    let world = asm.world.as_mut().expect("a world");
+    let front = world.parts.iter_mut().find(|p| p.name == "front").expect("the panel");
+    front.pose.xy_m = [0.95, -0.25];
+    front.pose.yaw_rad = 0.0;
+    (robot, asm)
+}
+
+/// The mate of the radio's step 4 (`knob_l.shaft into front.hole_l`), as the skills hand it
+/// to the robot.
+fn knob_mate(asm: &Assembly) -> Mate {
+    let StepOp::Insert { base, base_feature, result, .. } = &asm.steps[3].op else { panic!("step 4 inserts") };
+    let TreeNode::Subproduct { mate, .. } = &asm.tree[result.0] else { panic!("a subproduct") };
+    let (axis, _) = asm.feature_in(base.node, base_feature).expect("the hole");
+    Mate { held: KNOB_L, base: FRONT, base_from_held: mate.base_from_inserted, axis_in_base: axis }
+}
+
+/// The dry robot holding the left knob 3 cm above where its insert ends, moved `off_m` across
+/// (the world's x and y); returns it and the insert's motion, straight down those 3 cm in 3 s.
+fn knob_over_its_spindle(robot: &Robot, asm: &Assembly, mate: &Mate, off_m: [f64; 2]) -> (SimRobot, Trajectory) {
+    let mut sim = tool_down_at(robot, asm, KNOB_GRASP);
+    sim.grip(Grip::Close).expect("closes on the knob");
+    let up = [KNOB_GRASP[0], KNOB_GRASP[1], KNOB_GRASP[2] + 0.1];
+    tool_line(robot, &mut sim, up, 5, 2.0).expect("up");
+    let truth = sim.truth().expect("truth");
+    let world_from = |p: PartId| truth.parts[p.0 as usize].1;
+    assert!(truth.parts[KNOB_L.0 as usize].2, "the knob is held");
+    // The tool where it stands with the knob at its mate (the knob sits in the fingers as it
+    // does, a little off the grasp).
+    let tool_from_knob = robot.chain.tip(&sim.configuration()).inverse() * world_from(KNOB_L);
+    let end = (world_from(FRONT) * mate.base_from_held * tool_from_knob.inverse()).translation.vector;
+    let end = [end.x + off_m[0], end.y + off_m[1], end.z];
+    tool_line(robot, &mut sim, [end[0], end[1], end[2] + 0.03], 6, 3.0).expect("over the spindle");
+    let mut solver = Solver::new(&robot.chain);
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(5);
+    let arm_only = IkOptions { mode: Mode::ArmOnly, budget: Budget::Attempts(60), ..IkOptions::default() };
+    let mut path = vec![sim.configuration()];
+    for k in 1..=6 {
+        let z = end[2] + 0.03 * (1.0 - k as f64 / 6.0);
+        let seed = path.last().expect("a start").clone();
+        path.push(solver.solve(&down_at([end[0], end[1], z]), &seed, &arm_only, &[], &mut rng).expect("reach").q);
+    }
+    (sim, Trajectory::sampled(path, 0.5))
+}
+
+/// How far the knob stands from its mate on the panel: along the spindle, across it (m), and
+/// whether the two are one body.
+fn knob_off_its_mate(sim: &SimRobot, mate: &Mate) -> (f64, f64, bool) {
+    let truth = sim.truth().expect("truth");
+    let world_from = |p: PartId| truth.parts[p.0 as usize].1;
+    let error = (world_from(FRONT) * mate.base_from_held).inverse() * world_from(KNOB_L);
+    let e = error.translation.vector;
+    let joined = truth.bodies.iter().any(|b| b.contains(&KNOB_L) && b.contains(&FRONT));
+    (e.z, e.xy().norm(), joined)
+}
+
+#[test]
+fn a_knob_arriving_2_mm_off_its_spindle_is_led_on_by_the_lead_in_and_seats() {
+    let (robot, asm) = radio_with_the_panel_by_the_knob();
+    let mate = knob_mate(&asm);
+    // 2 mm off: the spindle (6 mm across) meets the knob's 3 mm lead-in, not its 8 mm bore.
+    let (mut sim, insert) = knob_over_its_spindle(&robot, &asm, &mate, [0.002, 0.0]);
+    sim.insert(&insert, &mate).expect("the lead-in pushes the hand over and the knob goes on");
+    // The compliant hand gave way: it ends within the bore's 1 mm clearance of the spindle.
+    let (along, across, joined) = knob_off_its_mate(&sim, &mate);
+    assert!(!joined && along.abs() < 1e-3 && across < 1.2e-3, "{along} {across} {joined}");
+    // Released, the knob rests on the panel around its spindle and joins it where it stands.
+    sim.grip(Grip::Open).expect("opens");
+    let (along, across, joined) = knob_off_its_mate(&sim, &mate);
+    assert!(joined && along.abs() < 0.3e-3 && across < 1.2e-3, "{along} {across} {joined}");
+    assert!(sim.truth().expect("truth").unseated.is_empty());
+}
+
+#[test]
+fn a_knob_arriving_6_mm_off_its_spindle_jams_on_it_and_the_arm_backs_out() {
+    let (robot, asm) = radio_with_the_panel_by_the_knob();
+    let mate = knob_mate(&asm);
+    // 6 mm off: the knob's rim (7 mm from its axis at the mouth) lands on the spindle's top.
+    let (mut sim, insert) = knob_over_its_spindle(&robot, &asm, &mate, [0.006, 0.0]);
+    let start = robot.chain.tip(&sim.configuration()).translation.vector;
+    let fault = sim.insert(&insert, &mate).expect_err("the spindle is in the way");
+    let Fault::Jammed { short_mm, force_n } = fault else { panic!("{fault:?}") };
+    // The spindle stands 7 mm proud: it stopped some 7 mm short, pushed back with about the
+    // insert's 8 N.
+    assert!((short_mm - 7.0).abs() < 1.5 && (force_n - 8.0).abs() < 3.0, "{short_mm} mm short, {force_n} N");
+    let back = robot.chain.tip(&sim.configuration()).translation.vector;
+    assert!((back - start).norm() < 1e-3, "the arm is back where the insert began: {back:?} {start:?}");
+    let truth = sim.truth().expect("truth");
+    assert!(truth.parts[KNOB_L.0 as usize].2, "still held");
+    assert_eq!(truth.bodies.len(), asm.parts.len(), "nothing joined");
+}
+
+#[test]
+fn a_part_released_off_its_mate_stays_a_part_of_its_own_and_the_truth_says_why() {
+    let (robot, asm) = radio_with_the_panel_by_the_knob();
+    // The mate as the skills would hand it for a panel whose hole stood 3 mm off its spindle:
+    // the knob goes onto the spindle, where the shapes put it, 3 mm from that mate.
+    let true_mate = knob_mate(&asm);
+    let shifted = Mate { base_from_held: Iso3::translation(0.003, 0.0, 0.0) * true_mate.base_from_held, ..true_mate };
+    let (mut sim, insert) = knob_over_its_spindle(&robot, &asm, &true_mate, [0.0, 0.0]);
+    sim.insert(&insert, &shifted).expect("it goes on its spindle");
+    sim.grip(Grip::Open).expect("opens");
+    let (_, across, joined) = knob_off_its_mate(&sim, &true_mate);
+    assert!(!joined && across < 1.2e-3, "on its spindle, apart from the panel: {across} {joined}");
+    let unseated = sim.truth().expect("truth").unseated;
+    assert_eq!(unseated.len(), 1, "{unseated:?}");
+    assert!(unseated[0].starts_with("`knob_l` did not seat in `front`: "), "{}", unseated[0]);
+    assert!(unseated[0].contains(" mm across it off its mate"), "{}", unseated[0]);
 }

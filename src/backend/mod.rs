@@ -20,10 +20,10 @@ use crate::planning::Trajectory;
 /// Why a command did not do what was asked.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Fault {
-    /// The held part's feature met the hole off its chamfer: the insert stopped and the arm
-    /// backed off to where the insert began.
-    #[error("the insert jammed: the part was {lateral_mm:.1} mm and {angle_deg:.1} deg off the hole")]
-    Jammed { lateral_mm: f64, angle_deg: f64 },
+    /// The insert stopped short of its depth, the part pushed back harder than the insert
+    /// pushes: the arm backed off to where the insert began.
+    #[error("the insert jammed {short_mm:.1} mm short of its depth, the part pushed back with {force_n:.0} N")]
+    Jammed { short_mm: f64, force_n: f64 },
     /// The camera saw no such part or object.
     #[error("the camera did not detect `{part}`{}", if *.in_view { "" } else { " (not in its view)" })]
     NotDetected { part: String, in_view: bool },
@@ -115,6 +115,8 @@ pub struct Truth {
     pub last_miss: Option<String>,
     /// How many closings held nothing so far (each with its `last_miss` at the time).
     pub misses: usize,
+    /// Every insert that went to its depth but, released, did not seat: why, in order.
+    pub unseated: Vec<String>,
 }
 
 /// The true base inside the table or an obstacle, once: when it began and how deep it went.
@@ -141,8 +143,9 @@ pub trait Robot {
     /// Follows a timed whole-body trajectory to its end.
     fn follow(&mut self, trajectory: &Trajectory) -> Result<(), Fault>;
 
-    /// Follows an insertion motion; the part goes home only if it meets the hole within the
-    /// chamfer, else the insert jams.
+    /// Follows an insertion motion compliantly, force-limited: the part goes in only as far as
+    /// the hole lets it; stopped short of the motion's end, the insert jams and the arm backs
+    /// out to where it began. Whether the part is seated shows once the fingers open.
     fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault>;
 
     /// One control cycle of arm and gripper together (the force-closure phase, thesis section

@@ -17,9 +17,12 @@
 //!   out when friction gives (in a closing, a lift, a transport, a place). The pads read their
 //!   normal force, and the width is the fingers' travel: [`Robot::gripper`](super::Robot::gripper)
 //!   says what a real gripper would, never what it holds.
-//! - An insert goes home only when the held part arrives within the chamfer of its mated pose
-//!   (across the insertion axis, and in angle), before the motion and again at its end against
-//!   where the base part then stands; otherwise it jams and the arm backs off.
+//! - An insert is a compliant, force-limited motion into the part it goes into, their shapes
+//!   meeting on physics ([`SimRobot::insert_compliantly`]): the hand gives way sideways to
+//!   what pushes it across the insertion, and stops advancing while the part is pushed back
+//!   harder than [`INSERT_PUSH_N`]. Stopped there short of the commanded depth, it jams and
+//!   the arm backs off. Released, the part settles; it joins the product, where physics put
+//!   it, only if it is seated ([`SEAT_AXIAL_M`], [`SEAT_LATERAL_M`], [`SEAT_ANGLE_RAD`]).
 //! - Objects nobody described (`object NAME : unknown`) stand upright on the table in their
 //!   true shapes (a mesh as its convex pieces). Depth images are rendered by ray casting
 //!   against the table, the obstacles, the parts and the objects, with each camera's noise.
@@ -170,9 +173,6 @@ pub struct SimOptions {
     pub seed: u64,
     pub noise: Noise,
     pub faults: Faults,
-    /// How far across the insertion axis, and in angle, a part may arrive and still slide in.
-    pub chamfer_m: f64,
-    pub chamfer_rad: f64,
     /// Time to open or close the gripper, and to take a detection.
     pub grip_s: f64,
     pub detect_s: f64,
@@ -180,15 +180,7 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions {
-            seed: 1,
-            noise: Noise::default(),
-            faults: Faults::default(),
-            chamfer_m: 0.003,
-            chamfer_rad: 0.05,
-            grip_s: 0.8,
-            detect_s: 0.5,
-        }
+        SimOptions { seed: 1, noise: Noise::default(), faults: Faults::default(), grip_s: 0.8, detect_s: 0.5 }
     }
 }
 
@@ -262,6 +254,10 @@ pub struct SimRobot {
     slipped: Option<String>,
     /// Closings that held nothing, and slips.
     misses: usize,
+    /// The insert that went to its depth and awaits the fingers' opening to be judged seated.
+    inserted: Option<Mate>,
+    /// Every insert that did not seat, said (ground truth, for reports).
+    unseated: Vec<String>,
 }
 
 /// Why a simulated robot cannot be set up for a program.
@@ -290,6 +286,35 @@ const SURVEY_STREAM: u64 = 0x5a7e_7e40_0000_0016;
 const STEP_S: f64 = 0.02;
 /// How often the true base pose is recorded for traces.
 const SAMPLE_S: f64 = 0.2;
+
+/// How hard a compliant insert pushes the part along the insertion before it stops
+/// advancing, N: a push that a part held with 2 mu F = 20 N carries without slipping in the
+/// fingers, and a tenth of the force a snap fit takes (press-in forces of small plastic
+/// parts are tens of newtons).
+pub const INSERT_PUSH_N: f64 = 8.0;
+/// How long a compliant insert may go without getting deeper before it takes the deepest it
+/// got as where it ends, s.
+pub const INSERT_STALL_S: f64 = 0.5;
+/// The wrist force that tells a compliant insert it touched, N, and how fast the tool goes in
+/// from then on, m/s (guarded moves go in at millimetres to a centimetre a second).
+const INSERT_TOUCH_N: f64 = 1.0;
+const INSERT_SPEED_M_S: f64 = 0.01;
+/// How far short of its commanded depth an insert may stop and still count as there, m: the
+/// localization's error along the axis (a base part detected 1 mm high stops the part 1 mm
+/// early), and what it takes beyond that is a jam.
+pub const INSERT_SHORT_M: f64 = 2e-3;
+/// The compliance across the insertion: how fast the hand gives way per newton pushing it
+/// sideways, m/s per N (a damper of 100 N s/m: 3 N on a chamfer moves it 3 cm/s), and how far
+/// it gives way at most, m (a remote-centre compliance's lateral travel).
+const INSERT_GIVE_M_S_PER_N: f64 = 0.01;
+const INSERT_GIVE_MAX_M: f64 = 0.005;
+/// A released insert is seated, and joins the product, when its feature stands within these
+/// of its mate on the base's: along the axis, across it and in angle. Along the axis it is
+/// down on its seat (a contact's depth); across and in angle, as far as a 1 mm clearance each
+/// side lets a part of a few centimetres stand off.
+pub const SEAT_AXIAL_M: f64 = 1e-3;
+pub const SEAT_LATERAL_M: f64 = 2e-3;
+pub const SEAT_ANGLE_RAD: f64 = 0.05;
 
 impl SimRobot {
     /// A simulated robot at the world's start pose, the arm at `arm`, the parts where the world
@@ -415,6 +440,8 @@ impl SimRobot {
             last_miss: None,
             slipped: None,
             misses: 0,
+            inserted: None,
+            unseated: Vec::new(),
         };
         robot.stage = robot.make_stage()?;
         Ok(robot)
@@ -513,18 +540,6 @@ impl SimRobot {
         }
     }
 
-    /// The jam of a held part arriving at `arrives` off its mate with a base part at
-    /// `world_from_base` by more than the chamfer (across the insertion axis, or in angle).
-    fn off_the_chamfer(&self, arrives: &Iso3, world_from_base: &Iso3, mate: &Mate) -> Option<Fault> {
-        let target = world_from_base * mate.base_from_held;
-        let axis = world_from_base.rotation * mate.axis_in_base;
-        let error = arrives.translation.vector - target.translation.vector;
-        let lateral = (error - axis.into_inner() * error.dot(&axis)).norm();
-        let angle = arrives.rotation.angle_to(&target.rotation);
-        (lateral > self.options.chamfer_m || angle > self.options.chamfer_rad)
-            .then(|| Fault::Jammed { lateral_mm: lateral * 1e3, angle_deg: angle.to_degrees() })
-    }
-
     /// Records the true base running into the table, an obstacle or a wall (deeper than
     /// 1 mm); returns the fault that stops the motion when it does.
     fn check_bumps(&mut self, t_s: f64) -> Option<Fault> {
@@ -579,10 +594,6 @@ impl SimRobot {
         let mut q = self.true_base.to_vec();
         q.extend_from_slice(&self.arm);
         q
-    }
-
-    fn world_from_tcp(&self) -> Iso3 {
-        self.model.chain.tip(&self.true_config())
     }
 
     fn body_of(&self, part: PartId) -> Option<usize> {
@@ -718,9 +729,165 @@ impl SimRobot {
             self.slipped = Some(self.stage.name(thing));
         }
         self.advance(half_s, self.clock_s + 2.0 * half_s)?;
-        if command == Grip::Close {
-            self.judge_closing();
+        match command {
+            Grip::Close => self.judge_closing(),
+            Grip::Open => self.seat().map_err(|e| Fault::Simulation(e.to_string()))?,
+            Grip::Preshape { .. } => {}
         }
+        Ok(())
+    }
+
+    /// Follows an insertion motion as a compliant, force-limited controller does, the wrist's
+    /// force sensor ([`Stage::wrist_force`]) in the loop every control cycle:
+    /// - across the motion's own direction (the insertion as the robot commands it), the hand
+    ///   gives way to what pushes it, at [`INSERT_GIVE_M_S_PER_N`] up to [`INSERT_GIVE_MAX_M`]
+    ///   (an admittance: the arm's joints move the tool through the damped pseudo-inverse of
+    ///   its Jacobian, its orientation held);
+    /// - along it, the motion goes on at its own pace until the part touches, then at
+    ///   [`INSERT_SPEED_M_S`], and eases back whenever the push back is over [`INSERT_PUSH_N`].
+    ///
+    /// Getting no deeper for [`INSERT_STALL_S`], the insert ends at the deepest it got when that
+    /// is within [`INSERT_SHORT_M`] of the motion's end (it met its seat a little early), and
+    /// jams otherwise: the arm backs out to where it began. A chamfer or a rounded edge turns the
+    /// push of a part arriving off the hole into the sideways push that moves it over.
+    fn insert_compliantly(&mut self, trajectory: &Trajectory) -> Result<(), Fault> {
+        let duration_s = trajectory.duration_s();
+        let tip = |robot: &SimRobot, s: f64| robot.model.chain.tip(&trajectory.sample(s).q).translation.vector;
+        let (begin, end) = (tip(self, 0.0), tip(self, duration_s));
+        let along = (end - begin).try_normalize(1e-9).unwrap_or_else(Vec3::zeros);
+        let start = self.configuration();
+        let (mut s, mut deepest_s, mut stuck_s, mut elapsed) = (0.0, 0.0, 0.0, 0.0);
+        // The hardest push back since the insert last got deeper.
+        let mut stuck_n: f64 = 0.0;
+        let mut touched = false;
+        let mut give = Vec3::zeros();
+        let outcome = loop {
+            let q = trajectory.sample(s).q;
+            let commanded = [q[0], q[1], q[2]];
+            if commanded != self.odometry {
+                self.drive(self.odometry, commanded);
+            }
+            self.arm = self.arm_shifted(&q, &give);
+            elapsed += STEP_S;
+            if let Err(fault) = self.advance(STEP_S, self.clock_s + elapsed) {
+                break Err(fault);
+            }
+            if s >= duration_s {
+                break Ok(());
+            }
+            let push = self.stage.wrist_force();
+            let back = -push.dot(&along);
+            give += (push + along * back) * INSERT_GIVE_M_S_PER_N * STEP_S;
+            give = give.cap_magnitude(INSERT_GIVE_MAX_M);
+            touched |= push.norm() > INSERT_TOUCH_N;
+            // In contact, the tool slows to the insert's speed, and slower the harder the part
+            // is pushed back, easing back once that is over the insert's push.
+            let step_s = if touched {
+                let moved = (tip(self, (s + STEP_S).min(duration_s)) - tip(self, s)).norm();
+                STEP_S * (INSERT_SPEED_M_S * STEP_S / moved.max(1e-12)).min(1.0)
+            } else {
+                STEP_S
+            };
+            s = (s + step_s * ((INSERT_PUSH_N - back) / INSERT_PUSH_N).clamp(-1.0, 1.0)).clamp(0.0, duration_s);
+            if s > deepest_s {
+                (deepest_s, stuck_s, stuck_n) = (s, 0.0, 0.0);
+            } else {
+                stuck_s += STEP_S;
+                stuck_n = stuck_n.max(back);
+            }
+            if stuck_s >= INSERT_STALL_S {
+                let short_m = (end - tip(self, deepest_s)).norm();
+                break if short_m <= INSERT_SHORT_M {
+                    Ok(())
+                } else {
+                    Err(Fault::Jammed { short_mm: short_m * 1e3, force_n: stuck_n })
+                };
+            }
+        };
+        self.clock_s += elapsed;
+        self.moving_s += elapsed;
+        self.samples.push((self.clock_s, self.true_base));
+        if let Err(Fault::Jammed { .. }) = outcome {
+            // Back out the way it went in.
+            let back = Trajectory::sampled(vec![self.configuration(), start], duration_s.max(STEP_S));
+            self.run(&back, back.duration_s())?;
+        }
+        outcome
+    }
+
+    /// The arm's joints for `q` with the tool moved by `shift` (world frame), its orientation
+    /// kept: one damped least-squares step on the arm's columns of the Jacobian at the true
+    /// base, exact to first order for the millimetres a compliance gives.
+    fn arm_shifted(&self, q: &[f64], shift: &Vec3) -> Vec<f64> {
+        let mut arm = q[3..].to_vec();
+        if shift.norm() < 1e-9 {
+            return arm;
+        }
+        let mut whole = self.true_base.to_vec();
+        whole.extend_from_slice(&arm);
+        let n = whole.len();
+        let jacobian = self.model.chain.jacobian(&whole);
+        let j = jacobian.columns(3, n - 3);
+        let mut twist = nalgebra::DVector::zeros(6);
+        twist.rows_mut(0, 3).copy_from(shift);
+        let damped = j * j.transpose() + nalgebra::DMatrix::identity(6, 6) * 1e-6;
+        let Some(solved) = damped.lu().solve(&twist) else { return arm };
+        let dq = j.transpose() * solved;
+        for (i, value) in arm.iter_mut().enumerate() {
+            *value = self.model.chain.limits(i + 3).clamp(*value + dq[i]);
+        }
+        arm
+    }
+
+    /// After the fingers open on an insert that went to its depth: the part has settled where
+    /// physics put it, and it joins the product, where it stands, only if it is seated there:
+    /// within [`SEAT_AXIAL_M`] of its mated pose along the base feature's axis and
+    /// [`SEAT_LATERAL_M`] across it, its feature's normal tilted from the mate's by at most
+    /// [`SEAT_ANGLE_RAD`]. A feature is a point and a normal, with no roll about it
+    /// (LANGUAGE.md leaves the roll of a mate open), so a knob turned on its round spindle is
+    /// seated. One that is not seated stays a body of its own, and the truth says why
+    /// ([`Truth::unseated`]).
+    fn seat(&mut self) -> Result<(), super::physics::PhysicsError> {
+        let Some(mate) = self.inserted.take() else { return Ok(()) };
+        let (Some(hb), Some(bb)) = (self.body_of(mate.held), self.body_of(mate.base)) else { return Ok(()) };
+        let (Some(world_from_base), Some(world_from_held)) =
+            (self.world_from_part(mate.base), self.world_from_part(mate.held))
+        else {
+            return Ok(());
+        };
+        if hb == bb {
+            return Ok(());
+        }
+        let target = world_from_base * mate.base_from_held;
+        let axis = world_from_base.rotation * mate.axis_in_base;
+        let error = world_from_held.translation.vector - target.translation.vector;
+        let axial = error.dot(&axis);
+        let lateral = (error - axis.into_inner() * axial).norm();
+        // A feature is a point and a normal, with no roll about it: how far the held part's
+        // feature normal tilts from the base's (opposite) one.
+        let normal = target.rotation.inverse() * -axis.into_inner();
+        let angle = (world_from_held.rotation * normal).angle(&-axis.into_inner());
+        if axial.abs() > SEAT_AXIAL_M || lateral > SEAT_LATERAL_M || angle > SEAT_ANGLE_RAD {
+            let (held, base) = (&self.names[mate.held.0 as usize], &self.names[mate.base.0 as usize]);
+            self.unseated.push(format!(
+                "`{held}` did not seat in `{base}`: {:.1} mm along the axis and {:.1} mm across it off its mate, tilted {:.1} deg",
+                axial * 1e3,
+                lateral * 1e3,
+                angle.to_degrees()
+            ));
+            return Ok(());
+        }
+        // The held body joins the base's where it stands.
+        let held_body = self.bodies[hb].clone();
+        let base_body_from_world = self.bodies[bb].world_from_body.inverse();
+        for (p, body_from_part) in held_body.parts {
+            self.bodies[bb].parts.push((p, base_body_from_world * held_body.world_from_body * body_from_part));
+        }
+        self.bodies.remove(hb);
+        let product = if hb < bb { bb - 1 } else { bb };
+        let body = self.part_body(product);
+        self.stage.merge(hb, bb, &body)?;
+        self.held = None;
         Ok(())
     }
 
@@ -776,68 +943,18 @@ impl RobotTrait for SimRobot {
 
     fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault> {
         let n = self.model.chain.dof();
-        let end = trajectory.sample(trajectory.duration_s());
-        if end.q.len() != n {
-            return Err(Fault::BadTrajectory { expected: n, found: end.q.len() });
+        if trajectory.sample(0.0).q.len() != n {
+            return Err(Fault::BadTrajectory { expected: n, found: trajectory.sample(0.0).q.len() });
         }
-        let (Some(world_from_base), Some(world_from_held_now)) =
-            (self.world_from_part(mate.base), self.world_from_part(mate.held))
-        else {
-            return Err(Fault::Jammed { lateral_mm: f64::INFINITY, angle_deg: f64::INFINITY });
+        let (Some(held), Some(base)) = (self.body_of(mate.held), self.body_of(mate.base)) else {
+            return Err(Fault::BadCommand("an insert of a part that is not in the world".into()));
         };
-        // Where the held part arrives: it rides with the tool from here to the end pose.
-        let world_from_tcp_now = self.world_from_tcp();
-        let mut q_end = self.true_config();
-        q_end[3..].copy_from_slice(&end.q[3..]);
-        let world_from_tcp_end = self.model.chain.tip(&q_end);
-        let arrives = world_from_tcp_end * world_from_tcp_now.inverse() * world_from_held_now;
-        if let Some(jam) = self.off_the_chamfer(&arrives, &world_from_base, mate) {
-            // Down to contact and back: the arm ends where the insert began.
-            self.clock_s += trajectory.duration_s();
-            self.moving_s += trajectory.duration_s();
-            self.samples.push((self.clock_s, self.true_base));
-            return Err(jam);
+        if held == base {
+            return Err(Fault::BadCommand("an insert of a part into its own product".into()));
         }
-        let (hb, bb) = (self.body_of(mate.held), self.body_of(mate.base));
-        // No cavities yet: the held part passes through the one it goes into.
-        if let Some(bb) = bb {
-            self.stage.pass_through(Some(bb));
-        }
-        let start = self.configuration();
-        self.run(trajectory, trajectory.duration_s())?;
-        // Where the base part stands now (a finger may have pushed it on the way in).
-        let world_from_base = self.world_from_part(mate.base).unwrap_or(world_from_base);
-        let target = world_from_base * mate.base_from_held;
-        if let Some(arrived) = self.world_from_part(mate.held)
-            && let Some(jam) = self.off_the_chamfer(&arrived, &world_from_base, mate)
-        {
-            // Back out the way it went in, the part still passing through.
-            let back = Trajectory::sampled(vec![self.configuration(), start], trajectory.duration_s());
-            self.run(&back, back.duration_s())?;
-            self.stage.pass_through(None);
-            return Err(jam);
-        }
-        // Home: the held body joins the base's, at the mated pose.
-        if let (Some(hb), Some(bb)) = (hb, bb)
-            && hb != bb
-        {
-            let held_body = self.bodies[hb].clone();
-            let world_from_held_part = target;
-            let (_, body_from_held_part) =
-                held_body.parts.iter().find(|(p, _)| *p == mate.held).copied().expect("the held part is in its body");
-            let world_from_held_body = world_from_held_part * body_from_held_part.inverse();
-            let base_body_from_world = self.bodies[bb].world_from_body.inverse();
-            for (p, body_from_part) in held_body.parts {
-                self.bodies[bb].parts.push((p, base_body_from_world * world_from_held_body * body_from_part));
-            }
-            self.bodies.remove(hb);
-            // The fingers still close on the part, which now sits in the product: they hold
-            // the product where it stands until they open.
-            let product = if hb < bb { bb - 1 } else { bb };
-            let body = self.part_body(product);
-            self.stage.merge(hb, bb, &body).map_err(|e| Fault::Simulation(e.to_string()))?;
-            self.held = None;
-        }
+        self.inserted = None;
+        self.insert_compliantly(trajectory)?;
+        self.inserted = Some(*mate);
         Ok(())
     }
 
@@ -1000,6 +1117,7 @@ impl RobotTrait for SimRobot {
             base_bumps: self.bumps.clone(),
             last_miss: self.last_miss.clone(),
             misses: self.misses,
+            unseated: self.unseated.clone(),
         })
     }
 }

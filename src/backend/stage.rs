@@ -24,11 +24,10 @@
 //! not here: its bumpers (`sim.rs`) stop it at the static world, and it never reaches the parts
 //! on the table.
 //!
-//! **Inserts** are not by contact yet: the held part passes through the part it goes into
-//! (their contacts are measured, not solved) and the chamfer rule in `sim.rs` decides; a
-//! seated part joins the product's body, and the fingers pass through that body until they no
-//! longer touch it (they closed on the part where physics had it, the product puts it at its
-//! mate).
+//! **Inserts** are by contact: the held part meets the part it goes into as any two bodies
+//! do, and [`Stage::wrist_force`] is what a wrist force sensor reads, which the simulated
+//! robot's compliant insertion (`sim.rs`) follows. A seated part joins the product's body
+//! where physics put it ([`Stage::merge`]).
 
 use super::physics::{BodyId, Material, Motion, PhysicsError, STEP_S, Slider, Touching, World};
 use crate::geom::shape::Shape;
@@ -199,8 +198,9 @@ pub struct Stage {
     reading: Reading,
     /// What the fingers press between them (after the last advance).
     held: Option<Thing>,
-    /// The held part passes through this part body (an insert into it).
-    through: Option<(BodyId, BodyId)>,
+    /// The force the world pushes the robot's hand (its fingers, its links and what it holds)
+    /// with, N, averaged over the last advance's last steps: a wrist force sensor's reading.
+    wrist_n: Vec3,
     /// The fingers pass through this body until they no longer touch it.
     fingers_through: Option<BodyId>,
     /// Everything a finger touched since the fingers were last told to close.
@@ -231,7 +231,7 @@ impl Stage {
             objects: Vec::new(),
             reading: Reading { width_m: 0.0, pressure_kpa: [0.0; 2] },
             held: None,
-            through: None,
+            wrist_n: Vec3::zeros(),
             fingers_through: None,
             touched: Vec::new(),
             masses_kg: HashMap::new(),
@@ -359,6 +359,7 @@ impl Stage {
         let mut contacts: Vec<Touching> = Vec::new();
         let mut sides_n = Vec::new();
         let mut squeeze_n = [0.0; 2];
+        let mut wrist_n = Vec3::zeros();
         let mut fingers_touch = false;
         for k in 1..=steps {
             let s = k as f64 / steps as f64;
@@ -401,6 +402,7 @@ impl Stage {
             }
             if k + READ_STEPS > steps {
                 sides_n.push(squeeze_n);
+                wrist_n += self.external_force(&contacts);
             }
             let deep =
                 |pair: &(BodyId, BodyId)| contacts.iter().any(|t| (t.a, t.b) == *pair && t.depth_m > DEPTH_LIMIT_M);
@@ -425,6 +427,7 @@ impl Stage {
             self.fingers_leave();
         }
         self.read(&sides_n, &contacts);
+        self.wrist_n = wrist_n / sides_n.len().max(1) as f64;
         // The robot stops at the end of the cycle: the depth it stopped at.
         let hit = hit.map(|(mut hit, pair)| {
             if let Some(t) = contacts.iter().find(|t| (t.a, t.b) == pair) {
@@ -479,6 +482,26 @@ impl Stage {
         let axis = self.world.pose(finger.anchor).rotation * finger.axis;
         let anchor = finger.anchor;
         self.world.resist_turn(self.body(held), anchor, axis, patch_torque_nm(squeeze_n[0] + squeeze_n[1]));
+    }
+
+    /// The force everything else pushes the robot's side with in the step just taken, N: on
+    /// its links, its fingers and what they hold (the grasp's own forces cancel out).
+    fn external_force(&self, contacts: &[Touching]) -> Vec3 {
+        contacts
+            .iter()
+            .filter_map(|t| {
+                let (_, body, _) = self.robot_side(t)?;
+                // The push is on `b`.
+                Some(if t.b == body { t.push_n_s } else { -t.push_n_s } / STEP_S)
+            })
+            .sum()
+    }
+
+    /// What a force sensor at the wrist reads after the last advance: the force the world
+    /// pushes the hand and what it holds with, N, in the world frame (weights and inertia
+    /// not counted, as a sensor tared with what it carries reads them).
+    pub fn wrist_force(&self) -> Vec3 {
+        self.wrist_n
     }
 
     /// Each side's squeeze in the step just taken: the force against its fingers' closing, N
@@ -694,23 +717,10 @@ impl Stage {
         self.world.pose(self.objects[o].0)
     }
 
-    /// The held part passes through part body `b` (an insert into it), or through nothing.
-    pub fn pass_through(&mut self, b: Option<usize>) {
-        if let Some((h, old)) = self.through.take() {
-            self.world.set_pass_through(h, old, false);
-        }
-        if let (Some(Thing::Part(h)), Some(b)) = (self.held, b) {
-            let pair = (self.parts[h].0, self.parts[b].0);
-            self.world.set_pass_through(pair.0, pair.1, true);
-            self.through = Some(pair);
-        }
-    }
-
     /// Part body `held` joined part body `base` (a seated insert): both are replaced by one
     /// body, `product`, at the index of `base` once `held` is removed (the simulator's own
     /// order). The fingers pass through the product until they leave it.
     pub fn merge(&mut self, held: usize, base: usize, product: &PartBody) -> Result<(), PhysicsError> {
-        self.pass_through(None);
         self.fingers_leave();
         let (h, b) = (self.parts[held].0, self.parts[base].0);
         self.world.remove(h);

@@ -64,8 +64,9 @@ pub enum Command {
     /// Execute a program on the simulated robot.
     ///
     /// The simulated robot has odometry and actuation error, noisy detections, a gripper that
-    /// closes only on what is between its fingers and inserts that jam off the chamfer; the
-    /// skills recover where the thesis implies. A progress line shows the state running; the
+    /// closes only on what is between its fingers and inserts by contact that jam short of
+    /// their depth; the skills recover where the thesis implies. A progress line shows the
+    /// state running; the
     /// end prints the total simulated time, the platform traverse, every step's time and where
     /// every part is. The same seed gives the same run. Ctrl-C stops the robot and writes the
     /// trace so far. Exit codes: 0 done, 1 the program is wrong, 2 a step failed, 130 stopped.

@@ -166,6 +166,7 @@ pub fn execute(
     let mut steps = Vec::new();
     let mut interrupted = false;
     let mut misses_seen = 0;
+    let mut unseated_seen = 0;
     for (k, step) in ready.into_iter().enumerate() {
         let number = k + 1;
         let began = env.robot.now_s();
@@ -183,6 +184,7 @@ pub fn execute(
             }
         };
         interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
+        emit_unseated(&env, &mut unseated_seen, sink);
         sink(&parts_event(&env, Some(number)));
         steps.push(StepReport {
             number,
@@ -278,6 +280,16 @@ fn traced(outcome: &hsm::Outcome) -> trace::Outcome {
         Ok(()) => trace::Outcome::Succeeded,
         Err(f) => trace::Outcome::Failed { reason: f.reason.clone() },
     }
+}
+
+/// Writes every insert since the last call whose part did not seat, as the simulator knows it.
+fn emit_unseated(env: &Env, seen: &mut usize, sink: &mut dyn FnMut(&Event)) {
+    let Some(truth) = env.robot.truth() else { return };
+    let t_s = env.robot.now_s();
+    for why in truth.unseated.iter().skip(*seen) {
+        sink(&Event::Unseated { t_s, why: why.clone() });
+    }
+    *seen = (*seen).max(truth.unseated.len());
 }
 
 /// Writes why the closings since the last call held nothing, as the simulator knows it (the

@@ -44,6 +44,8 @@ pub struct Summary {
     pub localizations: Vec<Localization>,
     /// Why closings held nothing, as the simulator knew it (ground truth), in order.
     pub misses: Vec<String>,
+    /// Every insert whose part did not seat, as the simulator knew it, in order.
+    pub unseated: Vec<String>,
 }
 
 /// One localization as the trace tells it.
@@ -235,6 +237,7 @@ impl Summary {
             bumps: scan.bumps,
             localizations: scan.localizations,
             misses: scan.misses,
+            unseated: scan.unseated,
         })
     }
 
@@ -334,6 +337,9 @@ impl Summary {
             }
         } else if let RunOutcome::Failed { reason } = &self.outcome {
             let _ = writeln!(out, "  failed: {reason}");
+        }
+        for why in &self.unseated {
+            let _ = writeln!(out, "  (the simulator saw an insert not seat: {why})");
         }
 
         out.push('\n');
@@ -458,6 +464,7 @@ struct Scan<'a> {
     bumps: Vec<Bump>,
     localizations: Vec<Localization>,
     misses: Vec<String>,
+    unseated: Vec<String>,
 }
 
 /// Pairs every `Enter` with its `Leave` and checks the trace as it goes; `events` follow the
@@ -474,6 +481,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
         bumps: Vec::new(),
         localizations: Vec::new(),
         misses: Vec::new(),
+        unseated: Vec::new(),
     };
     // Indices into `s.intervals` of the states active now, outermost first.
     let mut open: Vec<usize> = Vec::new();
@@ -490,6 +498,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
             | Event::Parts { t_s, .. }
             | Event::Bump { t_s, .. }
             | Event::Miss { t_s, .. }
+            | Event::Unseated { t_s, .. }
             | Event::Localized { t_s, .. }
             | Event::End { t_s, .. } => *t_s,
         };
@@ -537,6 +546,7 @@ fn scan(events: &[Event]) -> Result<Scan<'_>, SummaryError> {
                 s.parts = Some(parts);
             }
             Event::Miss { why, .. } => s.misses.push(why.clone()),
+            Event::Unseated { why, .. } => s.unseated.push(why.clone()),
             Event::Bump { began_s, into, depth_m, .. } => {
                 if !(began_s.is_finite() && depth_m.is_finite()) {
                     return Err(SummaryError::NonFiniteBump { event: n });
@@ -837,6 +847,19 @@ pub(crate) mod tests {
         );
         events.insert(events.len() - 1, Event::Bump { t_s: 10.0, began_s: f64::NAN, into: "x".into(), depth_m: 0.0 });
         assert_eq!(Summary::from_events(&events), Err(SummaryError::NonFiniteBump { event: events.len() - 1 }));
+    }
+
+    #[test]
+    fn an_insert_that_did_not_seat_is_said_under_the_outcome() {
+        let mut events = synthetic("a");
+        let end = events.pop().expect("end");
+        let why =
+            "`knob_l` did not seat in `front`: 0.0 mm along the axis and 3.0 mm across it off its mate, tilted 0.1 deg";
+        events.push(Event::Unseated { t_s: 10.0, why: why.to_string() });
+        events.push(end);
+        let s = Summary::from_events(&events).expect("summary");
+        assert_eq!(s.unseated, vec![why.to_string()]);
+        assert!(s.render_text().contains(&format!("\n  (the simulator saw an insert not seat: {why})\n")));
     }
 
     #[test]

@@ -42,6 +42,10 @@ pub enum Event {
     /// object on its way in, the part slipped out lifting it): ground truth beside the skill's
     /// failure, which knows only what the gripper measured. Absent from a real robot's trace.
     Miss { t_s: f64, why: String },
+    /// An insert went to its depth but its part, released, did not seat (the simulator's
+    /// seating rule): ground truth of why the product is short of it. Written after the step.
+    /// Absent from a real robot's trace.
+    Unseated { t_s: f64, why: String },
     /// The base localized (or, with no scanner, took its odometry as it was): what odometry
     /// said before, what localization found (absent when it failed or there is no scanner),
     /// where the base truly was (absent on a real robot), the beams that matched the map of

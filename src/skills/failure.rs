@@ -89,10 +89,10 @@ mod tests {
         let exhausted = Failure::from(PlanError::Exhausted { nodes: 10, budget_s: 1.0 });
         assert_eq!(exhausted.kind, FailureKind::NoPath);
         assert_eq!(Failure::from(PlanError::EmptyGroup).kind, FailureKind::Infeasible);
-        let jam = Failure::from(Fault::Jammed { lateral_mm: 1.0, angle_deg: 2.0 });
+        let jam = Failure::from(Fault::Jammed { short_mm: 4.0, force_n: 8.2 });
         assert_eq!(
             (jam.kind, jam.reason.as_str()),
-            (FailureKind::Jammed, "the insert jammed: the part was 1.0 mm and 2.0 deg off the hole")
+            (FailureKind::Jammed, "the insert jammed 4.0 mm short of its depth, the part pushed back with 8 N")
         );
         let lost = Failure::from(TrackerError::NoSegment);
         assert_eq!(lost.kind, FailureKind::NotDetected);

@@ -84,8 +84,8 @@ pub fn compute_insert_pose(env: &mut Env, cx: &mut StepContext) -> Outcome {
     Ok(())
 }
 
-/// Move to insert: straight along the insertion axis into the base; it goes home only within
-/// the chamfer, else it jams (and the arm is back at the pre-insert pose).
+/// Move to insert: straight along the insertion axis into the base, compliantly; a part that
+/// does not go in jams (and the arm is back at the pre-insert pose).
 pub fn move_to_insert(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let mut target = cx.tool_target.ok_or_else(|| infeasible("no insert pose was computed"))?;
     super::localize::localized(env)?;
