@@ -49,6 +49,8 @@ pub struct PartType {
     /// The part file's name as users read it (for messages about the type).
     pub file: String,
     pub shape: Shape,
+    /// Where the part file writes its shape (for diagnostics about it).
+    pub shape_span: crate::diag::Span,
     /// `mass`, if the file gives one ([`PartType::mass_or_default`] otherwise).
     pub mass_kg: Option<f64>,
     /// The Coulomb friction coefficient (`friction`, at least 0; default
@@ -155,6 +157,7 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
         name: name?,
         file: String::new(),
         shape: shape?,
+        shape_span: top.get("shape").map_or(root.span, |n| n.span),
         mass_kg,
         friction,
         restitution,

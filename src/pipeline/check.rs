@@ -143,6 +143,15 @@ fn undecomposable(world: &parts::World) -> Vec<Diagnostic> {
         .collect()
 }
 
+/// Whether `shape` is, or has among its pieces, a mesh with no convex decomposition.
+fn has_undecomposable_mesh(shape: &Shape) -> bool {
+    match shape {
+        Shape::Mesh(mesh) => crate::planning::shapes::decompose(mesh).is_none(),
+        Shape::Compound(pieces) => pieces.iter().any(|(_, piece)| has_undecomposable_mesh(piece)),
+        _ => false,
+    }
+}
+
 /// Loads what the program's statements name: the part types of its `part` statements from
 /// its library, and its world file. Paths are relative to the program's folder. The first
 /// `library` and `world` statements count; repeated or missing ones are the checker's to
@@ -191,6 +200,18 @@ fn load_inputs(
         inputs.world = parts::read_world_file(&path, lit.span, sources, &mut diagnostics);
         if let Some(world) = &inputs.world {
             diagnostics.extend(undecomposable(world));
+        }
+    }
+    for ty in &inputs.types {
+        if has_undecomposable_mesh(&ty.shape) {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::NoDecomposition,
+                    ty.shape_span,
+                    format!("a mesh of part type `{}` has no convex decomposition; the simulator takes its convex hull", ty.name),
+                )
+                .help("the physics of `run` takes a mesh as convex pieces; this one gives none (is it flat, or thinner than a few millimetres?), so a hole or a slot in it is filled in and nothing goes into it"),
+            );
         }
     }
 
