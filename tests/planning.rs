@@ -361,6 +361,39 @@ fn an_enclosed_goal_exhausts_the_budget_with_a_reason() {
     .unwrap_err();
     assert!(matches!(err, PlanError::Exhausted { nodes, .. } if nodes > 1), "{err}");
     assert!(err.to_string().contains("no collision-free path"));
+    // Bounded by a count instead, the search explores exactly that many configurations,
+    // however much time it is given: the same answer on any machine under any load.
+    let counted = |budget: Duration| PlanOptions {
+        rrt: RrtOptions { budget, nodes: 400, ..RrtOptions::default() },
+        ..PlanOptions::default()
+    };
+    for budget in [Duration::from_secs(30), Duration::from_secs(300)] {
+        let err = planning::plan(
+            &robot,
+            &scene,
+            &robot.zero_values(),
+            &start,
+            &goal,
+            Group::of_mode(&robot.chain, Mode::BaseOnly),
+            &counted(budget),
+        )
+        .unwrap_err();
+        assert_eq!(err, PlanError::Exhausted { nodes: 400 });
+        assert_eq!(err.to_string(), "no collision-free path found (400 configurations explored)");
+    }
+    let none = PlanOptions { rrt: RrtOptions { nodes: 0, ..RrtOptions::default() }, ..PlanOptions::default() };
+    assert!(matches!(
+        planning::plan(
+            &robot,
+            &scene,
+            &robot.zero_values(),
+            &start,
+            &goal,
+            Group::of_mode(&robot.chain, Mode::BaseOnly),
+            &none
+        ),
+        Err(PlanError::BadBudget)
+    ));
 }
 
 #[test]

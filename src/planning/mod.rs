@@ -58,7 +58,6 @@ pub enum PlanError {
     },
     Exhausted {
         nodes: usize,
-        budget_s: f64,
     },
 }
 
@@ -79,8 +78,8 @@ impl std::fmt::Display for PlanError {
                 write!(f, "the goal moves `{coordinate}`, which the joint group keeps still")
             }
             PlanError::InCollision { which, a, b } => write!(f, "the {which} is in collision: {a} touches {b}"),
-            PlanError::Exhausted { nodes, budget_s } => {
-                write!(f, "no collision-free path found in {budget_s:.2} s ({nodes} configurations explored)")
+            PlanError::Exhausted { nodes } => {
+                write!(f, "no collision-free path found ({nodes} configurations explored)")
             }
         }
     }
@@ -109,8 +108,7 @@ pub fn plan(
 ) -> Result<Path, PlanError> {
     let mut v = validator(robot, scene, template, group, options)?;
     check_endpoints(&mut v, start, goal)?;
-    rrt_connect(&mut v, start, goal, &options.rrt)
-        .map_err(|e| PlanError::Exhausted { nodes: e.nodes, budget_s: options.rrt.budget.as_secs_f64() })
+    rrt_connect(&mut v, start, goal, &options.rrt).map_err(|e| PlanError::Exhausted { nodes: e.nodes })
 }
 
 /// The traditional approach of thesis section 3.9.1: the base moves first (the arm held at
@@ -163,7 +161,10 @@ pub fn validator<'a>(
     if !options.resolution.is_valid() {
         return Err(PlanError::BadResolution);
     }
-    if options.rrt.budget.is_zero() || !(options.rrt.step.is_finite() && options.rrt.step > 0.0) {
+    if options.rrt.budget.is_zero()
+        || options.rrt.nodes == 0
+        || !(options.rrt.step.is_finite() && options.rrt.step > 0.0)
+    {
         return Err(PlanError::BadBudget);
     }
     let space = Space::new(&robot.chain, group, options.metric);

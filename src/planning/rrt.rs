@@ -18,7 +18,12 @@ pub struct Path {
 pub struct RrtOptions {
     /// Longest edge a tree grows in one extension, in the space's metric.
     pub step: f64,
+    /// How long the search may take, and how many configurations its two trees may hold:
+    /// it ends at whichever comes first. Only the count is deterministic (the same query
+    /// explores the same configurations on any machine under any load), so a caller that
+    /// must give the same answer every time bounds the count and leaves the time generous.
     pub budget: Duration,
+    pub nodes: usize,
     pub seed: u64,
     /// Where the base may go: [x_min, y_min, x_max, y_max]. `None`: a box around the start
     /// and the goal, a metre wider on each side.
@@ -30,7 +35,14 @@ pub struct RrtOptions {
 
 impl Default for RrtOptions {
     fn default() -> Self {
-        RrtOptions { step: 0.3, budget: Duration::from_secs(1), seed: 1, base_bounds: None, shortcuts: 100 }
+        RrtOptions {
+            step: 0.3,
+            budget: Duration::from_secs(1),
+            nodes: usize::MAX,
+            seed: 1,
+            base_bounds: None,
+            shortcuts: 100,
+        }
     }
 }
 
@@ -86,14 +98,15 @@ pub fn rrt_connect(v: &mut Validator, start: &[f64], goal: &[f64], options: &Rrt
     let mut b = Tree::new(goal.to_vec());
     let mut a_is_start = true;
     let mut sample = start.to_vec();
-    while Instant::now() < deadline {
+    let within = |a: &Tree, b: &Tree| a.nodes.len() + b.nodes.len() < options.nodes && Instant::now() < deadline;
+    while within(&a, &b) {
         random_config(v, start, &bounds, &mut rng, &mut sample);
         if let Extend::Advanced(new) | Extend::Reached(new) = extend(v, &mut a, &sample, options.step) {
             let target = a.nodes[new].clone();
             let mut reached = None;
             loop {
                 match extend(v, &mut b, &target, options.step) {
-                    Extend::Advanced(_) if Instant::now() < deadline => continue,
+                    Extend::Advanced(_) if within(&a, &b) => continue,
                     Extend::Reached(n) => reached = Some(n),
                     _ => {}
                 }

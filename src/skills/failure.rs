@@ -86,7 +86,7 @@ mod tests {
 
     #[test]
     fn kinds_follow_what_recoveries_expect() {
-        let exhausted = Failure::from(PlanError::Exhausted { nodes: 10, budget_s: 1.0 });
+        let exhausted = Failure::from(PlanError::Exhausted { nodes: 10 });
         assert_eq!(exhausted.kind, FailureKind::NoPath);
         assert_eq!(Failure::from(PlanError::EmptyGroup).kind, FailureKind::Infeasible);
         let jam = Failure::from(Fault::Jammed { short_mm: 4.0, force_n: 8.2 });

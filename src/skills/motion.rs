@@ -20,6 +20,14 @@ use std::time::Duration;
 /// Base coordinates closer than this count as the same place.
 const SAME_BASE: f64 = 1e-3;
 
+/// How many configurations a joint motion's planning may explore, and three times as many on
+/// its second try: a count, not a time, so that the same seed plans the same paths on any
+/// machine under any load (RRT-Connect explores about 2,700 a second on the radio here, so
+/// the first try is about a second's worth).
+const PLAN_NODES: usize = 3000;
+/// The planning's wall time, a bound for a machine so slow that the count is not reached.
+const PLAN_TIME_LIMIT: Duration = Duration::from_secs(60);
+
 /// Move joint goal: from where the robot is to the context's goal.
 pub fn move_joint_goal(env: &mut Env, cx: &mut StepContext) -> Outcome {
     let goal = cx.goal.clone().ok_or_else(|| infeasible("no joint goal was planned"))?;
@@ -39,10 +47,11 @@ pub fn move_to(env: &mut Env, goal: &[f64]) -> Outcome {
     let goal = goal.as_slice();
     let template = open_hand_values(env.model);
     let mut failure = None;
-    for (attempt, budget_s) in [(0u64, 1.0), (1, 3.0)] {
+    for (attempt, nodes) in [(0u64, PLAN_NODES), (1, 3 * PLAN_NODES)] {
         let options = PlanOptions {
             rrt: RrtOptions {
-                budget: Duration::from_secs_f64(budget_s),
+                budget: PLAN_TIME_LIMIT,
+                nodes,
                 seed: env.rng.random::<u64>() ^ attempt,
                 ..RrtOptions::default()
             },
