@@ -148,7 +148,8 @@ pub fn read_part(r: &mut Reader, root: &Node, file_stem: &str, dir: &Path) -> Op
         return None;
     }
     if let (Some(node), Some(shape)) = (top.get("planes"), &shape)
-        && !stable_planes_on_shape(r, node, shape, &planes, &stable)
+        && !(stable_planes_on_shape(r, node, shape, &planes, &stable)
+            & planes_meet_the_shape(r, node, shape, &planes, &stable))
     {
         return None;
     }
@@ -210,6 +211,65 @@ fn stable_planes_on_shape(r: &mut Reader, node: &Node, shape: &Shape, planes: &[
         ok = false;
     }
     ok
+}
+
+/// Whether every plane meets its part's shape: some piece of it (the shape itself, or a piece
+/// of its compound) reaches the plane along its normal, within
+/// [`PLANE_ON_SHAPE_TOLERANCE_M`]. A plane that no piece reaches names a face the part does
+/// not have: a compound whose pieces were moved, or a plane written for another shape. Stable
+/// planes are held to more ([`stable_planes_on_shape`]: the shape's farthest extent) and
+/// left to that check.
+/// Reported at the plane's `point`.
+fn planes_meet_the_shape(r: &mut Reader, node: &Node, shape: &Shape, planes: &[Plane], stable: &[PlaneId]) -> bool {
+    let mut pieces = Vec::new();
+    flatten(shape, &crate::geom::Iso3::identity(), &mut pieces);
+    let mut ok = true;
+    for (i, plane) in planes.iter().enumerate() {
+        if stable.contains(&PlaneId(i as u32)) {
+            continue;
+        }
+        let plane_m = plane.point.coords.dot(&plane.normal);
+        // How far the nearest piece stands off the plane along its normal (0 when a piece
+        // spans it).
+        let off_m = pieces
+            .iter()
+            .map(|(pose, piece)| {
+                let along = pose.translation.vector.dot(&plane.normal);
+                let (lo, hi) = piece.support_interval(&Dir3::new_normalize(pose.rotation.inverse() * *plane.normal));
+                (along + lo - plane_m).max(plane_m - along - hi).max(0.0)
+            })
+            .fold(f64::INFINITY, f64::min);
+        if off_m <= PLANE_ON_SHAPE_TOLERANCE_M || !off_m.is_finite() {
+            continue;
+        }
+        let span = node.get(&plane.name).and_then(|n| n.get("point")).map_or(node.span, |n| n.span);
+        r.push(
+            Diagnostic::new(
+                Code::InvalidValue,
+                span,
+                format!(
+                    "plane `{}` meets no piece of the part's shape: the nearest stands {:.1} mm off it along its normal",
+                    plane.name,
+                    off_m * 1e3
+                ),
+            )
+            .help("a plane names a face of the part; put `point` on a face of the shape, or move the shape's pieces to it"),
+        );
+        ok = false;
+    }
+    ok
+}
+
+/// A shape's pieces, nested compounds flattened, each placed in the shape's frame.
+fn flatten(shape: &Shape, frame_from_shape: &crate::geom::Iso3, out: &mut Vec<(crate::geom::Iso3, Shape)>) {
+    match shape {
+        Shape::Compound(children) => {
+            for (parent_from_child, child) in children {
+                flatten(child, &(frame_from_shape * parent_from_child), out);
+            }
+        }
+        _ => out.push((*frame_from_shape, shape.clone())),
+    }
 }
 
 /// A mapping of named faces (planes or features: each an outward `normal` and a `point`).
