@@ -736,3 +736,24 @@ fn color_is_a_choice_of_three_and_a_bad_one_is_a_usage_error() {
     }
     assert_eq!(stripped, text(&never.stderr));
 }
+
+#[test]
+fn a_run_whose_insert_does_not_seat_exits_2_and_says_why_though_every_step_succeeded() {
+    // The case's speaker slot is written 3.2 mm off its opening: the speaker goes in where
+    // the opening's walls put it, 2 mm or more from the mate, and does not seat.
+    let out = skillasm(&["run", "tests/data/run/off_slot.asm"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.starts_with("run of radio: succeeded\n"), "{stdout}");
+    assert!(
+        stdout.contains("\n  (the simulator saw an insert not seat: `speaker` did not seat in `case`: "),
+        "{stdout}"
+    );
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(
+            "error: every step succeeded, but the product is not assembled: `speaker` did not seat in `case`: "
+        ),
+        "{stderr}"
+    );
+}

@@ -69,7 +69,8 @@ pub enum Command {
     /// state running; the
     /// end prints the total simulated time, the platform traverse, every step's time and where
     /// every part is. The same seed gives the same run. Ctrl-C stops the robot and writes the
-    /// trace so far. Exit codes: 0 done, 1 the program is wrong, 2 a step failed, 130 stopped.
+    /// trace so far. Exit codes: 0 done, 1 the program is wrong, 2 a step failed or an insert
+    /// did not seat (the simulator's truth), 130 stopped.
     Run(RunArgs),
     /// Load, inspect and benchmark a robot description.
     Robot {

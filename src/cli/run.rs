@@ -9,6 +9,7 @@ use skillasm::backend::sim::{Faults, Noise, SimOptions};
 use skillasm::diag;
 use skillasm::pipeline::{self, On};
 use skillasm::report::trace::{self, Event};
+use skillasm::report::{Summary, SummaryError};
 use std::io::Write;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -84,9 +85,24 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, CliError> {
         eprintln!("stopped: the robot was halted; the trace holds everything up to here");
         return Ok(ExitCode::from(130));
     }
-    match run.report.failure() {
-        None => Ok(ExitCode::SUCCESS),
-        Some(f) => Err(CliError::failed(format!("the run failed at {f}"))),
+    finish(&run, &summary)
+}
+
+/// How a run that was not stopped exits: 0 when every step succeeded and the simulator saw
+/// every insert seat; 2 with why otherwise. The skills cannot tell an insert that went to its
+/// depth but did not seat (a real robot would need to look), and a user trusting `run` must
+/// not read "done" for a product that is not assembled.
+fn finish(run: &pipeline::Run, summary: &Result<Summary, SummaryError>) -> Result<ExitCode, CliError> {
+    if let Some(f) = run.report.failure() {
+        return Err(CliError::failed(format!("the run failed at {f}")));
+    }
+    let unseated = summary.as_ref().map_or(&[][..], |s| s.unseated.as_slice());
+    match unseated {
+        [] => Ok(ExitCode::SUCCESS),
+        [why, more @ ..] => Err(CliError::failed(format!(
+            "every step succeeded, but the product is not assembled: {why}{}",
+            if more.is_empty() { String::new() } else { format!(" (and {} more)", more.len()) }
+        ))),
     }
 }
 
