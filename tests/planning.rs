@@ -345,55 +345,25 @@ fn an_enclosed_goal_exhausts_the_budget_with_a_reason() {
     let start = home(&robot);
     let mut goal = start.clone();
     goal[0] = 4.0;
-    let options = PlanOptions {
-        rrt: RrtOptions { budget: Duration::from_millis(300), ..RrtOptions::default() },
+    let rrt = |budget: Duration, nodes: usize| PlanOptions {
+        rrt: RrtOptions { budget, nodes, ..RrtOptions::default() },
         ..PlanOptions::default()
     };
-    let err = planning::plan(
-        &robot,
-        &scene,
-        &robot.zero_values(),
-        &start,
-        &goal,
-        Group::of_mode(&robot.chain, Mode::BaseOnly),
-        &options,
-    )
-    .unwrap_err();
+    let into_the_box = |options: &PlanOptions| {
+        let base = Group::of_mode(&robot.chain, Mode::BaseOnly);
+        planning::plan(&robot, &scene, &robot.zero_values(), &start, &goal, base, options)
+    };
+    let err = into_the_box(&rrt(Duration::from_millis(300), usize::MAX)).unwrap_err();
     assert!(matches!(err, PlanError::Exhausted { nodes, .. } if nodes > 1), "{err}");
     assert!(err.to_string().contains("no collision-free path"));
     // Bounded by a count instead, the search explores exactly that many configurations,
     // however much time it is given: the same answer on any machine under any load.
-    let counted = |budget: Duration| PlanOptions {
-        rrt: RrtOptions { budget, nodes: 400, ..RrtOptions::default() },
-        ..PlanOptions::default()
-    };
     for budget in [Duration::from_secs(30), Duration::from_secs(300)] {
-        let err = planning::plan(
-            &robot,
-            &scene,
-            &robot.zero_values(),
-            &start,
-            &goal,
-            Group::of_mode(&robot.chain, Mode::BaseOnly),
-            &counted(budget),
-        )
-        .unwrap_err();
+        let err = into_the_box(&rrt(budget, 400)).unwrap_err();
         assert_eq!(err, PlanError::Exhausted { nodes: 400 });
         assert_eq!(err.to_string(), "no collision-free path found (400 configurations explored)");
     }
-    let none = PlanOptions { rrt: RrtOptions { nodes: 0, ..RrtOptions::default() }, ..PlanOptions::default() };
-    assert!(matches!(
-        planning::plan(
-            &robot,
-            &scene,
-            &robot.zero_values(),
-            &start,
-            &goal,
-            Group::of_mode(&robot.chain, Mode::BaseOnly),
-            &none
-        ),
-        Err(PlanError::BadBudget)
-    ));
+    assert!(matches!(into_the_box(&rrt(Duration::from_secs(1), 0)), Err(PlanError::BadBudget)));
 }
 
 #[test]
