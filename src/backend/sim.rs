@@ -295,6 +295,10 @@ pub const INSERT_PUSH_N: f64 = 8.0;
 /// How long a compliant insert may go without getting deeper before it takes the deepest it
 /// got as where it ends, s.
 pub const INSERT_STALL_S: f64 = 0.5;
+/// How much longer than its motion a compliant insert may take in all, s: one that keeps
+/// creeping deeper (pushed back just under [`INSERT_PUSH_N`], its hand sliding along a rim)
+/// ends there too.
+pub const INSERT_LONGEST_S: f64 = 10.0;
 /// The wrist force that tells a compliant insert it touched, N, and how fast the tool goes in
 /// from then on, m/s (guarded moves go in at millimetres to a centimetre a second).
 const INSERT_TOUCH_N: f64 = 1.0;
@@ -746,9 +750,10 @@ impl SimRobot {
     /// - along it, the motion goes on at its own pace until the part touches, then at
     ///   [`INSERT_SPEED_M_S`], and eases back whenever the push back is over [`INSERT_PUSH_N`].
     ///
-    /// Getting no deeper for [`INSERT_STALL_S`], the insert ends at the deepest it got when that
-    /// is within [`INSERT_SHORT_M`] of the motion's end (it met its seat a little early), and
-    /// jams otherwise: the arm backs out to where it began. A chamfer or a rounded edge turns the
+    /// Getting no deeper for [`INSERT_STALL_S`], or past its motion's time by
+    /// [`INSERT_LONGEST_S`], the insert ends at the deepest it got when that is within
+    /// [`INSERT_SHORT_M`] of the motion's end (it met its seat a little early), and jams
+    /// otherwise: the arm backs out to where it began. A chamfer or a rounded edge turns the
     /// push of a part arriving off the hole into the sideways push that moves it over.
     fn insert_compliantly(&mut self, trajectory: &Trajectory) -> Result<(), Fault> {
         let duration_s = trajectory.duration_s();
@@ -795,7 +800,7 @@ impl SimRobot {
                 stuck_s += STEP_S;
                 stuck_n = stuck_n.max(back);
             }
-            if stuck_s >= INSERT_STALL_S {
+            if stuck_s >= INSERT_STALL_S || elapsed > duration_s + INSERT_LONGEST_S {
                 let short_m = (end - tip(self, deepest_s)).norm();
                 break if short_m <= INSERT_SHORT_M {
                     Ok(())
