@@ -288,22 +288,14 @@ fn shape_json(shape: &Shape) -> Value {
             "vertices_m": mesh.vertices.iter().map(|v| xyz(&v.coords)).collect::<Vec<_>>(),
         }),
         Shape::Compound(_) => {
-            let mut children = Vec::new();
-            flatten(shape, &Iso3::identity(), &mut children);
+            // The children, nested compounds flattened, each placed in the body's frame.
+            let children: Vec<Value> = shape
+                .pieces()
+                .into_iter()
+                .map(|(pose, piece)| json!({ "pose": pose_json(&pose), "shape": shape_json(piece) }))
+                .collect();
             json!({ "kind": "compound", "children": children })
         }
-    }
-}
-
-/// A compound's children, nested compounds flattened, each placed in the body's frame.
-fn flatten(shape: &Shape, body_from_shape: &Iso3, out: &mut Vec<Value>) {
-    match shape {
-        Shape::Compound(children) => {
-            for (parent_from_child, child) in children {
-                flatten(child, &(body_from_shape * parent_from_child), out);
-            }
-        }
-        _ => out.push(json!({ "pose": pose_json(body_from_shape), "shape": shape_json(shape) })),
     }
 }
 

@@ -947,9 +947,9 @@ impl RobotTrait for SimRobot {
     }
 
     fn insert(&mut self, trajectory: &Trajectory, mate: &Mate) -> Result<(), Fault> {
-        let n = self.model.chain.dof();
-        if trajectory.sample(0.0).q.len() != n {
-            return Err(Fault::BadTrajectory { expected: n, found: trajectory.sample(0.0).q.len() });
+        let (n, found) = (self.model.chain.dof(), trajectory.sample(0.0).q.len());
+        if found != n {
+            return Err(Fault::BadTrajectory { expected: n, found });
         }
         let (Some(held), Some(base)) = (self.body_of(mate.held), self.body_of(mate.base)) else {
             return Err(Fault::BadCommand("an insert of a part that is not in the world".into()));

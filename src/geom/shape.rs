@@ -45,6 +45,22 @@ impl Mesh {
 }
 
 impl Shape {
+    /// The shape's primitive pieces (a compound's children, nested compounds flattened; else
+    /// the shape itself), each placed in the shape's frame.
+    pub fn pieces(&self) -> Vec<(Iso3, &Shape)> {
+        let mut out = Vec::new();
+        let mut stack = vec![(Iso3::identity(), self)];
+        while let Some((frame_from_shape, shape)) = stack.pop() {
+            match shape {
+                Shape::Compound(children) => {
+                    stack.extend(children.iter().rev().map(|(pose, child)| (frame_from_shape * pose, child)));
+                }
+                _ => out.push((frame_from_shape, shape)),
+            }
+        }
+        out
+    }
+
     /// The interval [min, max] of `x · dir` over all points x of the shape.
     pub fn support_interval(&self, dir: &Dir3) -> (f64, f64) {
         match self {
@@ -252,6 +268,19 @@ mod tests {
         let compound = Shape::Compound(vec![(Iso3::identity(), b.clone()), (turned, b)]);
         assert!((compound.width_along(&Vec3::x_axis()) - 1.3).abs() < 1e-12);
         assert!((compound.aabb_center().x - 0.55).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pieces_flatten_nested_compounds_in_order_each_placed_in_the_outer_frame() {
+        let b = Shape::Box { half_extents_m: Vec3::new(0.1, 0.2, 0.3) };
+        let s = Shape::Sphere { radius_m: 0.5 };
+        let inner = Shape::Compound(vec![(Iso3::translation(0.0, 2.0, 0.0), s.clone()), (Iso3::identity(), b.clone())]);
+        let outer = Shape::Compound(vec![(Iso3::identity(), b.clone()), (Iso3::translation(1.0, 0.0, 0.0), inner)]);
+        let pieces = outer.pieces();
+        let placed: Vec<(Vec3, &Shape)> =
+            pieces.iter().map(|(pose, piece)| (pose.translation.vector, *piece)).collect();
+        assert_eq!(placed, vec![(Vec3::zeros(), &b), (Vec3::new(1.0, 2.0, 0.0), &s), (Vec3::new(1.0, 0.0, 0.0), &b)]);
+        assert_eq!(s.pieces(), vec![(Iso3::identity(), &s)]);
     }
 
     #[test]

@@ -221,8 +221,7 @@ fn stable_planes_on_shape(r: &mut Reader, node: &Node, shape: &Shape, planes: &[
 /// left to that check.
 /// Reported at the plane's `point`.
 fn planes_meet_the_shape(r: &mut Reader, node: &Node, shape: &Shape, planes: &[Plane], stable: &[PlaneId]) -> bool {
-    let mut pieces = Vec::new();
-    flatten(shape, &crate::geom::Iso3::identity(), &mut pieces);
+    let pieces = shape.pieces();
     let mut ok = true;
     for (i, plane) in planes.iter().enumerate() {
         if stable.contains(&PlaneId(i as u32)) {
@@ -258,18 +257,6 @@ fn planes_meet_the_shape(r: &mut Reader, node: &Node, shape: &Shape, planes: &[P
         ok = false;
     }
     ok
-}
-
-/// A shape's pieces, nested compounds flattened, each placed in the shape's frame.
-fn flatten(shape: &Shape, frame_from_shape: &crate::geom::Iso3, out: &mut Vec<(crate::geom::Iso3, Shape)>) {
-    match shape {
-        Shape::Compound(children) => {
-            for (parent_from_child, child) in children {
-                flatten(child, &(frame_from_shape * parent_from_child), out);
-            }
-        }
-        _ => out.push((*frame_from_shape, shape.clone())),
-    }
 }
 
 /// A mapping of named faces (planes or features: each an outward `normal` and a `point`).
