@@ -153,13 +153,14 @@ fn random_config(v: &Validator, start: &[f64], bounds: &[f64; 4], rng: &mut impl
 }
 
 fn extend(v: &mut Validator, tree: &mut Tree, target: &[f64], step: f64) -> Extend {
-    let (near, distance) = tree
+    let (near, squared) = tree
         .nodes
         .iter()
         .enumerate()
-        .map(|(i, q)| (i, v.space.distance(q, target)))
+        .map(|(i, q)| (i, v.space.squared_distance(q, target)))
         .min_by(|x, y| x.1.total_cmp(&y.1))
         .expect("trees are never empty");
+    let distance = squared.sqrt();
     let reaches = distance <= step;
     let from = tree.nodes[near].clone();
     let mut new = target.to_vec();

@@ -428,7 +428,13 @@ impl Scene {
 
     /// A checker that reuses buffers across many collision tests.
     pub fn checker<'a>(&'a self, robot: &'a Robot) -> Checker<'a> {
-        Checker { scene: self, robot, poses: Vec::with_capacity(robot.links.len()), values: robot.zero_values() }
+        Checker {
+            scene: self,
+            robot,
+            poses: Vec::with_capacity(robot.links.len()),
+            link_aabbs: Vec::with_capacity(robot.links.len()),
+            values: robot.zero_values(),
+        }
     }
 
     /// The ids of all objects.
@@ -453,6 +459,9 @@ pub struct Checker<'a> {
     scene: &'a Scene,
     robot: &'a Robot,
     poses: Vec<Iso3>,
+    /// The world bounding box of each link's own shape at `poses` (empty for a link with
+    /// none), so that a test of many pairs computes each box once.
+    link_aabbs: Vec<Aabb>,
     /// The caller's joint values with the scene's grip applied.
     values: JointValues,
 }
@@ -476,12 +485,23 @@ impl<'a> Checker<'a> {
         let scene = self.scene;
         self.pose_links(values);
         let poses = &self.poses;
+        self.link_aabbs.clear();
+        self.link_aabbs.extend(
+            scene
+                .link_shapes
+                .iter()
+                .zip(poses)
+                .map(|(s, pose)| s.as_ref().map_or(Aabb::new_invalid(), |s| s.compute_aabb(pose))),
+        );
         // Robot links against free objects.
         for (i, shape) in scene.world_shapes.iter().enumerate() {
             let Some(shape) = shape else { continue };
             let link = Entity::Link(LinkId(i as u32));
             let pose = &poses[i];
-            if let Some(hit) = self.against_world(link, shape, pose) {
+            // A link's world shape is its own but for the base's, grown by the clearance.
+            let own = scene.link_shapes[i].as_ref().is_some_and(|own| std::ptr::addr_eq(own.as_ref(), shape.as_ref()));
+            let aabb = if own { self.link_aabbs[i] } else { shape.compute_aabb(pose) };
+            if let Some(hit) = self.against_world(link, shape, pose, &aabb) {
                 return Some(Contact { a: link, b: hit });
             }
         }
@@ -491,7 +511,7 @@ impl<'a> Checker<'a> {
                 continue;
             };
             let (pa, pb) = (&poses[a.0 as usize], &poses[b.0 as usize]);
-            if sa.compute_aabb(pa).intersects(&sb.compute_aabb(pb))
+            if self.link_aabbs[a.0 as usize].intersects(&self.link_aabbs[b.0 as usize])
                 && query::intersection_test(pa, sa.as_ref(), pb, sb.as_ref()).unwrap_or(true)
             {
                 return Some(Contact { a: Entity::Link(a), b: Entity::Link(b) });
@@ -511,13 +531,15 @@ impl<'a> Checker<'a> {
         for (k, (i, pose)) in held.iter().enumerate() {
             let Some(o) = &scene.objects[*i] else { continue };
             let me = Entity::Object(ObjectId(*i as u32));
-            if let Some(hit) = self.against_world(me, &o.shape, pose) {
+            let aabb = o.shape.compute_aabb(pose);
+            if let Some(hit) = self.against_world(me, &o.shape, pose, &aabb) {
                 return Some(Contact { a: me, b: hit });
             }
             for (l, shape) in scene.link_shapes.iter().enumerate() {
                 let Some(shape) = shape else { continue };
                 let link = Entity::Link(LinkId(l as u32));
                 if !scene.is_allowed(me, link)
+                    && aabb.intersects(&self.link_aabbs[l])
                     && query::intersection_test(pose, o.shape.as_ref(), &poses[l], shape.as_ref()).unwrap_or(true)
                 {
                     return Some(Contact { a: me, b: link });
@@ -546,7 +568,8 @@ impl<'a> Checker<'a> {
         for link in self.robot.rigid_group(self.robot.root) {
             let Some(shape) = &scene.world_shapes[link.0 as usize] else { continue };
             let me = Entity::Link(link);
-            if let Some(hit) = self.against_world(me, shape, &self.poses[link.0 as usize]) {
+            let pose = &self.poses[link.0 as usize];
+            if let Some(hit) = self.against_world(me, shape, pose, &shape.compute_aabb(pose)) {
                 return Some(Contact { a: me, b: hit });
             }
         }
@@ -583,10 +606,10 @@ impl<'a> Checker<'a> {
         self.first_contact(values).is_some()
     }
 
-    fn against_world(&self, me: Entity, shape: &SharedShape, pose: &Iso3) -> Option<Entity> {
+    /// The first free object that `shape` at `pose` (its world box `aabb`) touches.
+    fn against_world(&self, me: Entity, shape: &SharedShape, pose: &Iso3, aabb: &Aabb) -> Option<Entity> {
         let scene = self.scene;
-        let aabb = shape.compute_aabb(pose);
-        for leaf in scene.bvh.intersect_aabb(&aabb) {
+        for leaf in scene.bvh.intersect_aabb(aabb) {
             let index = scene.free_aabbs[leaf as usize].0 as usize;
             let other = Entity::Object(ObjectId(index as u32));
             if other == me || scene.is_allowed(me, other) {

@@ -134,6 +134,16 @@ impl<'a> Space<'a> {
 
     /// The weighted distance over `coordinates` alone.
     pub fn distance_over(&self, a: &[f64], b: &[f64], coordinates: &[usize]) -> f64 {
+        self.squared_distance_over(a, b, coordinates).sqrt()
+    }
+
+    /// The square of [`Space::distance`]: what a search for the nearest compares, without a
+    /// root per candidate.
+    pub fn squared_distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.squared_distance_over(a, b, self.group.coordinates())
+    }
+
+    fn squared_distance_over(&self, a: &[f64], b: &[f64], coordinates: &[usize]) -> f64 {
         let mut sum = 0.0;
         for &i in coordinates {
             let mut d = b[i] - a[i];
@@ -142,7 +152,7 @@ impl<'a> Space<'a> {
             }
             sum += (self.weights[i] * d).powi(2);
         }
-        sum.sqrt()
+        sum
     }
 
     /// The configuration a fraction `s` of the way from `a` to `b`.
