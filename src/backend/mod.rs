@@ -21,7 +21,8 @@ use crate::planning::Trajectory;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Fault {
     /// The insert stopped short of its depth, the part pushed back harder than the insert
-    /// pushes: the arm backed off to where the insert began.
+    /// pushes: the arm backed off to where the insert began. `force_n` is the mean push back
+    /// the wrist felt while the insert got no deeper.
     #[error("the insert jammed {short_mm:.1} mm short of its depth, the part pushed back with {force_n:.0} N")]
     Jammed { short_mm: f64, force_n: f64 },
     /// The camera saw no such part or object.

@@ -291,6 +291,24 @@ impl World {
         BodyId(self.bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(*pose).build()))
     }
 
+    /// Whether a shape of `body` comes within `margin_m` of a shape it may touch (one not of
+    /// the robot's, [`World::set_robot`], when it is the robot's): their bounding boxes,
+    /// grown by the margin, overlap. A conservative test, cheap enough for every step.
+    pub fn near_anything(&self, body: BodyId, margin_m: f64) -> bool {
+        let Some(b) = self.bodies.get(body.0) else { return false };
+        b.colliders().iter().filter_map(|&c| self.colliders.get(c)).any(|mine| {
+            let reach = mine.compute_aabb();
+            let groups = mine.collision_groups();
+            self.colliders.iter().any(|(_, other)| {
+                if other.parent() == Some(body.0) || !groups.test(other.collision_groups()) {
+                    return false;
+                }
+                let other = other.compute_aabb();
+                (0..3).all(|i| other.mins[i] <= reach.maxs[i] + margin_m && other.maxs[i] >= reach.mins[i] - margin_m)
+            })
+        })
+    }
+
     /// Puts a body among the robot's: its shapes meet no other robot body's (a finger slides
     /// along its palm without touching it), and everything else as before.
     pub fn set_robot(&mut self, body: BodyId) {
@@ -351,6 +369,16 @@ impl World {
             &mut self.multibody_joints,
             true,
         );
+    }
+
+    /// Makes a slider's child ride on its parent (`true`): a kinematic body from where it
+    /// stands, following [`World::set_target`], its joint switched off, so that the solver
+    /// has nothing of it to solve; or (`false`) a dynamic body on its slider again.
+    pub fn set_riding(&mut self, slider: Slider, riding: bool) {
+        let Some(joint) = self.joints.get_mut(slider.0, false) else { return };
+        joint.data.set_enabled(!riding);
+        let child = BodyId(joint.body2);
+        self.set_kinematic(child, riding);
     }
 
     /// Makes a body kinematic (it follows [`World::set_target`] from where it stands) or

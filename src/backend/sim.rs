@@ -762,8 +762,9 @@ impl SimRobot {
         let along = (end - begin).try_normalize(1e-9).unwrap_or_else(Vec3::zeros);
         let start = self.configuration();
         let (mut s, mut deepest_s, mut stuck_s, mut elapsed) = (0.0, 0.0, 0.0, 0.0);
-        // The hardest push back since the insert last got deeper.
-        let mut stuck_n: f64 = 0.0;
+        // The push back summed over the cycles since the insert last got deeper: their mean is
+        // what the wrist felt while stuck (a peak would be one cycle's transient).
+        let mut stuck_n_sum: f64 = 0.0;
         let mut touched = false;
         let mut give = Vec3::zeros();
         let outcome = loop {
@@ -795,17 +796,17 @@ impl SimRobot {
             };
             s = (s + step_s * ((INSERT_PUSH_N - back) / INSERT_PUSH_N).clamp(-1.0, 1.0)).clamp(0.0, duration_s);
             if s > deepest_s {
-                (deepest_s, stuck_s, stuck_n) = (s, 0.0, 0.0);
+                (deepest_s, stuck_s, stuck_n_sum) = (s, 0.0, 0.0);
             } else {
                 stuck_s += STEP_S;
-                stuck_n = stuck_n.max(back);
+                stuck_n_sum += back;
             }
             if stuck_s >= INSERT_STALL_S || elapsed > duration_s + INSERT_LONGEST_S {
                 let short_m = (end - tip(self, deepest_s)).norm();
                 break if short_m <= INSERT_SHORT_M {
                     Ok(())
                 } else {
-                    Err(Fault::Jammed { short_mm: short_m * 1e3, force_n: stuck_n })
+                    Err(Fault::Jammed { short_mm: short_m * 1e3, force_n: stuck_n_sum * STEP_S / stuck_s.max(STEP_S) })
                 };
             }
         };

@@ -55,6 +55,11 @@ pub const PAD_FRICTION: f64 = 0.5;
 /// tens of newtons on a curved part (the patch grows as the cube root of the force, Xydas and
 /// Kao 1999; a few millimetres at these forces).
 pub const PATCH_RADIUS_M: f64 = 0.004;
+/// How near its open stop a finger must stand to ride on its palm ([`Stage::ride`]), m.
+const RIDING_TRAVEL_M: f64 = 1e-4;
+/// How far from anything it may touch a riding finger's bounding box stays, m: a finger
+/// comes off riding 10 control steps before the arm can bring it to a touch at 0.5 m/s.
+const RIDING_MARGIN_M: f64 = 0.01;
 /// The tactile pad on each finger, m²: 2 cm square (a Weiss DSA 9205 pad is 2.4 by 1.7 cm).
 pub const PAD_AREA_M2: f64 = 4e-4;
 /// How many of an advance's last steps a pad reading averages (the solver's impulses jitter
@@ -171,6 +176,9 @@ struct StageFinger {
     travel_m: f64,
     /// Where its open pose (the anchor) stood at the end of the last advance.
     open_pose: Iso3,
+    /// While it rides on its palm as one rigid body ([`Stage::ride`]): where it stands in
+    /// its anchor's frame.
+    riding: Option<Iso3>,
 }
 
 /// The gripper as the stage drives it.
@@ -317,7 +325,7 @@ impl Stage {
         let body = self.world.add(&open_pose, shape, Motion::Dynamic { mass_kg }, pad)?;
         let anchor = self.world.add_anchor(&open_pose);
         let slider = self.world.add_slider(anchor, body, axis, [0.0, travel_m], self.hand.max_force_n)?;
-        self.fingers.push(StageFinger { body, anchor, slider, link, side, axis, travel_m, open_pose });
+        self.fingers.push(StageFinger { body, anchor, slider, link, side, axis, travel_m, open_pose, riding: None });
         Ok(body)
     }
 
@@ -368,11 +376,13 @@ impl Stage {
                 self.world.set_target(link.body, &link.pose.lerp_slerp(&to, s));
             }
             let drives = self.finger_drives();
-            for (finger, (speed, force)) in self.fingers.iter().zip(drives) {
-                let to = open_poses[finger.link.0 as usize];
-                self.world.set_target(finger.anchor, &finger.open_pose.lerp_slerp(&to, s));
+            for (f, (speed, force)) in drives.into_iter().enumerate() {
+                let finger = &self.fingers[f];
+                let anchor = finger.open_pose.lerp_slerp(&open_poses[finger.link.0 as usize], s);
+                self.world.set_target(finger.anchor, &anchor);
                 self.world.set_slider_force(finger.slider, force);
                 self.world.drive(finger.slider, speed);
+                self.ride(f, speed, &anchor);
             }
             self.twist_friction(squeeze_n);
             self.world.step()?;
@@ -436,6 +446,38 @@ impl Stage {
             hit
         });
         Ok(hit)
+    }
+
+    /// Lets finger `f` ride on its palm as one rigid body (a kinematic body that follows its
+    /// anchor, going to `anchor` in the next step, its slider off) while its drive does not
+    /// move it closed (`speed_m_s`, along its closing direction, is not positive), it stands
+    /// at its open stop and nothing it may touch is within [`RIDING_MARGIN_M`] of its bounding
+    /// box; makes it a
+    /// dynamic body on its slider again as soon as one of these ends.
+    ///
+    /// This is what the dynamic finger does there, without solving for it: its motor holds it
+    /// against the stop with the gripper's force (20 N on a 60 g finger stands for 330 m/s^2,
+    /// far past anything the arm does), and nothing touches it. An idle gripper's two sliders
+    /// were most of the solver's work while the robot drives between parts.
+    fn ride(&mut self, f: usize, speed_m_s: f64, anchor: &Iso3) {
+        let finger = &self.fingers[f];
+        let idle = speed_m_s <= 0.0
+            && self.world.slider_travel(finger.slider) < RIDING_TRAVEL_M
+            && !self.world.near_anything(finger.body, RIDING_MARGIN_M);
+        match (finger.riding, idle) {
+            (None, true) => {
+                let anchor_from_finger = self.world.pose(finger.anchor).inverse() * self.world.pose(finger.body);
+                self.world.set_riding(finger.slider, true);
+                self.world.set_target(finger.body, &(anchor * anchor_from_finger));
+                self.fingers[f].riding = Some(anchor_from_finger);
+            }
+            (Some(anchor_from_finger), true) => self.world.set_target(finger.body, &(anchor * anchor_from_finger)),
+            (Some(_), false) => {
+                self.world.set_riding(finger.slider, false);
+                self.fingers[f].riding = None;
+            }
+            (None, false) => {}
+        }
     }
 
     /// Every finger's speed along its closing direction for the drive, and the force its
