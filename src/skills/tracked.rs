@@ -731,12 +731,32 @@ pub fn place_back(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
     place_held_back(env, cx.in_scene, cx.lift_m.max(cx.lifted_m), LET_GO_ABOVE_M)
 }
 
-/// Release object: the fingers open all the way (a pinch refined on an estimate smaller than
-/// the roll may be narrower than the roll; opening to it would push the roll over).
+/// Release object: the fingers first part slowly, both together, until neither pad presses
+/// the roll (what the tactile sensors read), then open all the way (a pinch refined on an
+/// estimate smaller than the roll may be narrower than the roll; opening to it would push
+/// the roll over). Opened at once, the pad that leaves last springs the light roll over:
+/// squeezed with 20 N, a pad stands 1 mm into a 5 g roll and pushed it with 2 N as it left.
 pub fn release_object(env: &mut Env, cx: &mut TrackedContext) -> Outcome {
+    let here = env.robot.configuration();
+    let still = Trajectory::sampled(vec![here.clone(), here], SUB_STEP_S);
+    let mut unloading_s = 0.0;
+    while unloading_s < UNLOAD_MAX_S {
+        let felt = env.robot.squeeze(&still, UNLOAD_RATE_M_S)?;
+        unloading_s += SUB_STEP_S;
+        if felt.pressure_kpa.iter().all(|p| *p < UNLOADED_KPA) {
+            break;
+        }
+    }
     let width_m = circle_model(env, cx).gripper.max_opening_m;
     release_held(env, cx.in_scene, width_m)
 }
+
+/// How fast the fingers part to unload the pads before a release, m/s; at most how long; and
+/// the pressure under which a pad no longer presses, kPa (the sensors' 50 kPa is the
+/// gripper's 20 N).
+const UNLOAD_RATE_M_S: f64 = 0.005;
+const UNLOAD_MAX_S: f64 = 0.5;
+const UNLOADED_KPA: f64 = 0.5;
 
 /// Move to pre-grasp: back out the way the grasp motion came in (its configurations in
 /// reverse, which were checked free on the way in), from where the arm stands now.
