@@ -452,8 +452,7 @@ impl Stage {
     /// anchor, going to `anchor` in the next step, its slider off) while its drive does not
     /// move it closed (`speed_m_s`, along its closing direction, is not positive), it stands
     /// at its open stop and nothing it may touch is within [`RIDING_MARGIN_M`] of its bounding
-    /// box; makes it a
-    /// dynamic body on its slider again as soon as one of these ends.
+    /// box; makes it a dynamic body on its slider again as soon as one of these ends.
     ///
     /// This is what the dynamic finger does there, without solving for it: its motor holds it
     /// against the stop with the gripper's force (20 N on a 60 g finger stands for 330 m/s^2,
