@@ -10,7 +10,8 @@
 //! where the robot stands, platform locations are planned again from what was seen; a grasp
 //! that closes on nothing locates the part again; an insert out of reach from where the robot
 //! stands moves to another place location and locates the base part from there; a jammed
-//! insert locates the base part again and retries. A motion whose planning runs out of budget
+//! insert locates the base part again, then the part in the hand (the jam may have turned it
+//! there), and retries. A motion whose planning runs out of budget
 //! is replanned inside Move joint goal.
 
 use super::hsm::{Drawable, FailureKind, Machine, On, State};

@@ -7,7 +7,7 @@ use super::motion::{approach_config, line};
 use super::{Env, PRE_INSERT_M, StepContext, infeasible};
 use crate::assembly::tasks::Placing;
 use crate::assembly::{StepOp, TreeNode};
-use crate::backend::Mate;
+use crate::backend::{Fault, Mate};
 use crate::geom::Iso3;
 use crate::placement::HAND_CLEARANCE_M;
 use crate::placement::sample::Constraints;
@@ -45,10 +45,14 @@ fn seated_scene(env: &Env, cx: &StepContext) -> Result<crate::planning::Scene, F
     Ok(scene)
 }
 
-/// Compute insert pose: with the base part located, the insert and pre-insert poses again,
-/// and IK for the pre-insert pose from where the robot stands.
+/// Compute insert pose: with the base part located (and, after a jam, the held part located
+/// in the hand), the insert and pre-insert poses again, and IK for the pre-insert pose from
+/// where the robot stands.
 pub fn compute_insert_pose(env: &mut Env, cx: &mut StepContext) -> Outcome {
     cx.task = env.belief.current_task(env.asm, &cx.planned)?;
+    if cx.held_disturbed && super::locate::locate_in_hand(env, cx) {
+        cx.held_disturbed = false;
+    }
     let (insert, pre_insert) = insert_poses(cx)?;
     let current = env.robot.configuration();
     let scene = env.belief.scene.clone();
@@ -101,7 +105,11 @@ pub fn move_to_insert(env: &mut Env, cx: &mut StepContext) -> Outcome {
     );
     let trajectory = line(env, &target, &[(Entity::Object(held_object), Entity::Object(base_object))])?;
     let mate = mate(env, cx)?;
-    Ok(env.robot.insert(&trajectory, &mate)?)
+    let inserted = env.robot.insert(&trajectory, &mate);
+    // Pushed back, the part may have turned in the fingers (a jam on a chamfer's edge twists
+    // a part held 3 cm above its mating face by degrees): where it sits is measured again.
+    cx.held_disturbed |= matches!(inserted, Err(Fault::Jammed { .. }));
+    Ok(inserted?)
 }
 
 fn nodes(env: &Env, cx: &StepContext) -> Result<(crate::assembly::NodeId, crate::assembly::NodeId), Failure> {

@@ -132,6 +132,39 @@ pub fn locate_again(env: &mut Env, cx: &mut StepContext, target: Target) -> bool
     false
 }
 
+/// Locates the held part in the hand: a detection with the arm's camera, else the base's,
+/// turned into where the tool stands on the part (through the same kinematics for camera and
+/// tool, so that the base's error cancels). The chosen grasp and the belief then hold the
+/// part where it was seen. Returns whether a camera saw it; if none did, the part is
+/// believed where the grasp put it.
+///
+/// Not done after every grasp: closing centres a part between the fingers to a few tenths of
+/// a millimetre, and a detection (1 mm of noise per axis in the simulator) would make that
+/// worse; it is worth taking only once something has pushed the part in the hand.
+pub fn locate_in_hand(env: &mut Env, cx: &mut StepContext) -> bool {
+    let node = cx.picked();
+    let part = env.asm.owner(node);
+    let mut values = open_hand_values(env.model);
+    env.model.set_chain_config(&mut values, &env.robot.configuration());
+    let poses = env.model.link_poses(&values);
+    let world_from_tcp = poses[env.model.chain.arm.tip.0 as usize];
+    let cameras = [env.arm_camera, env.sampler.camera().map(|c| c.index)];
+    for camera in cameras.into_iter().flatten() {
+        let Ok(camera_from_part) = env.robot.detect(part, camera) else {
+            continue;
+        };
+        let world_from_part = poses[env.model.cameras[camera].link.0 as usize] * camera_from_part;
+        let node_from_tcp = world_from_part.inverse() * world_from_tcp;
+        if let Some(grasp) = cx.grasp.as_mut() {
+            grasp.object_from_tcp = node_from_tcp;
+        }
+        let width_m = env.robot.gripper().width_m;
+        env.belief.attach(env.model, node, node_from_tcp.inverse(), width_m);
+        return true;
+    }
+    false
+}
+
 fn locate_with(env: &mut Env, cx: &mut StepContext, target: Target, camera: usize) -> Outcome {
     let node = node_of(cx, target)?;
     let part = env.asm.owner(node);

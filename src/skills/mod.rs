@@ -338,6 +338,9 @@ pub struct StepContext {
     pub pre_insert: Option<Iso3>,
     /// Where the base was (as localized) when a part was last located.
     pub located_from: Option<[f64; 3]>,
+    /// Whether the held part may have moved in the hand since it was grasped (an insert
+    /// jammed, pushing on it): the next insert pose locates it in the hand first.
+    pub held_disturbed: bool,
 }
 
 impl StepContext {
@@ -354,6 +357,7 @@ impl StepContext {
             tool_target: None,
             pre_insert: None,
             located_from: None,
+            held_disturbed: false,
         }
     }
 
