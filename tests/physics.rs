@@ -1,8 +1,9 @@
 //! The simulator's physics (`backend::physics`, rapier) against closed forms: a box on an
 //! incline stays where tan(angle) < mu and slides with a = g (sin - mu cos) where not; two
 //! pads squeezing with force F hold a mass m when 2 mu F > m g and let it slip when not; a
-//! light roll pushed above r / mu from its foot tips over, below it slides. And the same
-//! bodies give the same motion, bit for bit.
+//! light roll pushed above r / mu from its foot tips over, below it slides; a roll let go
+//! inside its critical angle rights itself, past it falls. And the same bodies give the same
+//! motion, bit for bit.
 
 use skillasm::backend::physics::{GRAVITY_M_S2, Material, Motion, PhysicsError, World};
 use skillasm::geom::shape::Shape;
@@ -149,6 +150,49 @@ fn a_roll_pushed_above_r_over_mu_tips_and_below_it_slides() {
     let (tilt, foot) = pushed_roll(0.02);
     assert!(tilt < 0.1, "pushed at 2 cm the roll tilted {tilt} rad");
     assert!(foot > 0.03, "pushed at 2 cm the roll's foot moved {foot} m");
+}
+
+/// A roll of radius `radius_m`, 12 cm tall and of `mass_kg`, on a table of friction 0.5, let
+/// go at rest tilted `tilt_deg` about the edge of its foot. How far its axis stands from the
+/// vertical (degrees) after 1 s and after 2 s.
+fn let_go_tilted(radius_m: f64, mass_kg: f64, tilt_deg: f64) -> (f64, f64) {
+    let mut world = World::new();
+    let top = 0.75;
+    world
+        .add(&Iso3::translation(0.0, 0.0, 0.5 * top), &cuboid(1.0, 1.0, top), Motion::Static, Material::new(0.5, 0.0))
+        .expect("table");
+    // Turned about the foot's edge at x = r, the centre swung over towards it.
+    let edge = Vec3::new(radius_m, 0.0, top);
+    let turn = Rot3::from_axis_angle(&Vec3::y_axis(), tilt_deg.to_radians());
+    let centre = edge + turn * Vec3::new(-radius_m, 0.0, 0.06);
+    let roll = Shape::Cylinder { radius_m, half_height_m: 0.06 };
+    let at = Iso3::from_parts(centre.into(), turn);
+    let roll = world.add(&at, &roll, Motion::Dynamic { mass_kg }, Material::new(0.5, 0.0)).expect("roll");
+    let tilt = |world: &World| (world.pose(roll).rotation * Vec3::z()).angle(&Vec3::z()).to_degrees();
+    world.run(1.0).expect("runs");
+    let after_1 = tilt(&world);
+    world.run(1.0).expect("runs");
+    (after_1, tilt(&world))
+}
+
+/// A rigid roll let go at rest with its centre of mass over its foot rights itself; one let
+/// go past its critical angle atan(2 r / H) falls (9.5 degrees for the roll 2 cm across, 18.4
+/// for the one 4 cm across). These are fig. 5.15's rolls, 5 and 11 g: their contacts' stiffness
+/// scales with their mass, and contacts damped far above critical let such a roll creep over
+/// from 2 degrees, which a rigid roll never does.
+#[test]
+fn a_roll_let_go_inside_its_critical_angle_rights_itself_and_one_past_it_falls() {
+    for (radius_m, mass_kg) in [(0.01, 0.005), (0.02, 0.011)] {
+        for tilt_deg in [0.0, 1.0, 2.0] {
+            let (after_1, after_2) = let_go_tilted(radius_m, mass_kg, tilt_deg);
+            assert!(
+                after_1 < 0.1 && after_2 < 0.1,
+                "a roll {radius_m} m in radius let go at {tilt_deg} degrees stands {after_1}, then {after_2} degrees off"
+            );
+        }
+    }
+    let (_, fallen) = let_go_tilted(0.01, 0.005, 12.0);
+    assert!(fallen > 80.0, "the roll 2 cm across let go at 12 degrees stands {fallen} degrees off");
 }
 
 #[test]

@@ -55,11 +55,18 @@ fn at_the_roll(robot: &Robot, asm: &Assembly, off_m: f64) -> SimRobot {
 /// Closes the fingers at 5 cm/s in 10 ms cycles, the arm still, until they stop moving;
 /// every cycle's reading.
 fn close(sim: &mut SimRobot) -> Vec<Tactile> {
+    close_watching(sim).0
+}
+
+/// [`close`], and the most the roll leaned from upright (radians) at the end of a cycle.
+fn close_watching(sim: &mut SimRobot) -> (Vec<Tactile>, f64) {
     let q = sim.configuration();
     let still = Trajectory::sampled(vec![q.clone(), q], 0.01);
     let mut felt: Vec<Tactile> = Vec::new();
+    let mut leaned = 0.0f64;
     for _ in 0..400 {
         let t = sim.squeeze(&still, -0.05).expect("a squeeze cycle");
+        leaned = leaned.max(roll_state(sim).0);
         let stalled =
             felt.len() > 5 && felt[felt.len() - 5..].iter().all(|last| (last.width_m - t.width_m).abs() < 1e-5);
         felt.push(t);
@@ -67,7 +74,7 @@ fn close(sim: &mut SimRobot) -> Vec<Tactile> {
             break;
         }
     }
-    felt
+    (felt, leaned)
 }
 
 /// The roll's tilt from upright, its axis' distance from where it stood across the closing
@@ -118,33 +125,55 @@ fn a_centred_roll_is_squeezed_held_and_let_go() {
 
 #[test]
 fn closing_off_centre_pushes_the_roll_onto_the_tool_s_centre_line() {
-    // Off-centre, the near finger pushes the roll 9 cm up along the table until the far one
-    // meets it. Above r / mu, a frictionless push would tip it (tests/physics.rs); the pad's
-    // own friction on its side holds its top back, and 11 g of roll slide upright: the 4 cm
-    // roll pushed 1 cm and 3 cm, the 2 cm roll pushed 3 cm all end on the tool's centre line,
-    // squeezed and held.
-    for (diameter_m, off_m) in [(0.04, 0.01), (0.04, 0.03), (0.02, 0.03)] {
-        let (robot, asm) = roll_program(diameter_m);
+    // Off-centre, the near finger pushes the roll along the table until the far one meets it.
+    // Pushed by a pad whose lower edge stands h = 8 cm up, a light roll pivots on its far
+    // edge rather than slide: that takes a push of r m g / (h - 2 mu r) (mu the pad's 0.5),
+    // less than the m g mu / (1 - mu^2) that slides it. Pushed a distance s, it leans by
+    // about atan(s / h). The far pad then squeezes the 4 cm roll back upright: pushed 1 cm
+    // and 3 cm, it ends upright on the tool's centre line, squeezed and held.
+    for off_m in [0.01, 0.03] {
+        let (robot, asm) = roll_program(0.04);
         let mut sim = at_the_roll(&robot, &asm, off_m);
-        let felt = close(&mut sim);
-        let pushing: Vec<&Tactile> = felt
-            .iter()
-            .filter(|t| {
-                let [a, b] = t.pressure_kpa;
-                a.min(b) < 1.0 && a.max(b) > 0.0
-            })
-            .collect();
-        assert!(!pushing.is_empty(), "{diameter_m} m, {off_m} m off: the near finger pushes first");
-        for t in &pushing {
-            // One pad pushes an 11 g roll along the table and reads next to nothing.
-            let [a, b] = t.pressure_kpa;
-            assert!(a.max(b) < 2.0, "{t:?}");
-        }
+        let (felt, leaned) = close_watching(&mut sim);
+        assert_pushed_first(&felt, 0.04, off_m);
+        let expected = (off_m / PAD_LOWER_EDGE_M).atan();
+        assert!((leaned - expected).abs() < 0.2 * expected, "leaned {leaned} rad pushed {off_m} m, about {expected}");
         let last = felt.last().expect("cycles");
         assert!(last.pressure_kpa.iter().all(|p| *p > 0.95 * squeeze_kpa(&robot, -0.05)), "squeezed: {last:?}");
         let (tilt, off, held) = roll_state(&sim);
         assert!(held && tilt < 1f64.to_radians(), "{} deg, held {held}", tilt.to_degrees());
         assert!((off - off_m).abs() < 1e-3, "pushed onto the tool's centre line: {off} m of {off_m}");
+    }
+    // The 5 g roll 2 cm across leans as far, and the squeeze leaves it leaning (17 degrees,
+    // measured), held between the pads' edges.
+    let (robot, asm) = roll_program(0.02);
+    let mut sim = at_the_roll(&robot, &asm, 0.03);
+    let (felt, leaned) = close_watching(&mut sim);
+    assert_pushed_first(&felt, 0.02, 0.03);
+    let expected = (0.03 / PAD_LOWER_EDGE_M).atan();
+    assert!((leaned - expected).abs() < 0.2 * expected, "leaned {leaned} rad pushed 3 cm, about {expected}");
+    let (tilt, _, held) = roll_state(&sim);
+    assert!(held && tilt > 5f64.to_radians(), "{} deg, held {held}", tilt.to_degrees());
+}
+
+/// How high the fingers' lower edge stands over the table at the pinch: the tool at
+/// [`GRASP_HEIGHT_M`], the finger 2 cm tall about it (the built-in robot's URDF).
+const PAD_LOWER_EDGE_M: f64 = GRASP_HEIGHT_M - 0.01;
+
+/// The near finger met the roll first and pushed it along, reading next to nothing: one pad
+/// pushes a roll of a few grams.
+fn assert_pushed_first(felt: &[Tactile], diameter_m: f64, off_m: f64) {
+    let pushing: Vec<&Tactile> = felt
+        .iter()
+        .filter(|t| {
+            let [a, b] = t.pressure_kpa;
+            a.min(b) < 1.0 && a.max(b) > 0.0
+        })
+        .collect();
+    assert!(!pushing.is_empty(), "{diameter_m} m, {off_m} m off: the near finger pushes first");
+    for t in &pushing {
+        let [a, b] = t.pressure_kpa;
+        assert!(a.max(b) < 2.0, "{t:?}");
     }
 }
 

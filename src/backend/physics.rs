@@ -40,7 +40,10 @@ pub const GRAVITY_M_S2: f64 = 9.80665;
 /// 20 N sink 9 mm into what it squeezes (k = m (2 pi f)^2 = 2.1 kN/m). At 300 Hz it sinks
 /// a tenth of a millimetre; the solver stays stable, the springs being solved implicitly.
 const CONTACT_HZ: f64 = 300.0;
-const CONTACT_DAMPING_RATIO: f64 = 5.0;
+/// Critically damped. Rapier's default of 5 (over-damped) lets a 5 g roll standing on its
+/// 2 cm foot creep over, 0.1 degree a second upright and on to the table from 2 degrees, far
+/// inside its critical angle (`tests/physics.rs`, a roll let go tilted).
+const CONTACT_DAMPING_RATIO: f64 = 1.0;
 /// How deep contacts may sink before the solver pushes them apart: rapier's default of 1 mm
 /// would rest every part a millimetre in the table, as deep as a collision counts from
 /// (`stage::DEPTH_LIMIT_M`); a tenth of that keeps resting contacts well inside it.
