@@ -94,7 +94,8 @@ pub fn grasp_object(candidates: u32) -> Machine<KnownSkill> {
 /// Fall-backs to the next-ranked grasp allowed in one Grasp object.
 const GRASP_FALLBACKS: u32 = 8;
 
-/// P.U (thesis chapter 4). A grasp that does not hold observes and synthesizes again; a
+/// P.U (thesis chapter 4). A grasp that does not hold observes and synthesizes again (and
+/// one that lets the object slip out as it lifts finds the object anew, where it fell); a
 /// pre-grasp out of reach synthesizes again (with another seed); a failed motion to the
 /// viewing location plans another; a failed detection looks again. All bounded.
 fn pick_unknown(name: String) -> Machine<UnknownSkill> {
@@ -122,6 +123,7 @@ fn pick_unknown(name: String) -> Machine<UnknownSkill> {
     .recover("ObserveObject", On::Failure(FailureKind::Infeasible), "PlanViewLocation", 2)
     .recover("ComputePreGraspIK", On::Failure(FailureKind::Infeasible), "SynthesizeGrasp", 2)
     .recover("CloseGripper", On::Failure(FailureKind::Slipped), "ObserveObject", 2)
+    .recover("LiftObject", On::Failure(FailureKind::Slipped), "DetectObject", 1)
 }
 
 /// P.T (thesis chapter 5, fig. 5.1): the grasp phases of the closed loop. No recoveries: a

@@ -38,7 +38,10 @@ pub(super) fn world_from_camera(env: &Env, camera: usize) -> Iso3 {
 }
 
 /// The object `in_scene` (the model of what the fingers hold) now rides with the tool, in the
-/// belief too; the tool goes straight up by `lift_m`.
+/// belief too; the tool goes straight up by `lift_m`. Lifted, the gripper tells whether the
+/// object came along (both pads pressed, the fingers apart): one that slipped out is a
+/// `Slipped` failure, the fingers opened and the model left where the tool let it go, as the
+/// known parts' Lift object does.
 pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lift_m: f64) -> Outcome {
     let id = in_scene.ok_or_else(|| infeasible("the object is not in the planning scene"))?;
     let world_from_object = env.belief.scene.pose(id).ok_or_else(|| infeasible("the object has no pose"))?;
@@ -46,7 +49,23 @@ pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lif
     let up = raised(&tool_pose(env), lift_m);
     let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
     let trajectory = motion::line_reaching(env, &up, &allow)?;
-    motion::follow(env, &trajectory)
+    motion::follow(env, &trajectory)?;
+    let felt = env.robot.gripper();
+    if super::gripper::still_held(&felt).is_ok() {
+        return Ok(());
+    }
+    env.robot.grip(Grip::Open)?;
+    if let Some(world_from_object) = env.belief.scene.pose(id) {
+        env.belief.scene.release_at(id, world_from_object);
+    }
+    let [left, right] = felt.pressure_kpa;
+    Err(Failure::new(
+        FailureKind::Slipped,
+        format!(
+            "the object slipped out of the fingers as they lifted it (they closed to {:.0} mm, the pads read {left:.1} and {right:.1} kPa)",
+            felt.width_m * 1e3
+        ),
+    ))
 }
 
 /// The tool straight down by `lift_m`, with what it holds, to `above_m` above where it was
