@@ -76,7 +76,9 @@ impl std::fmt::Display for Covariance {
 }
 
 /// The plane a scan is cut at: world z within `height_m ± tolerance_m`, with returns binned
-/// by bearing every `bin_rad`, the nearest return of each bin kept (a laser scanner's beams).
+/// by bearing every `bin_rad`, one return kept per bin (a laser scanner's beams): the median
+/// of the bin's returns that lie within [`NEAR_WINDOW_SIGMAS`] of the camera's depth noise
+/// behind its nearest one (the surface the beam meets first, not what shows behind it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ScanPlane {
     pub height_m: f64,
@@ -159,7 +161,7 @@ pub fn scan(
     positive("scan bin", plane.bin_rad)?;
     let world_from_sensor = planar_sensor_frame(world_from_camera, plane.height_m)?;
     let sensor_from_camera = world_from_sensor.inverse() * world_from_camera;
-    let mut bins: BTreeMap<i64, ScanPoint> = BTreeMap::new();
+    let mut bins: BTreeMap<i64, Vec<ScanPoint>> = BTreeMap::new();
     for j in 0..image.height {
         for i in 0..image.width {
             let depth = f64::from(image.depth_m[j * image.width + i]);
@@ -176,14 +178,28 @@ pub fn scan(
             }
             let point = ScanPoint { range_m: p.x.hypot(p.y), bearing_rad: p.y.atan2(p.x) };
             let bin = (point.bearing_rad / plane.bin_rad).floor() as i64;
-            bins.entry(bin).and_modify(|kept| *kept = nearer(*kept, point)).or_insert(point);
+            bins.entry(bin).or_default().push(point);
         }
     }
-    Ok(Scan { world_from_sensor, bin_rad: plane.bin_rad, points: bins.into_values().collect() })
+    let points = bins.into_values().map(|returns| bin_return(returns, &camera.noise)).collect();
+    Ok(Scan { world_from_sensor, bin_rad: plane.bin_rad, points })
 }
 
-fn nearer(a: ScanPoint, b: ScanPoint) -> ScanPoint {
-    if b.range_m < a.range_m { b } else { a }
+/// How far behind a bin's nearest return, in standard deviations of the camera's depth noise
+/// there, its returns still count as the nearest surface's. The rows of the scan band see
+/// the same surface in one bin (16 rows for a 4 mm band at 15 cm and 300 px/rad): the
+/// nearest of them lies about 1.8 sigma in front of it, and a 5 mm sigma put a 2 cm roll
+/// 9 mm nearer than it stood. From there the surface's returns reach some 5 sigma behind.
+pub const NEAR_WINDOW_SIGMAS: f64 = 6.0;
+
+/// The return a bin keeps: the median, by range, of those within the window behind the
+/// nearest (`returns` is not empty).
+fn bin_return(mut returns: Vec<ScanPoint>, noise: &super::camera::DepthNoise) -> ScanPoint {
+    returns.sort_by(|a, b| a.range_m.total_cmp(&b.range_m));
+    let nearest = returns[0].range_m;
+    let window = NEAR_WINDOW_SIGMAS * noise.sigma_at(nearest);
+    let near = returns.iter().take_while(|p| p.range_m <= nearest + window).count();
+    returns[(near - 1) / 2]
 }
 
 /// The planar motion of the sensor between two scans: the pose of the current planar sensor
@@ -716,6 +732,30 @@ mod tests {
                 assert!(((p - Vector2::new(c.x, c.y)).norm() - r).abs() < 1e-4, "{p:?} off the rim");
             }
         }
+    }
+
+    /// A 2 cm roll 15 cm before a camera of 5 mm depth noise (the built-in hand camera's): the
+    /// scan's returns lie on its rim, not in front of it. Keeping each bin's nearest return of
+    /// the band's rows put them 8 mm in front (measured, about 1.6 sigma).
+    #[test]
+    fn a_noisy_camera_s_scan_lies_on_the_surface_not_in_front_of_it() {
+        let r = 0.01;
+        let roll = Shape::Cylinder { radius_m: r, half_height_m: 0.06 };
+        let centre = Pt3::new(0.15, 0.0, 0.1);
+        let scene = RayCaster::new(&[(Iso3::translation(centre.x, centre.y, centre.z), &roll)]);
+        let camera = strip_camera(DepthNoise::Constant { sigma_m: 0.005 });
+        let world_from_camera = looking_at(Pt3::new(0.0, 0.0, 0.1), Pt3::new(1.0, 0.0, 0.1));
+        let plane = ScanPlane::for_camera(&camera, 0.1, 0.004);
+        let mut offsets = Vec::new();
+        for seed in 1..=10 {
+            let image = camera.render(&world_from_camera, &scene, seed);
+            let scan = scan(&image, &camera, &world_from_camera, &plane).unwrap();
+            let c = scan.world_from_sensor.inverse() * centre;
+            offsets.extend(scan.points.iter().map(|p| (p.xy() - Vector2::new(c.x, c.y)).norm() - r));
+        }
+        assert!(offsets.len() > 100, "{} returns", offsets.len());
+        let mean = offsets.iter().sum::<f64>() / offsets.len() as f64;
+        assert!(mean.abs() < 1.5e-3, "the returns lie {} mm off the rim on average", mean * 1e3);
     }
 
     #[test]
