@@ -188,8 +188,9 @@ pub fn scan(
 /// How far behind a bin's nearest return, in standard deviations of the camera's depth noise
 /// there, its returns still count as the nearest surface's. The rows of the scan band see
 /// the same surface in one bin (16 rows for a 4 mm band at 15 cm and 300 px/rad): the
-/// nearest of them lies about 1.8 sigma in front of it, and a 5 mm sigma put a 2 cm roll
-/// 9 mm nearer than it stood. From there the surface's returns reach some 5 sigma behind.
+/// nearest of them lies about 1.6 sigma in front of it (8 mm at the hand camera's 5 mm,
+/// measured), which put fig. 5.15's 2 cm rolls 8 to 12 mm nearer than they stood. From there
+/// the surface's returns reach some 5 sigma behind.
 pub const NEAR_WINDOW_SIGMAS: f64 = 6.0;
 
 /// The return a bin keeps: the median, by range, of those within the window behind the

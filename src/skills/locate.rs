@@ -139,8 +139,9 @@ pub fn locate_again(env: &mut Env, cx: &mut StepContext, target: Target) -> bool
 /// believed where the grasp put it.
 ///
 /// Not done after every grasp: closing centres a part between the fingers to a few tenths of
-/// a millimetre, and a detection (1 mm of noise per axis in the simulator) would make that
-/// worse; it is worth taking only once something has pushed the part in the hand.
+/// a millimetre, along the pads it is off by the pick's own detection error, and a second
+/// detection (1 mm of noise per axis in the simulator) would not better either; it is worth
+/// taking once something has pushed the part in the hand.
 pub fn locate_in_hand(env: &mut Env, cx: &mut StepContext) -> bool {
     let node = cx.picked();
     let part = env.asm.owner(node);
