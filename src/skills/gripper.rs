@@ -5,6 +5,7 @@
 //! when they miss it.
 
 use super::Env;
+use super::hsm::{Failure, FailureKind};
 use crate::backend::{Fault, Grip, Tactile};
 
 /// A pad reads more than this when it presses on something (section 5.4.3's threshold for
@@ -52,6 +53,22 @@ pub(super) fn both_pressed(felt: &Tactile) -> bool {
 /// Whether the fingers still hold what they closed on: both pads pressed, not closed.
 pub(super) fn still_held(felt: &Tactile) -> Result<(), NotHeld> {
     held(felt, &Meant { name: "", width_m: None, tolerance_m: 0.0 })
+}
+
+/// After a lift, `felt` the gripper's reading: `Ok` when the fingers still hold what they
+/// lifted, else the `Slipped` failure that says the `what` slipped out and what the gripper
+/// read. P.R, P.I, P.U and P.T all end their Lift object so.
+pub(super) fn held_after_lift(felt: &Tactile, what: &str) -> Result<(), Failure> {
+    still_held(felt).map_err(|_| {
+        let [left, right] = felt.pressure_kpa;
+        Failure::new(
+            FailureKind::Slipped,
+            format!(
+                "the {what} slipped out lifting it (the fingers closed to {:.0} mm, the pads read {left:.1} and {right:.1} kPa)",
+                felt.width_m * 1e3
+            ),
+        )
+    })
 }
 
 /// Whether `felt` is a hold of what is `meant`.

@@ -5,6 +5,7 @@
 
 use super::hsm::{Failure, FailureKind, Outcome};
 use super::motion::solve;
+use super::object::world_from_camera;
 use super::{Env, StepContext, Target, infeasible};
 use crate::assembly::NodeId;
 use crate::assembly::tasks::Placing;
@@ -145,6 +146,7 @@ pub fn locate_again(env: &mut Env, cx: &mut StepContext, target: Target) -> bool
 pub fn locate_in_hand(env: &mut Env, cx: &mut StepContext) -> bool {
     let node = cx.picked();
     let part = env.asm.owner(node);
+    // Tool and cameras from one set of link poses.
     let mut values = open_hand_values(env.model);
     env.model.set_chain_config(&mut values, &env.robot.configuration());
     let poses = env.model.link_poses(&values);
@@ -170,10 +172,7 @@ fn locate_with(env: &mut Env, cx: &mut StepContext, target: Target, camera: usiz
     let node = node_of(cx, target)?;
     let part = env.asm.owner(node);
     let camera_from_part = env.robot.detect(part, camera)?;
-    let mut values = open_hand_values(env.model);
-    env.model.set_chain_config(&mut values, &env.robot.configuration());
-    let world_from_camera = env.model.link_poses(&values)[env.model.cameras[camera].link.0 as usize];
-    let seen = world_from_camera * camera_from_part;
+    let seen = world_from_camera(env, camera) * camera_from_part;
     // A part at rest on the table can only slide and turn on it: keep its height and tilt,
     // take the seen position and heading.
     let pose = match env.belief.pose(node) {

@@ -50,22 +50,14 @@ pub(super) fn lift_held(env: &mut Env, in_scene: Option<planning::ObjectId>, lif
     let allow = [(Entity::Object(id), Entity::Object(env.belief.table))];
     let trajectory = motion::line_reaching(env, &up, &allow)?;
     motion::follow(env, &trajectory)?;
-    let felt = env.robot.gripper();
-    if super::gripper::still_held(&felt).is_ok() {
-        return Ok(());
+    if let Err(slipped) = super::gripper::held_after_lift(&env.robot.gripper(), "object") {
+        env.robot.grip(Grip::Open)?;
+        if let Some(world_from_object) = env.belief.scene.pose(id) {
+            env.belief.scene.release_at(id, world_from_object);
+        }
+        return Err(slipped);
     }
-    env.robot.grip(Grip::Open)?;
-    if let Some(world_from_object) = env.belief.scene.pose(id) {
-        env.belief.scene.release_at(id, world_from_object);
-    }
-    let [left, right] = felt.pressure_kpa;
-    Err(Failure::new(
-        FailureKind::Slipped,
-        format!(
-            "the object slipped out of the fingers as they lifted it (they closed to {:.0} mm, the pads read {left:.1} and {right:.1} kPa)",
-            felt.width_m * 1e3
-        ),
-    ))
+    Ok(())
 }
 
 /// The tool straight down by `lift_m`, with what it holds, to `above_m` above where it was

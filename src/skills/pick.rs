@@ -175,18 +175,10 @@ pub fn lift_object(env: &mut Env, cx: &mut StepContext) -> Outcome {
     motion::follow(env, &trajectory)?;
     // Lifted, the gripper tells whether the part came along: fingers collapsed, pads free,
     // and it stayed where it stood.
-    let felt = env.robot.gripper();
-    if super::gripper::still_held(&felt).is_err() {
+    if let Err(slipped) = super::gripper::held_after_lift(&env.robot.gripper(), "part") {
         env.belief.detach(node, before);
         env.robot.grip(Grip::Open)?;
-        let [left, right] = felt.pressure_kpa;
-        return Err(Failure::new(
-            FailureKind::Slipped,
-            format!(
-                "the part slipped out lifting it (the fingers closed to {:.0} mm, the pads read {left:.1} and {right:.1} kPa)",
-                felt.width_m * 1e3
-            ),
-        ));
+        return Err(slipped);
     }
     Ok(())
 }
