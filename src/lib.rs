@@ -26,6 +26,7 @@ pub mod planning;
 pub mod reach;
 pub mod report;
 pub mod robot;
+pub mod sequence;
 pub mod skills;
 pub mod synthesis;
 pub mod yaml;

@@ -61,6 +61,19 @@ pub enum Command {
     /// the chosen grasp and its P(C), the platform locations and the estimated time.
     /// Exit codes: 0 every step is feasible, 1 the program is wrong, 2 a step is not.
     Plan(PlanArgs),
+    /// Plan the order of a program's steps: the fastest valid sequences that build its product.
+    ///
+    /// Takes the product the program builds (its parts and the mates of its P.I steps; the
+    /// order the file gives is ignored) and the world, searches the sequences of P.I and P.R
+    /// steps that pass every check rule (inserts from above, the resting orientation tracked
+    /// through every P.R, stable planes only, a grasp that keeps each step's task planes free),
+    /// cheapest first by an estimate from the robot's motion limits, plans the best
+    /// --candidates of them and the program's own order on the dry-run robot, and prints the
+    /// best --top side by side with their step counts and predicted times, and why the others
+    /// lost. --write saves the best as a program, the file's header and part lines kept.
+    /// Exit codes: 0 a feasible sequence was found, 1 the program is wrong or no sequence
+    /// exists, 2 no sequence found was feasible on the dry-run robot.
+    Sequence(SequenceArgs),
     /// Execute a program on the simulated robot.
     ///
     /// The simulated robot has odometry and actuation error, noisy detections, a gripper that
@@ -278,6 +291,28 @@ pub struct PlanArgs {
     #[arg(long)]
     pub sequential: bool,
     /// Seed of the skills' sampling (IK restarts, planners).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+#[derive(clap::Args)]
+pub struct SequenceArgs {
+    /// The `.asm` program whose product to sequence.
+    pub file: PathBuf,
+    /// How many of the best sequences to print.
+    #[arg(long, default_value_t = 3)]
+    pub top: usize,
+    /// How many of the search's best sequences to plan on the dry-run robot (at least --top).
+    #[arg(long, default_value_t = 8)]
+    pub candidates: usize,
+    /// Save the best sequence as a program to this file (a new file: an existing one is
+    /// never overwritten).
+    #[arg(long, value_name = "OUT.asm")]
+    pub write: Option<PathBuf>,
+    /// Move the base, then the arm (thesis section 3.9.1), instead of both together.
+    #[arg(long)]
+    pub sequential: bool,
+    /// Seed of the skills' sampling (IK restarts, planners) in the dry runs.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
 }

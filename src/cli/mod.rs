@@ -34,6 +34,7 @@ mod outputs;
 mod plan;
 mod robot;
 mod run;
+mod sequence;
 
 use args::{Command, ExperimentCommand, RobotCommand};
 use skillasm::diag::{self, Diagnostic, SourceMap};
@@ -50,6 +51,7 @@ pub fn dispatch(command: Command) -> Result<ExitCode, CliError> {
         Command::GraspUnknown(args) => grasp_unknown::grasp_unknown(&args),
         Command::Plan(args) => plan::plan(&args),
         Command::Run(args) => run::run(&args),
+        Command::Sequence(args) => sequence::sequence(&args),
         Command::Robot { command: RobotCommand::Check(args) } => robot::check(&args.robot),
         Command::Robot { command: RobotCommand::Ik(args) } => robot::ik(&args),
         Command::Robot { command: RobotCommand::Reach(args) } => robot::reach(&args),

@@ -20,8 +20,15 @@ pub fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
     let name = diag::display_name(&args.file);
     if let Some(f) = run.report.failure() {
         let step = run.report.steps.last().map_or(0, |s| s.number);
-        return Err(CliError::failed(format!("step {step} of `{name}` is not feasible: {}", f.reason))
-            .help(format!("`skillasm grasps {name} --step {step}` explains the grasp and platform decisions")));
+        let mut error = CliError::failed(format!("step {step} of `{name}` is not feasible: {}", f.reason))
+            .help(format!("`skillasm grasps {name} --step {step}` explains the grasp and platform decisions"));
+        if let Some(other) = other_order(&program) {
+            error = error.help(format!(
+                "another order of these steps passes every rule: {other} (`skillasm sequence {name}` plans the \
+                 best orders on this robot)"
+            ));
+        }
+        return Err(error);
     }
     println!(
         "{name}: all {} steps feasible; estimated {:.1} s on the robot ({}; planned in {wall:.1} s)",
@@ -30,6 +37,19 @@ pub fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
         if args.sequential { "base, then arm" } else { "base and arm together" }
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The search's best order of the program's steps (`skillasm sequence`, without planning) that
+/// is not the program's own, as program lines joined by `; `.
+fn other_order(program: &skillasm::pipeline::Program) -> Option<String> {
+    use skillasm::sequence::{self, SearchOptions, TimeModel};
+    let asm = &program.asm;
+    let product = skillasm::assembly::product::Product::of(asm).ok()?;
+    let own = sequence::own_order(asm);
+    let options = SearchOptions { sequences: 4, max_expansions: 20_000 };
+    let found = sequence::search(asm, &product, &TimeModel::of(&program.robot), options);
+    let other = found.sequences.iter().find(|s| s.steps != own)?;
+    Some(sequence::text::step_lines(asm, &product, other).join("; "))
 }
 
 /// Per step: feasible or not, the grasp, the pinch of a P.U, the platform locations.

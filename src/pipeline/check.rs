@@ -120,6 +120,16 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
     let (assembly, build_diagnostics) = assembly::build(&program, inputs);
     diagnostics.extend(build_diagnostics);
     diagnostics.extend(assembly::check(&assembly));
+    if let Some(order) = crate::sequence::proposed_order(&assembly, &diagnostics)
+        && let Some(first) = diagnostics.iter_mut().find(|d| crate::sequence::ORDER_ERRORS.contains(&d.code))
+    {
+        first.help.push(format!(
+            "an order of these steps that passes every rule, as `skillasm sequence` searches it: {} \
+             (`skillasm sequence {} --write NEW.asm` plans the best and saves it)",
+            order.join("; "),
+            diag::display_name(path)
+        ));
+    }
     diag::sort(&mut diagnostics);
     Checked { sources, diagnostics, assembly: Some(assembly), robot_file }
 }

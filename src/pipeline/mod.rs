@@ -8,4 +8,4 @@ mod check;
 mod run;
 
 pub use check::{Checked, check_file, check_source};
-pub use run::{On, Program, Run, RunError, run};
+pub use run::{On, Program, Run, RunError, Verdict, plan_source, run};

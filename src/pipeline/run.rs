@@ -90,3 +90,44 @@ pub fn run(
     })?;
     Ok(Run { report, events, robot })
 }
+
+/// What a program's text gave on the dry-run robot (`skillasm sequence` plans its candidates so).
+#[derive(Clone, Debug)]
+pub enum Verdict {
+    /// `check` refused it: its first error.
+    DoesNotCheck(String),
+    /// The program could not be set up or compiled.
+    CannotRun(String),
+    /// Planned: every step feasible (`failure()` is `None`) or the first that is not.
+    Planned(crate::exec::RunReport),
+}
+
+impl Verdict {
+    /// The predicted time of a sequence every step of which is feasible.
+    pub fn feasible_s(&self) -> Option<f64> {
+        match self {
+            Verdict::Planned(report) if report.failure().is_none() => Some(report.total_s),
+            _ => None,
+        }
+    }
+}
+
+/// Checks the program `text` as if it were the file `path` (its library and world resolve
+/// from there) and plans it on the dry-run robot with `options`.
+pub fn plan_source(path: &std::path::Path, text: &str, options: &crate::exec::ExecOptions) -> Verdict {
+    let checked = super::check_source(path, text.as_bytes().to_vec());
+    if checked.has_errors() {
+        let first = checked.diagnostics.iter().find(|d| d.is_error()).map_or(String::new(), |d| d.message.clone());
+        return Verdict::DoesNotCheck(first);
+    }
+    let program = match checked.into_program() {
+        Ok((program, _)) => program,
+        Err(_) => return Verdict::CannotRun("its robot does not load".to_string()),
+    };
+    let interrupt = std::sync::atomic::AtomicBool::new(false);
+    let run = program.setup(On::DryRun).and_then(|dry| run(&program, dry, options, &interrupt, &mut |_| {}));
+    match run {
+        Ok(run) => Verdict::Planned(run.report),
+        Err(e) => Verdict::CannotRun(e.to_string()),
+    }
+}

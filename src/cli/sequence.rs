@@ -1,0 +1,258 @@
+//! `skillasm sequence`: the fastest valid orders of a program's steps, searched, planned on the
+//! dry-run robot, ranked and compared with the program's own order.
+
+use super::args::SequenceArgs;
+use super::outputs::{files_read, refuse_overwrite};
+use super::plan::exec_options;
+use super::{CliError, plural, print_diagnostics, progress, report};
+use rayon::prelude::*;
+use skillasm::assembly::product::Product;
+use skillasm::assembly::{Assembly, PartId};
+use skillasm::diag::{self, Diagnostic, SourceMap};
+use skillasm::parts::PlaneId;
+use skillasm::pipeline::Verdict;
+use skillasm::robot::Robot;
+use skillasm::sequence::{self, Blocked, SearchOptions, Sequence, TimeModel};
+use std::path::Path;
+use std::process::ExitCode;
+
+pub fn sequence(args: &SequenceArgs) -> Result<ExitCode, CliError> {
+    refuse_bad_counts(args)?;
+    let (asm, robot, sources) = load_ignoring_order(&args.file)?;
+    let name = diag::display_name(&args.file);
+    if let Some(out) = &args.write {
+        refuse_overwrite(&[("--write", out)], &files_read(&sources))?;
+        if out.exists() {
+            return Err(CliError::input(format!(
+                "`--write {}`: the file exists, and is never overwritten",
+                out.display()
+            ))
+            .help("name a new file, or move the old one away first"));
+        }
+    }
+    let asm = &asm;
+    let product = Product::of(asm).map_err(|e| CliError::input(format!("`{name}`: {e}")))?;
+    let source = sources.get(asm.steps[0].span.file);
+
+    let started = std::time::Instant::now();
+    let options = SearchOptions { sequences: args.candidates, ..SearchOptions::default() };
+    let found = sequence::search(asm, &product, &TimeModel::of(&robot), options);
+    let searched_s = started.elapsed().as_secs_f64();
+    if found.sequences.is_empty() {
+        return Err(no_sequence(asm, &product, &found, &name));
+    }
+    let texts: Vec<String> =
+        found.sequences.iter().map(|s| sequence::text::program_text(asm, &product, source, s)).collect();
+    let mut verdicts = plan_all(args, &texts, &source.text);
+    let yours = verdicts.pop().expect("the program's own order is planned");
+    println!(
+        "`{name}`: {} parts, {}; the search expanded {} partial assemblies in {:.2} s{} and planned its best {} and \
+         the program's own order on the dry-run robot in {:.1} s",
+        asm.parts.len(),
+        plural(product.mates.len(), "mate"),
+        found.expansions,
+        searched_s,
+        if found.cut_short { " (it stopped at its limit)" } else { "" },
+        found.sequences.len(),
+        started.elapsed().as_secs_f64() - searched_s,
+    );
+    let best = print_ranking(args, asm, &product, &found.sequences, &verdicts);
+    println!();
+    println!("the program's own order: {}, {}", plural(asm.steps.len(), "step"), own(&yours, best));
+    let Some((k, _)) = best else {
+        return Err(CliError::failed(format!(
+            "no sequence the search found is feasible on the dry-run robot ({name})"
+        ))
+        .help("`skillasm plan` on a written sequence says which step fails and why; more --candidates plans more"));
+    };
+    if let Some(out) = &args.write {
+        let folder =
+            |p: &Path| p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+        let text = sequence::text::moved(&texts[k], &folder(&args.file), &folder(out));
+        std::fs::write(out, text)
+            .map_err(|e| CliError::input(format!("cannot write `{}`: {}", out.display(), diag::io_reason(&e))))?;
+        println!("sequence 1 written to {}", out.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn refuse_bad_counts(args: &SequenceArgs) -> Result<(), CliError> {
+    if args.top == 0 {
+        return Err(CliError::flag("--top", "`--top 0` prints nothing; give 1 or more").help("the default is 3"));
+    }
+    if args.candidates < args.top {
+        let message =
+            format!("`--candidates {}` plans fewer sequences than `--top {}` prints", args.candidates, args.top);
+        return Err(CliError::flag("--candidates", message).help(format!("give --candidates {} or more", args.top)));
+    }
+    Ok(())
+}
+
+/// Every text (the candidates, then the program's own) checked and planned on the dry-run
+/// robot, on every core, in order.
+fn plan_all(args: &SequenceArgs, texts: &[String], own: &str) -> Vec<Verdict> {
+    let exec = exec_options(args.sequential, args.seed, "dry", "");
+    let jobs: Vec<&str> = texts.iter().map(String::as_str).chain([own]).collect();
+    let bar = progress(Some(jobs.len() as u64), "planning [{bar:30}] {pos}/{len} sequences, {elapsed} (eta {eta})");
+    let verdicts = jobs
+        .par_iter()
+        .map(|text| {
+            let verdict = skillasm::pipeline::plan_source(&args.file, text, &exec);
+            bar.inc(1);
+            verdict
+        })
+        .collect();
+    bar.finish_and_clear();
+    verdicts
+}
+
+/// Prints the best `--top` in full and the others a line each: the feasible by planned time,
+/// then the rest in the search's order. Returns the best feasible one: its index and time.
+fn print_ranking(
+    args: &SequenceArgs,
+    asm: &Assembly,
+    product: &Product,
+    sequences: &[Sequence],
+    verdicts: &[Verdict],
+) -> Option<(usize, f64)> {
+    let mut order: Vec<usize> = (0..sequences.len()).collect();
+    order.sort_by(|&a, &b| match (verdicts[a].feasible_s(), verdicts[b].feasible_s()) {
+        (Some(x), Some(y)) => x.total_cmp(&y).then(a.cmp(&b)),
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => a.cmp(&b),
+    });
+    let best = order.first().and_then(|&k| verdicts[k].feasible_s().map(|s| (k, s)));
+    for (rank, &k) in order.iter().take(args.top).enumerate() {
+        println!();
+        println!("{}. {}: {}", rank + 1, summary(&sequences[k], &verdicts[k]), lost(&verdicts[k], best, rank == 0));
+        for (i, line) in sequence::text::step_lines(asm, product, &sequences[k]).iter().enumerate() {
+            println!("    {}. {line}", i + 1);
+        }
+    }
+    let others = &order[args.top.min(order.len())..];
+    if !others.is_empty() {
+        println!();
+        println!("the other {} planned:", others.len());
+        for (rank, &k) in others.iter().enumerate() {
+            let s = &sequences[k];
+            println!("  {}. {}: {}", args.top + rank + 1, summary(s, &verdicts[k]), lost(&verdicts[k], best, false));
+        }
+    }
+    best
+}
+
+/// What the program's own order gave, against the best sequence.
+fn own(verdict: &Verdict, best: Option<(usize, f64)>) -> String {
+    match (verdict, verdict.feasible_s()) {
+        (_, Some(t)) => {
+            let against = match best {
+                Some((_, b)) if t > b + 0.05 => format!("{:.1} s slower than sequence 1", t - b),
+                Some(_) => "as fast as sequence 1".to_string(),
+                None => "the only feasible order".to_string(),
+            };
+            format!("{t:.1} s planned: {against}")
+        }
+        (Verdict::DoesNotCheck(why), None) => format!("does not check: {why}"),
+        (other, None) => lost(other, best, false),
+    }
+}
+
+/// The program's assembly and robot, its diagnostics printed. Errors of its order alone (rules
+/// 5 to 7 of LANGUAGE.md: a plane that is not stable, an insert from the side, a step with no
+/// grasp for its task planes) do not stop `sequence`, which orders the steps anew.
+fn load_ignoring_order(file: &Path) -> Result<(Assembly, Robot, SourceMap), CliError> {
+    let mut checked = skillasm::pipeline::check_file(file);
+    let errors: Vec<&Diagnostic> = checked.diagnostics.iter().filter(|d| d.is_error()).collect();
+    let order_only = errors.iter().all(|d| sequence::ORDER_ERRORS.contains(&d.code));
+    if !order_only || checked.assembly.is_none() {
+        report(&checked, file);
+        return Err(CliError::reported());
+    }
+    print_diagnostics(&checked.diagnostics, &checked.sources);
+    if !errors.is_empty() {
+        eprintln!(
+            "note: {} of the order of the steps, which `sequence` chooses anew",
+            if errors.len() == 1 { "this error is one" } else { "these errors are all" }
+        );
+        eprintln!();
+    }
+    let Some(robot) = checked.robot() else {
+        print_diagnostics(&checked.diagnostics, &checked.sources);
+        return Err(CliError::reported());
+    };
+    let asm = checked.assembly.take().expect("checked above");
+    Ok((asm, robot, checked.sources))
+}
+
+/// `5 steps, 88.8 s planned (estimated 31.2 s)`.
+fn summary(s: &Sequence, verdict: &Verdict) -> String {
+    let steps = plural(s.steps.len(), "step");
+    match verdict.feasible_s() {
+        Some(t) => format!("{steps}, {t:.1} s planned (estimated {:.1} s)", s.estimate_s),
+        None => format!("{steps} (estimated {:.1} s)", s.estimate_s),
+    }
+}
+
+/// Why a sequence lost to the best (`best`: its index and planned time), or that it won.
+fn lost(verdict: &Verdict, best: Option<(usize, f64)>, first: bool) -> String {
+    match (verdict, verdict.feasible_s()) {
+        (_, Some(_)) if first => "the fastest".to_string(),
+        (_, Some(t)) => match best {
+            Some((_, b)) if t > b + 0.05 => format!("{:.1} s slower than sequence 1", t - b),
+            _ => "as fast as sequence 1".to_string(),
+        },
+        (Verdict::Planned(report), None) => {
+            let step = report.steps.last().map_or(0, |s| s.number);
+            let why = report.failure().map_or("interrupted".to_string(), |f| f.reason.clone());
+            format!("step {step} is not feasible: {why}")
+        }
+        (Verdict::DoesNotCheck(why), None) => format!("the checker refused it (a bug of the search): {why}"),
+        (Verdict::CannotRun(why), None) => format!("cannot run: {why}"),
+    }
+}
+
+/// The error for a product no order builds: every mate no partial assembly could make, and why.
+fn no_sequence(asm: &Assembly, product: &Product, found: &sequence::Found, name: &str) -> CliError {
+    let mut error = CliError::input(format!("no order of steps builds the product of `{name}`"));
+    let node = |owner: PartId| asm.part(owner).name.clone();
+    for (mate, (made, reasons)) in found.blocked.iter().enumerate() {
+        let m = &product.mates[mate];
+        let written = format!("{} into {}", m.inserted.written, m.base.written);
+        if *made {
+            continue;
+        }
+        let why: Vec<String> = reasons
+            .iter()
+            .map(|r| match *r {
+                Blocked::NotFacingUp { owner, rest } => {
+                    let plane = |p: PlaneId| asm.part_type(owner).map_or("?".to_string(), |t| t.plane(p).name.clone());
+                    let up: Vec<String> =
+                        sequence::turning_up(asm, product, mate, owner).into_iter().map(plane).collect();
+                    let turn = if up.is_empty() {
+                        format!("and no stable plane of `{}` turns it up", node(owner))
+                    } else {
+                        format!("and turning it onto `{}` was never possible first", up.join("` or `"))
+                    };
+                    format!(
+                        "`{}` does not face up while the node of `{}` rests on `{}`, {turn}",
+                        m.base.written,
+                        node(owner),
+                        plane(rest)
+                    )
+                }
+                Blocked::NoGrasp { owner, rest } => format!(
+                    "no grasp of the node of `{}` resting on `{}` keeps its resting plane and its mating face free",
+                    node(owner),
+                    asm.part_type(owner).map_or("?".to_string(), |t| t.plane(rest).name.clone())
+                ),
+            })
+            .collect();
+        let why = if why.is_empty() { "no order reaches it".to_string() } else { why.join("; ") };
+        error = error.help(format!("step {} (`{written}`) cannot be made in any order: {why}", m.step.number()));
+    }
+    if found.cut_short {
+        error = error.help(format!("the search stopped after {} partial assemblies", found.expansions));
+    }
+    error
+}

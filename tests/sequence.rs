@@ -1,0 +1,170 @@
+//! Assembly sequence planning (`skillasm::sequence`, `skillasm sequence`): the radio's product
+//! built in the thesis's five steps and no slower than the hand-written orders on the dry-run
+//! robot; every sequence the search gives passes `check`; what cannot be sequenced says why.
+
+use skillasm::assembly::product::{Product, ProductError};
+use skillasm::exec::ExecOptions;
+use skillasm::pipeline::Verdict;
+use skillasm::pipeline::{self, Checked};
+use skillasm::sequence::{self, SearchOptions, SeqStep, TimeModel};
+use skillasm::skills::Coordination;
+use std::path::Path;
+use std::process::Command;
+
+fn checked(path: &str) -> Checked {
+    pipeline::check_file(Path::new(path))
+}
+
+fn dry() -> ExecOptions {
+    ExecOptions::new(Coordination::Coordinated, 1, "dry", "")
+}
+
+fn planned_s(path: &str, text: &str) -> f64 {
+    match pipeline::plan_source(Path::new(path), text, &dry()) {
+        Verdict::Planned(report) if report.failure().is_none() => report.total_s,
+        other => panic!("{path} does not plan: {other:?}"),
+    }
+}
+
+#[test]
+fn the_radio_is_sequenced_in_five_steps_no_slower_than_its_hand_written_orders() {
+    let mut c = checked("programs/radio.asm");
+    let robot = c.robot().expect("the built-in robot");
+    let asm = c.assembly.as_ref().expect("checked");
+    let product = Product::of(asm).expect("a product");
+    assert_eq!(product.mates.len(), 4);
+    let found = sequence::search(asm, &product, &TimeModel::of(&robot), SearchOptions::default());
+    assert_eq!(found.sequences.len(), 8, "{found:?}");
+    // Cheapest first under the estimate; the best is the thesis's five steps: four inserts and
+    // one reconfiguration (fig. 3.26's sequence 2).
+    assert!(found.sequences.windows(2).all(|w| w[0].estimate_s <= w[1].estimate_s));
+    let best = &found.sequences[0];
+    assert_eq!((best.steps.len(), best.inserts()), (5, 4), "{best:?}");
+    // Every sequence is a program that checks, with the user's lines kept.
+    let source = c.sources.get(asm.steps[0].span.file);
+    let texts: Vec<String> =
+        found.sequences.iter().map(|s| sequence::text::program_text(asm, &product, source, s)).collect();
+    for text in &texts {
+        let again = pipeline::check_source(Path::new("programs/radio.asm"), text.as_bytes().to_vec());
+        assert!(!again.has_errors(), "{text}\n{:?}", again.diagnostics);
+        assert!(text.contains("part case    : radio_case       // instance : part type (a file in the library)"));
+    }
+    // Planned on the dry-run robot, the best of the first three is no slower than either
+    // hand-written order.
+    let best_s = texts[..3].iter().map(|t| planned_s("programs/radio.asm", t)).fold(f64::INFINITY, f64::min);
+    for own in ["programs/radio.asm", "programs/radio_seq2.asm"] {
+        let text = std::fs::read_to_string(own).expect("readable");
+        let own_s = planned_s(own, &text);
+        assert!(best_s <= own_s + 1e-6, "best {best_s} s against {own_s} s of {own}");
+    }
+}
+
+#[test]
+fn the_program_s_own_order_is_among_the_sequences_the_search_finds() {
+    // The five-step order of radio_seq2.asm is valid, so the search must reach it.
+    let mut c = checked("programs/radio_seq2.asm");
+    let robot = c.robot().expect("robot");
+    let asm = c.assembly.as_ref().expect("checked");
+    let product = Product::of(asm).expect("a product");
+    let own = sequence::own_order(asm);
+    assert_eq!(own.len(), 5);
+    let options = SearchOptions { sequences: 20, ..SearchOptions::default() };
+    let found = sequence::search(asm, &product, &TimeModel::of(&robot), options);
+    assert!(found.sequences.iter().any(|s| s.steps == own), "{:?}", found.sequences);
+    // And its lines read as the program's own, names and all.
+    let lines = sequence::text::step_lines(asm, &product, &sequence::Sequence { steps: own, estimate_s: 0.0 });
+    assert_eq!(lines[2], "P.I panel.back into case.top_slot -> body");
+    assert_eq!(lines[3], "P.R body rest Back");
+}
+
+#[test]
+fn a_reconfiguration_is_offered_only_where_it_makes_an_insert_possible() {
+    let c = checked("programs/radio.asm");
+    let asm = c.assembly.as_ref().expect("checked");
+    let product = Product::of(asm).expect("a product");
+    let found = sequence::search(asm, &product, &TimeModel::default(), SearchOptions::default());
+    for s in &found.sequences {
+        // Never two P.R in a row of one node, and never more P.R than inserts need: the case
+        // turns for the speaker (on its back) and for the panel (upright) at most.
+        for pair in s.steps.windows(2) {
+            if let [SeqStep::Reconfigure { parts: a, .. }, SeqStep::Reconfigure { parts: b, .. }] = pair {
+                assert_ne!(a, b, "{s:?}");
+            }
+        }
+        assert!(s.steps.len() - s.inserts() <= 2, "{s:?}");
+    }
+}
+
+#[test]
+fn a_program_whose_order_breaks_a_rule_gets_a_valid_order_in_its_help() {
+    let c = checked("tests/data/sequence/sideways.asm");
+    let e = c.diagnostics.iter().find(|d| d.is_error()).expect("E0006");
+    assert_eq!(e.code.as_str(), "E0006");
+    let help = e.help.iter().find(|h| h.contains("skillasm sequence")).expect("an order in the help");
+    assert!(help.contains("P.R case_4 rest Back; P.I speaker.base into case_4.speaker_slot -> radio"), "{help}");
+}
+
+#[test]
+fn products_that_cannot_be_sequenced_say_why() {
+    let c = checked("tests/data/sequence/no_insert.asm");
+    assert!(!c.has_errors());
+    assert_eq!(Product::of(c.assembly.as_ref().expect("checked")).err(), Some(ProductError::NoInsert));
+    // A case that never rests on its back: the speaker's mate is never possible.
+    let c = checked("tests/data/sequence/stuck.asm");
+    let asm = c.assembly.as_ref().expect("built");
+    let product = Product::of(asm).expect("a product");
+    let found = sequence::search(asm, &product, &TimeModel::default(), SearchOptions::default());
+    assert!(found.sequences.is_empty() && !found.cut_short);
+    let (made, why) = &found.blocked[0];
+    assert!(!made && !why.is_empty());
+    assert!(found.blocked[1..].iter().all(|(made, _)| *made));
+}
+
+fn skillasm(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_skillasm")).args(args).output().expect("run skillasm")
+}
+
+#[test]
+fn the_command_refuses_bad_flags_and_explains_what_cannot_be_sequenced() {
+    let out = skillasm(&["sequence", "programs/radio.asm", "--top", "0"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--top 0"));
+    let out = skillasm(&["sequence", "programs/radio.asm", "--top", "4", "--candidates", "2"]);
+    assert_eq!(out.status.code(), Some(1));
+    let out = skillasm(&["sequence", "tests/data/sequence/no_insert.asm"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("has no `P.I` step"));
+    let out = skillasm(&["sequence", "tests/data/sequence/stuck.asm"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("step 1 (`speaker.base into case.speaker_slot`) cannot be made in any order"), "{err}");
+    assert!(err.contains("no stable plane of `case` turns it up"), "{err}");
+    // --write never overwrites, and never writes over an input.
+    let out = skillasm(&["sequence", "programs/radio.asm", "--write", "programs/radio.asm"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("an input of this run"));
+}
+
+#[test]
+fn the_written_sequence_checks_from_another_folder() {
+    let dir = std::env::temp_dir().join(format!("skillasm_sequence_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let out_path = dir.join("best.asm");
+    let _ = std::fs::remove_file(&out_path);
+    let out = out_path.to_str().expect("utf-8 path");
+    let run =
+        skillasm(&["sequence", "tests/data/sequence/sideways.asm", "--top", "1", "--candidates", "1", "--write", out]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("1. 5 steps"), "{stdout}");
+    assert!(stdout.contains("the program's own order: 4 steps, does not check"), "{stdout}");
+    let written = std::fs::read_to_string(&out_path).expect("written");
+    assert!(written.contains("part speaker : speaker   // the red part"), "{written}");
+    let check = skillasm(&["check", out]);
+    assert_eq!(check.status.code(), Some(0), "{}", String::from_utf8_lossy(&check.stderr));
+    // A second --write to the same file is refused: it exists now.
+    let again = skillasm(&["sequence", "tests/data/sequence/sideways.asm", "--candidates", "3", "--write", out]);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("never overwritten"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
