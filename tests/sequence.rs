@@ -168,3 +168,33 @@ fn the_written_sequence_checks_from_another_folder() {
     assert!(String::from_utf8_lossy(&again.stderr).contains("never overwritten"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[allow(dead_code)]
+#[path = "../examples/gen_product.rs"]
+mod gen_product;
+
+#[test]
+fn a_generated_product_of_twelve_parts_is_sequenced_and_what_is_printed_plans() {
+    let dir = std::env::temp_dir().join(format!("skillasm_product_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let program = gen_product::write_product(&dir, 1).expect("written");
+    let c = pipeline::check_file(&program);
+    assert!(!c.has_errors(), "{:?}", c.diagnostics);
+    let asm = c.assembly.as_ref().expect("checked");
+    assert_eq!((asm.parts.len(), Product::of(asm).expect("a product").mates.len()), (12, 11));
+    let best = dir.join("best.asm");
+    let args = ["sequence", program.to_str().expect("utf-8"), "--top", "2", "--write", best.to_str().expect("utf-8")];
+    let out = skillasm(&args);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    // Both ranked sequences were planned feasible on the dry-run robot; the best, written,
+    // checks and plans again.
+    for rank in ["1. 11 steps, ", "2. 11 steps, "] {
+        let line = stdout.lines().find(|l| l.starts_with(rank)).unwrap_or_else(|| panic!("{rank} in {stdout}"));
+        assert!(line.contains(" s planned"), "{line}");
+    }
+    let text = std::fs::read_to_string(&best).expect("written");
+    let planned = planned_s(best.to_str().expect("utf-8"), &text);
+    assert!(planned > 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -67,10 +67,10 @@ pub enum Command {
     /// order the file gives is ignored) and the world, searches the sequences of P.I and P.R
     /// steps that pass every check rule (inserts from above, the resting orientation tracked
     /// through every P.R, stable planes only, a grasp that keeps each step's task planes free),
-    /// cheapest first by an estimate from the robot's motion limits, plans the best
-    /// --candidates of them and the program's own order on the dry-run robot, and prints the
-    /// best --top side by side with their step counts and predicted times, and why the others
-    /// lost. --write saves the best as a program, the file's header and part lines kept.
+    /// cheapest first by an estimate from the robot's motion limits, plans them on the dry-run
+    /// robot in that order until --top are feasible (and the program's own order beside them),
+    /// and prints the best --top by planned time side by side with their step counts, and why
+    /// the others lost. --write saves the best as a program, the file's header and part lines kept.
     /// Exit codes: 0 a feasible sequence was found, 1 the program is wrong or no sequence
     /// exists, 2 no sequence found was feasible on the dry-run robot.
     Sequence(SequenceArgs),
@@ -130,6 +130,23 @@ pub enum ExperimentCommand {
     /// the success table and writes every trial to --csv and the bar chart to --svg. The same
     /// seed gives the same trials on any number of threads.
     ClosedLoop(ClosedLoopArgs),
+    /// Batch runs on the simulated robot (thesis section 3.9, figs. 3.24 to 3.27).
+    ///
+    /// Every program on every --world (each program's own world when none is given) for every
+    /// seed, in parallel on every core with a progress bar; prints per program and world the
+    /// runs that succeeded and the median and quartiles of the total time and of the
+    /// platform's traverse in translation and rotation. --csv writes one row per run, --svg box
+    /// plots of the three as the thesis draws them. --shard I/N makes only every N-th run
+    /// (from the I-th), so that a scheduler (GNU parallel, a Slurm array, Kubernetes Jobs) can
+    /// spread them over machines; `experiment merge` joins the shards' CSVs into exactly the
+    /// table of one whole run. Exit codes: 0 the runs were made (whatever their outcome), 1
+    /// bad input.
+    Runs(RunsArgs),
+    /// Join the CSVs of `experiment runs --shard` into the table and plots of one whole run.
+    ///
+    /// Refuses tables of different experiments, a run given twice and a missing shard. Exit
+    /// codes: 0 joined, 1 bad input.
+    Merge(MergeArgs),
 }
 
 #[derive(Subcommand)]
@@ -302,9 +319,11 @@ pub struct SequenceArgs {
     /// How many of the best sequences to print.
     #[arg(long, default_value_t = 3)]
     pub top: usize,
-    /// How many of the search's best sequences to plan on the dry-run robot (at least --top).
-    #[arg(long, default_value_t = 8)]
-    pub candidates: usize,
+    /// The most of the search's sequences to plan on the dry-run robot (at least --top; the
+    /// default is 4 times --top). They are planned best first, as many at once as there are
+    /// cores, until --top of them are feasible.
+    #[arg(long)]
+    pub candidates: Option<usize>,
     /// Save the best sequence as a program to this file (a new file: an existing one is
     /// never overwritten).
     #[arg(long, value_name = "OUT.asm")]
@@ -373,6 +392,41 @@ pub struct ClosedLoopArgs {
     /// Where to write the bar chart (SVG).
     #[arg(long, default_value = "closed_loop.svg")]
     pub svg: PathBuf,
+}
+
+#[derive(clap::Args)]
+pub struct RunsArgs {
+    /// The `.asm` programs to run.
+    #[arg(required = true)]
+    pub programs: Vec<PathBuf>,
+    /// A world file to run every program on instead of its own; give it again for more.
+    #[arg(long = "world", value_name = "W")]
+    pub worlds: Vec<PathBuf>,
+    /// The seeds: a list of numbers and ranges, like `1-10` or `1,4,7-9`.
+    #[arg(long, default_value = "1-10")]
+    pub seeds: String,
+    /// Make only shard I of N: the runs whose number leaves I - 1 divided by N.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Where to write the table (CSV, one row per run).
+    #[arg(long, value_name = "F")]
+    pub csv: Option<PathBuf>,
+    /// Where to write the box plots (SVG).
+    #[arg(long, value_name = "F")]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// The shards' tables (CSV from `experiment runs --shard I/N --csv F`).
+    #[arg(required = true)]
+    pub tables: Vec<PathBuf>,
+    /// Where to write the joined table (CSV); standard output when not given.
+    #[arg(long, value_name = "F")]
+    pub csv: Option<PathBuf>,
+    /// Where to write the box plots (SVG).
+    #[arg(long, value_name = "F")]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]

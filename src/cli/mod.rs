@@ -34,6 +34,7 @@ mod outputs;
 mod plan;
 mod robot;
 mod run;
+mod runs;
 mod sequence;
 
 use args::{Command, ExperimentCommand, RobotCommand};
@@ -56,6 +57,8 @@ pub fn dispatch(command: Command) -> Result<ExitCode, CliError> {
         Command::Robot { command: RobotCommand::Ik(args) } => robot::ik(&args),
         Command::Robot { command: RobotCommand::Reach(args) } => robot::reach(&args),
         Command::Experiment { command: ExperimentCommand::ClosedLoop(args) } => experiment::closed_loop(&args),
+        Command::Experiment { command: ExperimentCommand::Runs(args) } => runs::runs(&args),
+        Command::Experiment { command: ExperimentCommand::Merge(args) } => runs::merge(&args),
         Command::Completions(args) => man::completions(&args),
         Command::Man(args) => man::man(&args),
     }

@@ -35,7 +35,8 @@ pub fn sequence(args: &SequenceArgs) -> Result<ExitCode, CliError> {
     let source = sources.get(asm.steps[0].span.file);
 
     let started = std::time::Instant::now();
-    let options = SearchOptions { sequences: args.candidates, ..SearchOptions::default() };
+    let limit = args.candidates.unwrap_or(4 * args.top);
+    let options = SearchOptions { sequences: limit, ..SearchOptions::default() };
     let found = sequence::search(asm, &product, &TimeModel::of(&robot), options);
     let searched_s = started.elapsed().as_secs_f64();
     if found.sequences.is_empty() {
@@ -43,17 +44,19 @@ pub fn sequence(args: &SequenceArgs) -> Result<ExitCode, CliError> {
     }
     let texts: Vec<String> =
         found.sequences.iter().map(|s| sequence::text::program_text(asm, &product, source, s)).collect();
-    let mut verdicts = plan_all(args, &texts, &source.text);
-    let yours = verdicts.pop().expect("the program's own order is planned");
+    let own_order = sequence::own_order(asm);
+    let own_index = found.sequences.iter().position(|s| s.steps == own_order);
+    let (verdicts, yours) = plan_until(args, &texts, &source.text, own_index);
     println!(
-        "`{name}`: {} parts, {}; the search expanded {} partial assemblies in {:.2} s{} and planned its best {} and \
-         the program's own order on the dry-run robot in {:.1} s",
+        "`{name}`: {} parts, {}; the search found {} sequences in {:.2} s ({} partial assemblies{}); {} of them and \
+         the program's own order planned on the dry-run robot in {:.1} s",
         asm.parts.len(),
         plural(product.mates.len(), "mate"),
-        found.expansions,
-        searched_s,
-        if found.cut_short { " (it stopped at its limit)" } else { "" },
         found.sequences.len(),
+        searched_s,
+        found.expansions,
+        if found.cut_short { ", where it stopped at its limit" } else { "" },
+        verdicts.iter().flatten().count(),
         started.elapsed().as_secs_f64() - searched_s,
     );
     let best = print_ranking(args, asm, &product, &found.sequences, &verdicts);
@@ -63,7 +66,7 @@ pub fn sequence(args: &SequenceArgs) -> Result<ExitCode, CliError> {
         return Err(CliError::failed(format!(
             "no sequence the search found is feasible on the dry-run robot ({name})"
         ))
-        .help("`skillasm plan` on a written sequence says which step fails and why; more --candidates plans more"));
+        .help("`skillasm plan` on a written sequence says which step fails and why; --candidates N plans up to N"));
     };
     if let Some(out) = &args.write {
         let folder =
@@ -80,52 +83,87 @@ fn refuse_bad_counts(args: &SequenceArgs) -> Result<(), CliError> {
     if args.top == 0 {
         return Err(CliError::flag("--top", "`--top 0` prints nothing; give 1 or more").help("the default is 3"));
     }
-    if args.candidates < args.top {
-        let message =
-            format!("`--candidates {}` plans fewer sequences than `--top {}` prints", args.candidates, args.top);
+    if let Some(candidates) = args.candidates.filter(|c| *c < args.top) {
+        let message = format!("`--candidates {candidates}` plans fewer sequences than `--top {}` prints", args.top);
         return Err(CliError::flag("--candidates", message).help(format!("give --candidates {} or more", args.top)));
     }
     Ok(())
 }
 
-/// Every text (the candidates, then the program's own) checked and planned on the dry-run
-/// robot, on every core, in order.
-fn plan_all(args: &SequenceArgs, texts: &[String], own: &str) -> Vec<Verdict> {
+/// Plans the candidates on the dry-run robot in the search's order, as many at once as there
+/// are cores, until `--top` of them are feasible or none is left; the program's own order goes
+/// in the first round (or is the candidate it equals, `own_index`). Returns each candidate's
+/// verdict (`None`: not planned) and the program's own.
+fn plan_until(
+    args: &SequenceArgs,
+    texts: &[String],
+    own: &str,
+    own_index: Option<usize>,
+) -> (Vec<Option<Verdict>>, Verdict) {
     let exec = exec_options(args.sequential, args.seed, "dry", "");
-    let jobs: Vec<&str> = texts.iter().map(String::as_str).chain([own]).collect();
-    let bar = progress(Some(jobs.len() as u64), "planning [{bar:30}] {pos}/{len} sequences, {elapsed} (eta {eta})");
-    let verdicts = jobs
-        .par_iter()
-        .map(|text| {
-            let verdict = skillasm::pipeline::plan_source(&args.file, text, &exec);
-            bar.inc(1);
-            verdict
-        })
-        .collect();
+    let cores = rayon::current_num_threads().max(1);
+    let bar = progress(None, "planning {spinner} {pos} sequences, {elapsed}");
+    let mut verdicts: Vec<Option<Verdict>> = vec![None; texts.len()];
+    let mut yours = None;
+    // The program's own order first, then the candidates not planned yet.
+    let mut queue: Vec<Option<usize>> = match own_index {
+        Some(k) => std::iter::once(Some(k)).chain((0..texts.len()).filter(|&i| i != k).map(Some)).collect(),
+        None => std::iter::once(None).chain((0..texts.len()).map(Some)).collect(),
+    };
+    queue.reverse();
+    loop {
+        let feasible = verdicts.iter().flatten().filter(|v| v.feasible_s().is_some()).count();
+        if queue.is_empty() || (feasible >= args.top && yours.is_some()) {
+            break;
+        }
+        let round: Vec<Option<usize>> = (0..cores).map_while(|_| queue.pop()).collect();
+        let planned: Vec<Verdict> = round
+            .par_iter()
+            .map(|job| {
+                let text = job.map_or(own, |k| texts[k].as_str());
+                let verdict = skillasm::pipeline::plan_source(&args.file, text, &exec);
+                bar.inc(1);
+                verdict
+            })
+            .collect();
+        for (job, verdict) in round.into_iter().zip(planned) {
+            match job {
+                Some(k) => {
+                    if own_index == Some(k) {
+                        yours = Some(verdict.clone());
+                    }
+                    verdicts[k] = Some(verdict);
+                }
+                None => yours = Some(verdict),
+            }
+        }
+    }
     bar.finish_and_clear();
-    verdicts
+    (verdicts, yours.expect("the program's own order is planned in the first round"))
 }
 
-/// Prints the best `--top` in full and the others a line each: the feasible by planned time,
-/// then the rest in the search's order. Returns the best feasible one: its index and time.
+/// Prints the best `--top` planned in full and the other planned ones a line each: the
+/// feasible by planned time, then the rest in the search's order. Returns the best feasible
+/// one: its index and time.
 fn print_ranking(
     args: &SequenceArgs,
     asm: &Assembly,
     product: &Product,
     sequences: &[Sequence],
-    verdicts: &[Verdict],
+    verdicts: &[Option<Verdict>],
 ) -> Option<(usize, f64)> {
-    let mut order: Vec<usize> = (0..sequences.len()).collect();
-    order.sort_by(|&a, &b| match (verdicts[a].feasible_s(), verdicts[b].feasible_s()) {
+    let mut order: Vec<(usize, &Verdict)> =
+        verdicts.iter().enumerate().filter_map(|(k, v)| Some((k, v.as_ref()?))).collect();
+    order.sort_by(|&(a, va), &(b, vb)| match (va.feasible_s(), vb.feasible_s()) {
         (Some(x), Some(y)) => x.total_cmp(&y).then(a.cmp(&b)),
         (Some(_), None) => std::cmp::Ordering::Less,
         (None, Some(_)) => std::cmp::Ordering::Greater,
         (None, None) => a.cmp(&b),
     });
-    let best = order.first().and_then(|&k| verdicts[k].feasible_s().map(|s| (k, s)));
-    for (rank, &k) in order.iter().take(args.top).enumerate() {
+    let best = order.first().and_then(|&(k, v)| v.feasible_s().map(|s| (k, s)));
+    for (rank, &(k, verdict)) in order.iter().take(args.top).enumerate() {
         println!();
-        println!("{}. {}: {}", rank + 1, summary(&sequences[k], &verdicts[k]), lost(&verdicts[k], best, rank == 0));
+        println!("{}. {}: {}", rank + 1, summary(&sequences[k], verdict), lost(verdict, best, rank == 0));
         for (i, line) in sequence::text::step_lines(asm, product, &sequences[k]).iter().enumerate() {
             println!("    {}. {line}", i + 1);
         }
@@ -134,9 +172,8 @@ fn print_ranking(
     if !others.is_empty() {
         println!();
         println!("the other {} planned:", others.len());
-        for (rank, &k) in others.iter().enumerate() {
-            let s = &sequences[k];
-            println!("  {}. {}: {}", args.top + rank + 1, summary(s, &verdicts[k]), lost(&verdicts[k], best, false));
+        for (rank, &(k, verdict)) in others.iter().enumerate() {
+            println!("  {}. {}: {}", args.top + rank + 1, summary(&sequences[k], verdict), lost(verdict, best, false));
         }
     }
     best

@@ -4,8 +4,10 @@
 //! language. pest types never leave `parse.rs`.
 
 pub mod ast;
+mod edit;
 mod parse;
 mod print;
 
+pub use edit::{PathStatement, rewrite_paths};
 pub use parse::{KEYWORDS, grammar_accepts, is_name, parse};
 pub use print::print;

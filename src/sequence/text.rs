@@ -11,7 +11,6 @@ use super::{SeqStep, Sequence};
 use crate::assembly::product::{PartSet, Product};
 use crate::assembly::{Assembly, PartId, StepOp};
 use crate::diag::SourceFile;
-use crate::dsl::ast::{Item, RobotSpec};
 use std::collections::HashSet;
 use std::path::{Component, Path, PathBuf};
 
@@ -146,26 +145,11 @@ pub fn moved(text: &str, from: &Path, to: &Path) -> String {
     if from == to {
         return text.to_string();
     }
-    let Ok(program) = crate::dsl::parse(crate::diag::FileId(0), text) else { return text.to_string() };
-    let mut paths: Vec<&crate::dsl::ast::StrLit> = program
-        .items
-        .iter()
-        .filter_map(|item| match item {
-            Item::Library { path, .. } | Item::World { path, .. } => Some(path),
-            Item::Robot { robot: RobotSpec::File(path), .. } => Some(path),
-            _ => None,
-        })
-        .filter(|p| Path::new(&p.value).is_relative())
-        .collect();
-    paths.sort_by_key(|p| std::cmp::Reverse(p.span.start));
-    let mut out = text.to_string();
-    for p in paths {
-        let target = lexical(&from.join(&p.value));
-        let relative = relative_to(&target, &to);
-        let literal = format!("\"{}\"", relative.to_string_lossy().replace('\\', "\\\\").replace('"', "\\\""));
-        out.replace_range(p.span.range(), &literal);
-    }
-    out
+    let rewritten = crate::dsl::rewrite_paths(text, |_, old| {
+        let old = Path::new(old);
+        old.is_relative().then(|| relative_to(&lexical(&from.join(old)), &to).to_string_lossy().into_owned())
+    });
+    rewritten.unwrap_or_else(|| text.to_string())
 }
 
 /// `path` with `.` and `..` resolved by its components alone.

@@ -5,6 +5,8 @@
 //! its own seed; it succeeds when the run completes and the roll stands upright on the table
 //! again, out of the gripper (it was lifted by 10 cm and put back).
 
+pub mod runs;
+
 use crate::backend::Robot as _;
 use crate::backend::sim::{Noise, SimOptions};
 use crate::exec::ExecOptions;
