@@ -198,3 +198,16 @@ fn a_generated_product_of_twelve_parts_is_sequenced_and_what_is_printed_plans() 
     assert!(planned > 0.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_error_of_the_world_file_is_no_error_of_the_order_and_stops_sequence() {
+    // E0005 in the world file (a part put down on a plane it cannot rest on) is not mended by
+    // ordering the steps anew: neither `check` nor `sequence` proposes an order.
+    let c = checked("tests/data/sequence/on_front.asm");
+    let errors: Vec<_> = c.diagnostics.iter().filter(|d| d.is_error()).collect();
+    assert!(errors.iter().any(|d| d.code.as_str() == "E0005"), "{errors:?}");
+    assert!(errors.iter().all(|d| d.help.iter().all(|h| !h.contains("skillasm sequence"))), "{errors:?}");
+    let out = skillasm(&["sequence", "tests/data/sequence/on_front.asm"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
+}

@@ -201,8 +201,9 @@ fn own(verdict: &Verdict, best: Option<(usize, f64)>) -> String {
 fn load_ignoring_order(file: &Path) -> Result<(Assembly, Robot, SourceMap), CliError> {
     let mut checked = skillasm::pipeline::check_file(file);
     let errors: Vec<&Diagnostic> = checked.diagnostics.iter().filter(|d| d.is_error()).collect();
-    let order_only = errors.iter().all(|d| sequence::ORDER_ERRORS.contains(&d.code));
-    if !order_only || checked.assembly.is_none() {
+    let order_only =
+        checked.assembly.as_ref().is_some_and(|asm| errors.iter().all(|d| sequence::is_order_error(asm, d)));
+    if !order_only {
         report(&checked, file);
         return Err(CliError::reported());
     }

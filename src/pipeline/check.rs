@@ -121,7 +121,7 @@ pub fn check_source(path: &Path, bytes: Vec<u8>) -> Checked {
     diagnostics.extend(build_diagnostics);
     diagnostics.extend(assembly::check(&assembly));
     if let Some(order) = crate::sequence::proposed_order(&assembly, &diagnostics)
-        && let Some(first) = diagnostics.iter_mut().find(|d| crate::sequence::ORDER_ERRORS.contains(&d.code))
+        && let Some(first) = diagnostics.iter_mut().find(|d| crate::sequence::is_order_error(&assembly, d))
     {
         first.help.push(format!(
             "an order of these steps that passes every rule, as `skillasm sequence` searches it: {} \

@@ -46,12 +46,19 @@ use std::collections::{BinaryHeap, HashMap};
 pub const ORDER_ERRORS: [crate::diag::Code; 3] =
     [crate::diag::Code::NotStable, crate::diag::Code::NotFacingUp, crate::diag::Code::NoTaskGrasp];
 
+/// Whether `d` is one of [`ORDER_ERRORS`] in the program's own steps (the same codes in the
+/// world file, a part put down on a plane it cannot rest on, are no matter of order).
+pub fn is_order_error(asm: &Assembly, d: &crate::diag::Diagnostic) -> bool {
+    let program = asm.steps.first().map(|s| s.span.file);
+    ORDER_ERRORS.contains(&d.code) && d.span.is_some_and(|s| Some(s.file) == program)
+}
+
 /// The order `check` proposes when the program's own breaks only [`ORDER_ERRORS`]: the search's
 /// best under [`TimeModel::default`], as program lines; `None` when the errors are of another
 /// kind, the program has no product, or no order passes the rules.
 pub fn proposed_order(asm: &Assembly, diagnostics: &[crate::diag::Diagnostic]) -> Option<Vec<String>> {
     let errors: Vec<_> = diagnostics.iter().filter(|d| d.is_error()).collect();
-    if errors.is_empty() || !errors.iter().all(|d| ORDER_ERRORS.contains(&d.code)) {
+    if errors.is_empty() || !errors.iter().all(|d| is_order_error(asm, d)) {
         return None;
     }
     let product = Product::of(asm).ok()?;
