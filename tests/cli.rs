@@ -529,8 +529,26 @@ fn ctrl_c_stops_the_run_and_keeps_the_trace_so_far() {
     assert!(last.contains("\"kind\":\"end\"") && last.contains("\"interrupted\":true"), "{last}");
 }
 
+/// How [`egg_obj`] writes its egg.
+#[derive(Clone, Copy, PartialEq)]
+enum Egg {
+    Closed,
+    Open,
+    AsShipped,
+}
+
+/// The midpoint of the 0-based vertices `a` and `b` of the OBJ text so far, as `x y z`.
+fn midpoint(text: &str, a: usize, b: usize) -> String {
+    let vertices: Vec<Vec<f64>> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| l.split_whitespace().map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    (0..3).map(|k| (0.5 * (vertices[a][k] + vertices[b][k])).to_string()).collect::<Vec<_>>().join(" ")
+}
+
 /// An egg-like closed mesh (an ellipsoid of revolution) as an OBJ file: 1.2 x 1.2 x 3 units.
-fn egg_obj(path: &Path, open: bool) {
+fn egg_obj(path: &Path, shipped: Egg) {
     use std::fmt::Write as _;
     let (around, up) = (24usize, 16usize);
     let mut text = String::from("v 0 0 -1.5\n");
@@ -538,12 +556,15 @@ fn egg_obj(path: &Path, open: bool) {
         let phi = std::f64::consts::PI * i as f64 / up as f64;
         for j in 0..around {
             let theta = std::f64::consts::TAU * j as f64 / around as f64;
+            // As shipped, on a grid of 1/1024 (exact in the f32 an OBJ reader keeps), so that
+            // a corner at the middle of an edge lies exactly on it: a true zero-area sliver.
+            let grid = |x: f64| if shipped == Egg::AsShipped { (x * 1024.0).round() / 1024.0 } else { x };
             let _ = writeln!(
                 text,
                 "v {} {} {}",
-                0.6 * phi.sin() * theta.cos(),
-                0.6 * phi.sin() * theta.sin(),
-                -1.5 * phi.cos()
+                grid(0.6 * phi.sin() * theta.cos()),
+                grid(0.6 * phi.sin() * theta.sin()),
+                grid(-1.5 * phi.cos())
             );
         }
     }
@@ -563,8 +584,24 @@ fn egg_obj(path: &Path, open: bool) {
     for j in 0..around {
         faces.push([ring(up - 1, j), ring(up - 1, j + 1), top]);
     }
-    if open {
-        faces.truncate(faces.len() - 3);
+    match shipped {
+        // The whole top fan gone: an opening of 24 edges, too big to close.
+        Egg::Open => faces.truncate(faces.len() - around),
+        // As meshes are shipped: three triangles of the top fan missing (a hole of 5 edges), a
+        // face given twice, a triangle that repeats a corner, and a T-junction: one face of the
+        // middle band split at the middle of its first edge, the gap filled by a sliver.
+        Egg::AsShipped => {
+            faces.truncate(faces.len() - 3);
+            faces.push(faces[40]);
+            faces.push([5, 5, 6]);
+            let [a, b, c] = faces[60];
+            let m = top + 1;
+            let _ = writeln!(text, "v {}", midpoint(&text, a, b));
+            faces[60] = [a, m, c];
+            faces.push([m, b, c]);
+            faces.push([a, b, m]);
+        }
+        Egg::Closed => {}
     }
     for [a, b, c] in faces {
         let _ = writeln!(text, "f {} {} {}", a + 1, b + 1, c + 1);
@@ -576,7 +613,7 @@ fn egg_obj(path: &Path, open: bool) {
 fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
     let dir = scratch("grasp_unknown");
     let egg = dir.join("egg.obj");
-    egg_obj(&egg, false);
+    egg_obj(&egg, Egg::Closed);
     let path = egg.to_str().expect("utf-8");
     let page = dir.join("egg.html");
     let out = skillasm(&["grasp-unknown", "--object", path, "--report", page.to_str().expect("utf-8")]);
@@ -611,14 +648,33 @@ fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
 }
 
 #[test]
+fn a_mesh_as_vendors_ship_it_is_mended_said_and_grasped() {
+    let dir = scratch("grasp_unknown_shipped");
+    let egg = dir.join("shipped.obj");
+    egg_obj(&egg, Egg::AsShipped);
+    let out = skillasm(&["grasp-unknown", "--object", egg.to_str().expect("utf-8")]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{}{stderr}", text(&out.stdout));
+    for said in [
+        "1 triangle that repeats a corner dropped",
+        "1 zero-area sliver folded into its neighbour",
+        "1 repeated triangle dropped",
+        "1 small hole closed",
+    ] {
+        assert!(stderr.contains(said), "{said}: {stderr}");
+    }
+    assert!(text(&out.stdout).contains("physics (closed, lifted 10 cm, held 2 s): success"), "{}", text(&out.stdout));
+}
+
+#[test]
 fn grasp_unknown_refuses_bad_objects_and_options() {
     let dir = scratch("grasp_unknown_bad");
     let open = dir.join("open.obj");
-    egg_obj(&open, true);
+    egg_obj(&open, Egg::Open);
     let out = skillasm(&["grasp-unknown", "--object", open.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
-        text(&out.stderr).contains("the mesh is not closed: 5 edges belong to only one triangle"),
+        text(&out.stderr).contains("the mesh is not closed: 24 edges belong to only one triangle"),
         "{}",
         text(&out.stderr)
     );
@@ -626,7 +682,7 @@ fn grasp_unknown_refuses_bad_objects_and_options() {
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("cannot read the object `no/such/mesh.stl`"), "{}", text(&out.stderr));
     let egg = dir.join("egg.obj");
-    egg_obj(&egg, false);
+    egg_obj(&egg, Egg::Closed);
     for (args, says) in [
         (vec!["--size", "0"], "`--size 0` must be a positive number"),
         (vec!["--sensors", "head,tail"], "the robot has no camera `tail`"),

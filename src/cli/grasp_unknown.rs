@@ -92,11 +92,15 @@ fn try_on_physics(found: &UnknownReport, mesh: &Mesh, options: &UnknownOptions) 
     try_pinch(&setup).map_err(|e| CliError::failed(format!("the physics trial failed: {e}")))
 }
 
-/// The object's mesh, welded, closed, outward and stood upright at `size` metres.
+/// The object's mesh, welded and mended (`perception::repair`, said on standard error),
+/// closed, outward and stood upright at `size` metres.
 fn read_object(object: &std::path::Path, name: &str, size: f64) -> Result<Mesh, CliError> {
     let mesh = skillasm::mesh::read_mesh(object)
-        .map(|m| objects::welded(&m))
         .map_err(|e| CliError::input(format!("cannot read the object `{name}`: {e}")))?;
+    let (mesh, repairs) = skillasm::perception::repair::repaired(&mesh);
+    if !repairs.is_empty() {
+        eprintln!("warning: the mesh of `{name}` was mended: {}", repairs.describe());
+    }
     objects::check_closed(&mesh).map_err(|problem| {
         CliError::input(format!("the object `{name}` cannot be grasped as a solid: {problem}"))
             .help("the simulated cameras and the oracle need a closed, consistently oriented mesh")

@@ -8,6 +8,7 @@ pub mod objects;
 pub mod proximity;
 pub mod psdf;
 pub mod ransac;
+pub mod repair;
 pub mod tracker;
 
 pub use camera::{DepthCamera, DepthImage, DepthNoise, looking_at};

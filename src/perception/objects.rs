@@ -32,7 +32,7 @@ pub enum MeshProblem {
     DegenerateTriangle { triangle: usize },
     #[error("the mesh is not closed: {edges} edges belong to only one triangle, e.g. the one from vertex {} to {}", example[0], example[1])]
     OpenBoundary { edges: usize, example: [u32; 2] },
-    #[error("the mesh is not manifold: {edges} edges belong to more than two triangles, e.g. the one from vertex {} to {}", example[0], example[1])]
+    #[error("the mesh is not manifold: {edges} edges belong to an odd number of triangles, more than one, e.g. the one from vertex {} to {}", example[0], example[1])]
     NonManifoldEdge { edges: usize, example: [u32; 2] },
     #[error("the triangles are not consistently oriented: {edges} edges are run along in the same direction by both their triangles, e.g. the one from vertex {} to {}", example[0], example[1])]
     InconsistentOrientation { edges: usize, example: [u32; 2] },
@@ -43,8 +43,11 @@ pub enum MeshProblem {
 }
 
 /// Whether `mesh` bounds a solid: it has triangles, its indices and coordinates are valid, no
-/// triangle is degenerate, and every edge is shared by exactly two triangles that run along it
-/// in opposite directions. Connectivity is by index: a mesh whose triangles do not share
+/// triangle is degenerate, and every edge is run along as often one way as the other: by two
+/// triangles in opposite directions, or, where two shells touch along it (the studs of a
+/// building brick on its body, two cubes sharing an edge), by two each way. Inside and outside
+/// stay well defined there (the winding number), which is all the cameras, the oracle and the
+/// physics need. Connectivity is by index: a mesh whose triangles do not share
 /// vertices (an OBJ with per-face normals) needs [`welded`] first. The first problem found is
 /// reported, in the order `MeshProblem` declares them; the edge problems with their counts.
 pub fn check_closed(mesh: &Mesh) -> Result<(), MeshProblem> {
@@ -84,10 +87,11 @@ pub fn check_closed(mesh: &Mesh) -> Result<(), MeshProblem> {
     if let Some((edges, example)) = offending(&|n, _| n == 1) {
         return Err(MeshProblem::OpenBoundary { edges, example });
     }
-    if let Some((edges, example)) = offending(&|n, _| n > 2) {
+    // An odd number of triangles cannot run an edge as often one way as the other.
+    if let Some((edges, example)) = offending(&|n, _| n > 2 && n % 2 == 1) {
         return Err(MeshProblem::NonManifoldEdge { edges, example });
     }
-    if let Some((edges, example)) = offending(&|n, up| n == 2 && up != 1) {
+    if let Some((edges, example)) = offending(&|n, up| n % 2 == 0 && 2 * up != n) {
         return Err(MeshProblem::InconsistentOrientation { edges, example });
     }
     Ok(())
@@ -125,6 +129,43 @@ pub fn volume_m3(mesh: &Mesh) -> f64 {
 pub fn outward(mut mesh: Mesh) -> Mesh {
     if volume_m3(&mesh) < 0.0 {
         for t in &mut mesh.triangles {
+            t.swap(1, 2);
+        }
+    }
+    mesh
+}
+
+/// Every connected piece of `mesh` (triangles that share corners) turned outward on its own,
+/// as [`outward`] turns a whole mesh: a file may hold several closed shells, one of them
+/// inside out.
+pub fn outward_pieces(mut mesh: Mesh) -> Mesh {
+    let n = mesh.vertices.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for t in &mesh.triangles {
+        if t.iter().any(|&i| i as usize >= n) {
+            return mesh;
+        }
+        let (a, b, c) =
+            (root(&mut parent, t[0] as usize), root(&mut parent, t[1] as usize), root(&mut parent, t[2] as usize));
+        parent[b] = a;
+        let c = root(&mut parent, c);
+        parent[c] = a;
+    }
+    let mut volume: HashMap<usize, f64> = HashMap::new();
+    let pieces: Vec<usize> = mesh.triangles.iter().map(|t| root(&mut parent, t[0] as usize)).collect();
+    for (t, piece) in mesh.triangles.iter().zip(&pieces) {
+        let [a, b, c] = t.map(|i| mesh.vertices[i as usize].coords);
+        *volume.entry(*piece).or_default() += a.dot(&b.cross(&c)) / 6.0;
+    }
+    for (t, piece) in mesh.triangles.iter_mut().zip(&pieces) {
+        if volume[piece] < 0.0 {
             t.swap(1, 2);
         }
     }
@@ -765,7 +806,17 @@ mod tests {
             other => other + 8,
         };
         bowtie.triangles.extend(other.triangles.iter().map(|t| t.map(shared)));
-        assert_eq!(check_closed(&bowtie), Err(MeshProblem::NonManifoldEdge { edges: 1, example: [3, 7] }));
+        // Run along twice each way, it still bounds a solid (two, touching there).
+        assert_eq!(check_closed(&bowtie), Ok(()));
+        // A triangle given twice: each of its edges is run along three times.
+        let mut three = unit_cube();
+        three.triangles.push(three.triangles[0]);
+        assert!(matches!(check_closed(&three), Err(MeshProblem::NonManifoldEdge { edges: 3, .. })));
+        // Two each way in the count but one turned over: three one way, one the other.
+        let mut turned = bowtie.clone();
+        let k = turned.triangles.iter().position(|t| t.contains(&3) && t.contains(&7)).expect("on the edge");
+        turned.triangles[k].swap(0, 1);
+        assert!(matches!(check_closed(&turned), Err(MeshProblem::InconsistentOrientation { .. })));
     }
 
     #[test]
