@@ -70,6 +70,9 @@ fn bad_shards_seeds_programs_and_tables_are_refused() {
         (vec!["--shard", "two"], "is not I/N"),
         (vec!["--seeds", "5-1"], "runs backwards"),
         (vec!["--seeds", "1,x"], "`x` is not a whole number"),
+        (vec!["--seeds", "1,,2"], "an entry is empty"),
+        (vec!["--seeds", "99999999999999999999"], "too large for a seed"),
+        (vec!["--shard", "1/0"], "`--shard 1/1` is the whole run"),
     ] {
         let mut all = vec!["experiment", "runs", "programs/radio.asm"];
         all.extend(args);
@@ -88,8 +91,22 @@ fn bad_shards_seeds_programs_and_tables_are_refused() {
     let out = skillasm(&["experiment", "merge", bad.to_str().expect("utf-8")]);
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("line 1: the header is not"), "{}", stderr(&out));
-    // Outputs never go over inputs.
-    let out = skillasm(&["experiment", "runs", "programs/radio.asm", "--csv", "programs/radio.asm"]);
+    // Outputs never go over inputs, over a file a program reads, or over any file that is not
+    // a table or a plot of these commands; the same program twice is refused.
+    for args in [
+        vec!["programs/radio.asm", "--csv", "programs/radio.asm"],
+        vec!["programs/radio.asm", "--svg", "programs/radio.world.yaml"],
+        vec!["programs/radio.asm", "--csv", "parts/radio/knob.yaml"],
+        vec!["programs/radio.asm", "./programs/radio.asm"],
+        vec!["programs/radio.asm", "--csv", "programs"],
+    ] {
+        let mut all = vec!["experiment", "runs"];
+        all.extend(&args);
+        let out = skillasm(&all);
+        assert_eq!(out.status.code(), Some(1), "{all:?}: {}", stderr(&out));
+    }
+    let out = skillasm(&["experiment", "merge", bad.to_str().expect("utf-8"), "--svg", "programs/radio_b.world.yaml"]);
     assert_eq!(out.status.code(), Some(1));
+    assert!(std::fs::read_to_string("programs/radio_b.world.yaml").expect("kept").starts_with("# The radio"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -63,14 +63,20 @@ pub enum Command {
     Plan(PlanArgs),
     /// Plan the order of a program's steps: the fastest valid sequences that build its product.
     ///
-    /// Takes the product the program builds (its parts and the mates of its P.I steps; the
-    /// order the file gives is ignored) and the world, searches the sequences of P.I and P.R
-    /// steps that pass every check rule (inserts from above, the resting orientation tracked
-    /// through every P.R, stable planes only, a grasp that keeps each step's task planes free),
-    /// cheapest first by an estimate from the robot's motion limits, plans them on the dry-run
-    /// robot in that order until --top are feasible (and the program's own order beside them),
-    /// and prints the best --top by planned time side by side with their step counts, and why
-    /// the others lost. --write saves the best as a program, the file's header and part lines kept.
+    /// Reads the product the program builds: its parts and the mates of its P.I steps. The order
+    /// the file gives is ignored, and errors of that order alone (E0005 to E0007) do not stop it.
+    ///
+    /// Searches the sequences of P.I and P.R steps that pass every check rule (inserts from
+    /// above, the resting orientation tracked through every P.R, stable planes only, a grasp
+    /// that keeps each step's task planes free), cheapest first by an estimate from the robot's
+    /// motion limits.
+    ///
+    /// Plans them on the dry-run robot in that order, as many at once as there are cores,
+    /// until --top are feasible, and the program's own order beside them. Prints the best
+    /// --top by planned time with their steps, and why the others lost.
+    ///
+    /// --write saves the best as a new program (the file's header and part lines kept).
+    ///
     /// Exit codes: 0 a feasible sequence was found, 1 the program is wrong or no sequence
     /// exists, 2 no sequence found was feasible on the dry-run robot.
     Sequence(SequenceArgs),
@@ -405,13 +411,15 @@ pub struct RunsArgs {
     /// The seeds: a list of numbers and ranges, like `1-10` or `1,4,7-9`.
     #[arg(long, default_value = "1-10")]
     pub seeds: String,
-    /// Make only shard I of N: the runs whose number leaves I - 1 divided by N.
+    /// Make only shard I of N: every N-th run, from the I-th (runs are numbered program,
+    /// world, seed).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Where to write the table (CSV, one row per run).
+    /// Where to write the table (CSV, one row per run). An existing file is replaced only when
+    /// it is a table of these commands.
     #[arg(long, value_name = "F")]
     pub csv: Option<PathBuf>,
-    /// Where to write the box plots (SVG).
+    /// Where to write the box plots (SVG). An existing file is replaced only when it is an SVG.
     #[arg(long, value_name = "F")]
     pub svg: Option<PathBuf>,
 }
@@ -421,7 +429,8 @@ pub struct MergeArgs {
     /// The shards' tables (CSV from `experiment runs --shard I/N --csv F`).
     #[arg(required = true)]
     pub tables: Vec<PathBuf>,
-    /// Where to write the joined table (CSV); standard output when not given.
+    /// Where to write the joined table (CSV); standard output when not given. An existing
+    /// file is replaced only when it is a table of these commands.
     #[arg(long, value_name = "F")]
     pub csv: Option<PathBuf>,
     /// Where to write the box plots (SVG).

@@ -24,9 +24,35 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 pub fn refuse_missing_folders(outputs: &[(&str, &Path)]) -> Result<(), CliError> {
     for &(flag, out) in outputs {
         let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if out.is_dir() {
+            return Err(CliError::input(format!("`{flag} {}` is a folder; name a file in it", out.display())));
+        }
+        if folder.exists() && !folder.is_dir() {
+            let message = format!("`{flag} {}`: `{}` is a file, not a folder", out.display(), folder.display());
+            return Err(CliError::input(message));
+        }
         if !folder.is_dir() {
             let message = format!("`{flag} {}`: the folder `{}` does not exist", out.display(), folder.display());
             return Err(CliError::input(message));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses to replace an existing file that `ours` does not recognize as an output of this
+/// kind (a table or a plot written before): a user's own file of that name is never lost.
+pub fn refuse_foreign(outputs: &[(&str, &Path)], ours: &dyn Fn(&str, &str) -> bool) -> Result<(), CliError> {
+    for &(flag, out) in outputs {
+        if !out.exists() {
+            continue;
+        }
+        let text = std::fs::read(out).map(|b| String::from_utf8_lossy(&b).into_owned()).unwrap_or_default();
+        if !ours(flag, &text) {
+            return Err(CliError::input(format!(
+                "`{flag} {}`: the file exists and is not one this command wrote; it is never overwritten",
+                out.display()
+            ))
+            .help("name a new file, or move the old one away first"));
         }
     }
     Ok(())

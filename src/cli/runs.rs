@@ -2,8 +2,8 @@
 //! seeds (thesis figs. 3.24 to 3.27), their table, CSV and box plots, and shards joined.
 
 use super::args::{MergeArgs, RunsArgs};
-use super::outputs::{named, refuse_overwrite};
-use super::{CliError, progress};
+use super::outputs::{named, refuse_foreign, refuse_overwrite, same_file};
+use super::{CliError, plural, progress};
 use skillasm::diag;
 use skillasm::experiment::runs::{self, Row};
 use skillasm::pipeline::Program;
@@ -13,9 +13,12 @@ use std::process::ExitCode;
 pub fn runs(args: &RunsArgs) -> Result<ExitCode, CliError> {
     let seeds = seeds(&args.seeds)?;
     let shard = args.shard.as_deref().map(shard).transpose()?;
-    let mut inputs: Vec<PathBuf> = args.programs.clone();
-    inputs.extend(args.worlds.iter().cloned());
-    refuse_overwrite(&named(&[("--csv", args.csv.as_deref()), ("--svg", args.svg.as_deref())]), &inputs)?;
+    refuse_twice("program", &args.programs)?;
+    refuse_twice("--world", &args.worlds)?;
+    let outputs = named(&[("--csv", args.csv.as_deref()), ("--svg", args.svg.as_deref())]);
+    let mut inputs: Vec<PathBuf> = args.programs.iter().chain(&args.worlds).cloned().collect();
+    refuse_overwrite(&outputs, &inputs)?;
+    refuse_foreign(&outputs, &ours)?;
     // Every program on every world, checked before any run is made.
     let mut programs: Vec<Vec<Program>> = Vec::new();
     for path in &args.programs {
@@ -23,14 +26,17 @@ pub fn runs(args: &RunsArgs) -> Result<ExitCode, CliError> {
             if args.worlds.is_empty() { vec![None] } else { args.worlds.iter().map(|w| Some(w.as_path())).collect() };
         let mut on = Vec::new();
         for world in worlds {
-            let program = runs::prepare(path, world).map_err(|e| {
+            let (program, read) = runs::prepare(path, world).map_err(|e| {
                 let on = world.map_or(String::new(), |w| format!(" on `{}`", diag::display_name(w)));
                 CliError::input(format!("`{}`{on} cannot run:\n{e}", diag::display_name(path)))
             })?;
+            inputs.extend(read);
             on.push(program);
         }
         programs.push(on);
     }
+    // No output over a part, world, robot or mesh file the programs read.
+    refuse_overwrite(&outputs, &inputs)?;
     let all = runs::jobs(args.programs.len(), args.worlds.len(), &seeds);
     let of = all.len();
     let jobs = match shard {
@@ -39,18 +45,41 @@ pub fn runs(args: &RunsArgs) -> Result<ExitCode, CliError> {
     };
     let program_names: Vec<String> = args.programs.iter().map(|p| diag::display_name(p)).collect();
     let world_names: Vec<String> = args.worlds.iter().map(|p| diag::display_name(p)).collect();
+    let experiment = runs::fingerprint(&program_names, &world_names, &seeds);
     let bar = progress(Some(jobs.len() as u64), "runs [{bar:30}] {pos}/{len}, {elapsed} (eta {eta})");
     let started = std::time::Instant::now();
-    let rows = runs::run(&jobs, &programs, (&program_names, &world_names), of, &|| bar.inc(1));
+    let rows = runs::run(&jobs, &programs, (&program_names, &world_names), &experiment, of, &|| bar.inc(1));
     bar.finish_and_clear();
     let which = shard.map_or(String::new(), |(i, n)| format!(" (shard {i}/{n} of {of})"));
-    println!("{} runs{which} in {:.0} s", rows.len(), started.elapsed().as_secs_f64());
+    println!("{}{which} in {:.0} s", plural(rows.len(), "run"), started.elapsed().as_secs_f64());
     report(&rows, args.csv.as_deref(), args.svg.as_deref())?;
     Ok(ExitCode::SUCCESS)
 }
 
+/// Whether an existing output file is one `runs` or `merge` wrote: a table with its header,
+/// or an SVG.
+fn ours(flag: &str, text: &str) -> bool {
+    if flag == "--csv" { runs::is_table(text) } else { text.starts_with("<svg") }
+}
+
+/// Refuses a program or world given twice: its runs would be counted twice.
+fn refuse_twice(what: &str, paths: &[PathBuf]) -> Result<(), CliError> {
+    for (i, a) in paths.iter().enumerate() {
+        if let Some(b) = paths[..i].iter().find(|b| same_file(a, b)) {
+            return Err(CliError::input(format!(
+                "{what} `{}` is given twice (also as `{}`); its runs would count twice",
+                a.display(),
+                b.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 pub fn merge(args: &MergeArgs) -> Result<ExitCode, CliError> {
-    refuse_overwrite(&named(&[("--csv", args.csv.as_deref()), ("--svg", args.svg.as_deref())]), &args.tables)?;
+    let outputs = named(&[("--csv", args.csv.as_deref()), ("--svg", args.svg.as_deref())]);
+    refuse_overwrite(&outputs, &args.tables)?;
+    refuse_foreign(&outputs, &ours)?;
     let mut tables = Vec::new();
     for path in &args.tables {
         let name = diag::display_name(path);
@@ -79,8 +108,13 @@ fn report(rows: &[Row], csv: Option<&Path>, svg: Option<&Path>) -> Result<(), Cl
         "program", "ok", "total s: median [IQR]", "translation m", "rotation deg"
     );
     for g in &groups {
-        let cell =
-            |q: [f64; 5], digits: usize| format!("{:.*} [{:.*}, {:.*}]", digits, q[2], digits, q[1], digits, q[3]);
+        let cell = |q: [f64; 5], digits: usize| {
+            if q[2].is_finite() {
+                format!("{:.*} [{:.*}, {:.*}]", digits, q[2], digits, q[1], digits, q[3])
+            } else {
+                "-".to_string()
+            }
+        };
         println!(
             "{:<44} {:>7}  {:>23}  {:>20}  {:>20}",
             runs::group_label(g),
@@ -118,7 +152,21 @@ fn seeds(spec: &str) -> Result<Vec<u64>, CliError> {
     let mut out: Vec<u64> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for part in spec.split(',').map(str::trim) {
-        let number = |s: &str| s.trim().parse::<u64>().map_err(|_| bad(format!("`{s}` is not a whole number")));
+        let number = |s: &str| {
+            let s = s.trim();
+            if s.is_empty() {
+                return Err(bad(if part.is_empty() {
+                    "an entry is empty".to_string()
+                } else {
+                    format!("`{part}` has a number missing")
+                }));
+            }
+            match s.parse::<u64>() {
+                Ok(n) => Ok(n),
+                Err(_) if s.bytes().all(|b| b.is_ascii_digit()) => Err(bad(format!("`{s}` is too large for a seed"))),
+                Err(_) => Err(bad(format!("`{s}` is not a whole number of 0 or more"))),
+            }
+        };
         let (a, b) = match part.split_once('-') {
             Some((a, b)) => (number(a)?, number(b)?),
             None => (number(part)?, number(part)?),
@@ -142,7 +190,11 @@ fn shard(spec: &str) -> Result<(usize, usize), CliError> {
     match parsed {
         Some((i, n)) if i >= 1 && i <= n => Ok((i, n)),
         Some((i, n)) => Err(CliError::flag("--shard", format!("`--shard {spec}`: shard {i} of {n} does not exist"))
-            .help(format!("shards count from 1 to N: `--shard 1/{n}` to `--shard {n}/{n}`", n = n.max(1)))),
+            .help(if n == 0 {
+                "there is at least one shard: `--shard 1/1` is the whole run".to_string()
+            } else {
+                format!("shards count from 1 to N: `--shard 1/{n}` to `--shard {n}/{n}`")
+            })),
         None => Err(CliError::flag("--shard", format!("`--shard {spec}` is not I/N"))
             .help("give the shard's number and how many there are, like `--shard 2/3`")),
     }

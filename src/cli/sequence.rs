@@ -72,16 +72,46 @@ pub fn sequence(args: &SequenceArgs) -> Result<ExitCode, CliError> {
         let folder =
             |p: &Path| p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
         let text = sequence::text::moved(&texts[k], &folder(&args.file), &folder(out));
-        std::fs::write(out, text)
-            .map_err(|e| CliError::input(format!("cannot write `{}`: {}", out.display(), diag::io_reason(&e))))?;
+        write_new(out, &text)?;
         println!("sequence 1 written to {}", out.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
+/// Writes `text` to `out` if no file of that name exists, as one step (a file that appeared
+/// while the candidates were planned is kept too).
+fn write_new(out: &Path, text: &str) -> Result<(), CliError> {
+    use std::io::Write as _;
+    let written = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(out)
+        .and_then(|mut file| file.write_all(text.as_bytes()));
+    written.map_err(|e| match e.kind() {
+        std::io::ErrorKind::AlreadyExists => CliError::input(format!(
+            "`--write {}`: the file appeared while the sequences were planned, and is never overwritten",
+            out.display()
+        )),
+        _ => CliError::input(format!("cannot write `{}`: {}", out.display(), diag::io_reason(&e))),
+    })
+}
+
+/// The most sequences `--top` may print and `--candidates` plan (each plan takes seconds).
+const MOST_TOP: usize = 50;
+const MOST_CANDIDATES: usize = 200;
+
 fn refuse_bad_counts(args: &SequenceArgs) -> Result<(), CliError> {
     if args.top == 0 {
         return Err(CliError::flag("--top", "`--top 0` prints nothing; give 1 or more").help("the default is 3"));
+    }
+    let seconds = "each sequence is planned on the dry-run robot, some seconds each";
+    if args.top > MOST_TOP {
+        let message = format!("`--top {}` is more than the {MOST_TOP} it can print", args.top);
+        return Err(CliError::flag("--top", message).help(seconds));
+    }
+    if let Some(c) = args.candidates.filter(|c| *c > MOST_CANDIDATES) {
+        let message = format!("`--candidates {c}` is more than the {MOST_CANDIDATES} it plans");
+        return Err(CliError::flag("--candidates", message).help(seconds));
     }
     if let Some(candidates) = args.candidates.filter(|c| *c < args.top) {
         let message = format!("`--candidates {candidates}` plans fewer sequences than `--top {}` prints", args.top);

@@ -30,6 +30,9 @@ pub struct Job {
 /// One run's row of the table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
+    /// What identifies the experiment: a hash of its programs, worlds and seeds as named
+    /// ([`fingerprint`]), the same in every shard of it.
+    pub experiment: String,
     pub job: usize,
     /// How many jobs the whole experiment has.
     pub of: usize,
@@ -67,6 +70,15 @@ pub fn jobs(programs: usize, worlds: usize, seeds: &[u64]) -> Vec<Job> {
     out
 }
 
+/// The experiment's name in its tables: FNV-1a (64 bits, hex) of its programs, worlds and
+/// seeds as the user named them, so that shards of one command join and shards of another do
+/// not.
+pub fn fingerprint(programs: &[String], worlds: &[String], seeds: &[u64]) -> String {
+    let text = format!("{}\n{}\n{seeds:?}", programs.join("\0"), worlds.join("\0"));
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
+    format!("{hash:016x}")
+}
+
 /// The jobs of shard `i` of `n` (1-based `i`).
 pub fn shard(jobs: Vec<Job>, i: usize, n: usize) -> Vec<Job> {
     jobs.into_iter().filter(|j| j.index % n == i - 1).collect()
@@ -74,10 +86,11 @@ pub fn shard(jobs: Vec<Job>, i: usize, n: usize) -> Vec<Job> {
 
 /// A program checked for running, with `world` (a world file) in place of its own when given.
 /// Its errors, rendered, when it does not check.
-pub fn prepare(path: &Path, world: Option<&Path>) -> Result<Program, RunsError> {
+pub fn prepare(path: &Path, world: Option<&Path>) -> Result<(Program, Vec<std::path::PathBuf>), RunsError> {
     let text = crate::diag::read_input(path)
         .map_err(|e| RunsError::Program(format!("cannot read `{}`: {}", path.display(), crate::diag::io_reason(&e))))?;
-    let text = String::from_utf8_lossy(&text).into_owned();
+    let text = String::from_utf8(crate::diag::without_bom(text))
+        .map_err(|_| RunsError::Program(format!("`{}` is not valid UTF-8 text; `check` says where", path.display())))?;
     let text = match world {
         None => text,
         Some(world) => {
@@ -98,7 +111,10 @@ pub fn prepare(path: &Path, world: Option<&Path>) -> Result<Program, RunsError> 
     let checked = crate::pipeline::check_source(path, text.into_bytes());
     let rendered = crate::diag::render_text(&checked.diagnostics, &checked.sources);
     match checked.into_program() {
-        Ok((program, _)) => Ok(program),
+        Ok((program, sources)) => {
+            let read = sources.names().map(std::path::PathBuf::from).chain(crate::mesh::files_read()).collect();
+            Ok((program, read))
+        }
         Err(_) => Err(RunsError::Program(rendered)),
     }
 }
@@ -109,6 +125,7 @@ pub fn run(
     jobs: &[Job],
     programs: &[Vec<Program>],
     names: (&[String], &[String]),
+    experiment: &str,
     of: usize,
     done: &(dyn Fn() + Sync),
 ) -> Vec<Row> {
@@ -117,6 +134,7 @@ pub fn run(
         .map(|job| {
             let program = &programs[job.program][job.world];
             let mut row = run_one(program, job.seed);
+            row.experiment = experiment.to_string();
             row.job = job.index;
             row.of = of;
             row.program = program_names[job.program].clone();
@@ -130,6 +148,7 @@ pub fn run(
 /// One run of `program` on the simulator with `run`'s defaults and `seed`.
 fn run_one(program: &Program, seed: u64) -> Row {
     let mut row = Row {
+        experiment: String::new(),
         job: 0,
         of: 0,
         program: String::new(),
@@ -169,7 +188,12 @@ fn run_one(program: &Program, seed: u64) -> Row {
     row
 }
 
-const HEADER: &str = "job,of,program,world,seed,outcome,total_s,moving_s,translation_m,rotation_deg,failure";
+const HEADER: &str = "experiment,job,of,program,world,seed,outcome,total_s,moving_s,translation_m,rotation_deg,failure";
+
+/// Whether `text` is a table this module wrote (its header line): one that may be replaced.
+pub fn is_table(text: &str) -> bool {
+    text.lines().next() == Some(HEADER)
+}
 
 /// A CSV field: quoted, with its quotes doubled, when it holds a comma, a quote or a newline.
 fn field(text: &str) -> String {
@@ -183,7 +207,8 @@ pub fn csv(rows: &[Row]) -> String {
     let mut out = format!("{HEADER}\n");
     for r in sorted {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{:.2},{:.2},{:.3},{:.1},{}\n",
+            "{},{},{},{},{},{},{},{:.2},{:.2},{:.3},{:.1},{}\n",
+            r.experiment,
             r.job,
             r.of,
             field(&r.program),
@@ -228,15 +253,17 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Row>, RunsError> {
     let mut lines = text.lines();
     match lines.next() {
         Some(h) if h == HEADER => {}
+        None => return Err(RunsError::Csv { file: file.to_string(), why: "the file is empty".to_string() }),
         _ => return Err(error(1, format!("the header is not `{HEADER}`: not a table of `experiment runs`"))),
     }
     let mut rows = Vec::new();
     for (k, line) in lines.enumerate().filter(|(_, l)| !l.is_empty()) {
         let n = k + 2;
         let f = fields(line);
-        let [job, of, program, world, seed, outcome, total, moving, translation, rotation, failure] = f.as_slice()
+        let [experiment, job, of, program, world, seed, outcome, total, moving, translation, rotation, failure] =
+            f.as_slice()
         else {
-            return Err(error(n, format!("{} fields, not 11", f.len())));
+            return Err(error(n, format!("{} fields, not 12", f.len())));
         };
         let number =
             |what: &str, s: &str| s.parse::<f64>().map_err(|_| error(n, format!("`{s}` is not a number ({what})")));
@@ -249,6 +276,7 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Row>, RunsError> {
             other => return Err(error(n, format!("`{other}` is neither `succeeded` nor `failed`"))),
         };
         rows.push(Row {
+            experiment: experiment.clone(),
             job: whole("job", job)? as usize,
             of: whole("of", of)? as usize,
             program: program.clone(),
@@ -268,15 +296,19 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Row>, RunsError> {
 /// experiment: every job once, all of one experiment.
 pub fn merge(tables: Vec<(String, Vec<Row>)>) -> Result<Vec<Row>, RunsError> {
     let mut by_job: BTreeMap<usize, (String, Row)> = BTreeMap::new();
-    let mut of: Option<(usize, String)> = None;
+    let mut of: Option<(usize, String, String)> = None;
     for (file, rows) in tables {
         for row in rows {
             let bad = |why: String| RunsError::Csv { file: file.clone(), why };
             match &of {
-                Some((n, first)) if *n != row.of => {
-                    return Err(bad(format!("it is of an experiment of {} runs, `{first}` of one of {n}", row.of)));
+                Some((n, experiment, first)) if *n != row.of || *experiment != row.experiment => {
+                    return Err(bad(format!(
+                        "it is a shard of another experiment than `{first}` (experiment {} of {} runs, not {experiment} of \
+                         {n}): shards join only when one command, with the same programs, worlds and seeds, made them all",
+                        row.experiment, row.of
+                    )));
                 }
-                None => of = Some((row.of, file.clone())),
+                None => of = Some((row.of, row.experiment.clone(), file.clone())),
                 _ => {}
             }
             if row.job >= row.of {
@@ -288,7 +320,7 @@ pub fn merge(tables: Vec<(String, Vec<Row>)>) -> Result<Vec<Row>, RunsError> {
             by_job.insert(row.job, (file.clone(), row));
         }
     }
-    let Some((n, _)) = of else { return Ok(Vec::new()) };
+    let Some((n, _, _)) = of else { return Ok(Vec::new()) };
     let missing: Vec<String> = (0..n).filter(|j| !by_job.contains_key(j)).map(|j| j.to_string()).collect();
     if !missing.is_empty() {
         let shown = if missing.len() > 8 {
@@ -296,9 +328,11 @@ pub fn merge(tables: Vec<(String, Vec<Row>)>) -> Result<Vec<Row>, RunsError> {
         } else {
             missing.join(", ")
         };
+        let which =
+            if missing.len() == 1 { format!("job {shown} of {n} is") } else { format!("jobs {shown} of {n} are") };
         return Err(RunsError::Csv {
             file: "the shards".to_string(),
-            why: format!("jobs {shown} of {n} are in none of them: a shard is missing"),
+            why: format!("{which} in none of them: a shard is missing"),
         });
     }
     Ok(by_job.into_values().map(|(_, row)| row).collect())
@@ -455,6 +489,7 @@ mod tests {
 
     fn row(job: usize, of: usize, failure: Option<&str>) -> Row {
         Row {
+            experiment: "0123456789abcdef".to_string(),
             job,
             of,
             program: "a, \"b\".asm".to_string(),
@@ -485,6 +520,14 @@ mod tests {
         assert!(merge(vec![("a".into(), parsed(&a, "a"))]).is_err());
         assert!(merge(vec![("a".into(), parsed(&a, "a")), ("a2".into(), parsed(&a, "a2"))]).is_err());
         assert!(parse("job,of\n", "x").is_err());
+        assert!(parse("", "x").is_err());
+        // A shard of another experiment with the same number of runs is refused.
+        let mut other = parsed(&b, "b");
+        for r in &mut other {
+            r.experiment = fingerprint(&["other.asm".to_string()], &[], &[1, 2]);
+        }
+        assert!(merge(vec![("a".into(), parsed(&a, "a")), ("o".into(), other)]).is_err());
+        assert_ne!(fingerprint(&["a".into()], &[], &[1]), fingerprint(&["a".into()], &[], &[2]));
     }
 
     #[test]
