@@ -16,6 +16,14 @@ pub fn files_read() -> Vec<PathBuf> {
     READ.lock().map(|r| r.clone()).unwrap_or_default()
 }
 
+/// The largest mesh file read, in bytes: 512 MiB, an OBJ of some six million triangles. A
+/// bigger file is refused before it is read, so that a mistaken path to a scan of a building
+/// fails at once instead of filling the memory.
+pub const MAX_MESH_BYTES: u64 = 512 << 20;
+/// The most triangles a mesh may have: five million, ten times a detailed scanned object.
+/// Binary STL files say their count in their header and are refused before they are parsed.
+pub const MAX_TRIANGLES: usize = 5_000_000;
+
 /// Why a mesh file does not load, in words a user can act on (the caller names the file).
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
@@ -33,6 +41,12 @@ pub enum MeshError {
     Obj(#[source] tobj::LoadError),
     #[error("it has too many vertices")]
     TooManyVertices,
+    #[error("it is {} MiB, more than the {} MiB a mesh may be (simplify it, e.g. with a quadric decimation)", .0 >> 20, MAX_MESH_BYTES >> 20)]
+    TooLarge(u64),
+    #[error(
+        "it has {0} triangles, more than the {MAX_TRIANGLES} a mesh may have (simplify it, e.g. with a quadric decimation)"
+    )]
+    TooManyTriangles(usize),
     #[error("it has no triangles")]
     NoTriangles,
     #[error("it has a vertex with a NaN or infinite coordinate")]
@@ -49,6 +63,12 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, MeshError> {
         read.push(path.to_path_buf());
     }
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if let Ok(meta) = std::fs::metadata(path)
+        && meta.is_file()
+        && meta.len() > MAX_MESH_BYTES
+    {
+        return Err(MeshError::TooLarge(meta.len()));
+    }
     let read = || crate::diag::read_input(path).map_err(MeshError::Read);
     let mesh = match extension.as_deref() {
         Some("stl") => read_stl(&read()?)?,
@@ -60,6 +80,18 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, MeshError> {
 }
 
 fn read_stl(bytes: &[u8]) -> Result<Mesh, MeshError> {
+    // A binary STL says how many triangles follow its 80-byte header: refuse a count over the
+    // limit before the parser makes room for it (an ASCII file starts with `solid`, and so may
+    // a binary one whose size then matches its count).
+    if let Some(count) = bytes.get(80..84).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize) {
+        let binary = !bytes.starts_with(b"solid") || bytes.len() == 84 + 50 * count;
+        if binary && count > MAX_TRIANGLES {
+            return Err(MeshError::TooManyTriangles(count));
+        }
+        if binary && bytes.len() < 84 + 50 * count {
+            return Err(MeshError::StlTruncated);
+        }
+    }
     let mut cursor = std::io::Cursor::new(bytes);
     let stl = stl_io::read_stl(&mut cursor).map_err(|e| match e.kind() {
         std::io::ErrorKind::UnexpectedEof => MeshError::StlTruncated,
@@ -90,6 +122,9 @@ fn validate(mesh: Mesh) -> Result<Mesh, MeshError> {
     if mesh.triangles.is_empty() {
         return Err(MeshError::NoTriangles);
     }
+    if mesh.triangles.len() > MAX_TRIANGLES {
+        return Err(MeshError::TooManyTriangles(mesh.triangles.len()));
+    }
     if mesh.vertices.iter().any(|v| !v.coords.iter().all(|c| c.is_finite())) {
         return Err(MeshError::NonFiniteVertex);
     }
@@ -103,6 +138,17 @@ fn validate(mesh: Mesh) -> Result<Mesh, MeshError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_binary_stl_that_claims_too_many_triangles_is_refused_before_it_is_parsed() {
+        let mut stl = vec![0u8; 84];
+        stl[80..84].copy_from_slice(&1_000_000_000u32.to_le_bytes());
+        assert!(matches!(read_stl(&stl), Err(MeshError::TooManyTriangles(1_000_000_000))));
+        stl[80..84].copy_from_slice(&1000u32.to_le_bytes());
+        assert!(matches!(read_stl(&stl), Err(MeshError::StlTruncated)));
+        let message = MeshError::TooManyTriangles(1_000_000_000).to_string();
+        assert!(message.contains("more than the 5000000 a mesh may have"), "{message}");
+    }
 
     #[test]
     fn reads_ascii_stl_and_obj() {
