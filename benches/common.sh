@@ -3,6 +3,8 @@
 #
 #   fail MESSAGE                     print `<bench>: error: MESSAGE` and exit 1
 #   make_venv DIR                    create the venv DIR if it is not there
+#   pip_pinned DIR NAME==VERSION...  install the pinned packages into the venv DIR unless
+#                                    every one is there at its version
 #   scratch_dir VAR                  the folder named by $VAR, else a temporary one removed on exit
 #   run_ours ROOT EXAMPLE DIR UNIT   run `cargo run --release --example EXAMPLE -- --export DIR`,
 #                                    echo the figure of its last `ours: X` line (UNIT for messages)
@@ -17,6 +19,16 @@ make_venv() {
     if [ ! -x "$1/bin/python" ]; then
         echo "$bench: creating $1" >&2
         python3 -m venv "$1" || fail "python3 -m venv failed (on Debian: apt-get install python3-venv)"
+    fi
+}
+
+pip_pinned() {
+    local venv="$1"
+    shift
+    local check="import importlib.metadata as m, sys; sys.exit(not all(m.version(n) == v for n, v in (p.split('==') for p in sys.argv[1:])))"
+    if ! "$venv/bin/python" -c "$check" "$@" 2>/dev/null; then
+        echo "$bench: installing $* into $venv" >&2
+        "$venv/bin/pip" install --quiet --disable-pip-version-check "$@" || fail "pip could not install $*"
     fi
 }
 

@@ -19,11 +19,7 @@ bench=meshes
 source "$here/../common.sh"
 
 make_venv "$venv"
-if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('pybullet') != '$PYBULLET_VERSION')" 2>/dev/null; then
-    echo "meshes: installing pybullet==$PYBULLET_VERSION into $venv"
-    "$venv/bin/pip" install --quiet --disable-pip-version-check "pybullet==$PYBULLET_VERSION" "numpy==$NUMPY_VERSION" \
-        || fail "pip could not install pybullet==$PYBULLET_VERSION"
-fi
+pip_pinned "$venv" "pybullet==$PYBULLET_VERSION" "numpy==$NUMPY_VERSION"
 data="$("$py" -c 'import pybullet_data; print(pybullet_data.getDataPath())' 2>/dev/null)" \
     || fail "pybullet_data does not import from $venv"
 

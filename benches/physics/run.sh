@@ -25,11 +25,7 @@ source "$here/../common.sh"
 
 # The peer's environment: made once, remade when the pinned versions are not there.
 make_venv "$venv"
-if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('pybullet') != '$PYBULLET_VERSION' or m.version('numpy') != '$NUMPY_VERSION')" 2>/dev/null; then
-    echo "physics: installing pybullet==$PYBULLET_VERSION numpy==$NUMPY_VERSION into $venv"
-    "$venv/bin/pip" install --quiet --disable-pip-version-check "pybullet==$PYBULLET_VERSION" "numpy==$NUMPY_VERSION" \
-        || fail "pip could not install pybullet==$PYBULLET_VERSION"
-fi
+pip_pinned "$venv" "pybullet==$PYBULLET_VERSION" "numpy==$NUMPY_VERSION"
 "$py" -c "import pybullet" >/dev/null 2>&1 || fail "pybullet does not import from $venv"
 
 dir="$(scratch_dir PHYSICS_DIR)"

@@ -710,31 +710,32 @@ impl Grid {
 }
 
 #[cfg(test)]
+/// The unit cube [0, 1]^3, its triangles facing out.
+pub(crate) fn unit_cube() -> Mesh {
+    let vertices = (0..8).map(|c| Pt3::new(f64::from(c & 1), f64::from((c >> 1) & 1), f64::from(c >> 2))).collect();
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3], // z = 0
+        [4, 5, 6],
+        [5, 7, 6], // z = 1
+        [0, 1, 4],
+        [1, 5, 4], // y = 0
+        [2, 6, 3],
+        [3, 6, 7], // y = 1
+        [0, 4, 2],
+        [2, 4, 6], // x = 0
+        [1, 3, 5],
+        [3, 7, 5], // x = 1
+    ];
+    Mesh { vertices, triangles }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::geom::{Iso3, Rot3};
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
-
-    /// The unit cube [0, 1]^3, its triangles facing out.
-    fn unit_cube() -> Mesh {
-        let vertices = (0..8).map(|c| Pt3::new(f64::from(c & 1), f64::from((c >> 1) & 1), f64::from(c >> 2))).collect();
-        let triangles = vec![
-            [0, 2, 1],
-            [1, 2, 3], // z = 0
-            [4, 5, 6],
-            [5, 7, 6], // z = 1
-            [0, 1, 4],
-            [1, 5, 4], // y = 0
-            [2, 6, 3],
-            [3, 6, 7], // y = 1
-            [0, 4, 2],
-            [2, 4, 6], // x = 0
-            [1, 3, 5],
-            [3, 7, 5], // x = 1
-        ];
-        Mesh { vertices, triangles }
-    }
 
     #[test]
     fn unit_cube_is_closed_with_volume_one() {

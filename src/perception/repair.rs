@@ -362,27 +362,7 @@ fn close_holes(mesh: &mut Mesh) -> usize {
 mod tests {
     use super::*;
     use crate::geom::Pt3;
-    use crate::perception::objects::{check_closed, volume_m3};
-
-    /// A unit cube, counter-clockwise seen from outside.
-    fn cube() -> Mesh {
-        let vertices = (0..8).map(|i| Pt3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
-        let triangles = vec![
-            [0, 2, 1],
-            [1, 2, 3], // z = 0
-            [4, 5, 6],
-            [5, 7, 6], // z = 1
-            [0, 1, 4],
-            [1, 5, 4], // y = 0
-            [2, 6, 3],
-            [3, 6, 7], // y = 1
-            [0, 4, 2],
-            [2, 4, 6], // x = 0
-            [1, 3, 5],
-            [3, 7, 5], // x = 1
-        ];
-        Mesh { vertices, triangles }
-    }
+    use crate::perception::objects::{check_closed, unit_cube as cube, volume_m3};
 
     #[test]
     fn a_clean_cube_is_left_as_it_is() {
