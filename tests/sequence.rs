@@ -211,3 +211,38 @@ fn an_error_of_the_world_file_is_no_error_of_the_order_and_stops_sequence() {
     assert_eq!(out.status.code(), Some(1));
     assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
 }
+
+#[test]
+fn a_program_written_with_crlf_line_endings_keeps_them_when_sequenced() {
+    let dir = std::env::temp_dir().join(format!("skillasm_crlf_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let source = std::fs::read_to_string("tests/data/sequence/sideways.asm").expect("readable");
+    let crlf = dir.join("crlf.asm");
+    let here = std::env::current_dir().expect("cwd");
+    let text = source
+        .replace("\"../../../parts/radio\"", &format!("\"{}\"", here.join("parts/radio").display()))
+        .replace(
+            "\"../../../programs/radio.world.yaml\"",
+            &format!("\"{}\"", here.join("programs/radio.world.yaml").display()),
+        )
+        .replace('\n', "\r\n");
+    std::fs::write(&crlf, text).expect("written");
+    let out = dir.join("out.asm");
+    let _ = std::fs::remove_file(&out);
+    let run = skillasm(&[
+        "sequence",
+        crlf.to_str().expect("utf-8"),
+        "--top",
+        "1",
+        "--candidates",
+        "1",
+        "--write",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let written = std::fs::read(&out).expect("written");
+    let lf = written.iter().filter(|b| **b == b'\n').count();
+    let crlf_count = written.windows(2).filter(|w| w == b"\r\n").count();
+    assert_eq!(lf, crlf_count, "{}", String::from_utf8_lossy(&written));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -134,7 +134,10 @@ pub fn program_text(asm: &Assembly, product: &Product, source: &SourceFile, sequ
         .enumerate()
         .map(|(k, line)| if labelled { format!("{indent}{}. {line}", k + 1) } else { format!("{indent}{line}") })
         .collect();
-    format!("{}{}{}", &text[..start], body.join("\n"), &text[end..])
+    // The file's own line ending between the new steps (a file written on Windows keeps CRLF).
+    let newline = if text.contains("\r\n") { "\r\n" } else { "\n" };
+    let end = if newline == "\r\n" && text[..end].ends_with('\r') { end - 1 } else { end };
+    format!("{}{}{}", &text[..start], body.join(newline), &text[end..])
 }
 
 /// The program `text`, written in folder `from`, as it must read in folder `to`: every
