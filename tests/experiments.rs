@@ -80,6 +80,11 @@ fn bad_shards_seeds_programs_and_tables_are_refused() {
         assert_eq!(out.status.code(), Some(1), "{all:?}");
         assert!(stderr(&out).contains(says), "{all:?}: {}", stderr(&out));
     }
+    // A program given where a world belongs is said to be one.
+    let out =
+        skillasm(&["experiment", "runs", "programs/radio_seq2.asm", "--world", "programs/radio.asm", "--seeds", "1"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("is a `.asm` program, not a world file"), "{}", stderr(&out));
     // A program that does not check names its errors before any run.
     let out = skillasm(&["experiment", "runs", "tests/data/sequence/sideways.asm", "--seeds", "1"]);
     assert_eq!(out.status.code(), Some(1));

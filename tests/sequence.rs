@@ -246,3 +246,12 @@ fn a_program_written_with_crlf_line_endings_keeps_them_when_sequenced() {
     assert_eq!(lf, crlf_count, "{}", String::from_utf8_lossy(&written));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn plan_names_another_order_when_a_step_is_not_feasible() {
+    let out = skillasm(&["plan", "tests/data/plan/out_of_reach.asm"]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("help: another order of these steps passes every rule: P.I "), "{stderr}");
+    assert!(stderr.contains("`skillasm sequence tests/data/plan/out_of_reach.asm` plans the best orders"), "{stderr}");
+}

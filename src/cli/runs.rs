@@ -27,7 +27,9 @@ pub fn runs(args: &RunsArgs) -> Result<ExitCode, CliError> {
         let mut on = Vec::new();
         for world in worlds {
             let (program, read) = runs::prepare(path, world).map_err(|e| {
-                let on = world.map_or(String::new(), |w| format!(" on `{}`", diag::display_name(w)));
+                let on = world.map_or(String::new(), |w| {
+                    format!(" on `{}` (its `world` line, below, names the --world file)", diag::display_name(w))
+                });
                 CliError::input(format!("`{}`{on} cannot run:\n{e}", diag::display_name(path)))
             })?;
             inputs.extend(read);

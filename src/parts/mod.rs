@@ -213,6 +213,19 @@ pub fn read_world_file(
     sources: &mut SourceMap,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<World> {
+    // A program named where a world belongs reads as a YAML error at its first line; say what
+    // it is instead.
+    if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("asm")) {
+        diagnostics.push(
+            Diagnostic::new(
+                Code::ProgramStructure,
+                named_at,
+                format!("`{}` is a `.asm` program, not a world file", display_name(path)),
+            )
+            .help("a world file is YAML with `table:`, `robot:`, `parts:` and `obstacles:` (docs/language.md)"),
+        );
+        return None;
+    }
     let root = yaml::read_file(path, Some(named_at), "world file", sources, diagnostics)?;
     let mut r = Reader { diagnostics };
     world::read_world(&mut r, &root, path.parent().unwrap_or(Path::new("")))
