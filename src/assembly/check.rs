@@ -15,6 +15,13 @@ use std::collections::{HashMap, HashSet};
 /// How far from straight up a base feature may point for an insert from above.
 pub const UPWARD_TOLERANCE_DEG: f64 = 10.0;
 
+/// How far from straight up, in degrees, a direction `normal` of a node's frame points while
+/// the node rests on its plane of outward normal `rest` (rule 6 wants at most
+/// [`UPWARD_TOLERANCE_DEG`]).
+pub fn tilt_deg(rest: &crate::geom::Dir3, normal: &crate::geom::Dir3) -> f64 {
+    angle_between(&(resting_rotation(rest) * normal), &up()).to_degrees()
+}
+
 /// How deep two things in the world file may interpenetrate before they overlap: parts laid
 /// side by side by hand touch, or miss by a rounding of their positions.
 pub const OVERLAP_TOLERANCE_M: f64 = 1e-3;
@@ -296,8 +303,7 @@ impl<'a> Checker<'a> {
         if let (Some(rest), Some(ty), Some((normal, _))) =
             (base_rest, self.owner_type(base.node), self.asm.feature_in(base.node, base_feature))
         {
-            let world_normal = resting_rotation(&ty.plane(rest).normal) * normal;
-            let tilt = angle_between(&world_normal, &up()).to_degrees();
+            let tilt = tilt_deg(&ty.plane(rest).normal, &normal);
             if tilt > UPWARD_TOLERANCE_DEG {
                 let base_name = self.asm.node_name(base.node).to_string();
                 let facing = if tilt < 60.0 {
@@ -310,7 +316,7 @@ impl<'a> Checker<'a> {
                 let best = ty
                     .stable
                     .iter()
-                    .map(|&s| (s, angle_between(&(resting_rotation(&ty.plane(s).normal) * normal), &up()).to_degrees()))
+                    .map(|&s| (s, tilt_deg(&ty.plane(s).normal, &normal)))
                     .filter(|(_, a)| *a <= UPWARD_TOLERANCE_DEG)
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 let help = match best {
@@ -386,13 +392,8 @@ impl<'a> Checker<'a> {
             return;
         }
         let normals: Vec<_> = planes.iter().map(|p| p.normal).collect();
-        let (best_index, best) = ty
-            .grasps
-            .iter()
-            .map(|g| task::score(&g.closing, &g.approach, &normals, TaskWeights::default()))
-            .enumerate()
-            .max_by(|a, b| a.1.p.total_cmp(&b.1.p))
-            .expect("grasps are not empty");
+        let (best_index, best) =
+            task::best(&ty.grasps, &normals, TaskWeights::default()).expect("grasps are not empty");
         let threshold = task::threshold(normals.len(), TaskWeights::default());
         if best.p > threshold {
             return;

@@ -17,7 +17,7 @@ pub mod product;
 pub mod tasks;
 
 pub use build::build;
-pub use check::{UPWARD_TOLERANCE_DEG, check};
+pub use check::{UPWARD_TOLERANCE_DEG, check, tilt_deg};
 pub use dot::{to_dot, to_text};
 // An object's declared kind is part of what the tree answers, so the stages after checking
 // read it here instead of reaching into the syntax tree.

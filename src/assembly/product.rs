@@ -37,6 +37,21 @@ impl PartSet {
     }
 }
 
+/// What every node of the program's tree holds, by node index: a leaf its part, a
+/// subproduct its children's parts (indices are topological, children before parents).
+pub fn node_parts(asm: &Assembly) -> Vec<PartSet> {
+    let mut holds = vec![PartSet::default(); asm.tree.node_count()];
+    for (i, part) in asm.parts.iter().enumerate() {
+        holds[part.leaf.0.index()] = PartSet::one(PartId(i as u32));
+    }
+    for index in asm.tree.node_indices() {
+        if let Some((a, b)) = asm.children(super::NodeId(index)) {
+            holds[index.index()] = holds[a.0.index()].union(holds[b.0.index()]);
+        }
+    }
+    holds
+}
+
 /// The most parts a product may have ([`PartSet`] is a 64-bit set).
 pub const MAX_PARTS: usize = 64;
 
@@ -96,19 +111,13 @@ impl Product {
             initial_rest.push(rest);
             initial_xy.push(placement.pose.xy_m);
         }
-        // What every node of the program's tree holds, leaves first (indices are topological).
-        let mut holds = vec![PartSet::default(); asm.tree.node_count()];
-        for (i, part) in asm.parts.iter().enumerate() {
-            holds[part.leaf.0.index()] = PartSet::one(PartId(i as u32));
-        }
+        let holds = node_parts(asm);
         let mut mates = Vec::new();
         let mut names = Vec::new();
         for step in &asm.steps {
             match &step.op {
-                StepOp::Insert { inserted, inserted_feature, base, base_feature, result, keep } => {
-                    let parts = holds[inserted.node.0.index()].union(holds[base.node.0.index()]);
-                    holds[result.0.index()] = parts;
-                    names.push((parts, asm.node_name(*result).to_string()));
+                StepOp::Insert { inserted_feature, base_feature, result, keep, .. } => {
+                    names.push((holds[result.0.index()], asm.node_name(*result).to_string()));
                     mates.push(ProductMate {
                         inserted: inserted_feature.clone(),
                         base: base_feature.clone(),

@@ -20,10 +20,16 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Refuses an output whose folder does not exist (before any work is done for it).
+/// The folder a file is in (`.` for a bare file name).
+pub fn folder_of(path: &Path) -> &Path {
+    path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
+}
+
+/// Refuses an output that is a folder, or whose folder does not exist or is a file (before
+/// any work is done for it).
 pub fn refuse_missing_folders(outputs: &[(&str, &Path)]) -> Result<(), CliError> {
     for &(flag, out) in outputs {
-        let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let folder = folder_of(out);
         if out.is_dir() {
             return Err(CliError::input(format!("`{flag} {}` is a folder; name a file in it", out.display())));
         }

@@ -2,7 +2,7 @@
 //! seeds (thesis figs. 3.24 to 3.27), their table, CSV and box plots, and shards joined.
 
 use super::args::{MergeArgs, RunsArgs};
-use super::outputs::{named, refuse_foreign, refuse_overwrite, same_file};
+use super::outputs::{named, refuse_foreign, refuse_missing_folders, refuse_overwrite, same_file};
 use super::{CliError, plural, progress};
 use skillasm::diag;
 use skillasm::experiment::runs::{self, Row};
@@ -17,7 +17,7 @@ pub fn runs(args: &RunsArgs) -> Result<ExitCode, CliError> {
     refuse_twice("--world", &args.worlds)?;
     let outputs = named(&[("--csv", args.csv.as_deref()), ("--svg", args.svg.as_deref())]);
     let mut inputs: Vec<PathBuf> = args.programs.iter().chain(&args.worlds).cloned().collect();
-    refuse_overwrite(&outputs, &inputs)?;
+    refuse_missing_folders(&outputs)?;
     refuse_foreign(&outputs, &ours)?;
     // Every program on every world, checked before any run is made.
     let mut programs: Vec<Vec<Program>> = Vec::new();
@@ -37,7 +37,7 @@ pub fn runs(args: &RunsArgs) -> Result<ExitCode, CliError> {
         }
         programs.push(on);
     }
-    // No output over a part, world, robot or mesh file the programs read.
+    // No output over a program, a world or a part, robot or mesh file the programs read.
     refuse_overwrite(&outputs, &inputs)?;
     let all = runs::jobs(args.programs.len(), args.worlds.len(), &seeds);
     let of = all.len();

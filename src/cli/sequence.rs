@@ -2,7 +2,7 @@
 //! dry-run robot, ranked and compared with the program's own order.
 
 use super::args::SequenceArgs;
-use super::outputs::{files_read, refuse_overwrite};
+use super::outputs::{files_read, folder_of, refuse_overwrite};
 use super::plan::exec_options;
 use super::{CliError, plural, print_diagnostics, progress, report};
 use rayon::prelude::*;
@@ -69,9 +69,7 @@ pub fn sequence(args: &SequenceArgs) -> Result<ExitCode, CliError> {
         .help("`skillasm plan` on a written sequence says which step fails and why; --candidates N plans up to N"));
     };
     if let Some(out) = &args.write {
-        let folder =
-            |p: &Path| p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
-        let text = sequence::text::moved(&texts[k], &folder(&args.file), &folder(out));
+        let text = sequence::text::moved(&texts[k], folder_of(&args.file), folder_of(out));
         write_new(out, &text)?;
         println!("sequence 1 written to {}", out.display());
     }
@@ -212,14 +210,7 @@ fn print_ranking(
 /// What the program's own order gave, against the best sequence.
 fn own(verdict: &Verdict, best: Option<(usize, f64)>) -> String {
     match (verdict, verdict.feasible_s()) {
-        (_, Some(t)) => {
-            let against = match best {
-                Some((_, b)) if t > b + 0.05 => format!("{:.1} s slower than sequence 1", t - b),
-                Some(_) => "as fast as sequence 1".to_string(),
-                None => "the only feasible order".to_string(),
-            };
-            format!("{t:.1} s planned: {against}")
-        }
+        (_, Some(t)) => format!("{t:.1} s planned: {}", against_best(t, best)),
         (Verdict::DoesNotCheck(why), None) => format!("does not check: {why}"),
         (other, None) => lost(other, best, false),
     }
@@ -262,14 +253,21 @@ fn summary(s: &Sequence, verdict: &Verdict) -> String {
     }
 }
 
+/// A feasible sequence's planned time `t` against the best's: slower by how much, as fast,
+/// or the only feasible one.
+fn against_best(t: f64, best: Option<(usize, f64)>) -> String {
+    match best {
+        Some((_, b)) if t > b + 0.05 => format!("{:.1} s slower than sequence 1", t - b),
+        Some(_) => "as fast as sequence 1".to_string(),
+        None => "the only feasible order".to_string(),
+    }
+}
+
 /// Why a sequence lost to the best (`best`: its index and planned time), or that it won.
 fn lost(verdict: &Verdict, best: Option<(usize, f64)>, first: bool) -> String {
     match (verdict, verdict.feasible_s()) {
         (_, Some(_)) if first => "the fastest".to_string(),
-        (_, Some(t)) => match best {
-            Some((_, b)) if t > b + 0.05 => format!("{:.1} s slower than sequence 1", t - b),
-            _ => "as fast as sequence 1".to_string(),
-        },
+        (_, Some(t)) => against_best(t, best),
         (Verdict::Planned(report), None) => {
             let step = report.steps.last().map_or(0, |s| s.number);
             let why = report.failure().map_or("interrupted".to_string(), |f| f.reason.clone());

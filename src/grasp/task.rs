@@ -31,6 +31,17 @@ pub fn threshold(n_planes: usize, weights: TaskWeights) -> f64 {
     (n - 1.0 + weights.closing().max(weights.approach())) / n
 }
 
+/// The grasp of `grasps` with the highest P(C=1|u,t) for the task planes `planes` (eq. 3.7),
+/// by its index, and its score; `None` when there are no grasps. A step's task constraints
+/// are met when its score is above [`threshold`] (LANGUAGE.md rule 7).
+pub fn best(grasps: &[super::Grasp], planes: &[Dir3], weights: TaskWeights) -> Option<(usize, TaskScore)> {
+    grasps
+        .iter()
+        .map(|g| score(&g.closing, &g.approach, planes, weights))
+        .enumerate()
+        .max_by(|a, b| a.1.p.total_cmp(&b.1.p))
+}
+
 /// The weights ω1 (closing term) and ω2 (approach term) of eq. 3.7, which sum to one (eq.
 /// 3.8). The thesis gives no values; equal weights are the neutral choice.
 #[derive(Clone, Copy, Debug, PartialEq)]

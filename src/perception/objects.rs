@@ -99,7 +99,7 @@ pub fn check_closed(mesh: &Mesh) -> Result<(), MeshProblem> {
 
 /// A triangle whose corners repeat or are collinear to within rounding: the area is at most
 /// 1e-12 of the square of its longest edge.
-fn is_degenerate(mesh: &Mesh, t: &[u32; 3]) -> bool {
+pub(crate) fn is_degenerate(mesh: &Mesh, t: &[u32; 3]) -> bool {
     let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
     let longest = (b - a).norm_squared().max((c - b).norm_squared()).max((a - c).norm_squared());
     (b - a).cross(&(c - a)).norm() <= 1e-12 * longest

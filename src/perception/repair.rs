@@ -22,7 +22,7 @@
 //!   triangles from its first corner, wound against the edges around it. A bigger opening is
 //!   a shape the file does not give, and is left for `check_closed` to refuse.
 
-use super::objects::{outward_pieces, welded};
+use super::objects::{is_degenerate, outward_pieces, welded};
 use crate::geom::shape::Mesh;
 use std::collections::{HashMap, HashSet, VecDeque};
 
@@ -112,11 +112,21 @@ pub fn repaired(mesh: &Mesh) -> (Mesh, Repairs) {
     (outward_pieces(mesh), repairs)
 }
 
-/// Whether triangle `t` has no area (its corners on one line).
-fn flat(mesh: &Mesh, t: &[u32; 3]) -> bool {
-    let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
-    let longest = (b - a).norm_squared().max((c - b).norm_squared()).max((a - c).norm_squared());
-    (b - a).cross(&(c - a)).norm() <= 1e-12 * longest
+/// Which side of triangle `t` runs from corner `a` to corner `b`, if one does.
+fn side_running(t: &[u32; 3], a: u32, b: u32) -> Option<usize> {
+    (0..3).find(|&e| t[e] == a && t[(e + 1) % 3] == b)
+}
+
+/// How many triangles use each edge, by its corners (lower index first).
+fn edge_uses(mesh: &Mesh) -> HashMap<[u32; 2], usize> {
+    let mut uses: HashMap<[u32; 2], usize> = HashMap::new();
+    for t in &mesh.triangles {
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            *uses.entry([a.min(b), a.max(b)]).or_default() += 1;
+        }
+    }
+    uses
 }
 
 /// Folds every zero-area sliver into the neighbour across its long edge; returns how many.
@@ -124,7 +134,7 @@ fn fold_slivers(mesh: &mut Mesh) -> usize {
     let mut folded = 0;
     // A sliver's fold may make another triangle a sliver's neighbour anew: a few passes.
     for _ in 0..4 {
-        let Some(k) = mesh.triangles.iter().position(|t| flat(mesh, t)) else { break };
+        let Some(k) = mesh.triangles.iter().position(|t| is_degenerate(mesh, t)) else { break };
         let mut progress = false;
         let mut k = Some(k);
         while let Some(s) = k {
@@ -142,12 +152,9 @@ fn fold_slivers(mesh: &mut Mesh) -> usize {
                 .iter()
                 .enumerate()
                 .filter(|&(i, _)| i != s)
-                .find(|(_, u)| (0..3).any(|e| u[e] == c && u[(e + 1) % 3] == a))
-                .map(|(i, _)| i);
-            if let Some(m) = neighbour {
-                let u = mesh.triangles[m];
-                let e = (0..3).find(|&e| u[e] == c && u[(e + 1) % 3] == a).unwrap_or(0);
-                let x = u[(e + 2) % 3];
+                .find_map(|(i, u)| Some((i, side_running(u, c, a)?)));
+            if let Some((m, e)) = neighbour {
+                let x = mesh.triangles[m][(e + 2) % 3];
                 mesh.triangles[m] = [c, b, x];
                 mesh.triangles.push([b, a, x]);
                 mesh.triangles.swap_remove(s);
@@ -157,7 +164,7 @@ fn fold_slivers(mesh: &mut Mesh) -> usize {
                 // No neighbour runs the edge the other way: leave it for check_closed.
                 break;
             }
-            k = mesh.triangles.iter().position(|t| flat(mesh, t));
+            k = mesh.triangles.iter().position(|t| is_degenerate(mesh, t));
         }
         if !progress {
             break;
@@ -172,13 +179,7 @@ fn split_t_junctions(mesh: &mut Mesh) -> usize {
     let mut splits = 0;
     // Each split may leave another corner open on the new edges: a few passes.
     for _ in 0..8 {
-        let mut uses: HashMap<[u32; 2], usize> = HashMap::new();
-        for t in &mesh.triangles {
-            for e in 0..3 {
-                let (a, b) = (t[e], t[(e + 1) % 3]);
-                *uses.entry([a.min(b), a.max(b)]).or_default() += 1;
-            }
-        }
+        let uses = edge_uses(mesh);
         let mut open: Vec<u32> = uses.iter().filter(|(_, n)| **n == 1).flat_map(|(e, _)| *e).collect();
         open.sort_unstable();
         open.dedup();
@@ -255,7 +256,6 @@ fn orient(mesh: &mut Mesh) -> usize {
             by_edge.entry([a.min(b), a.max(b)]).or_default().push(i);
         }
     }
-    let runs = |t: &[u32; 3], a: u32, b: u32| (0..3).any(|e| t[e] == a && t[(e + 1) % 3] == b);
     let mut seen = vec![false; mesh.triangles.len()];
     let mut flipped = 0;
     for start in 0..mesh.triangles.len() {
@@ -279,7 +279,7 @@ fn orient(mesh: &mut Mesh) -> usize {
                 }
                 seen[j] = true;
                 // The neighbour must run the shared edge b -> a.
-                if runs(&mesh.triangles[j], a, b) {
+                if side_running(&mesh.triangles[j], a, b).is_some() {
                     mesh.triangles[j].swap(1, 2);
                     turned.push(j);
                 }
@@ -304,13 +304,7 @@ fn orient(mesh: &mut Mesh) -> usize {
 
 /// Closes every loop of open edges with at most [`MAX_HOLE_EDGES`] edges; returns how many.
 fn close_holes(mesh: &mut Mesh) -> usize {
-    let mut uses: HashMap<[u32; 2], usize> = HashMap::new();
-    for t in &mesh.triangles {
-        for e in 0..3 {
-            let (a, b) = (t[e], t[(e + 1) % 3]);
-            *uses.entry([a.min(b), a.max(b)]).or_default() += 1;
-        }
-    }
+    let uses = edge_uses(mesh);
     // An open edge a -> b of a triangle: the patch must run b -> a. Follow the loop by the
     // patch's direction: from b to a, then from a on.
     let mut next: HashMap<u32, Vec<u32>> = HashMap::new();

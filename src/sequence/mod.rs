@@ -32,8 +32,8 @@ pub mod text;
 
 use crate::assembly::product::{PartSet, Product};
 use crate::assembly::tasks::{PlaneRole, TaskPlane, push_plane};
-use crate::assembly::{Assembly, PartId, UPWARD_TOLERANCE_DEG};
-use crate::geom::{Dir3, angle_between, resting_rotation, up};
+use crate::assembly::{Assembly, PartId, UPWARD_TOLERANCE_DEG, tilt_deg};
+use crate::geom::Dir3;
 use crate::grasp::task::{self, TaskWeights};
 use crate::parts::{PartType, PlaneId};
 use crate::robot::{JointKind, Robot};
@@ -69,10 +69,7 @@ pub fn proposed_order(asm: &Assembly, diagnostics: &[crate::diag::Diagnostic]) -
 
 /// The program's own order of its `P.R` and `P.I` steps, as the search writes sequences.
 pub fn own_order(asm: &Assembly) -> Vec<SeqStep> {
-    let mut holds = vec![PartSet::default(); asm.tree.node_count()];
-    for (i, part) in asm.parts.iter().enumerate() {
-        holds[part.leaf.0.index()] = PartSet::one(PartId(i as u32));
-    }
+    let holds = crate::assembly::product::node_parts(asm);
     let mut steps = Vec::new();
     let mut mates = 0;
     for step in &asm.steps {
@@ -82,8 +79,7 @@ pub fn own_order(asm: &Assembly) -> Vec<SeqStep> {
                 owner: asm.owner(node.node),
                 plane: plane.plane,
             }),
-            crate::assembly::StepOp::Insert { inserted, base, result, .. } => {
-                holds[result.0.index()] = holds[inserted.node.0.index()].union(holds[base.node.0.index()]);
+            crate::assembly::StepOp::Insert { .. } => {
                 steps.push(SeqStep::Insert { mate: mates });
                 mates += 1;
             }
@@ -285,8 +281,7 @@ impl<'a> Rules<'a> {
     fn faces_up(&self, mate: usize, base: &Node) -> bool {
         let f = &self.product.mates[mate].base;
         let normal = self.in_owner(base.owner, f.part, &self.ty(f.part).feature(f.feature).normal);
-        let world = resting_rotation(&self.ty(base.owner).plane(base.rest).normal) * normal;
-        angle_between(&world, &up()).to_degrees() <= UPWARD_TOLERANCE_DEG
+        tilt_deg(&self.ty(base.owner).plane(base.rest).normal, &normal) <= UPWARD_TOLERANCE_DEG
     }
 
     /// Rule 7 for the `P.I` of `mate` picking node `inserted`.
@@ -320,7 +315,7 @@ impl<'a> Rules<'a> {
     fn graspable(&self, ty: &PartType, planes: &[TaskPlane]) -> bool {
         let normals: Vec<Dir3> = planes.iter().map(|p| p.normal).collect();
         let threshold = task::threshold(normals.len(), TaskWeights::default());
-        ty.grasps.iter().any(|g| task::score(&g.closing, &g.approach, &normals, TaskWeights::default()).p > threshold)
+        task::best(&ty.grasps, &normals, TaskWeights::default()).is_some_and(|(_, s)| s.p > threshold)
     }
 
     /// Whether `mate` can be made now, or why not.
