@@ -152,30 +152,67 @@ fn manipulability_vanishes_at_a_singularity() {
 
 #[test]
 fn manipulability_gradient_matches_central_differences_and_ignores_the_base() {
-    let robot = builtin();
-    let chain = &robot.chain;
     let cost = Manipulability { weight: 1.0 };
     let mut rng = StdRng::seed_from_u64(11);
-    for _ in 0..50 {
-        let mut q = random_config(chain, Mode::ArmOnly, &vec![0.0; chain.dof()], &mut rng);
-        q[0] = rng.random_range(-3.0..3.0);
-        q[1] = rng.random_range(-3.0..3.0);
-        q[2] = rng.random_range(-3.0..3.0);
-        let frames = chain.frames(&q);
-        let mut grad = vec![0.0; q.len()];
-        cost.gradient(chain, &q, &frames, &mut grad);
-        let h = 1e-5;
-        for i in 0..q.len() {
-            let (mut plus, mut minus) = (q.clone(), q.clone());
-            plus[i] += h;
-            minus[i] -= h;
-            let central = (cost.value(chain, &plus, &chain.frames(&plus))
-                - cost.value(chain, &minus, &chain.frames(&minus)))
-                / (2.0 * h);
-            let scale = 1.0 + central.abs();
-            assert!((grad[i] - central).abs() < 1e-3 * scale, "coordinate {i}: {} against {central}", grad[i]);
-            if i < 3 {
-                assert!(grad[i] == 0.0 && central.abs() < 1e-6, "the base changes manipulability: {central}");
+    let mut compared = 0;
+    for (name, robot) in robots() {
+        let chain = &robot.chain;
+        for _ in 0..50 {
+            let mut q = random_config(chain, Mode::ArmOnly, &vec![0.0; chain.dof()], &mut rng);
+            q[0] = rng.random_range(-3.0..3.0);
+            q[1] = rng.random_range(-3.0..3.0);
+            q[2] = rng.random_range(-3.0..3.0);
+            let frames = chain.frames(&q);
+            let mut grad = vec![0.0; q.len()];
+            cost.gradient(chain, &q, &frames, &mut grad);
+            if chain.dof() - 3 < 6 {
+                // J J^T is singular: M is zero but for rounding, and so is its slope.
+                assert!(cost.value(chain, &q, &frames).abs() < 1e-8, "{name}: M of a short arm");
+                assert!(grad.iter().all(|g| *g == 0.0), "{name}: {grad:?}");
+                continue;
+            }
+            let h = 1e-5;
+            for i in 0..q.len() {
+                let (mut plus, mut minus) = (q.clone(), q.clone());
+                plus[i] += h;
+                minus[i] -= h;
+                let central = (cost.value(chain, &plus, &chain.frames(&plus))
+                    - cost.value(chain, &minus, &chain.frames(&minus)))
+                    / (2.0 * h);
+                let scale = 1.0 + central.abs();
+                assert!(
+                    (grad[i] - central).abs() < 1e-5 * scale,
+                    "{name}, coordinate {i}: {} against {central}",
+                    grad[i]
+                );
+                compared += usize::from(central.abs() > 1e-3);
+                if i < 3 {
+                    assert!(
+                        grad[i] == 0.0 && central.abs() < 1e-6,
+                        "{name}: the base changes manipulability: {central}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(compared > 500, "only {compared} slopes were not flat");
+}
+
+#[test]
+fn one_frame_alone_is_bit_for_bit_the_frame_of_the_whole_chain() {
+    let mut rng = StdRng::seed_from_u64(5);
+    for (name, robot) in robots() {
+        let chain = &robot.chain;
+        for _ in 0..20 {
+            let mut q = random_config(chain, Mode::ArmOnly, &vec![0.0; chain.dof()], &mut rng);
+            q[..3].copy_from_slice(&[
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+            ]);
+            let frames = chain.frames(&q);
+            for after in 1..=chain.dof() {
+                assert_eq!(chain.frame_after(&q, after), frames.after[after - 1], "{name}, after {after}");
             }
         }
     }

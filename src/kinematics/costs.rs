@@ -2,8 +2,10 @@
 //! avoidance (eq. 5.10), manipulability (eq. 5.11), a point on a camera's optical axis
 //! (section 3.6, for Plan platform locations), and the base inside a region.
 
+use crate::geom::Vec3;
 use crate::geom::{Iso3, Pt3};
 use crate::robot::{Attachment, ChainFrames, WholeBodyChain, manipulability};
+use nalgebra::{DMatrix, Matrix6, Vector6};
 
 /// A cost of the whole-body configuration. `gradient` adds dC/dq into `grad`.
 pub trait Cost {
@@ -67,30 +69,74 @@ impl Cost for JointLimitAvoidance {
 }
 
 /// Singularity avoidance, thesis eq. 5.11: cost -weight * M(q), M the manipulability of the
-/// arm (eq. 3.2), so that lowering the cost raises M. Its gradient dM/dq is numeric, as the
-/// thesis does.
+/// arm (eq. 3.2), so that lowering the cost raises M.
+///
+/// The thesis takes dM/dq numerically; here it is the closed form, one Jacobian where forward
+/// differences need one per joint (and exact where they are off by the step). With
+/// A = J J^T and B = A^-1 J, dM/dq_i = M sum_j <B_j, dJ_j/dq_i>, and a geometric Jacobian's
+/// columns J_j = (v_j, w_j) move with joint i as follows: a revolute joint at or before j
+/// turns the column with it, (z_i x v_j, z_i x w_j); a later joint, revolute or prismatic,
+/// moves only the tip, by its own v_i, which changes v_j of a revolute j by z_j x v_i; a
+/// prismatic joint at or before j changes nothing.
 pub struct Manipulability {
     pub weight: f64,
 }
 
 impl Cost for Manipulability {
-    fn value(&self, chain: &WholeBodyChain, q: &[f64], _: &ChainFrames) -> f64 {
-        let j = chain.jacobian(q);
+    fn value(&self, chain: &WholeBodyChain, _: &[f64], frames: &ChainFrames) -> f64 {
+        let mut j = DMatrix::zeros(6, chain.dof());
+        chain.jacobian_into(frames, &mut j);
         -self.weight * manipulability(&j.columns(3, chain.dof() - 3).into_owned())
     }
 
-    /// Forward differences over the arm joints only: the base moves the arm's Jacobian
-    /// columns rigidly (a translation and a turn about the vertical), which leaves
-    /// det(J J^T) unchanged, so its derivatives along x, y and theta are zero. A null-space
-    /// step needs a direction, not the last digit, so one-sided differences do.
-    fn gradient(&self, chain: &WholeBodyChain, q: &[f64], frames: &ChainFrames, grad: &mut [f64]) {
-        let h = 1e-6;
-        let here = self.value(chain, q, frames);
-        let mut probe = q.to_vec();
-        for i in 3..q.len() {
-            probe[i] = q[i] + h;
-            grad[i] += (self.value(chain, &probe, frames) - here) / h;
-            probe[i] = q[i];
+    /// Over the arm joints only: the base moves the arm's Jacobian columns rigidly (a
+    /// translation and a turn about the vertical), which leaves det(J J^T) unchanged, so its
+    /// derivatives along x, y and theta are zero. At a singular configuration (J J^T not
+    /// positive definite, always so for an arm of fewer than six joints) M is zero and so is
+    /// what this adds.
+    fn gradient(&self, chain: &WholeBodyChain, _: &[f64], frames: &ChainFrames, grad: &mut [f64]) {
+        let n = chain.dof();
+        if n < 3 + 6 {
+            return;
+        }
+        let mut jacobian = DMatrix::zeros(6, n);
+        chain.jacobian_into(frames, &mut jacobian);
+        let column = |k: usize| -> (Vec3, Vec3) {
+            let c = jacobian.column(k);
+            (Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))
+        };
+        let mut a = Matrix6::<f64>::zeros();
+        for k in 3..n {
+            let c = jacobian.fixed_view::<6, 1>(0, k);
+            a += c * c.transpose();
+        }
+        let Some(cholesky) = a.cholesky() else { return };
+        let m = cholesky.l_dirty().diagonal().iter().product::<f64>();
+        if !(m > 0.0 && m.is_finite()) {
+            return;
+        }
+        let b: Vec<(Vec3, Vec3)> = (3..n)
+            .map(|k| {
+                let y = cholesky.solve(&Vector6::from_column_slice(jacobian.column(k).as_slice()));
+                (Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5]))
+            })
+            .collect();
+        let revolute = |k: usize| !chain.is_prismatic(k);
+        for (i, g) in grad.iter_mut().enumerate().take(n).skip(3) {
+            let (v_i, _) = column(i);
+            let z_i = frames.axes[i];
+            let mut sum = 0.0;
+            for (j, (bv, bw)) in (3..n).zip(&b) {
+                let (v_j, w_j) = column(j);
+                sum += if j >= i {
+                    if revolute(i) { bv.dot(&z_i.cross(&v_j)) + bw.dot(&z_i.cross(&w_j)) } else { 0.0 }
+                } else if revolute(j) {
+                    bv.dot(&frames.axes[j].cross(&v_i))
+                } else {
+                    0.0
+                };
+            }
+            *g -= self.weight * m * sum;
         }
     }
 }
@@ -104,14 +150,36 @@ pub struct CameraAxis {
     pub weight: f64,
 }
 
-impl Cost for CameraAxis {
-    fn value(&self, chain: &WholeBodyChain, _: &[f64], frames: &ChainFrames) -> f64 {
-        let camera: Iso3 = chain.attached_pose(frames, &self.attachment);
+impl CameraAxis {
+    fn cost_at(&self, world_from_frame: &Iso3) -> f64 {
+        let camera: Iso3 = world_from_frame * self.attachment.offset;
         let local = camera.inverse_transform_point(&self.point);
         // Behind the camera counts as far off the axis.
         let off_axis = local.x * local.x + local.y * local.y;
         let behind = if local.z < 0.0 { local.z * local.z } else { 0.0 };
         self.weight * (off_axis + behind)
+    }
+}
+
+impl Cost for CameraAxis {
+    fn value(&self, _: &WholeBodyChain, _: &[f64], frames: &ChainFrames) -> f64 {
+        self.cost_at(&frames.after[self.attachment.after - 1])
+    }
+
+    /// Central differences, as the default, over the coordinates that move the camera only:
+    /// those after its attachment leave the cost as it is.
+    fn gradient(&self, chain: &WholeBodyChain, q: &[f64], _: &ChainFrames, grad: &mut [f64]) {
+        let h = 1e-6;
+        let after = self.attachment.after;
+        let mut probe = q.to_vec();
+        for i in 0..after.min(q.len()) {
+            probe[i] = q[i] + h;
+            let plus = self.cost_at(&chain.frame_after(&probe, after));
+            probe[i] = q[i] - h;
+            let minus = self.cost_at(&chain.frame_after(&probe, after));
+            probe[i] = q[i];
+            grad[i] += (plus - minus) / (2.0 * h);
+        }
     }
 }
 

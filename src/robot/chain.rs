@@ -151,6 +151,12 @@ impl WholeBodyChain {
         }
     }
 
+    /// Whether coordinate `i` translates (x and y of the base, prismatic arm joints) rather
+    /// than turns.
+    pub fn is_prismatic(&self, i: usize) -> bool {
+        i < 2 || (i >= 3 && self.arm.joints[i - 3].kind == JointKind::Prismatic)
+    }
+
     /// Whether coordinate `i` is an angle without limits (theta, continuous joints).
     pub fn wraps(&self, i: usize) -> bool {
         i == 2 || (i >= 3 && self.arm.joints[i - 3].kind == JointKind::Continuous)
@@ -185,6 +191,28 @@ impl WholeBodyChain {
         frames.world_from_tip = t * self.arm.last_to_tip;
     }
 
+    /// The world pose of the frame after the first `after` coordinates have acted (index
+    /// `after - 1` of [`ChainFrames::after`], computed alone and with the same arithmetic).
+    pub fn frame_after(&self, q: &[f64], after: usize) -> Iso3 {
+        debug_assert!((1..=self.dof()).contains(&after));
+        match after {
+            1 => Iso3::translation(q[0], 0.0, 0.0),
+            2 => Iso3::translation(q[0], q[1], 0.0),
+            _ => {
+                let world_from_base = base_pose([q[0], q[1], q[2]]);
+                if after == 3 {
+                    return world_from_base;
+                }
+                let mut t = world_from_base * self.base_from_arm_root;
+                for (cj, &qi) in self.arm.joints.iter().zip(&q[3..]).take(after - 3) {
+                    t *= cj.prev_from_origin;
+                    t *= joint_motion(cj.kind, &cj.axis, qi);
+                }
+                t
+            }
+        }
+    }
+
     /// Forward kinematics of the tip and the joint frames.
     pub fn frames(&self, q: &[f64]) -> ChainFrames {
         let mut frames = ChainFrames::with_capacity(self.dof());
@@ -203,8 +231,11 @@ impl WholeBodyChain {
         let p_tip = frames.world_from_tip.translation.vector;
         for i in 0..self.dof() {
             let z = frames.axes[i];
-            let prismatic = i < 2 || (i >= 3 && self.arm.joints[i - 3].kind == JointKind::Prismatic);
-            let (v, w) = if prismatic { (z, Vec3::zeros()) } else { (z.cross(&(p_tip - frames.origins[i].coords)), z) };
+            let (v, w) = if self.is_prismatic(i) {
+                (z, Vec3::zeros())
+            } else {
+                (z.cross(&(p_tip - frames.origins[i].coords)), z)
+            };
             for r in 0..3 {
                 j[(r, i)] = v[r];
                 j[(r + 3, i)] = w[r];
