@@ -37,6 +37,7 @@ use crate::geom::Dir3;
 use crate::grasp::task::{self, TaskWeights};
 use crate::parts::{PartType, PlaneId};
 use crate::robot::{JointKind, Robot};
+use std::cell::RefCell;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -265,9 +266,17 @@ impl Ord for Open {
 struct Rules<'a> {
     asm: &'a Assembly,
     product: &'a Product,
+    /// Rule 7's answers so far, which depend on a node's owner and rest only (and the mate,
+    /// or the plane turned onto), where the search asks the same question of many states.
+    inserts: RefCell<HashMap<(usize, PartId, PlaneId), bool>>,
+    turns: RefCell<HashMap<(PartId, PlaneId, PlaneId), bool>>,
 }
 
 impl<'a> Rules<'a> {
+    fn new(asm: &'a Assembly, product: &'a Product) -> Self {
+        Rules { asm, product, inserts: RefCell::default(), turns: RefCell::default() }
+    }
+
     fn ty(&self, part: PartId) -> &'a PartType {
         self.asm.part_type(part).expect("a checked program's parts have types")
     }
@@ -286,6 +295,16 @@ impl<'a> Rules<'a> {
 
     /// Rule 7 for the `P.I` of `mate` picking node `inserted`.
     fn insert_grasp(&self, mate: usize, inserted: &Node) -> bool {
+        let key = (mate, inserted.owner, inserted.rest);
+        if let Some(&known) = self.inserts.borrow().get(&key) {
+            return known;
+        }
+        let answer = self.insert_grasp_anew(mate, inserted);
+        self.inserts.borrow_mut().insert(key, answer);
+        answer
+    }
+
+    fn insert_grasp_anew(&self, mate: usize, inserted: &Node) -> bool {
         let m = &self.product.mates[mate];
         let ty = self.ty(inserted.owner);
         let mut planes = Vec::new();
@@ -305,11 +324,17 @@ impl<'a> Rules<'a> {
 
     /// Rule 7 for a `P.R` of `node` onto `plane`.
     fn reconfigure_grasp(&self, node: &Node, plane: PlaneId) -> bool {
+        let key = (node.owner, node.rest, plane);
+        if let Some(&known) = self.turns.borrow().get(&key) {
+            return known;
+        }
         let ty = self.ty(node.owner);
         let mut planes = Vec::new();
         push_plane(&mut planes, ty.plane(node.rest).normal, String::new(), PlaneRole::RestsOnNow);
         push_plane(&mut planes, ty.plane(plane).normal, String::new(), PlaneRole::WillRestOn);
-        self.graspable(ty, &planes)
+        let answer = self.graspable(ty, &planes);
+        self.turns.borrow_mut().insert(key, answer);
+        answer
     }
 
     fn graspable(&self, ty: &PartType, planes: &[TaskPlane]) -> bool {
@@ -333,7 +358,7 @@ impl<'a> Rules<'a> {
 /// The stable planes of part `owner` on which a node with `owner`'s frame turns the base
 /// feature of `mate` up (rule 6), whatever else it holds.
 pub fn turning_up(asm: &Assembly, product: &Product, mate: usize, owner: PartId) -> Vec<PlaneId> {
-    let rules = Rules { asm, product };
+    let rules = Rules::new(asm, product);
     let parts = PartSet::one(owner);
     let ty = rules.ty(owner);
     ty.stable.iter().copied().filter(|&rest| rules.faces_up(mate, &Node { parts, owner, rest })).collect()
@@ -347,7 +372,7 @@ fn holding(state: &State, part: PartId) -> usize {
 /// The best sequences that build `product` (of the checked program `asm`), cheapest first
 /// under `time`.
 pub fn search(asm: &Assembly, product: &Product, time: &TimeModel, options: SearchOptions) -> Found {
-    let rules = Rules { asm, product };
+    let rules = Rules::new(asm, product);
     let all_made = if product.mates.len() == 64 { u64::MAX } else { (1u64 << product.mates.len()) - 1 };
     let xy = |node: &Node| product.initial_xy[node.owner.0 as usize];
     let distance = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
