@@ -51,11 +51,55 @@ fn the_radio_is_sequenced_in_five_steps_no_slower_than_its_hand_written_orders()
     }
     // Planned on the dry-run robot, the best of the first three is no slower than either
     // hand-written order.
-    let best_s = texts[..3].iter().map(|t| planned_s("programs/radio.asm", t)).fold(f64::INFINITY, f64::min);
+    let alone: Vec<Verdict> = texts[..3].iter().map(|t| plan("programs/radio.asm", t)).collect();
+    let best_s = alone.iter().map(|v| feasible_s(v, "a candidate")).fold(f64::INFINITY, f64::min);
+    let (mut own_texts, mut own_alone) = (Vec::new(), Vec::new());
     for own in ["programs/radio.asm", "programs/radio_seq2.asm"] {
         let text = std::fs::read_to_string(own).expect("readable");
-        let own_s = planned_s(own, &text);
+        let verdict = plan(own, &text);
+        let own_s = feasible_s(&verdict, own);
         assert!(best_s <= own_s + 1e-6, "best {best_s} s against {own_s} s of {own}");
+        own_texts.push(text);
+        own_alone.push(verdict);
+    }
+    // Planned together, the candidates run the steps they begin with alike once and fork
+    // where they part, and each gets exactly what it got alone. (Two of the three begin
+    // alike; the hand-written orders are programs of other frames and run on their own.)
+    let first = |k: usize| lines(&texts[k])[0];
+    assert!((0..3).any(|a| (a + 1..3).any(|b| first(a) == first(b))), "two share a beginning");
+    let together: Vec<&str> = texts[..3].iter().chain(&own_texts).map(String::as_str).collect();
+    let shared = pipeline::plan_sources(Path::new("programs/radio.asm"), &together, &dry(), &|| {});
+    for (k, (one, other)) in alone.iter().chain(&own_alone).zip(&shared).enumerate() {
+        assert_eq!(fingerprint(one), fingerprint(other), "program {k} planned together and alone");
+    }
+}
+
+/// The step lines of a program text.
+fn lines(text: &str) -> Vec<&str> {
+    text.lines().filter(|l| l.trim_start().starts_with("P.")).collect()
+}
+
+fn plan(path: &str, text: &str) -> Verdict {
+    pipeline::plan_source(Path::new(path), text, &dry())
+}
+
+fn feasible_s(verdict: &Verdict, what: &str) -> f64 {
+    verdict.feasible_s().unwrap_or_else(|| panic!("{what} does not plan: {verdict:?}"))
+}
+
+/// Everything a plan reports, to the bit: the times, and every step's duration and outcome.
+fn fingerprint(verdict: &Verdict) -> String {
+    match verdict {
+        Verdict::Planned(r) => {
+            let steps: Vec<String> = r
+                .steps
+                .iter()
+                .map(|s| format!("{} {} {:?} {:?}", s.number, s.duration_s.to_bits(), s.outcome, s.grasp))
+                .collect();
+            let times = [r.total_s, r.moving_s, r.planned_s].map(f64::to_bits);
+            format!("{times:?} {} localizations\n{}", r.localizations, steps.join("\n"))
+        }
+        other => format!("{other:?}"),
     }
 }
 

@@ -130,8 +130,29 @@ pub struct World {
     steps: u64,
 }
 
+impl Clone for World {
+    /// The same world, stepping on as this one would: the pipeline holds only buffers of a
+    /// step (rapier says so), so a new one takes its place.
+    fn clone(&self) -> World {
+        World {
+            params: self.params,
+            pipeline: PhysicsPipeline::new(),
+            islands: self.islands.clone(),
+            broad_phase: self.broad_phase.clone(),
+            narrow_phase: self.narrow_phase.clone(),
+            bodies: self.bodies.clone(),
+            colliders: self.colliders.clone(),
+            joints: self.joints.clone(),
+            multibody_joints: self.multibody_joints.clone(),
+            ccd: self.ccd.clone(),
+            hooks: self.hooks.clone(),
+            steps: self.steps,
+        }
+    }
+}
+
 /// Pairs of bodies whose contacts are measured but not solved: each passes through the other.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct PassThrough(HashSet<(RigidBodyHandle, RigidBodyHandle)>);
 
 impl PassThrough {

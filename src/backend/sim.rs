@@ -202,7 +202,9 @@ struct Object {
     material: Material,
 }
 
-/// A simulated mobile manipulator in a world of parts on a table.
+/// A simulated mobile manipulator in a world of parts on a table. A clone goes on as a second
+/// robot in a world of its own, from the same state.
+#[derive(Clone)]
 pub struct SimRobot {
     model: Robot,
     options: SimOptions,

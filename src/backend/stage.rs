@@ -157,6 +157,7 @@ pub enum Thing {
     Object(usize),
 }
 
+#[derive(Clone)]
 struct StageLink {
     body: BodyId,
     link: LinkId,
@@ -164,6 +165,7 @@ struct StageLink {
     pose: Iso3,
 }
 
+#[derive(Clone)]
 struct StageFinger {
     body: BodyId,
     anchor: BodyId,
@@ -190,6 +192,7 @@ pub struct Hand {
 }
 
 /// The static world, the parts, the objects and the robot in one physics world.
+#[derive(Clone)]
 pub struct Stage {
     world: World,
     /// Static bodies and what a fault calls them (the floor is not among them: a link on it

@@ -5,7 +5,6 @@ use super::args::SequenceArgs;
 use super::outputs::{files_read, folder_of, refuse_overwrite};
 use super::plan::exec_options;
 use super::{CliError, plural, print_diagnostics, progress, report};
-use rayon::prelude::*;
 use skillasm::assembly::product::Product;
 use skillasm::assembly::{Assembly, PartId};
 use skillasm::diag::{self, Diagnostic, SourceMap};
@@ -118,9 +117,11 @@ fn refuse_bad_counts(args: &SequenceArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Plans the candidates on the dry-run robot in the search's order, as many at once as there
-/// are cores, until `--top` of them are feasible or none is left; the program's own order goes
-/// in the first round (or is the candidate it equals, `own_index`). Returns each candidate's
+/// Plans the candidates on the dry-run robot in the search's order until `--top` of them are
+/// feasible or none is left: in batches of twice as many as are still wanted, the steps a
+/// batch begins with alike run once ([`skillasm::pipeline::plan_sources`]). The program's own
+/// order goes in the first batch (or is the candidate it equals, `own_index`). What is planned
+/// depends on `--top` and the verdicts alone, not on the cores. Returns each candidate's
 /// verdict (`None`: not planned) and the program's own.
 fn plan_until(
     args: &SequenceArgs,
@@ -129,46 +130,37 @@ fn plan_until(
     own_index: Option<usize>,
 ) -> (Vec<Option<Verdict>>, Verdict) {
     let exec = exec_options(args.sequential, args.seed, "dry", "");
-    let cores = rayon::current_num_threads().max(1);
     let bar = progress(None, "planning {spinner} {pos} sequences, {elapsed}");
     let mut verdicts: Vec<Option<Verdict>> = vec![None; texts.len()];
     let mut yours = None;
-    // The program's own order first, then the candidates not planned yet.
-    let mut queue: Vec<Option<usize>> = match own_index {
-        Some(k) => std::iter::once(Some(k)).chain((0..texts.len()).filter(|&i| i != k).map(Some)).collect(),
-        None => std::iter::once(None).chain((0..texts.len()).map(Some)).collect(),
-    };
-    queue.reverse();
+    let mut next = 0;
     loop {
         let feasible = verdicts.iter().flatten().filter(|v| v.feasible_s().is_some()).count();
-        if queue.is_empty() || (feasible >= args.top && yours.is_some()) {
+        let own_planned = yours.is_some() || own_index.is_some_and(|k| verdicts[k].is_some());
+        if (feasible >= args.top || next == texts.len()) && own_planned {
             break;
         }
-        let round: Vec<Option<usize>> = (0..cores).map_while(|_| queue.pop()).collect();
-        let planned: Vec<Verdict> = round
-            .par_iter()
-            .map(|job| {
-                let text = job.map_or(own, |k| texts[k].as_str());
-                let verdict = skillasm::pipeline::plan_source(&args.file, text, &exec);
-                bar.inc(1);
-                verdict
-            })
-            .collect();
-        for (job, verdict) in round.into_iter().zip(planned) {
-            match job {
-                Some(k) => {
-                    if own_index == Some(k) {
-                        yours = Some(verdict.clone());
-                    }
-                    verdicts[k] = Some(verdict);
-                }
-                None => yours = Some(verdict),
-            }
+        let batch: Vec<usize> = (next..texts.len()).take(BATCH * args.top.saturating_sub(feasible)).collect();
+        next += batch.len();
+        let plan_own = !own_planned && own_index.is_none_or(|k| !batch.contains(&k));
+        let mut jobs: Vec<&str> = batch.iter().map(|&k| texts[k].as_str()).collect();
+        if plan_own {
+            jobs.push(own);
+        }
+        let mut planned = skillasm::pipeline::plan_sources(&args.file, &jobs, &exec, &|| bar.inc(1));
+        if plan_own {
+            yours = planned.pop();
+        }
+        for (k, verdict) in batch.into_iter().zip(planned) {
+            verdicts[k] = Some(verdict);
         }
     }
     bar.finish_and_clear();
-    (verdicts, yours.expect("the program's own order is planned in the first round"))
+    let yours = yours.or_else(|| own_index.and_then(|k| verdicts[k].clone()));
+    (verdicts, yours.expect("the program's own order is planned in the first batch"))
 }
+
+const BATCH: usize = 2;
 
 /// Prints the best `--top` planned in full and the other planned ones a line each: the
 /// feasible by planned time, then the rest in the search's order. Returns the best feasible

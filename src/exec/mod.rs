@@ -6,7 +6,7 @@ use crate::assembly::tasks::{ReplayError, StepTask, replay};
 use crate::assembly::{Assembly, PartId};
 use crate::backend::Robot as Backend;
 use crate::geom::shape::{convex_hull, footprint};
-use crate::kinematics::Solver;
+use crate::kinematics::{IkDatabase, Solver};
 use crate::placement::PlacementError;
 use crate::placement::PlacementOptions;
 use crate::placement::platform::PlatformPlan;
@@ -15,6 +15,7 @@ use crate::planning::{BadLimit, MotionLimits};
 use crate::report::trace::{self, Event, PartState, Rect, StepInfo};
 use crate::robot::Robot;
 use crate::skills::hsm::{self, Failure, FailureKind};
+use crate::skills::localize::Localizer;
 use crate::skills::tracked::{TrackedContext, Tracking};
 use crate::skills::unknown::UnknownContext;
 use crate::skills::{
@@ -128,98 +129,211 @@ pub fn execute(
     interrupt: &AtomicBool,
     sink: &mut dyn FnMut(&Event),
 ) -> Result<RunReport, ExecError> {
-    let machines = compile(asm)?;
-    let ready = with_contexts(machines, &replay(asm)?)?;
-    let sampler = Sampler::new(model, &options.placement)?;
-    let belief = Belief::new(model, asm)?;
-    let limits = MotionLimits::of(model, 1.0)?;
-    let arm_camera = (0..model.cameras.len())
-        .find(|&i| model.chain.attachment(model, model.cameras[i].link).is_some_and(|a| a.after > 3));
-    let mut env = Env {
-        model,
-        asm,
-        robot,
-        belief,
-        sampler,
-        solver: Solver::new(&model.chain),
-        limits,
-        coordination: options.coordination,
-        rng: StdRng::seed_from_u64(options.seed),
-        arm_camera,
-        planned_s: 0.0,
-        tracking: options.tracking,
-        localizer: crate::skills::localize::Localizer::new(model, asm.world.as_ref()),
-    };
+    let steps = steps_of(asm)?;
+    let mut carry = begin(model, asm, texts, robot, options, sink)?;
+    for (k, step) in steps.into_iter().enumerate() {
+        carry = run_one(carry, model, asm, (k, step), texts, robot, options, interrupt, sink);
+        if carry.failed() {
+            break;
+        }
+    }
+    Ok(finish(carry, robot, sink))
+}
+
+/// A run between two of its steps: everything the next step starts from but the robot. A
+/// carry cloned with a clone of its (simulated) robot goes on as a second run, the same as
+/// the first up to here: so `sequence` plans candidates that begin with the same steps.
+#[derive(Clone)]
+pub struct Carry {
+    skills: SkillState,
+    /// The steps run so far.
+    pub steps: Vec<StepReport>,
+    interrupted: bool,
+    misses_seen: usize,
+    unseated_seen: usize,
+}
+
+/// What the skills' environment carries from step to step.
+#[derive(Clone)]
+struct SkillState {
+    belief: Belief,
+    /// The sampler's own state: its options (steps reseed it) and the IK solutions it stored.
+    placement: PlacementOptions,
+    database: IkDatabase,
+    rng: StdRng,
+    planned_s: f64,
+    localizer: Localizer,
+}
+
+impl Carry {
+    /// Whether the last step run failed (the run ends there).
+    pub fn failed(&self) -> bool {
+        self.steps.last().is_some_and(|s| s.outcome.is_err())
+    }
+}
+
+/// The machines of `asm`'s steps, each with its context.
+pub fn steps_of(asm: &Assembly) -> Result<Vec<Step>, ExecError> {
+    with_contexts(compile(asm)?, &replay(asm)?)
+}
+
+/// Sets up a run of `asm` on `robot`: the belief from the world file, the robot's start
+/// checked for collisions, and the trace's first events.
+pub fn begin(
+    model: &Robot,
+    asm: &Assembly,
+    texts: &[String],
+    robot: &mut dyn Backend,
+    options: &ExecOptions,
+    sink: &mut dyn FnMut(&Event),
+) -> Result<Carry, ExecError> {
+    // The sampler is made here for its errors (an unknown or misplaced camera); each step
+    // makes its own from the carry.
+    Sampler::new(model, &options.placement)?;
+    MotionLimits::of(model, 1.0)?;
+    let mut belief = Belief::new(model, asm)?;
     // A start in collision fails the first motion with a planner's message; say where to fix it.
     let mut values = crate::placement::open_hand_values(model);
-    model.set_chain_config(&mut values, &env.robot.configuration());
-    let mut checker = env.belief.scene.checker(model);
+    model.set_chain_config(&mut values, &robot.configuration());
+    let mut checker = belief.scene.checker(model);
     if let Some(contact) = checker.first_contact(&values) {
         let (a, b) = checker.describe(&contact);
         let world = asm.world_name.as_deref().unwrap_or("the world file").to_string();
         return Err(ExecError::StartsInCollision { a, b, world });
     }
-    let start = env.robot.configuration();
-    env.belief.fit_base_clearance(model, &start);
+    let start = robot.configuration();
+    belief.fit_base_clearance(model, &start);
+    let skills = SkillState {
+        belief,
+        placement: options.placement.clone(),
+        database: Sampler::new(model, &options.placement)?.database,
+        rng: StdRng::seed_from_u64(options.seed),
+        planned_s: 0.0,
+        localizer: Localizer::new(model, asm.world.as_ref()),
+    };
     sink(&start_event(model, asm, texts, options));
+    let env = environment(skills, model, asm, robot, options);
     sink(&parts_event(&env, None));
-    let mut steps = Vec::new();
-    let mut interrupted = false;
-    let mut misses_seen = 0;
-    let mut unseated_seen = 0;
-    for (k, step) in ready.into_iter().enumerate() {
-        let number = k + 1;
-        let began = env.robot.now_s();
-        let (outcome, grasp, platform, pinch) = match step {
-            Step::Known(machine, cx) => {
-                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink);
-                (outcome, cx.grasp, cx.platform, None)
-            }
-            Step::Unknown(machine, cx) => {
-                let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink);
-                (outcome, None, None, cx.grasp)
-            }
-            Step::Tracked(machine, cx) => {
-                (run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink).0, None, None, None)
-            }
-        };
-        interrupted |= outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
-        emit_unseated(&env, &mut unseated_seen, sink);
-        sink(&parts_event(&env, Some(number)));
-        steps.push(StepReport {
-            number,
-            text: texts.get(k).cloned().unwrap_or_default(),
-            duration_s: env.robot.now_s() - began,
-            grasp,
-            platform,
-            pinch,
-            outcome,
-        });
-        if steps.last().is_some_and(|s| s.outcome.is_err()) {
-            break;
+    Ok(Carry { skills: skill_state(env), steps: Vec::new(), interrupted: false, misses_seen: 0, unseated_seen: 0 })
+}
+
+/// Runs step `k` (0-based, with its machine) of `asm` from `carry`.
+#[allow(clippy::too_many_arguments)]
+pub fn run_one(
+    carry: Carry,
+    model: &Robot,
+    asm: &Assembly,
+    (k, step): (usize, Step),
+    texts: &[String],
+    robot: &mut dyn Backend,
+    options: &ExecOptions,
+    interrupt: &AtomicBool,
+    sink: &mut dyn FnMut(&Event),
+) -> Carry {
+    let Carry { skills, mut steps, interrupted, mut misses_seen, mut unseated_seen } = carry;
+    let mut env = environment(skills, model, asm, robot, options);
+    let number = k + 1;
+    let began = env.robot.now_s();
+    let (outcome, grasp, platform, pinch) = match step {
+        Step::Known(machine, cx) => {
+            let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink);
+            (outcome, cx.grasp, cx.platform, None)
         }
-    }
+        Step::Unknown(machine, cx) => {
+            let (outcome, cx) = run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink);
+            (outcome, None, None, cx.grasp)
+        }
+        Step::Tracked(machine, cx) => {
+            (run_step(&mut env, &machine, cx, interrupt, &mut misses_seen, sink).0, None, None, None)
+        }
+    };
+    let interrupted = interrupted || outcome.as_ref().is_err_and(|f| f.kind == FailureKind::Interrupted);
+    emit_unseated(&env, &mut unseated_seen, sink);
+    sink(&parts_event(&env, Some(number)));
+    let duration_s = env.robot.now_s() - began;
+    steps.push(StepReport {
+        number,
+        text: texts.get(k).cloned().unwrap_or_default(),
+        duration_s,
+        grasp,
+        platform,
+        pinch,
+        outcome,
+    });
+    Carry { skills: skill_state(env), steps, interrupted, misses_seen, unseated_seen }
+}
+
+/// Ends the run: its report, and the trace's last events.
+pub fn finish(carry: Carry, robot: &mut dyn Backend, sink: &mut dyn FnMut(&Event)) -> RunReport {
     let report = RunReport {
-        total_s: env.robot.now_s(),
-        moving_s: env.robot.moving_s(),
-        planned_s: env.planned_s,
-        steps,
-        interrupted,
-        localizations: env.localizer.count,
-        localize_wall_s: env.localizer.wall_s,
+        total_s: robot.now_s(),
+        moving_s: robot.moving_s(),
+        planned_s: carry.skills.planned_s,
+        steps: carry.steps,
+        interrupted: carry.interrupted,
+        localizations: carry.skills.localizer.count,
+        localize_wall_s: carry.skills.localizer.wall_s,
     };
     let outcome = match report.failure() {
         None => trace::Outcome::Succeeded,
         Some(f) => trace::Outcome::Failed { reason: f.to_string() },
     };
-    for (t_s, pose) in env.robot.base_samples() {
+    for (t_s, pose) in robot.base_samples() {
         sink(&Event::Base { t_s, pose });
     }
-    for bump in env.robot.truth().map(|t| t.base_bumps).unwrap_or_default() {
+    for bump in robot.truth().map(|t| t.base_bumps).unwrap_or_default() {
         sink(&Event::Bump { t_s: report.total_s, began_s: bump.t_s, into: bump.into, depth_m: bump.depth_m });
     }
-    sink(&Event::End { t_s: report.total_s, moving_s: Some(report.moving_s), outcome, interrupted });
-    Ok(report)
+    sink(&Event::End {
+        t_s: report.total_s,
+        moving_s: Some(report.moving_s),
+        outcome,
+        interrupted: report.interrupted,
+    });
+    report
+}
+
+/// The skills' environment for one step: their state, the rest made anew (buffers, and what
+/// the model and options fix).
+fn environment<'a>(
+    skills: SkillState,
+    model: &'a Robot,
+    asm: &'a Assembly,
+    robot: &'a mut dyn Backend,
+    options: &ExecOptions,
+) -> Env<'a> {
+    let mut sampler = Sampler::new(model, &skills.placement).expect("made once when the run began");
+    sampler.database = skills.database;
+    let arm_camera = (0..model.cameras.len())
+        .find(|&i| model.chain.attachment(model, model.cameras[i].link).is_some_and(|a| a.after > 3));
+    Env {
+        model,
+        asm,
+        robot,
+        belief: skills.belief,
+        sampler,
+        solver: Solver::new(&model.chain),
+        limits: MotionLimits::of(model, 1.0).expect("made once when the run began"),
+        coordination: options.coordination,
+        rng: skills.rng,
+        arm_camera,
+        planned_s: skills.planned_s,
+        tracking: options.tracking,
+        localizer: skills.localizer,
+    }
+}
+
+/// What `env` carries on to the next step.
+fn skill_state(env: Env) -> SkillState {
+    let placement = env.sampler.options().clone();
+    SkillState {
+        belief: env.belief,
+        placement,
+        database: env.sampler.database,
+        rng: env.rng,
+        planned_s: env.planned_s,
+        localizer: env.localizer,
+    }
 }
 
 /// Every step's machine with its context: a P.R or P.I with its replayed task, a P.U or P.T

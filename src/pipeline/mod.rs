@@ -6,6 +6,8 @@
 
 mod check;
 mod run;
+mod shared;
 
 pub use check::{Checked, check_file, check_source};
 pub use run::{On, Program, Run, RunError, Verdict, plan_source, run};
+pub use shared::plan_sources;
