@@ -64,11 +64,16 @@ fn the_radio_is_sequenced_in_five_steps_no_slower_than_its_hand_written_orders()
     }
     // Planned together, the candidates run the steps they begin with alike once and fork
     // where they part, and each gets exactly what it got alone. (Two of the three begin
-    // alike; the hand-written orders are programs of other frames and run on their own.)
+    // alike, the second and the third; the hand-written orders are programs of other frames
+    // and run on their own.)
     let first = |k: usize| lines(&texts[k])[0];
-    assert!((0..3).any(|a| (a + 1..3).any(|b| first(a) == first(b))), "two share a beginning");
+    assert!(first(1) == first(2) && first(0) != first(1), "the second and third share a beginning");
+    // In two batches, the second begins from the runs the first kept where its programs part.
     let together: Vec<&str> = texts[..3].iter().chain(&own_texts).map(String::as_str).collect();
-    let shared = pipeline::plan_sources(Path::new("programs/radio.asm"), &together, &dry(), &|| {});
+    let options = dry();
+    let plans = pipeline::SharedPlans::new(Path::new("programs/radio.asm"), &together, &options);
+    let mut shared = plans.plan(&[0, 1], &|| {});
+    shared.extend(plans.plan(&[2, 3, 4], &|| {}));
     for (k, (one, other)) in alone.iter().chain(&own_alone).zip(&shared).enumerate() {
         assert_eq!(fingerprint(one), fingerprint(other), "program {k} planned together and alone");
     }

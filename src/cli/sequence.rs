@@ -36,16 +36,29 @@ pub fn sequence(args: &SequenceArgs) -> Result<ExitCode, CliError> {
     let started = std::time::Instant::now();
     let limit = args.candidates.unwrap_or(4 * args.top);
     let options = SearchOptions { sequences: limit, ..SearchOptions::default() };
-    let found = sequence::search(asm, &product, &TimeModel::of(&robot), options);
-    let searched_s = started.elapsed().as_secs_f64();
+    let exec = exec_options(args.sequential, args.seed, "dry", "");
+    let bar = progress(None, "planning {spinner} {pos} sequences, {elapsed}");
+    // The program's own order is planned beside the search and the candidates.
+    let yours = std::sync::OnceLock::new();
+    let mut searched = None;
+    rayon::scope(|s| {
+        s.spawn(|_| {
+            let _ = yours.set(skillasm::pipeline::plan_source(&args.file, &source.text, &exec));
+            bar.inc(1);
+        });
+        let found = sequence::search(asm, &product, &TimeModel::of(&robot), options);
+        let searched_s = started.elapsed().as_secs_f64();
+        let texts: Vec<String> =
+            found.sequences.iter().map(|s| sequence::text::program_text(asm, &product, source, s)).collect();
+        let verdicts = plan_until(args.top, &args.file, &texts, &exec, &|| bar.inc(1));
+        searched = Some((found, searched_s, texts, verdicts));
+    });
+    bar.finish_and_clear();
+    let (found, searched_s, texts, verdicts) = searched.expect("the search ran");
+    let yours = yours.into_inner().expect("the program's own order was planned");
     if found.sequences.is_empty() {
         return Err(no_sequence(asm, &product, &found, &name));
     }
-    let texts: Vec<String> =
-        found.sequences.iter().map(|s| sequence::text::program_text(asm, &product, source, s)).collect();
-    let own_order = sequence::own_order(asm);
-    let own_index = found.sequences.iter().position(|s| s.steps == own_order);
-    let (verdicts, yours) = plan_until(args, &texts, &source.text, own_index);
     println!(
         "`{name}`: {} parts, {}; the search found {} sequences in {:.2} s ({} partial assemblies{}); {} of them and \
          the program's own order planned on the dry-run robot in {:.1} s",
@@ -117,50 +130,37 @@ fn refuse_bad_counts(args: &SequenceArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Plans the candidates on the dry-run robot in the search's order until `--top` of them are
-/// feasible or none is left: in batches of twice as many as are still wanted, the steps a
-/// batch begins with alike run once ([`skillasm::pipeline::plan_sources`]). The program's own
-/// order goes in the first batch (or is the candidate it equals, `own_index`). What is planned
-/// depends on `--top` and the verdicts alone, not on the cores. Returns each candidate's
-/// verdict (`None`: not planned) and the program's own.
+/// Plans the candidates on the dry-run robot in the search's order until `top` of them are
+/// feasible or none is left: first twice `top`, then as many as are still wanted. The steps the
+/// candidates begin with alike run once, across the batches too
+/// ([`skillasm::pipeline::SharedPlans`]). What is planned depends on `top` and the verdicts
+/// alone, not on the cores. Returns each candidate's verdict (`None`: not planned).
 fn plan_until(
-    args: &SequenceArgs,
+    top: usize,
+    file: &Path,
     texts: &[String],
-    own: &str,
-    own_index: Option<usize>,
-) -> (Vec<Option<Verdict>>, Verdict) {
-    let exec = exec_options(args.sequential, args.seed, "dry", "");
-    let bar = progress(None, "planning {spinner} {pos} sequences, {elapsed}");
+    exec: &skillasm::exec::ExecOptions,
+    done: &(dyn Fn() + Sync),
+) -> Vec<Option<Verdict>> {
+    let jobs: Vec<&str> = texts.iter().map(String::as_str).collect();
+    let plans = skillasm::pipeline::SharedPlans::new(file, &jobs, exec);
     let mut verdicts: Vec<Option<Verdict>> = vec![None; texts.len()];
-    let mut yours = None;
     let mut next = 0;
     loop {
         let feasible = verdicts.iter().flatten().filter(|v| v.feasible_s().is_some()).count();
-        let own_planned = yours.is_some() || own_index.is_some_and(|k| verdicts[k].is_some());
-        if (feasible >= args.top || next == texts.len()) && own_planned {
-            break;
+        if feasible >= top || next == texts.len() {
+            return verdicts;
         }
-        let batch: Vec<usize> = (next..texts.len()).take(BATCH * args.top.saturating_sub(feasible)).collect();
+        // The first batch takes twice as many, so that a second is seldom needed: the batches
+        // run one after the other, and the end of one leaves a core idle.
+        let wanted = if next == 0 { 2 * top } else { top - feasible };
+        let batch: Vec<usize> = (next..texts.len()).take(wanted).collect();
         next += batch.len();
-        let plan_own = !own_planned && own_index.is_none_or(|k| !batch.contains(&k));
-        let mut jobs: Vec<&str> = batch.iter().map(|&k| texts[k].as_str()).collect();
-        if plan_own {
-            jobs.push(own);
-        }
-        let mut planned = skillasm::pipeline::plan_sources(&args.file, &jobs, &exec, &|| bar.inc(1));
-        if plan_own {
-            yours = planned.pop();
-        }
-        for (k, verdict) in batch.into_iter().zip(planned) {
-            verdicts[k] = Some(verdict);
+        for (k, verdict) in batch.iter().zip(plans.plan(&batch, done)) {
+            verdicts[*k] = Some(verdict);
         }
     }
-    bar.finish_and_clear();
-    let yours = yours.or_else(|| own_index.and_then(|k| verdicts[k].clone()));
-    (verdicts, yours.expect("the program's own order is planned in the first batch"))
 }
-
-const BATCH: usize = 2;
 
 /// Prints the best `--top` planned in full and the other planned ones a line each: the
 /// feasible by planned time, then the rest in the search's order. Returns the best feasible

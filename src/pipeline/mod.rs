@@ -10,4 +10,4 @@ mod shared;
 
 pub use check::{Checked, check_file, check_source};
 pub use run::{On, Program, Run, RunError, Verdict, plan_source, run};
-pub use shared::plan_sources;
+pub use shared::{SharedPlans, plan_sources};

@@ -7,6 +7,10 @@
 //! each branch goes on in parallel. Every verdict is bit for bit what [`plan_source`] gives
 //! for its program alone (a test holds it to that).
 //!
+//! [`SharedPlans`] knows every program from the start and plans them a batch at a time: where
+//! a program of a later batch parts from the ones planned, the run is kept there (or the
+//! verdict, when the shared steps failed), so that the later batch begins from it.
+//!
 //! Programs share a beginning only when everything but their steps is the same: the same
 //! text around the steps (parts, world, robot lines) and the same number of nodes in the
 //! assembly tree (parts are its first nodes and each `P.I` adds the next, so equal steps make
@@ -15,6 +19,7 @@
 use super::run::{On, Program, Verdict, plan_source};
 use crate::backend::sim::SimRobot;
 use crate::exec::{self, Carry, ExecOptions};
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
@@ -23,50 +28,142 @@ use std::sync::atomic::AtomicBool;
 /// from there) on the dry-run robot, as [`plan_source`] plans one; `done` is called as each
 /// verdict is known. Verdicts in the order of `texts`.
 pub fn plan_sources(path: &Path, texts: &[&str], options: &ExecOptions, done: &(dyn Fn() + Sync)) -> Vec<Verdict> {
-    let out: Mutex<Vec<Option<Verdict>>> = Mutex::new(vec![None; texts.len()]);
-    let settle = |k: usize, verdict: Verdict| {
-        out.lock().expect("no planner panics while holding it")[k] = Some(verdict);
-        done();
-    };
-    // Each text checked and built; those that do not get their verdict from plan_source.
-    let mut programs: Vec<Option<(Program, String)>> = Vec::with_capacity(texts.len());
-    for (k, text) in texts.iter().enumerate() {
-        let checked = super::check_source(path, text.as_bytes().to_vec());
-        let frame = frame_of(&checked, text);
-        match (checked.has_errors(), frame, checked.into_program()) {
-            (false, Some(frame), Ok((program, _))) if exec::steps_of(&program.asm).is_ok() => {
-                programs.push(Some((program, frame)))
-            }
-            _ => {
-                programs.push(None);
-                settle(k, plan_source(path, text, options));
-            }
-        }
-    }
-    // Programs that may share their beginnings, by their frame.
-    let mut families: Vec<Vec<usize>> = Vec::new();
-    for k in 0..programs.len() {
-        let Some((_, frame)) = &programs[k] else { continue };
-        match families.iter_mut().find(|f| programs[f[0]].as_ref().is_some_and(|(_, other)| other == frame)) {
-            Some(family) => family.push(k),
-            None => families.push(vec![k]),
-        }
-    }
-    let programs: Vec<Option<Program>> = programs.into_iter().map(|p| p.map(|(program, _)| program)).collect();
-    let planner = Planner { programs: &programs, options, settle: &settle };
-    rayon::scope(|s| {
-        for family in families {
-            let planner = &planner;
-            s.spawn(move |_| planner.family(family));
-        }
-    });
-    let verdicts = out.into_inner().expect("no planner panicked");
-    verdicts.into_iter().map(|v| v.expect("every program gets a verdict")).collect()
+    let plans = SharedPlans::new(path, texts, options);
+    let all: Vec<usize> = (0..texts.len()).collect();
+    plans.plan(&all, done)
 }
 
-/// The text of a checked program around its steps, and the size of its assembly tree: what
-/// programs that share a beginning must have alike. `None` when it did not check.
+/// Programs of one path, planned on the dry-run robot a batch at a time (see the module).
+pub struct SharedPlans<'a> {
+    path: &'a Path,
+    texts: Vec<&'a str>,
+    options: &'a ExecOptions,
+    /// Each text checked and built, with its frame; `None` when it did not check, build or
+    /// compile (such a program is planned alone, for plan_source's verdict).
+    programs: Vec<Option<(Program, String)>>,
+    /// The programs with a verdict.
+    settled: Mutex<Vec<bool>>,
+    /// Runs kept where a program not planned yet parts from those planned, by where: the
+    /// steps run and the first program that begins with them.
+    kept: Mutex<HashMap<(usize, usize), Kept>>,
+}
+
+#[derive(Clone)]
+enum Kept {
+    Going(Box<(Carry, SimRobot)>),
+    /// The last of the steps run failed: every program that begins so fails there.
+    Failed(Verdict),
+}
+
+impl<'a> SharedPlans<'a> {
+    pub fn new(path: &'a Path, texts: &[&'a str], options: &'a ExecOptions) -> Self {
+        let programs = texts
+            .iter()
+            .map(|text| {
+                let checked = super::check_source(path, text.as_bytes().to_vec());
+                let frame = frame_of(&checked, text)?;
+                let (program, _) = checked.into_program().ok()?;
+                exec::steps_of(&program.asm).ok()?;
+                Some((program, frame))
+            })
+            .collect();
+        SharedPlans {
+            path,
+            texts: texts.to_vec(),
+            options,
+            programs,
+            settled: Mutex::new(vec![false; texts.len()]),
+            kept: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Plans the programs `batch` (indices into the texts), each from the deepest run kept
+    /// that it begins with; `done` is called as each verdict is known. Verdicts in the order
+    /// of `batch`.
+    pub fn plan(&self, batch: &[usize], done: &(dyn Fn() + Sync)) -> Vec<Verdict> {
+        let out: Mutex<HashMap<usize, Verdict>> = Mutex::new(HashMap::new());
+        let settle = |k: usize, verdict: Verdict| {
+            out.lock().expect("no planner panics holding it").insert(k, verdict);
+            self.settled.lock().expect("no planner panics holding it")[k] = true;
+            done();
+        };
+        // Each member from where it may resume: a kept run (or verdict), else its start.
+        let mut starts: Vec<((usize, usize), Vec<usize>)> = Vec::new();
+        for &k in batch {
+            if self.programs[k].is_none() {
+                settle(k, plan_source(self.path, self.texts[k], self.options));
+                continue;
+            }
+            let kept = self.kept.lock().expect("no planner panics holding it");
+            let at = (1..=self.len(k)).rev().map(|d| (d, self.first_alike(k, d))).find(|at| kept.contains_key(at));
+            if let Some(Kept::Failed(verdict)) = at.and_then(|at| kept.get(&at)) {
+                let verdict = verdict.clone();
+                drop(kept);
+                settle(k, verdict);
+                continue;
+            }
+            let at = at.unwrap_or((0, self.first_alike(k, 0)));
+            match starts.iter_mut().find(|(start, _)| *start == at) {
+                Some((_, members)) => members.push(k),
+                None => starts.push((at, vec![k])),
+            }
+        }
+        let planner = Planner { plans: self, batch, settle: &settle };
+        rayon::scope(|s| {
+            for ((depth, first), members) in starts {
+                let planner = &planner;
+                s.spawn(move |_| planner.resume(members, depth, first));
+            }
+        });
+        let mut out = out.into_inner().expect("no planner panicked");
+        batch.iter().map(|k| out.remove(k).expect("every program of the batch gets a verdict")).collect()
+    }
+
+    fn program(&self, k: usize) -> &Program {
+        &self.programs[k].as_ref().expect("only programs that built are planned together").0
+    }
+
+    fn len(&self, k: usize) -> usize {
+        self.program(k).texts.len()
+    }
+
+    /// Whether programs `a` and `b` have the same frame and the same first `depth` steps.
+    fn alike(&self, a: usize, b: usize, depth: usize) -> bool {
+        match (&self.programs[a], &self.programs[b]) {
+            (Some((pa, fa)), Some((pb, fb))) => {
+                fa == fb && pa.texts.len() >= depth && pb.texts.len() >= depth && pa.texts[..depth] == pb.texts[..depth]
+            }
+            _ => false,
+        }
+    }
+
+    /// The first program that begins with program `k`'s first `depth` steps: the name of
+    /// that beginning.
+    fn first_alike(&self, k: usize, depth: usize) -> usize {
+        (0..k).find(|&j| self.alike(j, k, depth)).unwrap_or(k)
+    }
+
+    /// Whether a program outside `batch` and without a verdict begins with `member`'s first
+    /// `depth` steps and has no step `depth` alike: it will want the run kept here.
+    fn wanted_later(&self, batch: &[usize], member: usize, depth: usize) -> bool {
+        let settled = self.settled.lock().expect("no planner panics holding it");
+        (0..self.texts.len()).any(|j| {
+            !settled[j] && !batch.contains(&j) && self.alike(j, member, depth) && !self.alike(j, member, depth + 1)
+        })
+    }
+
+    fn keep(&self, member: usize, depth: usize, kept: Kept) {
+        let at = (depth, self.first_alike(member, depth));
+        self.kept.lock().expect("no planner panics holding it").entry(at).or_insert(kept);
+    }
+}
+
+/// What program text is around a checked program's steps, and the size of its assembly tree:
+/// what programs that share a beginning must have alike. `None` when it did not check.
 fn frame_of(checked: &super::Checked, text: &str) -> Option<String> {
+    if checked.has_errors() {
+        return None;
+    }
     let asm = checked.assembly.as_ref()?;
     let mut frame = String::with_capacity(text.len());
     let mut from = 0;
@@ -79,49 +176,70 @@ fn frame_of(checked: &super::Checked, text: &str) -> Option<String> {
     Some(format!("{} nodes\n{frame}", asm.tree.node_count()))
 }
 
-struct Planner<'a> {
-    programs: &'a [Option<Program>],
-    options: &'a ExecOptions,
-    settle: &'a (dyn Fn(usize, Verdict) + Sync),
+struct Planner<'p, 'a> {
+    plans: &'p SharedPlans<'a>,
+    batch: &'p [usize],
+    settle: &'p (dyn Fn(usize, Verdict) + Sync),
 }
 
-impl Planner<'_> {
+impl Planner<'_, '_> {
     fn program(&self, k: usize) -> &Program {
-        self.programs[k].as_ref().expect("only programs that built are planned")
+        self.plans.program(k)
     }
 
-    /// Programs of one frame, from their start.
-    fn family(&self, members: Vec<usize>) {
-        let first = self.program(members[0]);
-        let set_up = first.setup(On::DryRun).and_then(|mut robot| {
-            let carry = exec::begin(&first.robot, &first.asm, &first.texts, &mut robot, self.options, &mut |_| {})?;
-            Ok((carry, robot))
-        });
-        match set_up {
-            Ok((carry, robot)) => self.grow(members, 0, carry, robot),
-            Err(e) => {
+    /// `members`, which begin like program `first` for `depth` steps, from the run kept there
+    /// (or from their start, at depth 0).
+    fn resume(&self, members: Vec<usize>, depth: usize, first: usize) {
+        let kept = self.plans.kept.lock().expect("no planner panics holding it").get(&(depth, first)).cloned();
+        let run = match kept {
+            Some(Kept::Going(run)) => Ok(*run),
+            Some(Kept::Failed(_)) => unreachable!("a failed beginning settles its programs at once"),
+            None => self.begin(first),
+        };
+        match run {
+            Ok((carry, robot)) => self.grow(members, depth, carry, robot),
+            Err(why) => {
                 for k in members {
-                    (self.settle)(k, Verdict::CannotRun(e.to_string()));
+                    (self.settle)(k, Verdict::CannotRun(why.clone()));
                 }
             }
         }
     }
 
+    /// The dry run of program `first` set up, before its first step.
+    fn begin(&self, first: usize) -> Result<(Carry, SimRobot), String> {
+        let program = self.program(first);
+        let options = self.plans.options;
+        let set_up = program.setup(On::DryRun).and_then(|mut robot| {
+            let carry = exec::begin(&program.robot, &program.asm, &program.texts, &mut robot, options, &mut |_| {})?;
+            Ok((carry, robot))
+        });
+        set_up.map_err(|e| e.to_string())
+    }
+
     /// Runs `members`, which share their first `depth` steps (run into `carry` and `robot`),
-    /// to their ends: one run while they go alike, a fork where they part.
+    /// to their ends: one run while they go alike, a fork where they part; the run is kept
+    /// where a program of a later batch parts from them.
     fn grow(&self, mut members: Vec<usize>, mut depth: usize, mut carry: Carry, mut robot: SimRobot) {
         loop {
+            if self.plans.wanted_later(self.batch, members[0], depth) {
+                self.plans.keep(members[0], depth, Kept::Going(Box::new((carry.clone(), robot.clone()))));
+            }
             let (ended, going): (Vec<usize>, Vec<usize>) =
                 members.iter().partition(|&&k| self.program(k).texts.len() == depth);
             for k in ended {
-                self.settle_from(k, &carry, &robot);
+                (self.settle)(k, verdict_of(&carry, &robot));
             }
             let mut parts = parted(going, |k| &self.program(k).texts[depth]);
             match parts.len() {
                 0 => return,
                 1 => members = parts.pop().expect("one"),
                 _ => {
-                    let last = parts.pop().expect("more than one");
+                    // This thread goes on with the part of most steps left (the first of
+                    // those), so that the longest runs start first; idle cores take the rest.
+                    let left = |part: &Vec<usize>| part.iter().map(|&k| self.program(k).texts.len()).max();
+                    let most = (0..parts.len()).rev().max_by_key(|&i| left(&parts[i])).expect("more than one");
+                    let last = parts.remove(most);
                     rayon::scope(|s| {
                         for part in parts {
                             let (carry, robot) = (carry.clone(), robot.clone());
@@ -135,8 +253,10 @@ impl Planner<'_> {
             carry = self.step(&members, depth, carry, &mut robot);
             depth += 1;
             if carry.failed() {
+                let verdict = verdict_of(&carry, &robot);
+                self.plans.keep(members[0], depth, Kept::Failed(verdict.clone()));
                 for &k in &members {
-                    self.settle_from(k, &carry, &robot);
+                    (self.settle)(k, verdict.clone());
                 }
                 return;
             }
@@ -150,14 +270,13 @@ impl Planner<'_> {
         let step = steps.into_iter().nth(depth).expect("a program has a step for each of its texts");
         let interrupt = AtomicBool::new(false);
         let (model, asm, texts) = (&program.robot, &program.asm, &program.texts);
-        exec::run_one(carry, model, asm, (depth, step), texts, robot, self.options, &interrupt, &mut |_| {})
+        exec::run_one(carry, model, asm, (depth, step), texts, robot, self.plans.options, &interrupt, &mut |_| {})
     }
+}
 
-    /// The verdict of program `k`, whose run ended at `carry` on `robot`.
-    fn settle_from(&self, k: usize, carry: &Carry, robot: &SimRobot) {
-        let report = exec::finish(carry.clone(), &mut robot.clone(), &mut |_| {});
-        (self.settle)(k, Verdict::Planned(report));
-    }
+/// The verdict of a run that ended at `carry` on `robot`.
+fn verdict_of(carry: &Carry, robot: &SimRobot) -> Verdict {
+    Verdict::Planned(exec::finish(carry.clone(), &mut robot.clone(), &mut |_| {}))
 }
 
 /// `members` in groups of the same `key`, each in the order of its first member.
