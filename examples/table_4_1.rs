@@ -2,8 +2,9 @@
 //! irregular test objects (`perception::objects::test_objects`), 20 attempts each with a
 //! random turn about the vertical and its own seed, judged by the oracle on the true shape:
 //! success and success with precision. Next to it the ablations: without the uncertainty
-//! criterion (w4 = 0, eq. 4.8) and from a single view (no fusion); and last the fused grasps
-//! judged on physics instead (`backend::trial`: closed with the built-in gripper's 20 N,
+//! criterion (w4 = 0, eq. 4.8) and from a single view (no fusion), and the search over every
+//! approach (oblique and side pinches too) where the others try top grasps only; and last the
+//! fused grasps of the first and of the last judged on physics instead (`backend::trial`: closed with the built-in gripper's 20 N,
 //! lifted 10 cm, held 2 s; the object solid ABS, friction 0.5).
 //!
 //! Run: `cargo run --release --example table_4_1 [-- --attempts N]`. The last line is
@@ -45,13 +46,29 @@ fn main() {
         ..full.clone()
     };
     let single_view = UnknownOptions { views: 1, ..full.clone() };
-    let methods = [("fused, all criteria", &full), ("w4 = 0", &no_uncertainty), ("one view", &single_view)];
+    let any_approach = UnknownOptions {
+        search: SearchOptions { max_tilt_rad: std::f64::consts::FRAC_PI_2, ..full.search.clone() },
+        ..full.clone()
+    };
+    let methods = [
+        ("fused, all criteria", &full),
+        ("w4 = 0", &no_uncertainty),
+        ("one view", &single_view),
+        ("any approach", &any_approach),
+    ];
+    // The methods judged on physics too, and the columns those go in.
+    let on_physics = [(0, 4), (3, 5)];
     let gripper = robot.gripper.clone().expect("the built-in gripper");
-    let header = ["object", methods[0].0, methods[1].0, methods[2].0, "fused, on physics"];
-    println!("{:<18} {:>26} {:>26} {:>26} {:>26}", header[0], header[1], header[2], header[3], header[4]);
+    let header =
+        ["object", methods[0].0, methods[1].0, methods[2].0, methods[3].0, "fused, on physics", "any, on physics"];
+    print!("{:<18}", header[0]);
+    header[1..].iter().for_each(|h| print!(" {h:>22}"));
+    println!();
     let column = "success / precise";
-    println!("{:<18} {column:>26} {column:>26} {column:>26} {column:>26}", "");
-    let mut totals = [[0usize; 2]; 4];
+    print!("{:<18}", "");
+    header[1..].iter().for_each(|_| print!(" {column:>22}"));
+    println!();
+    let mut totals = [[0usize; 2]; 6];
     let mut count = 0;
     for (name, mesh) in objects::test_objects() {
         let mut cells = Vec::new();
@@ -71,7 +88,7 @@ fn main() {
                         Verdict::Success => (true, false),
                         Verdict::Failure(_) => (false, false),
                     };
-                    if m != 0 {
+                    if !on_physics.iter().any(|(method, _)| *method == m) {
                         return [oracle, (false, false)];
                     }
                     let object = Shape::Mesh(scaled.clone());
@@ -95,9 +112,7 @@ fn main() {
                 })
                 .collect();
             let mut judged = vec![(m, 0)];
-            if m == 0 {
-                judged.push((3, 1));
-            }
+            judged.extend(on_physics.iter().filter(|(method, _)| *method == m).map(|(_, column)| (*column, 1)));
             for (total, judge) in judged {
                 let success = results.iter().filter(|r| r[judge].0).count();
                 let precise = results.iter().filter(|r| r[judge].1).count();
@@ -116,11 +131,15 @@ fn main() {
         cells.sort_by_key(|(total, _)| *total);
         let cells: Vec<String> = cells.into_iter().map(|(_, cell)| cell).collect();
         count += attempts as usize;
-        println!("{name:<18} {:>26} {:>26} {:>26} {:>26}", cells[0], cells[1], cells[2], cells[3]);
+        print!("{name:<18}");
+        cells.iter().for_each(|cell| print!(" {cell:>22}"));
+        println!();
     }
     let pct = |x: usize| 100.0 * x as f64 / count as f64;
     let all: Vec<String> = totals.iter().map(|t| format!("{:>3.0}% / {:>3.0}%", pct(t[0]), pct(t[1]))).collect();
-    println!("{:<18} {:>26} {:>26} {:>26} {:>26}", "all", all[0], all[1], all[2], all[3]);
+    print!("{:<18}", "all");
+    all.iter().for_each(|cell| print!(" {cell:>22}"));
+    println!();
     let (ours, peer) = (pct(totals[0][0]), pct(totals[2][0]));
     println!(
         "table_4_1: ours {ours:.1} | peer {peer:.1} | ratio {:.2}",

@@ -454,6 +454,7 @@ fn bad_arguments_are_refused_with_exit_1_and_say_what_to_change() {
         (&["robot", "check", "--robot", "robots/default/robot.urdf"], "is a URDF; a robot is named by its YAML"),
         (&["robot", "check", "--robot", "robots/default/robot.yaml", "--package-path", "no/such"], "is not a folder"),
         (&["grasp-unknown", "--object", "parts/objects/duck.obj", "--sensors", "head,head"], "names `head` twice"),
+        (&["grasp-unknown", "--object", "parts/objects/duck.obj", "--approach", "side"], "possible values: top, any"),
         (&["experiment", "closed-loop", "--trials", "1", "--survey=-0.01"], "`--survey -0.01` must be a length"),
         (&["run", "programs/radio.asm", "--survey", "inf"], "`--survey inf` must be a length"),
         (&["experiment", "closed-loop", "--trials", "1", "--survey", "NaN"], "`--survey NaN` must be a length"),
@@ -645,6 +646,11 @@ fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
     assert!(value["physics"]["outcome"].as_str().is_some_and(|o| o.starts_with("success")), "{value}");
     let rose = value["physics"]["rose_m"].as_f64().expect("how far it rose");
     assert!(rose > 0.09 && rose < 0.101, "{value}");
+    // Searched over every approach too, the egg is grasped and held.
+    let any = skillasm(&["grasp-unknown", "--object", path, "--json", "--approach", "any"]);
+    assert_eq!(any.status.code(), Some(0), "{}", text(&any.stderr));
+    let value: serde_json::Value = serde_json::from_slice(&any.stdout).expect("JSON on stdout");
+    assert!(value["physics"]["outcome"].as_str().is_some_and(|o| o.starts_with("success")), "{value}");
 }
 
 #[test]

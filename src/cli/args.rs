@@ -278,6 +278,13 @@ pub struct GraspsArgs {
     pub seed: u64,
 }
 
+/// The approaches `grasp-unknown` searches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Approach {
+    Top,
+    Any,
+}
+
 #[derive(clap::Args)]
 pub struct GraspUnknownArgs {
     /// The object's mesh (STL or OBJ), in any unit: it is scaled to --size.
@@ -298,6 +305,10 @@ pub struct GraspUnknownArgs {
     /// Seed of the camera noise and the search.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Which approaches the search tries: `top` (straight down, the thesis's table-top case)
+    /// or `any` (oblique and side pinches too, from any side, the closing level).
+    #[arg(long, value_enum, default_value_t = Approach::Top)]
+    pub approach: Approach,
     /// Print the chosen grasp as JSON (in the object's mesh frame, after scaling).
     #[arg(long)]
     pub json: bool,

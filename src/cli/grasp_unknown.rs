@@ -3,7 +3,7 @@
 //! (thesis chapter 4).
 
 use super::CliError;
-use super::args::GraspUnknownArgs;
+use super::args::{Approach, GraspUnknownArgs};
 use super::outputs::{refuse_missing_folders, same_file};
 use skillasm::backend::trial::{Outcome, Setup, Tried, try_pinch};
 use skillasm::diag;
@@ -13,7 +13,7 @@ use skillasm::synthesis::unknown::{UnknownError, UnknownOptions, UnknownReport, 
 use std::process::ExitCode;
 
 pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
-    let GraspUnknownArgs { object, size, views, noise, sensors, seed, json, report } = args;
+    let GraspUnknownArgs { object, size, views, noise, sensors, seed, approach, json, report } = args;
     if let Some(out) = report {
         if same_file(out, object) {
             return Err(CliError::input(format!("`--report {}` would write over the object's mesh", out.display())));
@@ -36,8 +36,11 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
     let name = object.display().to_string();
     let mesh = read_object(object, &name, *size)?;
     let cameras = cameras(sensors)?;
-    let options =
+    let mut options =
         UnknownOptions { views: *views, noise_m: *noise, seed: *seed, ..UnknownOptions::with_sensors(cameras) };
+    if *approach == Approach::Any {
+        options.search.max_tilt_rad = std::f64::consts::FRAC_PI_2;
+    }
     let found = match skillasm::synthesis::unknown::grasp_unknown(&mesh, &options) {
         Ok(found) => found,
         Err(e @ UnknownError::Grid(_)) => {

@@ -49,6 +49,11 @@ pub struct SearchOptions {
     /// in. `approach_m = 0` leaves the approach unchecked.
     pub finger_thickness_m: f64,
     pub approach_m: f64,
+    /// How far the approach may tilt from straight down, about the closing direction (which
+    /// stays level): 0 searches top grasps only, the table-top case the thesis starts from;
+    /// up to pi/2, oblique and side pinches too, from any side (section 4.6.3's approach
+    /// directions over the half-space above the table).
+    pub max_tilt_rad: f64,
     pub model: SuccessModel,
     pub seed: u64,
 }
@@ -64,6 +69,7 @@ impl Default for SearchOptions {
             tips: Fingertips::default(),
             finger_thickness_m: 0.01,
             approach_m: oracle::Fingers::default().approach_m,
+            max_tilt_rad: 0.0,
             model: SuccessModel::default(),
             seed: 1,
         }
@@ -100,22 +106,107 @@ pub enum NoGrasp {
     BadBox(String),
 }
 
-/// The four searched parameters of a top grasp, in the box's frame (its centre, z up the
-/// table's normal): position (x, y), height of the tool (z), and yaw about the normal.
+/// The searched parameters of a pinch, in the box's frame (its centre, z up the table's
+/// normal): the tool's position (x, y, z), its yaw about the normal, and the tilt of its
+/// approach from straight down about the closing direction (0: a top grasp).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Pose {
     x: f64,
     y: f64,
     z: f64,
     yaw: f64,
+    tilt: f64,
 }
 
 impl Pose {
-    /// The tool frame in the world: approach down the box's z, closing along the yawed y.
+    /// The tool frame in the world: approach down the box's z tilted by `tilt` toward the
+    /// yawed x, closing along the yawed y.
     fn tool(&self, object: &ObjectBox) -> Iso3 {
+        object.world_from_box * Iso3::from_parts(Vec3::new(self.x, self.y, self.z).into(), self.rotation())
+    }
+
+    fn rotation(&self) -> Rot3 {
         let down = Rot3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI);
-        let yawed = Rot3::from_axis_angle(&Vec3::z_axis(), self.yaw) * down;
-        object.world_from_box * Iso3::from_parts(Vec3::new(self.x, self.y, self.z).into(), yawed)
+        Rot3::from_axis_angle(&Vec3::z_axis(), self.yaw) * down * Rot3::from_axis_angle(&Vec3::y_axis(), self.tilt)
+    }
+
+    /// Whether a tilted pinch can stand here (a top grasp's range is set by its heights): the
+    /// palm, `depth_m` back along the approach from the pads' centre, outside the box (the
+    /// fingers reach no deeper), and every corner of the pads at least 3 mm above the table.
+    fn placeable(&self, h: &Vec3, width_m: f64, options: &SearchOptions) -> bool {
+        let r = self.rotation();
+        let centre = Vec3::new(self.x, self.y, self.z);
+        let palm = centre - r * Vec3::z() * options.depth_m;
+        let outside = (0..3).any(|i| palm[i].abs() >= h[i]);
+        let half_pad = 0.5 * options.tips.pad_m;
+        let out = 0.5 * width_m + options.finger_thickness_m;
+        let lowest = [-1.0, 1.0]
+            .iter()
+            .flat_map(|&a| [-1.0, 1.0].map(move |b| (a, b)))
+            .flat_map(|(a, b)| [-1.0, 1.0].map(move |c| Vec3::new(a * half_pad, b * out, c * half_pad)))
+            .map(|corner| (centre + r * corner).z)
+            .fold(f64::INFINITY, f64::min);
+        outside && lowest >= -h.z + 0.003
+    }
+
+    /// A coarse sample: a top grasp over the footprint at `[bottom_z, top_z]`, or (for half
+    /// of the draws when tilts are allowed) a tilted pinch from any side, drawn until it is
+    /// placeable (`None` after 100 draws).
+    fn draw(
+        h: &Vec3,
+        (bottom_z, top_z): (f64, f64),
+        width_m: f64,
+        options: &SearchOptions,
+        rng: &mut StdRng,
+    ) -> Option<Pose> {
+        if options.max_tilt_rad <= 0.0 || rng.random_bool(0.5) {
+            return Some(Pose {
+                x: rng.random_range(-h.x..=h.x),
+                y: rng.random_range(-h.y..=h.y),
+                z: rng.random_range(bottom_z..=top_z),
+                yaw: rng.random_range(0.0..std::f64::consts::PI),
+                tilt: 0.0,
+            });
+        }
+        let low = (-h.z + 0.5 * options.tips.pad_m + 0.003).min(top_z);
+        (0..100).find_map(|_| {
+            let pose = Pose {
+                x: rng.random_range(-h.x..=h.x),
+                y: rng.random_range(-h.y..=h.y),
+                z: rng.random_range(low..=top_z),
+                yaw: rng.random_range(0.0..std::f64::consts::TAU),
+                tilt: rng.random_range(0.0..=options.max_tilt_rad.min(std::f64::consts::FRAC_PI_2)),
+            };
+            pose.placeable(h, width_m, options).then_some(pose)
+        })
+    }
+
+    /// `self` moved by a neighbour's steps, its height and tilt kept in range: a top grasp's
+    /// height within `[bottom_z, top_z]`, a tilted one's placeable (else `None`).
+    fn nudged(
+        &self,
+        step: [f64; 4],
+        h: &Vec3,
+        (bottom_z, top_z): (f64, f64),
+        width_m: f64,
+        options: &SearchOptions,
+    ) -> Option<Pose> {
+        let (c, s) = (self.yaw.cos(), self.yaw.sin());
+        let [along, up, yaw, tilt] = step;
+        let tilted = options.max_tilt_rad > 0.0 && self.tilt > 0.0;
+        let mut next = Pose {
+            x: self.x + along * c,
+            y: self.y + along * s,
+            z: self.z + up,
+            yaw: self.yaw + yaw,
+            tilt: if tilted { (self.tilt + tilt).clamp(0.0, options.max_tilt_rad) } else { 0.0 },
+        };
+        if next.tilt == 0.0 {
+            next.z = next.z.clamp(bottom_z, top_z);
+            return Some(next);
+        }
+        next.z = next.z.min(top_z);
+        next.placeable(h, width_m, options).then_some(next)
     }
 }
 
@@ -210,30 +301,25 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
             *best = Some((pose, pre));
         }
     };
-    // 1. Coarse: over the box's footprint, any yaw (a pinch is symmetric under a half turn).
-    let coarse: Vec<Pose> = (0..options.coarse_samples)
-        .map(|_| Pose {
-            x: rng.random_range(-h.x..=h.x),
-            y: rng.random_range(-h.y..=h.y),
-            z: rng.random_range(bottom_z..=top_z),
-            yaw: rng.random_range(0.0..std::f64::consts::PI),
-        })
-        .collect();
+    // 1. Coarse: over the box's footprint, any yaw (a top pinch is symmetric under a half
+    // turn), and from the sides when tilts are allowed.
+    let heights = (bottom_z, top_z);
+    let coarse: Vec<Pose> =
+        (0..options.coarse_samples).filter_map(|_| Pose::draw(&h, heights, width, options, &mut rng)).collect();
     consider(coarse, &mut rng, &mut best, &mut evaluated);
     let mut stages = [0.0; 4];
     stages[0] = best.as_ref().map_or(0.0, |b| b.1.probability);
     // 2. Fine: in the fingertips' plane (the tool's x and z) around the best, and a little yaw.
     if let Some((centre, _)) = best.clone() {
         let fine: Vec<Pose> = (0..options.fine_samples)
-            .map(|_| {
-                let (along, up) = (rng.random_range(-0.01..=0.01), rng.random_range(-0.01..=0.01));
-                let (c, s) = (centre.yaw.cos(), centre.yaw.sin());
-                Pose {
-                    x: centre.x + along * c,
-                    y: centre.y + along * s,
-                    z: (centre.z + up).clamp(bottom_z, top_z),
-                    yaw: centre.yaw + rng.random_range(-0.15..=0.15),
-                }
+            .filter_map(|_| {
+                let step = [
+                    rng.random_range(-0.01..=0.01),
+                    rng.random_range(-0.01..=0.01),
+                    rng.random_range(-0.15..=0.15),
+                    if options.max_tilt_rad > 0.0 { rng.random_range(-0.15..=0.15) } else { 0.0 },
+                ];
+                centre.nudged(step, &h, heights, width, options)
             })
             .collect();
         consider(fine, &mut rng, &mut best, &mut evaluated);
@@ -243,13 +329,15 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
     if let Some((mut current, mut current_pre)) = best.clone() {
         let mut temperature = 0.1;
         for _ in 0..options.annealing_steps {
-            let (c, s) = (current.yaw.cos(), current.yaw.sin());
-            let along = rng.random_range(-0.004..=0.004);
-            let next = Pose {
-                x: current.x + along * c,
-                y: current.y + along * s,
-                z: (current.z + rng.random_range(-0.004..=0.004)).clamp(bottom_z, top_z),
-                yaw: current.yaw + rng.random_range(-0.05..=0.05),
+            let step = [
+                rng.random_range(-0.004..=0.004),
+                rng.random_range(-0.004..=0.004),
+                rng.random_range(-0.05..=0.05),
+                if options.max_tilt_rad > 0.0 { rng.random_range(-0.05..=0.05) } else { 0.0 },
+            ];
+            let Some(next) = current.nudged(step, &h, heights, width, options) else {
+                temperature *= 0.85;
+                continue;
             };
             evaluated += 1;
             let seed = rng.random();
@@ -300,4 +388,39 @@ pub fn closing(pre: &PreTouch) -> Dir3 {
 /// The point between the fingertips.
 pub fn grasp_point(pre: &PreTouch) -> Pt3 {
     Pt3::from(pre.world_from_tool.translation.vector)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pose(z: f64, tilt: f64) -> Pose {
+        Pose { x: 0.0, y: 0.0, z, yaw: 0.3, tilt }
+    }
+
+    #[test]
+    fn a_tilt_turns_the_approach_from_down_to_level_and_keeps_the_closing_level() {
+        for tilt in [0.0, 0.4, std::f64::consts::FRAC_PI_2] {
+            let r = pose(0.0, tilt).rotation();
+            let (approach, closing) = (r * Vec3::z(), r * Vec3::y());
+            assert!((approach.z + tilt.cos()).abs() < 1e-12, "{tilt}: {approach:?}");
+            assert!(closing.z.abs() < 1e-12, "{tilt}: {closing:?}");
+        }
+    }
+
+    #[test]
+    fn a_pinch_is_placeable_with_its_palm_outside_the_box_and_its_pads_over_the_table() {
+        // A 4 x 4 x 12 cm box: fingers 5 cm long, 16 mm pads, opening 10 cm.
+        let h = Vec3::new(0.02, 0.02, 0.06);
+        let options = SearchOptions::default();
+        let level = std::f64::consts::FRAC_PI_2;
+        // From the side, level: the palm 5 cm out, past the 2 cm half side.
+        assert!(pose(0.0, level).placeable(&h, 0.1, &options));
+        // Low on the side, the pads' corners stand above the table only from 11 mm up.
+        assert!(pose(-h.z + 0.012, level).placeable(&h, 0.1, &options));
+        assert!(!pose(-h.z + 0.005, level).placeable(&h, 0.1, &options));
+        // From above, the palm must clear the top: 5 cm of finger reaches 5 cm down.
+        assert!(pose(h.z - 0.04, 0.0).placeable(&h, 0.1, &options));
+        assert!(!pose(h.z - 0.06, 0.0).placeable(&h, 0.1, &options));
+    }
 }
