@@ -4,8 +4,9 @@
 //! (no fine stage, annealing or posture loop, so that time is per sample). Time should grow
 //! linearly; the best P(S) levels off.
 //!
-//! Run: `cargo run --release --example bench_synthesis [-- --svg FILE]` (`--svg` also draws
-//! both curves, as figures 4.20 and 4.21 do). The last line is
+//! Run: `cargo run --release --example bench_synthesis [-- --svg FILE] [--approach any]`
+//! (`--svg` also draws both curves, as figures 4.20 and 4.21 do; `--approach any` searches
+//! oblique and side pinches too, as `grasp-unknown --approach any` does). The last line is
 //! `synthesis: ours <ms for 200 samples> | peer 2000 | ratio <peer/ours>`, the peer figure being
 //! the thesis's 2 s for about 200 samples (fig. 4.20; a different machine and implementation).
 
@@ -22,6 +23,8 @@ type Curve<'a> = (&'a str, Vec<(usize, f64, f64)>);
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let svg_path = args.iter().position(|a| a == "--svg").and_then(|i| args.get(i + 1)).cloned();
+    let any_approach = args.windows(2).any(|w| w[0] == "--approach" && w[1] == "any");
+    let max_tilt_rad = if any_approach { std::f64::consts::FRAC_PI_2 } else { 0.0 };
     // Per object: (samples, ms, best P).
     let mut curves: Vec<Curve> = Vec::new();
     let objects = [
@@ -62,8 +65,13 @@ fn main() {
         };
         let mut curve = Vec::new();
         for samples in [25, 50, 100, 200, 400, 800] {
-            let options =
-                SearchOptions { coarse_samples: samples, fine_samples: 0, annealing_steps: 0, ..Default::default() };
+            let options = SearchOptions {
+                coarse_samples: samples,
+                fine_samples: 0,
+                annealing_steps: 0,
+                max_tilt_rad,
+                ..Default::default()
+            };
             // Best of 3 for the time; the result is the same each time (seeded).
             let mut best_ms = f64::INFINITY;
             let mut p = 0.0;
