@@ -149,25 +149,21 @@ impl Pose {
         outside && lowest >= -h.z + 0.003
     }
 
-    /// A coarse sample: a top grasp over the footprint at `[bottom_z, top_z]`, or (for half
-    /// of the draws when tilts are allowed) a tilted pinch from any side, drawn until it is
-    /// placeable (`None` after 100 draws).
-    fn draw(
-        h: &Vec3,
-        (bottom_z, top_z): (f64, f64),
-        width_m: f64,
-        options: &SearchOptions,
-        rng: &mut StdRng,
-    ) -> Option<Pose> {
-        if options.max_tilt_rad <= 0.0 || rng.random_bool(0.5) {
-            return Some(Pose {
-                x: rng.random_range(-h.x..=h.x),
-                y: rng.random_range(-h.y..=h.y),
-                z: rng.random_range(bottom_z..=top_z),
-                yaw: rng.random_range(0.0..std::f64::consts::PI),
-                tilt: 0.0,
-            });
+    /// A coarse top grasp over the footprint at heights `[bottom_z, top_z]`, any yaw (a top
+    /// pinch is symmetric under a half turn).
+    fn draw_top(h: &Vec3, (bottom_z, top_z): (f64, f64), rng: &mut StdRng) -> Pose {
+        Pose {
+            x: rng.random_range(-h.x..=h.x),
+            y: rng.random_range(-h.y..=h.y),
+            z: rng.random_range(bottom_z..=top_z),
+            yaw: rng.random_range(0.0..std::f64::consts::PI),
+            tilt: 0.0,
         }
+    }
+
+    /// A coarse tilted pinch from any side, drawn until it is placeable (`None` after 100
+    /// draws).
+    fn draw_tilted(h: &Vec3, top_z: f64, width_m: f64, options: &SearchOptions, rng: &mut StdRng) -> Option<Pose> {
         let low = (-h.z + 0.5 * options.tips.pad_m + 0.003).min(top_z);
         (0..100).find_map(|_| {
             let pose = Pose {
@@ -301,12 +297,17 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
             *best = Some((pose, pre));
         }
     };
-    // 1. Coarse: over the box's footprint, any yaw (a top pinch is symmetric under a half
-    // turn), and from the sides when tilts are allowed.
+    // 1. Coarse: top grasps over the box's footprint, then, when tilts are allowed, as many
+    // tilted pinches from any side (so that the top grasps found are those of a top search).
     let heights = (bottom_z, top_z);
-    let coarse: Vec<Pose> =
-        (0..options.coarse_samples).filter_map(|_| Pose::draw(&h, heights, width, options, &mut rng)).collect();
-    consider(coarse, &mut rng, &mut best, &mut evaluated);
+    let top: Vec<Pose> = (0..options.coarse_samples).map(|_| Pose::draw_top(&h, heights, &mut rng)).collect();
+    consider(top, &mut rng, &mut best, &mut evaluated);
+    if options.max_tilt_rad > 0.0 {
+        let tilted: Vec<Pose> = (0..options.coarse_samples)
+            .filter_map(|_| Pose::draw_tilted(&h, top_z, width, options, &mut rng))
+            .collect();
+        consider(tilted, &mut rng, &mut best, &mut evaluated);
+    }
     let mut stages = [0.0; 4];
     stages[0] = best.as_ref().map_or(0.0, |b| b.1.probability);
     // 2. Fine: in the fingertips' plane (the tool's x and z) around the best, and a little yaw.
