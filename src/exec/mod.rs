@@ -172,6 +172,9 @@ impl Carry {
     }
 }
 
+/// A step's machine with its context, as `steps_of` gives them and `run_one` runs them.
+pub use crate::skills::Step as StepToRun;
+
 /// The machines of `asm`'s steps, each with its context.
 pub fn steps_of(asm: &Assembly) -> Result<Vec<Step>, ExecError> {
     with_contexts(compile(asm)?, &replay(asm)?)
@@ -187,11 +190,11 @@ pub fn begin(
     options: &ExecOptions,
     sink: &mut dyn FnMut(&Event),
 ) -> Result<Carry, ExecError> {
-    // The sampler is made here for its errors (an unknown or misplaced camera); each step
-    // makes its own from the carry.
-    Sampler::new(model, &options.placement)?;
-    MotionLimits::of(model, 1.0)?;
+    // The sampler is made here for its errors (an unknown or misplaced camera) and its empty
+    // IK database; each step makes its own from the carry.
+    let database = Sampler::new(model, &options.placement)?.database;
     let mut belief = Belief::new(model, asm)?;
+    MotionLimits::of(model, 1.0)?;
     // A start in collision fails the first motion with a planner's message; say where to fix it.
     let mut values = crate::placement::open_hand_values(model);
     model.set_chain_config(&mut values, &robot.configuration());
@@ -206,7 +209,7 @@ pub fn begin(
     let skills = SkillState {
         belief,
         placement: options.placement.clone(),
-        database: Sampler::new(model, &options.placement)?.database,
+        database,
         rng: StdRng::seed_from_u64(options.seed),
         planned_s: 0.0,
         localizer: Localizer::new(model, asm.world.as_ref()),

@@ -18,7 +18,7 @@
 
 use super::run::{On, Program, Verdict, plan_source};
 use crate::backend::sim::SimRobot;
-use crate::exec::{self, Carry, ExecOptions};
+use crate::exec::{self, Carry, ExecOptions, StepToRun};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Mutex;
@@ -38,14 +38,21 @@ pub struct SharedPlans<'a> {
     path: &'a Path,
     texts: Vec<&'a str>,
     options: &'a ExecOptions,
-    /// Each text checked and built, with its frame; `None` when it did not check, build or
-    /// compile (such a program is planned alone, for plan_source's verdict).
-    programs: Vec<Option<(Program, String)>>,
+    /// Each text checked, built and compiled: the program, its frame and its steps' machines;
+    /// `None` when it did not check, build or compile (such a program is planned alone, for
+    /// plan_source's verdict).
+    programs: Vec<Option<Built>>,
     /// The programs with a verdict.
     settled: Mutex<Vec<bool>>,
     /// Runs kept where a program not planned yet parts from those planned, by where: the
     /// steps run and the first program that begins with them.
     kept: Mutex<HashMap<(usize, usize), Kept>>,
+}
+
+struct Built {
+    program: Program,
+    frame: String,
+    steps: Vec<StepToRun>,
 }
 
 #[derive(Clone)]
@@ -63,8 +70,8 @@ impl<'a> SharedPlans<'a> {
                 let checked = super::check_source(path, text.as_bytes().to_vec());
                 let frame = frame_of(&checked, text)?;
                 let (program, _) = checked.into_program().ok()?;
-                exec::steps_of(&program.asm).ok()?;
-                Some((program, frame))
+                let steps = exec::steps_of(&program.asm).ok()?;
+                Some(Built { program, frame, steps })
             })
             .collect();
         SharedPlans {
@@ -119,8 +126,12 @@ impl<'a> SharedPlans<'a> {
         batch.iter().map(|k| out.remove(k).expect("every program of the batch gets a verdict")).collect()
     }
 
+    fn built(&self, k: usize) -> &Built {
+        self.programs[k].as_ref().expect("only programs that built are planned together")
+    }
+
     fn program(&self, k: usize) -> &Program {
-        &self.programs[k].as_ref().expect("only programs that built are planned together").0
+        &self.built(k).program
     }
 
     fn len(&self, k: usize) -> usize {
@@ -130,8 +141,9 @@ impl<'a> SharedPlans<'a> {
     /// Whether programs `a` and `b` have the same frame and the same first `depth` steps.
     fn alike(&self, a: usize, b: usize, depth: usize) -> bool {
         match (&self.programs[a], &self.programs[b]) {
-            (Some((pa, fa)), Some((pb, fb))) => {
-                fa == fb && pa.texts.len() >= depth && pb.texts.len() >= depth && pa.texts[..depth] == pb.texts[..depth]
+            (Some(a), Some(b)) => {
+                let (ta, tb) = (&a.program.texts, &b.program.texts);
+                a.frame == b.frame && ta.len() >= depth && tb.len() >= depth && ta[..depth] == tb[..depth]
             }
             _ => false,
         }
@@ -265,11 +277,10 @@ impl Planner<'_, '_> {
 
     /// Step `depth` (0-based) of every one of `members`, which all have it alike.
     fn step(&self, members: &[usize], depth: usize, carry: Carry, robot: &mut SimRobot) -> Carry {
-        let program = self.program(members[0]);
-        let steps = exec::steps_of(&program.asm).expect("only programs whose steps compile are planned here");
-        let step = steps.into_iter().nth(depth).expect("a program has a step for each of its texts");
+        let built = self.plans.built(members[0]);
+        let step = built.steps[depth].clone();
         let interrupt = AtomicBool::new(false);
-        let (model, asm, texts) = (&program.robot, &program.asm, &program.texts);
+        let (model, asm, texts) = (&built.program.robot, &built.program.asm, &built.program.texts);
         exec::run_one(carry, model, asm, (depth, step), texts, robot, self.plans.options, &interrupt, &mut |_| {})
     }
 }
