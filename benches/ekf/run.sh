@@ -24,12 +24,8 @@ source "$here/../common.sh"
 
 # The peer's environment: made once, remade when the pinned versions are not there.
 make_venv "$venv"
-if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('filterpy') != '$FILTERPY_VERSION' or m.version('numpy') != '$NUMPY_VERSION' or m.version('scipy') != '$SCIPY_VERSION')" 2>/dev/null; then
-    echo "ekf: installing filterpy==$FILTERPY_VERSION numpy==$NUMPY_VERSION scipy==$SCIPY_VERSION into $venv"
-    "$venv/bin/pip" install --quiet --disable-pip-version-check \
-        "filterpy==$FILTERPY_VERSION" "numpy==$NUMPY_VERSION" "scipy==$SCIPY_VERSION" "matplotlib==$MATPLOTLIB_VERSION" \
-        || fail "pip could not install filterpy==$FILTERPY_VERSION"
-fi
+pip_pinned "$venv" "filterpy==$FILTERPY_VERSION" "numpy==$NUMPY_VERSION" "scipy==$SCIPY_VERSION" \
+    "matplotlib==$MATPLOTLIB_VERSION"
 "$py" -c "from filterpy.kalman import ExtendedKalmanFilter" || fail "filterpy does not import from $venv"
 
 dir="$(scratch_dir EKF_DIR)"

@@ -21,12 +21,7 @@ source "$here/../common.sh"
 
 # The peer's environment: made once, remade when the pinned versions are not there.
 make_venv "$venv"
-if ! "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('open3d-cpu') != '$OPEN3D_VERSION' or m.version('numpy') != '$NUMPY_VERSION')" 2>/dev/null; then
-    echo "fusion: installing open3d-cpu==$OPEN3D_VERSION numpy==$NUMPY_VERSION into $venv"
-    "$venv/bin/pip" install --quiet --disable-pip-version-check \
-        "open3d-cpu==$OPEN3D_VERSION" "numpy==$NUMPY_VERSION" \
-        || fail "pip could not install open3d-cpu==$OPEN3D_VERSION"
-fi
+pip_pinned "$venv" "open3d-cpu==$OPEN3D_VERSION" "numpy==$NUMPY_VERSION"
 "$py" -c "import open3d" \
     || fail "open3d does not import; it needs these system libraries: apt-get install libgl1 libegl1 libusb-1.0-0 libudev1 libx11-6"
 
