@@ -4,8 +4,9 @@
 //! pairs of them their first five), and a dry run is deterministic, so the run of a shared
 //! beginning is the same in each. The run forks where the programs part: the robot (a
 //! [`SimRobot`], world and physics) and the skills' state ([`exec::Carry`]) are cloned, and
-//! each branch goes on in parallel. Every verdict is bit for bit what [`plan_source`] gives
-//! for its program alone (a test holds it to that).
+//! each branch goes on in parallel, a step at a time, the branch with the most steps left
+//! first. Every verdict is bit for bit what [`plan_source`] gives for its program alone (a
+//! test holds it to that).
 //!
 //! [`SharedPlans`] knows every program from the start and plans them a batch at a time: where
 //! a program of a later batch parts from the ones planned, the run is kept there (or the
@@ -115,11 +116,11 @@ impl<'a> SharedPlans<'a> {
                 None => starts.push((at, vec![k])),
             }
         }
-        let planner = Planner { plans: self, batch, settle: &settle };
+        let planner = Planner { plans: self, batch, settle: &settle, waiting: Mutex::new(Vec::new()) };
         rayon::scope(|s| {
             for ((depth, first), members) in starts {
                 let planner = &planner;
-                s.spawn(move |_| planner.resume(members, depth, first));
+                s.spawn(move |s| planner.resume(s, members, depth, first));
             }
         });
         let mut out = out.into_inner().expect("no planner panicked");
@@ -192,6 +193,15 @@ struct Planner<'p, 'a> {
     plans: &'p SharedPlans<'a>,
     batch: &'p [usize],
     settle: &'p (dyn Fn(usize, Verdict) + Sync),
+    /// The branches waiting for their next step.
+    waiting: Mutex<Vec<Branch>>,
+}
+
+/// Programs that begin alike for `depth` steps, run that far.
+struct Branch {
+    members: Vec<usize>,
+    depth: usize,
+    run: Box<(Carry, SimRobot)>,
 }
 
 impl Planner<'_, '_> {
@@ -201,15 +211,15 @@ impl Planner<'_, '_> {
 
     /// `members`, which begin like program `first` for `depth` steps, from the run kept there
     /// (or from their start, at depth 0).
-    fn resume(&self, members: Vec<usize>, depth: usize, first: usize) {
+    fn resume<'s>(&'s self, s: &rayon::Scope<'s>, members: Vec<usize>, depth: usize, first: usize) {
         let kept = self.plans.kept.lock().expect("no planner panics holding it").get(&(depth, first)).cloned();
         let run = match kept {
-            Some(Kept::Going(run)) => Ok(*run),
+            Some(Kept::Going(run)) => Ok(run),
             Some(Kept::Failed(_)) => unreachable!("a failed beginning settles its programs at once"),
-            None => self.begin(first),
+            None => self.begin(first).map(Box::new),
         };
         match run {
-            Ok((carry, robot)) => self.grow(members, depth, carry, robot),
+            Ok(run) => self.wait(s, Branch { members, depth, run }),
             Err(why) => {
                 for k in members {
                     (self.settle)(k, Verdict::CannotRun(why.clone()));
@@ -229,50 +239,66 @@ impl Planner<'_, '_> {
         set_up.map_err(|e| e.to_string())
     }
 
-    /// Runs `members`, which share their first `depth` steps (run into `carry` and `robot`),
-    /// to their ends: one run while they go alike, a fork where they part; the run is kept
-    /// where a program of a later batch parts from them.
-    fn grow(&self, mut members: Vec<usize>, mut depth: usize, mut carry: Carry, mut robot: SimRobot) {
-        loop {
-            if self.plans.wanted_later(self.batch, members[0], depth) {
-                self.plans.keep(members[0], depth, Kept::Going(Box::new((carry.clone(), robot.clone()))));
-            }
-            let (ended, going): (Vec<usize>, Vec<usize>) =
-                members.iter().partition(|&&k| self.program(k).texts.len() == depth);
-            for k in ended {
-                (self.settle)(k, verdict_of(&carry, &robot));
-            }
-            let mut parts = parted(going, |k| &self.program(k).texts[depth]);
-            match parts.len() {
-                0 => return,
-                1 => members = parts.pop().expect("one"),
-                _ => {
-                    // This thread goes on with the part of most steps left (the first of
-                    // those), so that the longest runs start first; idle cores take the rest.
-                    let left = |part: &Vec<usize>| part.iter().map(|&k| self.program(k).texts.len()).max();
-                    let most = (0..parts.len()).rev().max_by_key(|&i| left(&parts[i])).expect("more than one");
-                    let last = parts.remove(most);
-                    rayon::scope(|s| {
-                        for part in parts {
-                            let (carry, robot) = (carry.clone(), robot.clone());
-                            s.spawn(move |_| self.grow(part, depth, carry, robot));
-                        }
-                        self.grow(last, depth, carry, robot);
-                    });
-                    return;
-                }
-            }
-            carry = self.step(&members, depth, carry, &mut robot);
-            depth += 1;
-            if carry.failed() {
-                let verdict = verdict_of(&carry, &robot);
-                self.plans.keep(members[0], depth, Kept::Failed(verdict.clone()));
-                for &k in &members {
-                    (self.settle)(k, verdict.clone());
-                }
-                return;
-            }
+    /// Puts `branch` with those waiting for a step, and a job on the pool that runs the step
+    /// most wanted then: one job for each branch waiting, so every branch gets its step.
+    fn wait<'s>(&'s self, s: &rayon::Scope<'s>, branch: Branch) {
+        self.waiting.lock().expect("no planner panics holding it").push(branch);
+        s.spawn(move |s| {
+            let next = self.most_wanted();
+            self.advance(s, next);
+        });
+    }
+
+    /// Takes the waiting branch with the most steps left (of its longest member; then of most
+    /// members, then first in the batch). The steps of the branches are scheduled one at a
+    /// time so, longest first: a branch left to run alone at the end keeps a core idle, and
+    /// where the candidates fail is not known before they run. What runs when never changes a
+    /// verdict, every branch's run being its own.
+    fn most_wanted(&self) -> Branch {
+        let mut waiting = self.waiting.lock().expect("no planner panics holding it");
+        let left = |b: &Branch| {
+            let most = b.members.iter().map(|&k| self.program(k).texts.len()).max().unwrap_or(0);
+            (most - b.depth, b.members.len(), std::cmp::Reverse(b.members[0]))
+        };
+        let best = (0..waiting.len()).max_by_key(|&i| left(&waiting[i])).expect("a job for every branch waiting");
+        waiting.swap_remove(best)
+    }
+
+    /// Settles the members of `branch` that end where it stands, and runs the next step of the
+    /// others: one run while they go alike, a fork where they part; the run is kept where a
+    /// program of a later batch parts from them.
+    fn advance<'s>(&'s self, s: &rayon::Scope<'s>, branch: Branch) {
+        let Branch { members, depth, run } = branch;
+        if self.plans.wanted_later(self.batch, members[0], depth) {
+            self.plans.keep(members[0], depth, Kept::Going(run.clone()));
         }
+        let (ended, going): (Vec<usize>, Vec<usize>) =
+            members.iter().partition(|&&k| self.program(k).texts.len() == depth);
+        for k in ended {
+            (self.settle)(k, verdict_of(&run.0, &run.1));
+        }
+        let mut parts = parted(going, |k| &self.program(k).texts[depth]);
+        let Some(last) = parts.pop() else { return };
+        if !parts.is_empty() {
+            for members in parts {
+                self.wait(s, Branch { members, depth, run: run.clone() });
+            }
+            self.wait(s, Branch { members: last, depth, run });
+            return;
+        }
+        let members = last;
+        let (carry, mut robot) = *run;
+        let carry = self.step(&members, depth, carry, &mut robot);
+        let depth = depth + 1;
+        if carry.failed() {
+            let verdict = verdict_of(&carry, &robot);
+            self.plans.keep(members[0], depth, Kept::Failed(verdict.clone()));
+            for &k in &members {
+                (self.settle)(k, verdict.clone());
+            }
+            return;
+        }
+        self.wait(s, Branch { members, depth, run: Box::new((carry, robot)) });
     }
 
     /// Step `depth` (0-based) of every one of `members`, which all have it alike.
