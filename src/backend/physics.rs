@@ -531,6 +531,11 @@ impl World {
         self.steps as f64 * STEP_S
     }
 
+    /// Where a body's centre of mass is, world frame.
+    pub fn centre_of_mass(&self, body: BodyId) -> Pt3 {
+        self.bodies.get(body.0).map_or(Pt3::origin(), |b| *b.center_of_mass())
+    }
+
     /// Where a body stands.
     pub fn pose(&self, body: BodyId) -> Iso3 {
         self.bodies.get(body.0).map_or_else(Iso3::identity, |b| *b.position())

@@ -1,8 +1,19 @@
 //! A pinch tried on physics, as table 4.1 judges a grasp of an unknown object (thesis section
 //! 4.8): the object stands on a table, two pads close on it from the pre-touch width with the
-//! gripper's force, the palm lifts it 10 cm and holds it 2 s. Success with precision: lifted,
-//! and not displaced more than 1 cm or turned more than 30 degrees while the fingers closed;
-//! success: lifted anyway; failure: not lifted, or slipped out, with why.
+//! gripper's force, the palm lifts it 10 cm and holds it 2 s.
+//!
+//! The outcomes are the thesis's (section 4.8): "S.w.P means the object is successfully
+//! picked up [...] while the gripper does not displace the object more than 1 cm or more than
+//! 30 degrees during force closure. An outcome is marked as S., when the object is
+//! successfully picked up in spite of being displaced or rotates within the gripper. An
+//! attempt is marked as failure if the object is not successfully picked up or slips out of
+//! the gripper." Picked up: at the end of the hold both pads press on the object and nothing
+//! else holds it up (it has left the table). An object that turns between the pads, its centre
+//! of mass swinging under the pinch, is picked up: the thesis counts it a success. We read
+//! precision strictly: displaced at most 1 cm and turned at most 30 degrees while the fingers
+//! closed, and neither slid 1 cm nor turned 30 degrees between them while lifted and held
+//! (the thesis names force closure only; "rotates within the gripper" is among what makes an
+//! outcome a mere success).
 //!
 //! The pads are the grasp search's (`synthesis::oracle::Fingers`, given here by their size),
 //! bodies of the gripper's finger mass on sliders of its force, with the stage's pad friction
@@ -11,10 +22,10 @@
 //! object there fails the trial (the oracle's approach check says where a finger meets it on
 //! the way in).
 
-use super::physics::{BodyId, Material, Motion, PhysicsError, STEP_S, World};
+use super::physics::{BodyId, Material, Motion, PhysicsError, STEP_S, Touching, World};
 use super::stage::{PAD_FRICTION, patch_torque_nm};
 use crate::geom::shape::Shape;
-use crate::geom::{Iso3, Vec3};
+use crate::geom::{Iso3, Pt3, Vec3};
 
 /// How long the pads close, how far and how fast the palm lifts, and how long it holds.
 pub const CLOSE_S: f64 = 0.6;
@@ -102,8 +113,13 @@ pub struct Tried {
     /// How far the object moved and turned while the fingers closed.
     pub displaced_m: f64,
     pub turned_rad: f64,
-    /// How far it rose with the palm by the end of the hold.
+    /// How far its centre of mass rose by the end of the hold (less than the palm's 10 cm when
+    /// it swung under the pinch).
     pub rose_m: f64,
+    /// How far it slid and turned between the pads while lifted and held: the object's point
+    /// at the pinch's centre against the palm, and its turn against the palm's.
+    pub slid_in_hand_m: f64,
+    pub turned_in_hand_rad: f64,
 }
 
 /// Closes, lifts and holds the pinch of `setup` on physics.
@@ -133,7 +149,14 @@ pub fn try_pinch(setup: &Setup) -> Result<Tried, PhysicsError> {
         let slider = world.add_slider(palm, body, inward, [0.0, 0.5 * setup.width_m], setup.max_force_n)?;
         pads.push((body, slider));
     }
-    let failed = |why: String| Tried { outcome: Outcome::Failure(why), displaced_m: 0.0, turned_rad: 0.0, rose_m: 0.0 };
+    let failed = |why: String| Tried {
+        outcome: Outcome::Failure(why),
+        displaced_m: 0.0,
+        turned_rad: 0.0,
+        rose_m: 0.0,
+        slid_in_hand_m: 0.0,
+        turned_in_hand_rad: 0.0,
+    };
     // The object settles on the table first (its convex pieces meet it a hair off its mesh).
     world.run(SETTLE_S)?;
     if world.contacts().any(|t| touches(&t, object, &pads) && t.depth_m > INSIDE_M) {
@@ -148,11 +171,10 @@ pub fn try_pinch(setup: &Setup) -> Result<Tried, PhysicsError> {
         world.step()?;
     }
     let closed = world.pose(object);
+    let com_closed = world.centre_of_mass(object);
     let displaced_m = (closed.translation.vector - before.translation.vector).norm();
     let turned_rad = closed.rotation.angle_to(&before.rotation);
-    let both = pads
-        .iter()
-        .all(|(pad, _)| world.contacts().any(|t| (t.a == *pad && t.b == object) || (t.b == *pad && t.a == object)));
+    let both = pads.iter().all(|(pad, _)| world.contacts().any(|t| is_pair(&t, *pad, object)));
     if !both {
         return Ok(failed("the fingers closed without holding it between them".into()));
     }
@@ -167,19 +189,47 @@ pub fn try_pinch(setup: &Setup) -> Result<Tried, PhysicsError> {
         twist(&mut world, object, palm, &pads, &tool);
         world.step()?;
     }
-    let rose_m = world.pose(object).translation.z - closed.translation.z;
-    let outcome = if rose_m < 0.9 * LIFT_M {
+    let end = world.pose(object);
+    let rose_m = world.centre_of_mass(object).z - com_closed.z;
+    // In the palm's frame, before the lift (the palm stood at the tool) and at the end.
+    let (held_from, held_to) = (tool.inverse() * closed, palm_pose.inverse() * end);
+    let centre = closed.inverse() * Pt3::from(tool.translation.vector);
+    let slid_in_hand_m = (held_to * centre - held_from * centre).norm();
+    let turned_in_hand_rad = held_to.rotation.angle_to(&held_from.rotation);
+    let pressing = |t: &Touching| t.impulse_n_s > 0.0;
+    let pads_holding =
+        pads.iter().filter(|(pad, _)| world.contacts().any(|t| is_pair(&t, *pad, object) && pressing(&t))).count();
+    let on_something =
+        world.contacts().any(|t| (t.a == object || t.b == object) && !touches(&t, object, &pads) && pressing(&t));
+    let outcome = if pads_holding < pads.len() {
         Outcome::Failure(format!(
-            "it slipped out of the fingers: it rose {:.0} mm of {:.0}",
+            "it slipped out of the fingers: {} of {} pads held it at the end, its centre rose {:.0} mm of {:.0}",
+            pads_holding,
+            pads.len(),
             rose_m.max(0.0) * 1e3,
             LIFT_M * 1e3
         ))
-    } else if displaced_m <= PRECISE_M && turned_rad <= PRECISE_RAD {
+    } else if on_something {
+        Outcome::Failure(format!(
+            "it did not come off the table: its centre rose {:.0} mm of {:.0}",
+            rose_m.max(0.0) * 1e3,
+            LIFT_M * 1e3
+        ))
+    } else if displaced_m <= PRECISE_M
+        && turned_rad <= PRECISE_RAD
+        && slid_in_hand_m <= PRECISE_M
+        && turned_in_hand_rad <= PRECISE_RAD
+    {
         Outcome::SuccessWithPrecision
     } else {
         Outcome::Success
     };
-    Ok(Tried { outcome, displaced_m, turned_rad, rose_m })
+    Ok(Tried { outcome, displaced_m, turned_rad, rose_m, slid_in_hand_m, turned_in_hand_rad })
+}
+
+/// Whether a contact is between bodies `a` and `b`.
+fn is_pair(t: &Touching, a: BodyId, b: BodyId) -> bool {
+    (t.a == a && t.b == b) || (t.a == b && t.b == a)
 }
 
 fn steps(duration_s: f64) -> usize {
@@ -187,8 +237,8 @@ fn steps(duration_s: f64) -> usize {
 }
 
 /// Whether a contact is between a pad and the object.
-fn touches(t: &super::physics::Touching, object: BodyId, pads: &[(BodyId, super::physics::Slider)]) -> bool {
-    pads.iter().any(|(pad, _)| (t.a == *pad && t.b == object) || (t.b == *pad && t.a == object))
+fn touches(t: &Touching, object: BodyId, pads: &[(BodyId, super::physics::Slider)]) -> bool {
+    pads.iter().any(|(pad, _)| is_pair(t, *pad, object))
 }
 
 /// The pads' patch torsion on the object about the closing axis (`stage::patch_torque_nm`).
@@ -206,17 +256,23 @@ mod tests {
     /// from above across its 6 cm, the pads 7 cm apart.
     fn box_trial(mass_kg: f64) -> Tried {
         let object = Shape::Box { half_extents_m: Vec3::new(0.03, 0.03, 0.04) };
+        pinch_trial(&object, mass_kg, Vec3::new(0.0, 0.0, 0.79), 0.07)
+    }
+
+    /// `object` of `mass_kg` (8 cm tall) on the table, its centre at (0, 0, 0.79), pinched
+    /// from above at `at`, closing along the world's y from `width_m`.
+    fn pinch_trial(object: &Shape, mass_kg: f64, at: Vec3, width_m: f64) -> Tried {
         let table = Shape::Box { half_extents_m: Vec3::new(0.5, 0.5, 0.375) };
         // The tool pointing down (z to the world's -z), closing along the world's y.
         let down = nalgebra::Rotation3::from_basis_unchecked(&[-Vec3::x(), Vec3::y(), -Vec3::z()]);
-        let tool = Iso3::from_parts(Vec3::new(0.0, 0.0, 0.79).into(), crate::geom::Rot3::from_rotation_matrix(&down));
+        let tool = Iso3::from_parts(at.into(), crate::geom::Rot3::from_rotation_matrix(&down));
         let setup = Setup {
-            object: (&object, Iso3::translation(0.0, 0.0, 0.79)),
+            object: (object, Iso3::translation(0.0, 0.0, 0.79)),
             mass_kg,
             friction: 0.5,
             table: (Iso3::translation(0.0, 0.0, 0.375), &table),
             world_from_tool: tool,
-            width_m: 0.07,
+            width_m,
             pad_m: 0.016,
             pad_thickness_m: 0.01,
             max_force_n: 20.0,
@@ -228,12 +284,30 @@ mod tests {
     #[test]
     fn a_pinch_lifts_what_friction_holds_and_drops_what_it_does_not() {
         // 2 mu F = 20 N: 0.5 kg (4.9 N) rises with the palm, undisturbed; 3 kg (29 N) slips
-        // out. (1 kg, at half of what friction holds, rises 89 mm of the 100: rapier's friction
-        // acts on velocities and lets a steady load creep, 11 mm in the 3 s of lift and hold.)
+        // out. (1 kg, at half of what friction holds, lags 7 mm behind the palm: rapier's
+        // friction acts on velocities and lets a steady load creep.)
         let light = box_trial(0.5);
         assert_eq!(light.outcome, Outcome::SuccessWithPrecision, "{light:?}");
         assert!((light.rose_m - LIFT_M).abs() < 0.05 * LIFT_M, "{light:?}");
+        assert!(light.slid_in_hand_m < 2e-3 && light.turned_in_hand_rad < 0.02, "{light:?}");
         let heavy = box_trial(3.0);
         assert!(matches!(&heavy.outcome, Outcome::Failure(why) if why.starts_with("it slipped out")), "{heavy:?}");
+    }
+
+    #[test]
+    fn a_bar_pinched_near_its_end_swings_between_the_pads_and_is_still_picked_up() {
+        // A 16 x 2 x 8 cm bar of 800 g pinched across its 2 cm, 6 cm from its centre: gravity's
+        // 0.47 N m about the pinch beats the pads' friction about it (their flat faces'
+        // manifolds and the patch torsion, some 0.17 N m at 20 N),
+        // so it turns until its centre hangs under the pinch, rising less than the palm; the
+        // thesis counts an object that "rotates within the gripper" a success, not a precise one.
+        let bar = Shape::Box { half_extents_m: Vec3::new(0.08, 0.01, 0.04) };
+        let swung = pinch_trial(&bar, 0.8, Vec3::new(0.06, 0.0, 0.80), 0.03);
+        assert_eq!(swung.outcome, Outcome::Success, "{swung:?}");
+        assert!(swung.turned_in_hand_rad > PRECISE_RAD, "{swung:?}");
+        assert!(swung.rose_m < 0.9 * LIFT_M, "its centre swung down as it rose: {swung:?}");
+        // Pinched over its centre, it rises level.
+        let level = pinch_trial(&bar, 0.8, Vec3::new(0.0, 0.0, 0.80), 0.03);
+        assert_eq!(level.outcome, Outcome::SuccessWithPrecision, "{level:?}");
     }
 }

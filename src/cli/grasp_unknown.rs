@@ -63,6 +63,8 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
             "displaced_m": tried.displaced_m,
             "turned_rad": tried.turned_rad,
             "rose_m": tried.rose_m,
+            "slid_in_hand_m": tried.slid_in_hand_m,
+            "turned_in_hand_rad": tried.turned_in_hand_rad,
         });
         println!("{}", serde_json::to_string_pretty(&value).unwrap_or_default());
     } else {
@@ -160,11 +162,14 @@ fn print_found(found: &UnknownReport, tried: &Tried, args: &GraspUnknownArgs) {
         e.rotation_rad.to_degrees()
     );
     println!(
-        "  physics (closed, lifted 10 cm, held 2 s): {} (moved {:.1} mm and turned {:.1} deg closing, rose {:.0} mm)",
+        "  physics (closed, lifted 10 cm, held 2 s): {} (moved {:.1} mm and turned {:.1} deg closing; its centre rose \
+         {:.0} mm; slid {:.1} mm and turned {:.1} deg between the pads)",
         tried.outcome,
         tried.displaced_m * 1e3,
         tried.turned_rad.to_degrees(),
-        tried.rose_m * 1e3
+        tried.rose_m * 1e3,
+        tried.slid_in_hand_m * 1e3,
+        tried.turned_in_hand_rad.to_degrees()
     );
     if let Some(out) = &args.report {
         println!("report: {}", out.display());
