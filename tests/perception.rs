@@ -179,6 +179,27 @@ fn an_unknown_block_on_a_table_is_segmented_boxed_and_grasped() {
     let truth = RayCaster::new(&[(turned, &block)]);
     let e = evaluate(&truth, &best.world_from_tool, best.width_m, &Fingers::default());
     assert_eq!(e.verdict, Verdict::SuccessWithPrecision, "{e:?}");
+
+    // P(S) times the arm's reach: over every approach, an arm that reaches only pinches from
+    // the +x side (the approach pointing to -x or down) gets the best of those, every one asked
+    // of the reach being one the search would have taken as its best so far.
+    use skillasm::synthesis::{NoGrasp, synthesize_reaching};
+    let any = SearchOptions { max_tilt_rad: std::f64::consts::FRAC_PI_2, ..SearchOptions::default() };
+    let free = synthesize(&grid, &object, &any).expect("a grasp");
+    let same = synthesize_reaching(&grid, &object, &any, &mut |_| true).expect("a grasp");
+    assert_eq!(same, free, "a reach that takes everything changes nothing");
+    let from_plus_x = |pre: &skillasm::synthesis::PreTouch| (pre.world_from_tool.rotation * Vec3::z()).x < 0.05;
+    let mut asked = 0;
+    let reached = synthesize_reaching(&grid, &object, &any, &mut |pre| {
+        asked += 1;
+        from_plus_x(pre)
+    })
+    .expect("a grasp from +x");
+    assert!(from_plus_x(&reached.best), "{:?}", reached.best.world_from_tool);
+    assert!(reached.best.probability <= free.best.probability + 1e-12);
+    assert!(asked < 200, "the reach is asked of candidates for the best only, {asked} times");
+    let none = synthesize_reaching(&grid, &object, &any, &mut |_| false);
+    assert!(matches!(none, Err(NoGrasp::NoneReached { unreached, .. }) if unreached > 0), "{none:?}");
 }
 
 // --- The EKF circle tracker (thesis section 5.5.1) ---

@@ -23,8 +23,8 @@ use crate::perception::{DepthCamera, ObjectBox, Psdf, looking_at};
 use crate::placement::open_hand_values;
 use crate::placement::sample::Constraints;
 use crate::planning::{self, Entity, ObjectKind};
-use crate::synthesis::unknown::grasp_on_table;
-use crate::synthesis::{PreTouch, SearchOptions};
+use crate::synthesis::unknown::object_on_table;
+use crate::synthesis::{NoGrasp, PreTouch, SearchOptions, synthesize_reaching};
 
 /// What the states of one P.U share.
 #[derive(Clone, Debug)]
@@ -43,6 +43,8 @@ pub struct UnknownContext {
     pub model: Option<Psdf>,
     pub object_box: Option<ObjectBox>,
     pub grasp: Option<PreTouch>,
+    /// The pre-grasp configuration the synthesis found for `grasp` as it asked its reach.
+    pub reached: Option<Vec<f64>>,
     /// The fused object in the belief's planning scene.
     pub in_scene: Option<planning::ObjectId>,
     /// Where the next Move joint goal goes.
@@ -63,6 +65,7 @@ impl UnknownContext {
             model: None,
             object_box: None,
             grasp: None,
+            reached: None,
             in_scene: None,
             goal: None,
             pre_grasp: None,
@@ -221,8 +224,14 @@ pub fn synthesize_grasp(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let foot = cx.foot.ok_or_else(|| infeasible("the object was not detected"))?;
     cx.syntheses += 1;
     let max_width_m = env.model.gripper.as_ref().map_or(0.0, |g| g.max_width_m);
-    let search = SearchOptions { max_width_m, seed: rand::Rng::random(&mut env.rng), ..SearchOptions::default() };
-    let (object_box, synthesis) = grasp_on_table(model, &(foot + Vec3::z()), &search)?;
+    let search = SearchOptions {
+        max_width_m,
+        max_tilt_rad: std::f64::consts::FRAC_PI_2,
+        seed: rand::Rng::random(&mut env.rng),
+        ..SearchOptions::default()
+    };
+    let object_box = object_on_table(model, &(foot + Vec3::z()), search.seed)?;
+    // The fused box joins the planning scene first: the reach of every pinch is asked with it.
     if let Some(id) = cx.in_scene.take() {
         env.belief.scene.remove(id);
     }
@@ -231,7 +240,31 @@ pub fn synthesize_grasp(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let id = env.belief.scene.add(&name, ObjectKind::Part, &shape, planning::lifted(object_box.world_from_box))?;
     cx.in_scene = Some(id);
     cx.object_box = Some(object_box);
-    cx.grasp = Some(synthesis.best);
+    // P(S) times the arm's reach from the platform location (section 4.6.3's approach
+    // directions, those the arm can take): a pinch counts only if the approach's IK solves,
+    // and the configuration found is the one the robot goes to.
+    let scene = env.belief.scene.clone();
+    let mut at_grasp = scene.clone();
+    for (a, b) in finger_contacts(env, cx) {
+        at_grasp.allow(a, b, env.model);
+    }
+    let seed = cx.platform.clone().unwrap_or_else(|| env.robot.configuration());
+    let mut reached: Option<(Iso3, Vec<f64>)> = None;
+    let mut reaches = |pre: &PreTouch| {
+        let pre_grasp = pre.world_from_tool * Iso3::translation(0.0, 0.0, -PRE_GRASP_M);
+        let q = approach_config(env, &pre.world_from_tool, &pre_grasp, &seed, (&at_grasp, &scene), 0.0);
+        if let Some(q) = &q {
+            reached = Some((pre.world_from_tool, q.clone()));
+        }
+        q.is_some()
+    };
+    let synthesis = synthesize_reaching(model, &object_box, &search, &mut reaches).map_err(|e| match e {
+        NoGrasp::NoneReached { .. } => infeasible(format!("{e} from this platform location")),
+        other => infeasible(other.to_string()),
+    })?;
+    let best = synthesis.best;
+    cx.reached = reached.filter(|(tool, _)| *tool == best.world_from_tool).map(|(_, q)| q);
+    cx.grasp = Some(best);
     Ok(())
 }
 
@@ -253,9 +286,12 @@ pub fn compute_pre_grasp_ik(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
         at_grasp.allow(a, b, env.model);
     }
     let seed = cx.platform.clone().unwrap_or_else(|| env.robot.configuration());
-    let q = approach_config(env, &pre_touch, &pre_grasp, &seed, (&at_grasp, &scene), 0.0).ok_or_else(|| {
-        infeasible(format!("no IK for the pre-grasp of the synthesized pinch (P(S)={:.2})", grasp.probability))
-    })?;
+    // The synthesis found the pinch's configuration as it asked the arm's reach.
+    let found = cx.reached.take();
+    let q =
+        found.or_else(|| approach_config(env, &pre_touch, &pre_grasp, &seed, (&at_grasp, &scene), 0.0)).ok_or_else(
+            || infeasible(format!("no IK for the pre-grasp of the synthesized pinch (P(S)={:.2})", grasp.probability)),
+        )?;
     cx.goal = Some(q);
     cx.pre_grasp = Some(pre_grasp);
     Ok(())

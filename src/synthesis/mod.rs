@@ -102,6 +102,10 @@ pub struct Synthesis {
 pub enum NoGrasp {
     #[error("no candidate pinch had a feasible contact patch on both fingers ({evaluated} tried)")]
     NoFeasiblePatch { evaluated: usize },
+    #[error(
+        "the arm reaches none of the pinches with feasible contact patches ({unreached} of the best tried, of {evaluated})"
+    )]
+    NoneReached { evaluated: usize, unreached: usize },
     #[error("the object's box is not usable: {0}")]
     BadBox(String),
 }
@@ -267,6 +271,25 @@ fn approach_free(f: &Psdf, world_from_tool: &Iso3, width_m: f64, options: &Searc
 /// Section 4.6.3 on the p-SDF `f` of one object standing in `object` (its box from the
 /// table's plane fit).
 pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Result<Synthesis, NoGrasp> {
+    synthesize_reaching(f, object, options, &mut |_| true)
+}
+
+/// How many of a stage's best candidates are tried for reach before it gives up on finding a
+/// better one that the arm reaches (each try is an IK query).
+const REACH_TRIES: usize = 12;
+
+/// [`synthesize`], P(S) times the arm's reach: `reaches` says whether the arm can take a
+/// pre-touch (for `P.U`, whether the approach's IK from the platform location solves), so
+/// that the pinch found maximizes P(S) R with R in {0, 1}. The reach is asked lazily, only of
+/// a candidate that would be the best so far, most probable first ([`REACH_TRIES`] per stage
+/// at most): the IK then runs a few dozen times a search, not once per sample. With a
+/// `reaches` that is always true, the search is [`synthesize`]'s, candidate for candidate.
+pub fn synthesize_reaching(
+    f: &Psdf,
+    object: &ObjectBox,
+    options: &SearchOptions,
+    reaches: &mut dyn FnMut(&PreTouch) -> bool,
+) -> Result<Synthesis, NoGrasp> {
     let h = object.half_extents;
     if !h.iter().all(|e| e.is_finite() && *e > 0.0) {
         return Err(NoGrasp::BadBox(format!("half extents {h:?}")));
@@ -282,31 +305,40 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
         poses.par_iter().zip(seeds).map(|(p, s)| score(f, object, &p.tool(object), width, options, *s)).collect()
     };
     let mut evaluated = 0;
+    let mut unreached = 0;
     let mut best: Option<(Pose, PreTouch)> = None;
-    let consider = |poses: Vec<Pose>, rng: &mut StdRng, best: &mut Option<(Pose, PreTouch)>, evaluated: &mut usize| {
+    let mut consider = |poses: Vec<Pose>, rng: &mut StdRng, best: &mut Option<(Pose, PreTouch)>| {
         let seeds: Vec<u64> = poses.iter().map(|_| rng.random()).collect();
-        *evaluated += poses.len();
+        evaluated += poses.len();
         let scored = evaluate(&poses, &seeds);
-        let found =
-            crate::bayes::maximize(poses.into_iter().zip(scored).filter_map(|(p, s)| s.map(|s| (p, s))), |(_, s)| {
-                s.probability
-            });
-        if let Some(((pose, pre), p)) = found
-            && best.as_ref().is_none_or(|b| p > b.1.probability)
-        {
-            *best = Some((pose, pre));
+        // Most probable first, the first of equals first (as `bayes::maximize` takes it); NaN
+        // never wins.
+        let mut ranked: Vec<(Pose, PreTouch)> = poses
+            .into_iter()
+            .zip(scored)
+            .filter_map(|(p, s)| s.filter(|s| !s.probability.is_nan()).map(|s| (p, s)))
+            .collect();
+        ranked.sort_by(|a, b| b.1.probability.total_cmp(&a.1.probability));
+        let better =
+            ranked.into_iter().take_while(|(_, s)| best.as_ref().is_none_or(|b| s.probability > b.1.probability));
+        for (pose, pre) in better.take(REACH_TRIES) {
+            if reaches(&pre) {
+                *best = Some((pose, pre));
+                return;
+            }
+            unreached += 1;
         }
     };
     // 1. Coarse: top grasps over the box's footprint, then, when tilts are allowed, as many
     // tilted pinches from any side (so that the top grasps found are those of a top search).
     let heights = (bottom_z, top_z);
     let top: Vec<Pose> = (0..options.coarse_samples).map(|_| Pose::draw_top(&h, heights, &mut rng)).collect();
-    consider(top, &mut rng, &mut best, &mut evaluated);
+    consider(top, &mut rng, &mut best);
     if options.max_tilt_rad > 0.0 {
         let tilted: Vec<Pose> = (0..options.coarse_samples)
             .filter_map(|_| Pose::draw_tilted(&h, top_z, width, options, &mut rng))
             .collect();
-        consider(tilted, &mut rng, &mut best, &mut evaluated);
+        consider(tilted, &mut rng, &mut best);
     }
     let mut stages = [0.0; 4];
     stages[0] = best.as_ref().map_or(0.0, |b| b.1.probability);
@@ -323,7 +355,7 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
                 centre.nudged(step, &h, heights, width, options)
             })
             .collect();
-        consider(fine, &mut rng, &mut best, &mut evaluated);
+        consider(fine, &mut rng, &mut best);
     }
     stages[1] = best.as_ref().map_or(0.0, |b| b.1.probability);
     // 3. Simulated annealing from the best, one neighbour at a time, cooling geometrically.
@@ -348,7 +380,11 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
                     current = next;
                     current_pre = pre.clone();
                     if best.as_ref().is_none_or(|b| pre.probability > b.1.probability) {
-                        best = Some((next, pre));
+                        if reaches(&pre) {
+                            best = Some((next, pre));
+                        } else {
+                            unreached += 1;
+                        }
                     }
                 }
             }
@@ -356,7 +392,13 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
         }
     }
     stages[2] = best.as_ref().map_or(0.0, |b| b.1.probability);
-    let Some((_, mut pre)) = best else { return Err(NoGrasp::NoFeasiblePatch { evaluated }) };
+    let Some((_, mut pre)) = best else {
+        return Err(if unreached > 0 {
+            NoGrasp::NoneReached { evaluated, unreached }
+        } else {
+            NoGrasp::NoFeasiblePatch { evaluated }
+        });
+    };
     // 4. The posture loop: equalize the two fingertips' distances, then close to the offset.
     for _ in 0..8 {
         let (d0, d1) = (pre.contacts[0].distance_m, pre.contacts[1].distance_m);
@@ -373,8 +415,8 @@ pub fn synthesize(f: &Psdf, object: &ObjectBox, options: &SearchOptions) -> Resu
         evaluated += 1;
         let seed = rng.random();
         match score(f, object, &tool, closed, options, seed) {
-            Some(next) => pre = next,
-            None => break,
+            Some(next) if reaches(&next) => pre = next,
+            _ => break,
         }
     }
     stages[3] = pre.probability;

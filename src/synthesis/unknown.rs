@@ -158,11 +158,19 @@ pub fn grasp_on_table(
     above: &Pt3,
     search: &SearchOptions,
 ) -> Result<(ObjectBox, Synthesis), UnknownError> {
+    let object_box = object_on_table(model, above, search.seed)?;
+    let synthesis = synthesize(model, &object_box, search)?;
+    Ok((object_box, synthesis))
+}
+
+/// The box of what stands on the table in a fused model: [`grasp_on_table`]'s first half,
+/// its RANSAC seeded with `seed`.
+pub fn object_on_table(model: &Psdf, above: &Pt3, seed: u64) -> Result<ObjectBox, UnknownError> {
     let points = model.surface_points();
     if points.is_empty() {
         return Err(UnknownError::NoSurface);
     }
-    let mut rng = StdRng::seed_from_u64(search.seed);
+    let mut rng = StdRng::seed_from_u64(seed);
     let table_fit = fit_plane(&points, crate::perception::ransac::TABLE_THRESHOLD_M, 256, &mut rng)
         .ok_or(UnknownError::NoTable)?
         .oriented_toward(above);
@@ -172,9 +180,7 @@ pub fn grasp_on_table(
     let above: Vec<Pt3> =
         points.iter().filter(|p| table_fit.plane.signed_distance(p) > min_height_m).copied().collect();
     let object = largest_cluster(&above, CLUSTER_LINK_M.max(2.0 * model.voxel_m));
-    let object_box = remove_plane_and_box(&object, &table_fit, min_height_m).ok_or(UnknownError::NothingOnTable)?;
-    let synthesis = synthesize(model, &object_box, search)?;
-    Ok((object_box, synthesis))
+    remove_plane_and_box(&object, &table_fit, min_height_m).ok_or(UnknownError::NothingOnTable)
 }
 
 /// The chosen grasp in the object's mesh frame, for `--json`.
