@@ -700,10 +700,38 @@ fn grasp_unknown_refuses_bad_objects_and_options() {
         assert_eq!(out.status.code(), Some(1), "{all:?}");
         assert!(text(&out.stderr).contains(says), "{all:?}: {}", text(&out.stderr));
     }
-    // Under 3 cm of depth noise the fused model is too rough for any patch: no grasp, exit 2.
-    let out = skillasm(&["grasp-unknown", "--object", egg.to_str().unwrap(), "--noise", "0.03"]);
+    // A 12 x 12 x 1.2 cm slab is wider than the 10 cm opening across its top and too flat for
+    // a pad beside it over the table: no grasp, exit 2, from any approach.
+    let slab = dir.join("slab.obj");
+    let (x, z) = (0.06, 0.012);
+    let corners =
+        [(-x, -x, 0.0), (x, -x, 0.0), (x, x, 0.0), (-x, x, 0.0), (-x, -x, z), (x, -x, z), (x, x, z), (-x, x, z)];
+    let faces = [
+        [1, 3, 2],
+        [1, 4, 3],
+        [5, 6, 7],
+        [5, 7, 8],
+        [1, 2, 6],
+        [1, 6, 5],
+        [2, 3, 7],
+        [2, 7, 6],
+        [3, 4, 8],
+        [3, 8, 7],
+        [4, 1, 5],
+        [4, 5, 8],
+    ];
+    let mut obj: String = corners.iter().map(|(a, b, c)| format!("v {a} {b} {c}\n")).collect();
+    obj.extend(faces.iter().map(|[a, b, c]| format!("f {a} {b} {c}\n")));
+    std::fs::write(&slab, obj).expect("write the slab");
+    for approach in ["top", "any"] {
+        let out = skillasm(&["grasp-unknown", "--object", slab.to_str().unwrap(), "--approach", approach]);
+        assert_eq!(out.status.code(), Some(2), "{approach}: {}", text(&out.stdout));
+        assert!(text(&out.stderr).contains("no grasp found"), "{approach}: {}", text(&out.stderr));
+    }
+    // Too small to stand out of the table (under 1 cm): nothing to grasp, exit 2.
+    let out = skillasm(&["grasp-unknown", "--object", egg.to_str().unwrap(), "--size", "0.008"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
-    assert!(text(&out.stderr).contains("no grasp found"), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("nothing stands on the table"), "{}", text(&out.stderr));
 }
 
 #[test]

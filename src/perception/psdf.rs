@@ -19,6 +19,12 @@
 //! Truncation: a voxel more than the truncation distance behind the measured surface is not
 //! updated (the camera cannot see it); one more than that in front is updated with the
 //! truncation distance (free space), so that fusion carves out what lies before the surface.
+//! The band is the grid's truncation distance or [`BAND_SIGMAS`] times the pixel's sigma_sensor,
+//! whichever is wider. The thesis gives one truncation for all; but a band narrower than the
+//! noise cuts the measurements of a voxel on one side only (those that fall more than the band
+//! behind it are dropped, those in front are kept), and the fused surface moves by a good part
+//! of sigma: at 1 cm of noise on every camera and an 8 mm band, the grasps of the 15 test
+//! objects moved a median 19 mm from the noise-free ones and 61% held on physics.
 //!
 //! A voxel never observed has no belief (infinite variance): its first measurement becomes its
 //! mean, as eq. 4.16 gives in the limit sigma_{k-1} -> infinity.
@@ -58,12 +64,22 @@ struct Pixel {
     incidence: f32,
     /// sigma_sensor^2 at the pixel's depth (at least `MIN_VARIANCE_M2`).
     variance: f32,
+    /// The truncation band along the surface normal (see the module).
+    band: f32,
 }
+
+/// How many of a pixel's sigma_sensor the truncation band spans at least (see the module).
+pub const BAND_SIGMAS: f64 = 2.0;
 
 /// The per-pixel table of a frame. The normal at a pixel comes from the points of the pixels
 /// beside it; where a neighbour saw nothing, or lies across a depth jump (more than `jump_m`
 /// plus ten pixel spacings), the incidence is taken as 1.
-fn pixel_table(image: &DepthImage, camera: &DepthCamera, jump_m: f64, window: &Window) -> Vec<Pixel> {
+fn pixel_table(
+    image: &DepthImage,
+    camera: &DepthCamera,
+    (jump_m, truncation_m): (f64, f64),
+    window: &Window,
+) -> Vec<Pixel> {
     let (w, h) = (image.width, image.height);
     let stride = window.u1.saturating_sub(window.u0);
     let rows = window.v1.saturating_sub(window.v0);
@@ -107,6 +123,7 @@ fn pixel_table(image: &DepthImage, camera: &DepthCamera, jump_m: f64, window: &W
                 ray_per_depth: (1.0 + ray_x[i] * ray_x[i] + ray_y[j] * ray_y[j]).sqrt(),
                 incidence,
                 variance: (sigma * sigma).max(MIN_VARIANCE_M2) as f32,
+                band: (BAND_SIGMAS * sigma).max(truncation_m) as f32,
             };
         }
     });
@@ -207,10 +224,9 @@ impl Psdf {
     pub fn integrate(&mut self, image: &DepthImage, camera: &DepthCamera, world_from_camera: &Iso3) {
         let camera_from_world = world_from_camera.inverse();
         let window = self.window(image, camera, &camera_from_world);
-        let pixels = pixel_table(image, camera, self.voxel_m, &window);
+        let pixels = pixel_table(image, camera, (self.voxel_m, self.truncation_m), &window);
         let step = (camera_from_world.rotation * Vec3::new(self.voxel_m, 0.0, 0.0)).cast::<f32>();
         let (nx, ny) = (self.dims[0], self.dims[1]);
-        let truncation = self.truncation_m as f32;
         let (fx, fy, cx, cy) = (camera.fx as f32, camera.fy as f32, camera.cx as f32, camera.cy as f32);
         let (u0, v0, u1, v1) = (window.u0 as f32, window.v0 as f32, window.u1 as f32, window.v1 as f32);
         let stride = window.u1 - window.u0;
@@ -248,10 +264,10 @@ impl Psdf {
                         // Eq. 4.12 along the ray (negated: positive outside); the band is cut
                         // along the ray, so that a grazing ray does not reach past the object.
                         let along_ray = (pixel.depth - depth_of[i]) * pixel.ray_per_depth;
-                        if along_ray < -truncation {
+                        if along_ray < -pixel.band {
                             continue;
                         }
-                        let z = (along_ray * pixel.incidence).min(truncation);
+                        let z = (along_ray * pixel.incidence).min(pixel.band);
                         let n = row + i;
                         // Eq. 4.16-4.17 (see `fuse`), in f32.
                         let (mu, var) = (means[n], variances[n]);
