@@ -5,8 +5,8 @@
 //!    our `duck`; 12 cm, 8 views): for each level, whether a grasp is found, its P(S), the
 //!    oracle's verdict on the true shape, and how far its grasp point and closing direction
 //!    are from the noise-free grasp.
-//! 2. Over the 15 generated test objects (table 4.1's, each turned at random, `--attempts`
-//!    each, searched over every approach): at each noise level, how often the grasp holds on
+//! 2. Over the 15 generated test objects (table 4.1's, each turned at random and come to rest
+//!    on the table, `--attempts` each, searched over every approach): at each noise level, how often the grasp holds on
 //!    physics (`backend::trial`, as table 4.1 judges it) and how far the grasp point lies from
 //!    the same attempt's noise-free grasp, as quartiles.
 //!
@@ -16,7 +16,7 @@
 
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use rayon::prelude::*;
-use skillasm::backend::trial::{Outcome, Setup, try_pinch};
+use skillasm::backend::trial::{Outcome, Setup, at_rest, try_pinch};
 use skillasm::geom::shape::{Mesh, Shape};
 use skillasm::geom::{Rot3, Vec3};
 use skillasm::perception::{DepthCamera, objects};
@@ -64,6 +64,9 @@ fn main() {
                 let turned =
                     Mesh { vertices: mesh.vertices.iter().map(|v| r * v).collect(), triangles: mesh.triangles.clone() };
                 let scaled = objects::upright_scaled(&turned, 0.12).expect("a test object scales");
+                let (table_pose, table) = skillasm::synthesis::unknown::table();
+                let on_table = skillasm::geom::Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
+                let (scaled, _) = at_rest(&scaled, &on_table, (table_pose, &table)).expect("it comes to rest");
                 let options = UnknownOptions { seed: 17 * k + 1, ..any.clone() };
                 let clean = grasp_unknown(&scaled, &UnknownOptions { noise_m: Some(0.0), ..options.clone() }).ok()?;
                 let noisy = grasp_unknown(&scaled, &UnknownOptions { noise_m: Some(noise), ..options.clone() }).ok()?;
@@ -106,6 +109,9 @@ fn one_object_at_a_time(base: &UnknownOptions) {
     for name in ["bunny", "duck"] {
         let mesh = objects::test_object(name).expect("a test object");
         let mesh = objects::upright_scaled(&mesh, 0.12).expect("scales");
+        let (table_pose, table) = skillasm::synthesis::unknown::table();
+        let on_table = skillasm::geom::Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
+        let (mesh, _) = at_rest(&mesh, &on_table, (table_pose, &table)).expect("it comes to rest");
         println!("{name}, 12 cm, 8 views:");
         println!(
             "  {:>8} {:>7} {:>8} {:>26} {:>12} {:>12}",

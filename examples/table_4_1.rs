@@ -1,6 +1,8 @@
 //! A table like the thesis's table 4.1: grasping unknown objects, over the project's own 15
 //! irregular test objects (`perception::objects::test_objects`), 20 attempts each with a
-//! random turn about the vertical and its own seed, judged by the oracle on the true shape:
+//! random turn about the vertical and its own seed, let go on the table to come to rest
+//! (`backend::trial::at_rest`: an object stood where it cannot stand falls over before anyone
+//! looks at it), judged by the oracle on the true shape:
 //! success and success with precision. Next to it the ablations: without the uncertainty
 //! criterion (w4 = 0, eq. 4.8) and from a single view (no fusion), and the search over every
 //! approach (oblique and side pinches too) where the others try top grasps only; and last the
@@ -13,7 +15,7 @@
 
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use rayon::prelude::*;
-use skillasm::backend::trial::{Outcome, Setup, try_pinch};
+use skillasm::backend::trial::{Outcome, Setup, at_rest, try_pinch};
 use skillasm::geom::shape::{Mesh, Shape};
 use skillasm::geom::{Rot3, Vec3};
 use skillasm::grasp::criteria::Weights;
@@ -81,6 +83,10 @@ fn main() {
                     let yaw = rng.random_range(0.0..std::f64::consts::TAU);
                     let turned = turn(&mesh, yaw);
                     let scaled = objects::upright_scaled(&turned, 0.12).expect("a test object scales");
+                    let (table_pose, table) = skillasm::synthesis::unknown::table();
+                    let on_table =
+                        skillasm::geom::Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
+                    let (scaled, _) = at_rest(&scaled, &on_table, (table_pose, &table)).expect("it comes to rest");
                     let options = UnknownOptions { seed: 17 * k + 1, ..(*options).clone() };
                     let Ok(r) = grasp_unknown(&scaled, &options) else { return [(false, false); 2] };
                     let oracle = match r.evaluation.verdict {
@@ -92,7 +98,6 @@ fn main() {
                         return [oracle, (false, false)];
                     }
                     let object = Shape::Mesh(scaled.clone());
-                    let (table_pose, table) = skillasm::synthesis::unknown::table();
                     let pad = (options.fingers.pad_m, options.fingers.thickness_m);
                     let best = &r.synthesis.best;
                     let setup = Setup::unknown(

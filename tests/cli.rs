@@ -611,6 +611,63 @@ fn egg_obj(path: &Path, shipped: Egg) {
 }
 
 #[test]
+fn grasp_unknown_lets_an_object_come_to_rest_and_answers_in_the_files_frame() {
+    // A 2 x 2 x 10 cm stick leaning 20 degrees on an edge of its end falls over when let go;
+    // it is grasped as it lies, and the JSON's contacts are on the stick as the file has it.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("grasp_unknown_rest");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (h, lean) = ([0.01, 0.01, 0.05], 20f64.to_radians());
+    let lean_point = |[x, y, z]: [f64; 3]| [x, y * lean.cos() - z * lean.sin(), y * lean.sin() + z * lean.cos()];
+    let corners: Vec<[f64; 3]> = (0..8)
+        .map(|k| {
+            let pick = |bit: usize, e: f64| if k & bit == 0 { -e } else { e };
+            lean_point([pick(1, h[0]), pick(2, h[1]), pick(4, h[2])])
+        })
+        .collect();
+    let faces = [
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    let mut obj: String = corners.iter().map(|[x, y, z]| format!("v {x} {y} {z}\n")).collect();
+    obj.extend(faces.iter().map(|[a, b, c]| format!("f {} {} {}\n", a + 1, b + 1, c + 1)));
+    let stick = dir.join("stick.obj");
+    std::fs::write(&stick, obj).unwrap();
+    let out = skillasm(&["grasp-unknown", "--object", stick.to_str().unwrap(), "--json"]);
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("does not stand as its file has it") && stderr.contains("turned"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let value: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    // Back from the scaled frame (largest side 12 cm, footprint centred, standing on z = 0) to
+    // the file's, then unleaned: on the stick's surface.
+    let (lo, hi) = corners.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(mut lo, mut hi), c| {
+        for i in 0..3 {
+            lo[i] = lo[i].min(c[i]);
+            hi[i] = hi[i].max(c[i]);
+        }
+        (lo, hi)
+    });
+    let scale = 0.12 / (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
+    let origin = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]];
+    for c in value["contacts"].as_array().expect("contacts") {
+        let p: Vec<f64> = (0..3).map(|i| c[i].as_f64().unwrap() / scale + origin[i]).collect();
+        let (x, y, z) = (p[0], p[1] * lean.cos() + p[2] * lean.sin(), -p[1] * lean.sin() + p[2] * lean.cos());
+        let outside = [x.abs() - h[0], y.abs() - h[1], z.abs() - h[2]];
+        let off = outside.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert!(off.abs() < 0.003, "contact {p:?} is {off} m off the stick's surface");
+    }
+}
+
+#[test]
 fn grasp_unknown_finds_and_checks_a_grasp_on_an_object_nobody_described() {
     let dir = scratch("grasp_unknown");
     let egg = dir.join("egg.obj");

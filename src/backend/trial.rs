@@ -232,6 +232,61 @@ fn is_pair(t: &Touching, a: BodyId, b: BodyId) -> bool {
     (t.a == a && t.b == b) || (t.a == b && t.b == a)
 }
 
+/// How long an object let go on the table may take to come to rest, and what counts as at
+/// rest: over [`REST_CHECK_S`] it moved less than [`REST_MOVE_M`] and turned less than
+/// [`REST_TURN_RAD`].
+pub const REST_MAX_S: f64 = 5.0;
+const REST_CHECK_S: f64 = 0.1;
+const REST_MOVE_M: f64 = 1e-4;
+const REST_TURN_RAD: f64 = 1e-3;
+
+/// `object` (standing on z = 0 of its frame) as it lies once let go on `table` at
+/// `world_from_object` and come to rest on physics (solid ABS, as [`Setup::unknown`] has it):
+/// its vertices turned and moved as it fell, and put back on z = 0 with the footprint's centre
+/// at the origin. An object stood on a foot it cannot stand on falls over (the project's bunny
+/// turns 59 degrees, its game pad 38): the cameras must see it as it lies, and the pads must
+/// close on it there, not on it falling. Within [`REST_MAX_S`], else as it lies then. Returns
+/// the mesh as it lies and the move from `object`'s frame to its frame: a vertex v of `object`
+/// is the lying mesh's `lying_from_object * v`.
+pub fn at_rest(
+    object: &crate::geom::shape::Mesh,
+    world_from_object: &Iso3,
+    table: (Iso3, &Shape),
+) -> Result<(crate::geom::shape::Mesh, Iso3), PhysicsError> {
+    let mut world = World::new();
+    world.add(&table.0, table.1, Motion::Static, Material::new(crate::parts::DEFAULT_FRICTION, 0.0))?;
+    let shape = Shape::Mesh(object.clone());
+    let mass_kg = crate::parts::default_mass_kg(&shape);
+    let body = world.add(
+        world_from_object,
+        &shape,
+        Motion::Dynamic { mass_kg },
+        Material::new(crate::parts::DEFAULT_FRICTION, 0.0),
+    )?;
+    let mut before = world.pose(body);
+    while world.time_s() < REST_MAX_S {
+        world.run(REST_CHECK_S)?;
+        let now = world.pose(body);
+        let still = (now.translation.vector - before.translation.vector).norm() < REST_MOVE_M
+            && now.rotation.angle_to(&before.rotation) < REST_TURN_RAD;
+        before = now;
+        if still {
+            break;
+        }
+    }
+    let moved = world_from_object.inverse() * before;
+    let lying: Vec<Pt3> = object.vertices.iter().map(|v| moved * v).collect();
+    let (lo, hi) = lying.iter().fold((Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| {
+        (lo.inf(&v.coords), hi.sup(&v.coords))
+    });
+    let origin = Vec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), lo.z);
+    let mesh = crate::geom::shape::Mesh {
+        vertices: lying.into_iter().map(|v| Pt3::from(v.coords - origin)).collect(),
+        triangles: object.triangles.clone(),
+    };
+    Ok((mesh, Iso3::translation(-origin.x, -origin.y, -origin.z) * moved))
+}
+
 fn steps(duration_s: f64) -> usize {
     (duration_s / STEP_S).round() as usize
 }
@@ -292,6 +347,62 @@ mod tests {
         assert!(light.slid_in_hand_m < 2e-3 && light.turned_in_hand_rad < 0.02, "{light:?}");
         let heavy = box_trial(3.0);
         assert!(matches!(&heavy.outcome, Outcome::Failure(why) if why.starts_with("it slipped out")), "{heavy:?}");
+    }
+
+    /// A box of half extents `h` as a closed, outward mesh standing on z = 0.
+    fn box_mesh(h: Vec3) -> crate::geom::shape::Mesh {
+        let vertices = (0..8)
+            .map(|k| {
+                let pick = |bit: usize, e: f64| if k & bit == 0 { -e } else { e };
+                Pt3::new(pick(1, h.x), pick(2, h.y), pick(4, h.z) + h.z)
+            })
+            .collect();
+        let triangles = vec![
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ];
+        crate::geom::shape::Mesh { vertices, triangles }
+    }
+
+    #[test]
+    fn an_object_stood_where_it_cannot_stand_comes_to_rest_lying() {
+        use crate::geom::shape::Mesh;
+        let table = (Iso3::translation(0.0, 0.0, 0.375), Shape::Box { half_extents_m: Vec3::new(0.5, 0.5, 0.375) });
+        let on_table = Iso3::translation(0.0, 0.0, 0.75);
+        // A 2 x 2 x 10 cm stick stood on an edge of its end, leaning 20 degrees, falls onto its
+        // side: 2 cm tall as it lies.
+        let stick = box_mesh(Vec3::new(0.01, 0.01, 0.05));
+        let lean = crate::geom::Rot3::from_axis_angle(&Vec3::x_axis(), 20f64.to_radians());
+        let leaning = Mesh { vertices: stick.vertices.iter().map(|v| lean * v).collect(), ..stick.clone() };
+        let low = leaning.vertices.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
+        let leaning =
+            Mesh { vertices: leaning.vertices.iter().map(|v| v - Vec3::new(0.0, 0.0, low)).collect(), ..leaning };
+        let (lying, turned) = at_rest(&leaning, &on_table, (table.0, &table.1)).expect("it settles");
+        assert!(turned.rotation.angle() > 60f64.to_radians(), "it fell over: {turned:?}");
+        for (a, b) in lying.vertices.iter().zip(&leaning.vertices) {
+            assert!((a - turned * b).norm() < 1e-12);
+        }
+        let height = lying.vertices.iter().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max);
+        assert!((height - 0.02).abs() < 2e-3, "lying on a side, 2 cm tall: {height}");
+        let low = lying.vertices.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
+        assert!(low.abs() < 1e-9, "standing on z = 0: {low}");
+        // A 4 cm cube stood square stays as it stands.
+        let cube = box_mesh(Vec3::repeat(0.02));
+        let (rested, turned) = at_rest(&cube, &on_table, (table.0, &table.1)).expect("it settles");
+        assert!(turned.rotation.angle() < 1e-3, "{turned:?}");
+        for (a, b) in rested.vertices.iter().zip(&cube.vertices) {
+            assert!((a - b).norm() < 1e-3, "{a} against {b}");
+        }
     }
 
     #[test]

@@ -7,6 +7,7 @@ use super::args::{Approach, GraspUnknownArgs};
 use super::outputs::{refuse_missing_folders, same_file};
 use skillasm::backend::trial::{Outcome, Setup, Tried, try_pinch};
 use skillasm::diag;
+use skillasm::geom::Iso3;
 use skillasm::geom::shape::{Mesh, Shape};
 use skillasm::perception::{DepthCamera, objects};
 use skillasm::synthesis::unknown::{UnknownError, UnknownOptions, UnknownReport, grasp_json};
@@ -41,8 +42,22 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
     if *approach == Approach::Any {
         options.search.max_tilt_rad = std::f64::consts::FRAC_PI_2;
     }
-    let found = match skillasm::synthesis::unknown::grasp_unknown(&mesh, &options) {
-        Ok(found) => found,
+    // Let go on the table, the object comes to rest first; it is seen and grasped as it lies.
+    let (table_pose, table) = skillasm::synthesis::unknown::table();
+    let on_table = Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
+    let (lying, lying_from_mesh) = skillasm::backend::trial::at_rest(&mesh, &on_table, (table_pose, &table))
+        .map_err(|e| CliError::failed(format!("`{name}` on the table: {e}")))?;
+    let fell = lying_from_mesh.rotation.angle().to_degrees();
+    if fell > 2.0 {
+        eprintln!("note: `{name}` does not stand as its file has it; let go on the table, it turned {fell:.0} degrees");
+        eprintln!("      and is seen and grasped as it lies (the JSON is in the file's frame all the same)");
+    }
+    let found = match skillasm::synthesis::unknown::grasp_unknown(&lying, &options) {
+        Ok(mut found) => {
+            // Of the mesh as scaled from the file, not of the mesh as it lies.
+            found.world_from_object *= lying_from_mesh;
+            found
+        }
         Err(e @ UnknownError::Grid(_)) => {
             return Err(CliError::input(e.to_string())
                 .help("`--size` sets the object's largest side in metres; try a smaller one"));
