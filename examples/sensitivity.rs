@@ -14,25 +14,21 @@
 //! line is `sensitivity: ours <% held on physics at 1 cm> | peer 80 | ratio <ours/peer>`, the
 //! peer figure being the share the issue asks for at 1 cm (the thesis gives no rate).
 
+#[path = "common/trial.rs"]
+mod trial;
+
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use rayon::prelude::*;
-use skillasm::backend::trial::{Outcome, Setup, at_rest, try_pinch};
-use skillasm::geom::shape::{Mesh, Shape};
-use skillasm::geom::{Rot3, Vec3};
+use skillasm::backend::trial::Outcome;
+use skillasm::geom::shape::Mesh;
 use skillasm::perception::{DepthCamera, objects};
-use skillasm::synthesis::unknown::{UnknownOptions, UnknownReport, grasp_unknown};
+use skillasm::synthesis::unknown::{UnknownOptions, grasp_unknown};
 use skillasm::synthesis::{SearchOptions, closing, grasp_point};
 
 const LEVELS_M: [f64; 4] = [0.0, 0.01, 0.02, 0.03];
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let attempts: u64 = args
-        .iter()
-        .position(|a| a == "--attempts")
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(10);
+    let attempts = trial::attempts(10);
     let mut sources = skillasm::diag::SourceMap::new();
     let robot = skillasm::robot::load_builtin(&mut sources).0.expect("the built-in robot");
     let sensors: Vec<(String, DepthCamera)> =
@@ -60,18 +56,12 @@ fn main() {
             .map(|(k, _, mesh)| {
                 let mut rng = StdRng::seed_from_u64(1000 + k);
                 let yaw = rng.random_range(0.0..std::f64::consts::TAU);
-                let r = Rot3::from_axis_angle(&Vec3::z_axis(), yaw);
-                let turned =
-                    Mesh { vertices: mesh.vertices.iter().map(|v| r * v).collect(), triangles: mesh.triangles.clone() };
-                let scaled = objects::upright_scaled(&turned, 0.12).expect("a test object scales");
-                let (table_pose, table) = skillasm::synthesis::unknown::table();
-                let on_table = skillasm::geom::Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
-                let (scaled, _) = at_rest(&scaled, &on_table, (table_pose, &table)).expect("it comes to rest");
+                let scaled = trial::turned_at_rest(mesh, yaw, 0.12);
                 let options = UnknownOptions { seed: 17 * k + 1, ..any.clone() };
                 let clean = grasp_unknown(&scaled, &UnknownOptions { noise_m: Some(0.0), ..options.clone() }).ok()?;
                 let noisy = grasp_unknown(&scaled, &UnknownOptions { noise_m: Some(noise), ..options.clone() }).ok()?;
                 let offset = (grasp_point(&noisy.synthesis.best) - grasp_point(&clean.synthesis.best)).norm();
-                Some((on_physics(&scaled, &noisy, &options, &gripper), offset))
+                Some((trial::on_physics(&scaled, &noisy, &options, &gripper), offset))
             })
             .collect();
         let count = results.len() as f64;
@@ -108,10 +98,7 @@ fn main() {
 fn one_object_at_a_time(base: &UnknownOptions) {
     for name in ["bunny", "duck"] {
         let mesh = objects::test_object(name).expect("a test object");
-        let mesh = objects::upright_scaled(&mesh, 0.12).expect("scales");
-        let (table_pose, table) = skillasm::synthesis::unknown::table();
-        let on_table = skillasm::geom::Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
-        let (mesh, _) = at_rest(&mesh, &on_table, (table_pose, &table)).expect("it comes to rest");
+        let mesh = trial::turned_at_rest(&mesh, 0.0, 0.12);
         println!("{name}, 12 cm, 8 views:");
         println!(
             "  {:>8} {:>7} {:>8} {:>26} {:>12} {:>12}",
@@ -144,26 +131,4 @@ fn one_object_at_a_time(base: &UnknownOptions) {
             }
         }
     }
-}
-
-/// The grasp of `found` closed, lifted and held on physics, as table 4.1 judges it.
-fn on_physics(
-    object: &Mesh,
-    found: &UnknownReport,
-    options: &UnknownOptions,
-    gripper: &skillasm::robot::Gripper,
-) -> Outcome {
-    let object = Shape::Mesh(object.clone());
-    let (table_pose, table) = skillasm::synthesis::unknown::table();
-    let pad = (options.fingers.pad_m, options.fingers.thickness_m);
-    let best = &found.synthesis.best;
-    let setup = Setup::unknown(
-        (&object, found.world_from_object),
-        (table_pose, &table),
-        best.world_from_tool,
-        best.width_m,
-        pad,
-        gripper,
-    );
-    try_pinch(&setup).map_or_else(|e| Outcome::Failure(e.to_string()), |t| t.outcome)
 }

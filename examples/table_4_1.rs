@@ -13,11 +13,12 @@
 //! `table_4_1: ours <success %> | peer <success % from one view> | ratio <ours/peer>` (here the
 //! "peer" is the single-view ablation, the method without fusion).
 
+#[path = "common/trial.rs"]
+mod trial;
+
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use rayon::prelude::*;
-use skillasm::backend::trial::{Outcome, Setup, at_rest, try_pinch};
-use skillasm::geom::shape::{Mesh, Shape};
-use skillasm::geom::{Rot3, Vec3};
+use skillasm::backend::trial::Outcome;
 use skillasm::grasp::criteria::Weights;
 use skillasm::perception::{DepthCamera, objects};
 use skillasm::synthesis::SearchOptions;
@@ -25,13 +26,7 @@ use skillasm::synthesis::oracle::Verdict;
 use skillasm::synthesis::unknown::{UnknownOptions, grasp_unknown};
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let attempts: u64 = args
-        .iter()
-        .position(|a| a == "--attempts")
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(20);
+    let attempts = trial::attempts(20);
     let mut sources = skillasm::diag::SourceMap::new();
     let robot = skillasm::robot::load_builtin(&mut sources).0.expect("the built-in robot");
     let sensors: Vec<(String, DepthCamera)> =
@@ -81,12 +76,7 @@ fn main() {
                 .map(|k| {
                     let mut rng = StdRng::seed_from_u64(1000 + k);
                     let yaw = rng.random_range(0.0..std::f64::consts::TAU);
-                    let turned = turn(&mesh, yaw);
-                    let scaled = objects::upright_scaled(&turned, 0.12).expect("a test object scales");
-                    let (table_pose, table) = skillasm::synthesis::unknown::table();
-                    let on_table =
-                        skillasm::geom::Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
-                    let (scaled, _) = at_rest(&scaled, &on_table, (table_pose, &table)).expect("it comes to rest");
+                    let scaled = trial::turned_at_rest(&mesh, yaw, 0.12);
                     let options = UnknownOptions { seed: 17 * k + 1, ..(*options).clone() };
                     let Ok(r) = grasp_unknown(&scaled, &options) else { return [(false, false); 2] };
                     let oracle = match r.evaluation.verdict {
@@ -97,21 +87,10 @@ fn main() {
                     if !on_physics.iter().any(|(method, _)| *method == m) {
                         return [oracle, (false, false)];
                     }
-                    let object = Shape::Mesh(scaled.clone());
-                    let pad = (options.fingers.pad_m, options.fingers.thickness_m);
-                    let best = &r.synthesis.best;
-                    let setup = Setup::unknown(
-                        (&object, r.world_from_object),
-                        (table_pose, &table),
-                        best.world_from_tool,
-                        best.width_m,
-                        pad,
-                        &gripper,
-                    );
-                    let physics = match try_pinch(&setup).map(|t| t.outcome) {
-                        Ok(Outcome::SuccessWithPrecision) => (true, true),
-                        Ok(Outcome::Success) => (true, false),
-                        _ => (false, false),
+                    let physics = match trial::on_physics(&scaled, &r, &options, &gripper) {
+                        Outcome::SuccessWithPrecision => (true, true),
+                        Outcome::Success => (true, false),
+                        Outcome::Failure(_) => (false, false),
                     };
                     [oracle, physics]
                 })
@@ -150,10 +129,4 @@ fn main() {
         "table_4_1: ours {ours:.1} | peer {peer:.1} | ratio {:.2}",
         if peer > 0.0 { ours / peer } else { f64::INFINITY }
     );
-}
-
-/// The mesh turned by `yaw` about the vertical.
-fn turn(mesh: &Mesh, yaw: f64) -> Mesh {
-    let r = Rot3::from_axis_angle(&Vec3::z_axis(), yaw);
-    Mesh { vertices: mesh.vertices.iter().map(|v| r * v).collect(), triangles: mesh.triangles.clone() }
 }

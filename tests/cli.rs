@@ -741,6 +741,12 @@ fn grasp_unknown_refuses_bad_objects_and_options() {
         "{}",
         text(&out.stderr)
     );
+    // One triangle: mended into a closed surface (its hole fanned), but one around no space.
+    let flat = dir.join("flat.obj");
+    std::fs::write(&flat, "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n").unwrap();
+    let out = skillasm(&["grasp-unknown", "--object", flat.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("encloses no volume"), "{}", text(&out.stderr));
     let out = skillasm(&["grasp-unknown", "--object", "no/such/mesh.stl"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("cannot read the object `no/such/mesh.stl`"), "{}", text(&out.stderr));

@@ -5,6 +5,7 @@
 use super::CliError;
 use super::args::{Approach, GraspUnknownArgs};
 use super::outputs::{refuse_missing_folders, same_file};
+use skillasm::backend::physics::PhysicsError;
 use skillasm::backend::trial::{Outcome, Setup, Tried, try_pinch};
 use skillasm::diag;
 use skillasm::geom::Iso3;
@@ -45,8 +46,14 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
     // Let go on the table, the object comes to rest first; it is seen and grasped as it lies.
     let (table_pose, table) = skillasm::synthesis::unknown::table();
     let on_table = Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
-    let (lying, lying_from_mesh) = skillasm::backend::trial::at_rest(&mesh, &on_table, (table_pose, &table))
-        .map_err(|e| CliError::failed(format!("`{name}` on the table: {e}")))?;
+    let (lying, lying_from_mesh) =
+        skillasm::backend::trial::at_rest(&mesh, &on_table, (table_pose, &table)).map_err(|e| match e {
+            PhysicsError::NoVolume | PhysicsError::BadMass(_) => {
+                CliError::input(format!("`{name}` encloses no volume, so it has no mass to let go on the table"))
+                    .help("the object must be a solid: a closed surface around some space")
+            }
+            other => CliError::failed(format!("`{name}` let go on the table: {other}")),
+        })?;
     let fell = lying_from_mesh.rotation.angle().to_degrees();
     if fell > 2.0 {
         eprintln!("note: `{name}` does not stand as its file has it; let go on the table, it turned {fell:.0} degrees");
