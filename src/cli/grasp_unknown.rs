@@ -43,22 +43,7 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
     if *approach == Approach::Any {
         options.search.max_tilt_rad = std::f64::consts::FRAC_PI_2;
     }
-    // Let go on the table, the object comes to rest first; it is seen and grasped as it lies.
-    let (table_pose, table) = skillasm::synthesis::unknown::table();
-    let on_table = Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
-    let (lying, lying_from_mesh) =
-        skillasm::backend::trial::at_rest(&mesh, &on_table, (table_pose, &table)).map_err(|e| match e {
-            PhysicsError::NoVolume | PhysicsError::BadMass(_) => {
-                CliError::input(format!("`{name}` encloses no volume, so it has no mass to let go on the table"))
-                    .help("the object must be a solid: a closed surface around some space")
-            }
-            other => CliError::failed(format!("`{name}` let go on the table: {other}")),
-        })?;
-    let fell = lying_from_mesh.rotation.angle().to_degrees();
-    if fell > 2.0 {
-        eprintln!("note: `{name}` does not stand as its file has it; let go on the table, it turned {fell:.0} degrees");
-        eprintln!("      and is seen and grasped as it lies (the JSON is in the file's frame all the same)");
-    }
+    let (lying, lying_from_mesh) = let_go(&mesh, &name)?;
     let found = match skillasm::synthesis::unknown::grasp_unknown(&lying, &options) {
         Ok(mut found) => {
             // Of the mesh as scaled from the file, not of the mesh as it lies.
@@ -97,6 +82,27 @@ pub fn grasp_unknown(args: &GraspUnknownArgs) -> Result<ExitCode, CliError> {
         return Err(CliError::failed(format!("the synthesized grasp fails on physics: {why}")));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `mesh` let go on the table: as it lies once at rest, and the move from its frame to the
+/// lying mesh's; a note when it fell over.
+fn let_go(mesh: &Mesh, name: &str) -> Result<(Mesh, Iso3), CliError> {
+    let (table_pose, table) = skillasm::synthesis::unknown::table();
+    let on_table = Iso3::translation(0.0, 0.0, skillasm::synthesis::unknown::TABLE_TOP_M);
+    let (lying, lying_from_mesh) =
+        skillasm::backend::trial::at_rest(mesh, &on_table, (table_pose, &table)).map_err(|e| match e {
+            PhysicsError::NoVolume | PhysicsError::BadMass(_) => {
+                CliError::input(format!("`{name}` encloses no volume, so it has no mass to let go on the table"))
+                    .help("the object must be a solid: a closed surface around some space")
+            }
+            other => CliError::failed(format!("`{name}` let go on the table: {other}")),
+        })?;
+    let fell = lying_from_mesh.rotation.angle().to_degrees();
+    if fell > 2.0 {
+        eprintln!("note: `{name}` does not stand as its file has it; let go on the table, it turned {fell:.0} degrees");
+        eprintln!("      and is seen and grasped as it lies (the JSON is in the file's frame all the same)");
+    }
+    Ok((lying, lying_from_mesh))
 }
 
 /// The synthesized pinch closed, lifted 10 cm and held 2 s on the true object on physics
