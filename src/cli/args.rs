@@ -48,11 +48,13 @@ pub enum Command {
     Grasps(GraspsArgs),
     /// Grasp an object nobody described (thesis chapter 4): fuse views, synthesize, judge.
     ///
-    /// The mesh (STL or OBJ, closed) is scaled so that its largest side is --size metres and
-    /// stood upright on the table; the built-in robot's head and hand depth cameras look at it
-    /// from --views views around it, the views are fused into a p-SDF (eq. 4.10-4.17), the
-    /// table is removed (RANSAC), a pinch is synthesized (section 4.6.3) and judged on the
-    /// object's true shape. Exit codes: 0 a grasp was found, 1 bad input, 2 no grasp found.
+    /// The mesh (STL or OBJ, closed) is scaled so that its largest side is --size metres,
+    /// stood on the table as the file has it and let go, to come to rest on physics; the
+    /// built-in robot's head and hand depth cameras look at it from --views views around it,
+    /// the views are fused into a p-SDF (eq. 4.10-4.17), the table is removed (RANSAC), a
+    /// pinch is synthesized (section 4.6.3), predicted by an oracle on the object's true shape
+    /// and tried on physics (closed, lifted 10 cm, held 2 s). Exit codes: 0 a grasp was found
+    /// and held, 1 bad input, 2 no grasp found or the grasp found did not hold.
     GraspUnknown(GraspUnknownArgs),
     /// Dry-run every step against the robot model: is the program feasible?
     ///
