@@ -251,8 +251,7 @@ pub fn synthesize_grasp(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
     let seed = cx.platform.clone().unwrap_or_else(|| env.robot.configuration());
     let mut reached: Option<(Iso3, Vec<f64>)> = None;
     let mut reaches = |pre: &PreTouch| {
-        let pre_grasp = pre.world_from_tool * Iso3::translation(0.0, 0.0, -PRE_GRASP_M);
-        let q = approach_config(env, &pre.world_from_tool, &pre_grasp, &seed, (&at_grasp, &scene), 0.0);
+        let q = approach_config(env, &pre.world_from_tool, &pre_grasp_of(pre), &seed, (&at_grasp, &scene), 0.0);
         if let Some(q) = &q {
             reached = Some((pre.world_from_tool, q.clone()));
         }
@@ -276,25 +275,21 @@ fn finger_contacts(env: &Env, cx: &UnknownContext) -> Vec<(Entity, Entity)> {
 
 /// Compute pre-grasp IK: the pre-grasp pose 10 cm back from the pre-touch pose along the
 /// approach, reached so that the arm alone runs straight from there to the pre-touch pose.
-pub fn compute_pre_grasp_ik(env: &mut Env, cx: &mut UnknownContext) -> Outcome {
-    let grasp = cx.grasp.clone().ok_or_else(|| infeasible("no grasp was synthesized"))?;
-    let pre_touch = grasp.world_from_tool;
-    let pre_grasp = pre_touch * Iso3::translation(0.0, 0.0, -PRE_GRASP_M);
-    let scene = env.belief.scene.clone();
-    let mut at_grasp = scene.clone();
-    for (a, b) in finger_contacts(env, cx) {
-        at_grasp.allow(a, b, env.model);
-    }
-    let seed = cx.platform.clone().unwrap_or_else(|| env.robot.configuration());
-    // The synthesis found the pinch's configuration as it asked the arm's reach.
-    let found = cx.reached.take();
-    let q =
-        found.or_else(|| approach_config(env, &pre_touch, &pre_grasp, &seed, (&at_grasp, &scene), 0.0)).ok_or_else(
-            || infeasible(format!("no IK for the pre-grasp of the synthesized pinch (P(S)={:.2})", grasp.probability)),
-        )?;
+/// SynthesizeGrasp solved it as it asked the pinch's reach (a pinch counts only if it does),
+/// so this takes the configuration found there.
+pub fn compute_pre_grasp_ik(_env: &mut Env, cx: &mut UnknownContext) -> Outcome {
+    let grasp = cx.grasp.as_ref().ok_or_else(|| infeasible("no grasp was synthesized"))?;
+    let q = cx.reached.take().ok_or_else(|| {
+        infeasible(format!("no IK for the pre-grasp of the synthesized pinch (P(S)={:.2})", grasp.probability))
+    })?;
+    cx.pre_grasp = Some(pre_grasp_of(grasp));
     cx.goal = Some(q);
-    cx.pre_grasp = Some(pre_grasp);
     Ok(())
+}
+
+/// The pre-grasp pose of a pinch: [`PRE_GRASP_M`] back from its pre-touch along the approach.
+fn pre_grasp_of(pre: &PreTouch) -> Iso3 {
+    pre.world_from_tool * Iso3::translation(0.0, 0.0, -PRE_GRASP_M)
 }
 
 /// Control gripper pre-touch: the fingers open to the pre-touch width.
