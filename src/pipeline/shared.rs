@@ -274,8 +274,12 @@ impl Planner<'_, '_> {
         }
         let (ended, going): (Vec<usize>, Vec<usize>) =
             members.iter().partition(|&&k| self.program(k).texts.len() == depth);
-        for k in ended {
-            (self.settle)(k, verdict_of(&run.0, &run.1));
+        if !ended.is_empty() {
+            // Programs that end here alike have one verdict.
+            let verdict = verdict_of(&run.0, &run.1);
+            for k in ended {
+                (self.settle)(k, verdict.clone());
+            }
         }
         let mut parts = parted(going, |k| &self.program(k).texts[depth]);
         let Some(last) = parts.pop() else { return };
