@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use skillasm::backend::trial::Outcome;
 use skillasm::geom::shape::Mesh;
 use skillasm::perception::{DepthCamera, objects};
-use skillasm::synthesis::unknown::{UnknownOptions, grasp_unknown};
+use skillasm::synthesis::unknown::{UnknownOptions, UnknownReport, grasp_unknown};
 use skillasm::synthesis::{SearchOptions, closing, grasp_point};
 
 const LEVELS_M: [f64; 4] = [0.0, 0.01, 0.02, 0.03];
@@ -46,22 +46,36 @@ fn main() {
     println!("  {:>8} {:>10} {:>10} {:>36}", "noise", "held", "precise", "grasp point from noise-free, mm");
     println!("  {:>8} {:>10} {:>10} {:>36}", "", "", "", "quartiles (within 10 mm)");
     let mut held_at_1cm = 0.0;
+    // Each attempt's object as it lies and its noise-free grasp, once for every level.
+    let tries: Vec<(u64, Mesh)> = objects::test_objects()
+        .into_iter()
+        .flat_map(|(_, mesh)| (0..attempts).map(move |k| (k, mesh.clone())))
+        .collect();
+    let prepared: Vec<Option<(Mesh, UnknownOptions, UnknownReport)>> = tries
+        .par_iter()
+        .map(|(k, mesh)| {
+            let mut rng = StdRng::seed_from_u64(1000 + k);
+            let yaw = rng.random_range(0.0..std::f64::consts::TAU);
+            let scaled = trial::turned_at_rest(mesh, yaw, 0.12);
+            let options = UnknownOptions { seed: 17 * k + 1, ..any.clone() };
+            let clean = grasp_unknown(&scaled, &UnknownOptions { noise_m: Some(0.0), ..options.clone() }).ok()?;
+            Some((scaled, options, clean))
+        })
+        .collect();
     for noise in LEVELS_M {
-        let tries: Vec<(u64, &str, Mesh)> = objects::test_objects()
-            .into_iter()
-            .flat_map(|(name, mesh)| (0..attempts).map(move |k| (k, name, mesh.clone())))
-            .collect();
-        let results: Vec<Option<(Outcome, f64)>> = tries
+        let results: Vec<Option<(Outcome, f64)>> = prepared
             .par_iter()
-            .map(|(k, _, mesh)| {
-                let mut rng = StdRng::seed_from_u64(1000 + k);
-                let yaw = rng.random_range(0.0..std::f64::consts::TAU);
-                let scaled = trial::turned_at_rest(mesh, yaw, 0.12);
-                let options = UnknownOptions { seed: 17 * k + 1, ..any.clone() };
-                let clean = grasp_unknown(&scaled, &UnknownOptions { noise_m: Some(0.0), ..options.clone() }).ok()?;
-                let noisy = grasp_unknown(&scaled, &UnknownOptions { noise_m: Some(noise), ..options.clone() }).ok()?;
+            .map(|prepared| {
+                let (scaled, options, clean) = prepared.as_ref()?;
+                let found;
+                let noisy = if noise == 0.0 {
+                    clean
+                } else {
+                    found = grasp_unknown(scaled, &UnknownOptions { noise_m: Some(noise), ..options.clone() }).ok()?;
+                    &found
+                };
                 let offset = (grasp_point(&noisy.synthesis.best) - grasp_point(&clean.synthesis.best)).norm();
-                Some((trial::on_physics(&scaled, &noisy, &options, &gripper), offset))
+                Some((trial::on_physics(scaled, noisy, options, &gripper), offset))
             })
             .collect();
         let count = results.len() as f64;
